@@ -1,0 +1,189 @@
+//! The model of the seed paper, eqs. 1-4:
+//!
+//! ```text
+//! x'' + a x + b x' + c x^3 = f xi(t),   x > 0      (free flight)
+//! x'(t*+) = -r x'(t*-)                  at x = 0   (impact, 0 < r <= 1)
+//! ```
+//!
+//! Section 4 of the paper replaces `b, c, f` by `eps b, eps c, sqrt(eps) f`. [`Params`]
+//! keeps what the user gave and the effective coefficients
+//! `b_e = eps b`, `c_e = eps c`, `f_e = sqrt(eps) f` that every formula uses.
+
+use crate::error::{finite, Error};
+
+/// Validated model parameters. Construct with [`Params::new`]; after that every value
+/// is finite and in range, so hot loops need no checks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Params {
+    a: f64,
+    b: f64,
+    c: f64,
+    f: f64,
+    r: f64,
+    eps: f64,
+    b_eff: f64,
+    c_eff: f64,
+    f_eff: f64,
+}
+
+impl Params {
+    /// The paper's Figs 2(a)/3(a) setting: `a = b = c = 1`, `f = 1`, `r = 0.9`, `eps = 0.01`.
+    pub const PAPER_DEFAULT: (f64, f64, f64, f64, f64, f64) = (1.0, 1.0, 1.0, 1.0, 0.9, 0.01);
+
+    /// Validates `a, b, c, f, r, eps` and forms the effective coefficients.
+    ///
+    /// `b = 0` (impact damping only) and `c = 0` (linear restoring force) are valid.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] naming the first non-finite parameter;
+    /// [`Error::OutOfRange`] for `r` outside `(0, 1]`, `b < 0`, `f <= 0`, `eps <= 0`, or
+    /// effective coefficients that overflow or underflow;
+    /// [`Error::Unsupported`] for `a <= 0` or `c < 0` (softening and double-well
+    /// potentials are not modelled yet).
+    pub fn new(a: f64, b: f64, c: f64, f: f64, r: f64, eps: f64) -> Result<Self, Error> {
+        for (name, value) in [
+            ("a", a),
+            ("b", b),
+            ("c", c),
+            ("f", f),
+            ("r", r),
+            ("eps", eps),
+        ] {
+            finite(name, value)?;
+        }
+        if a <= 0.0 {
+            return Err(Error::Unsupported {
+                param: "a",
+                reason:
+                    "a <= 0 (softening or double-well potential) is not supported yet; use a > 0",
+            });
+        }
+        if c < 0.0 {
+            return Err(Error::Unsupported {
+                param: "c",
+                reason: "c < 0 (softening cubic stiffness) is not supported yet; use c >= 0",
+            });
+        }
+        if b < 0.0 {
+            return Err(Error::OutOfRange {
+                param: "b",
+                allowed: "[0, inf)",
+            });
+        }
+        if f <= 0.0 {
+            return Err(Error::OutOfRange {
+                param: "f",
+                allowed: "(0, inf)",
+            });
+        }
+        if !(r > 0.0 && r <= 1.0) {
+            return Err(Error::OutOfRange {
+                param: "r",
+                allowed: "(0, 1]",
+            });
+        }
+        if eps <= 0.0 {
+            return Err(Error::OutOfRange {
+                param: "eps",
+                allowed: "(0, inf)",
+            });
+        }
+        let b_eff = eps * b;
+        let c_eff = eps * c;
+        let f_eff = libm::sqrt(eps) * f;
+        let f2 = f_eff * f_eff;
+        if !(b_eff.is_finite() && c_eff.is_finite() && f2.is_finite() && f2 >= f64::MIN_POSITIVE) {
+            return Err(Error::OutOfRange {
+                param: "eps",
+                allowed: "a range where eps*b, eps*c and eps*f^2 are normal binary64 numbers",
+            });
+        }
+        Ok(Params {
+            a,
+            b,
+            c,
+            f,
+            r,
+            eps,
+            b_eff,
+            c_eff,
+            f_eff,
+        })
+    }
+
+    /// The paper's Figs 2(a)/3(a) setting (see [`Params::PAPER_DEFAULT`]).
+    pub fn paper_default() -> Self {
+        let (a, b, c, f, r, eps) = Self::PAPER_DEFAULT;
+        // The constants are in range; the fallback keeps this free of panics anyway.
+        Self::new(a, b, c, f, r, eps).unwrap_or(Params {
+            a,
+            b,
+            c,
+            f,
+            r,
+            eps,
+            b_eff: eps * b,
+            c_eff: eps * c,
+            f_eff: libm::sqrt(eps) * f,
+        })
+    }
+
+    /// Linear stiffness `a` (not scaled by `eps`).
+    pub fn a(&self) -> f64 {
+        self.a
+    }
+    /// `b` as given (before scaling).
+    pub fn b(&self) -> f64 {
+        self.b
+    }
+    /// `c` as given (before scaling).
+    pub fn c(&self) -> f64 {
+        self.c
+    }
+    /// `f` as given (before scaling).
+    pub fn f(&self) -> f64 {
+        self.f
+    }
+    /// Restitution coefficient `r` in `(0, 1]`.
+    pub fn r(&self) -> f64 {
+        self.r
+    }
+    /// The paper's scale `eps`.
+    pub fn eps(&self) -> f64 {
+        self.eps
+    }
+    /// Effective damping `b_e = eps b`.
+    pub fn b_eff(&self) -> f64 {
+        self.b_eff
+    }
+    /// Effective cubic stiffness `c_e = eps c`.
+    pub fn c_eff(&self) -> f64 {
+        self.c_eff
+    }
+    /// Effective noise intensity `f_e = sqrt(eps) f`.
+    pub fn f_eff(&self) -> f64 {
+        self.f_eff
+    }
+
+    /// Potential `U(x) = a x^2/2 + c_e x^4/4` (eq. 13).
+    #[inline]
+    pub fn potential(&self, x: f64) -> f64 {
+        let x2 = x * x;
+        x2 * (0.5 * self.a + 0.25 * self.c_eff * x2)
+    }
+
+    /// Energy `H = v^2/2 + U(x)` (eq. 12).
+    #[inline]
+    pub fn energy(&self, x: f64, v: f64) -> f64 {
+        0.5 * v * v + self.potential(x)
+    }
+
+    /// Squared amplitude `A^2` with `U(A) = H` (eq. 23), in the form
+    /// `4H / (a + sqrt(a^2 + 4 c_e H))` that does not cancel for small `c_e H`.
+    /// Requires `H >= 0`.
+    #[inline]
+    pub fn amplitude_sq(&self, h: f64) -> f64 {
+        let a = self.a;
+        4.0 * h / (a + libm::sqrt(a * a + 4.0 * self.c_eff * h))
+    }
+}

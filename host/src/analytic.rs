@@ -1,0 +1,232 @@
+//! `vibro pdf` and `vibro stats`: the averaged theory at the points asked for.
+
+use crate::cli::{
+    parse_pairs, parse_points, PdfArgs, PdfKind, StatsArgs, StatsFormat, TableFormat,
+};
+use crate::error::CliError;
+use crate::output::{format_number, params_json};
+use serde_json::{json, Value};
+use vibro_core::{Averaged, Params};
+
+/// Grid size when neither `--at` nor `--grid` is given.
+pub const DEFAULT_GRID: usize = 101;
+/// The automatic grid ends at the energy `TAIL_FACTOR * E[H]` (for the exponential
+/// law of `c = 0` the density there is `exp(-10) ~ 5e-5` of its peak).
+const TAIL_FACTOR: f64 = 10.0;
+
+/// Builds the averaged model from the model flags.
+pub fn averaged(model: &crate::cli::ModelArgs) -> Result<Averaged, CliError> {
+    let params = model.params()?;
+    Ok(Averaged::new(params, model.loss.into())?)
+}
+
+/// The points of a one-variable density, from `--at` or the grid flags.
+enum Points {
+    Line(Vec<f64>),
+    Plane(Vec<(f64, f64)>),
+}
+
+fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    if n == 1 {
+        return vec![lo];
+    }
+    let step = (hi - lo) / (n - 1) as f64;
+    (0..n)
+        .map(|i| if i + 1 == n { hi } else { lo + step * i as f64 })
+        .collect()
+}
+
+fn points(args: &PdfArgs, model: &Averaged) -> Result<Points, CliError> {
+    if let Some(text) = &args.at {
+        return Ok(match args.kind {
+            PdfKind::Joint => Points::Plane(parse_pairs(text)?),
+            _ => Points::Line(parse_points(text)?),
+        });
+    }
+    let n = args.grid.unwrap_or(DEFAULT_GRID);
+    if n == 0 {
+        return Err(CliError::usage("--grid must be at least 1"));
+    }
+    let max_points = if args.kind == PdfKind::Joint {
+        4_000
+    } else {
+        10_000_000
+    };
+    if n > max_points {
+        return Err(CliError::usage(
+            format!(
+                "--grid must be at most {max_points} for {:?} densities",
+                args.kind
+            )
+            .to_lowercase(),
+        ));
+    }
+    let max = match args.max {
+        Some(x) if x.is_finite() && x > 0.0 => x,
+        Some(_) => return Err(CliError::usage("--max must be a finite number > 0")),
+        None => default_max(args.kind, model)?,
+    };
+    Ok(match args.kind {
+        PdfKind::Energy | PdfKind::Displacement => Points::Line(linspace(0.0, max, n)),
+        PdfKind::Velocity => Points::Line(linspace(-max, max, n)),
+        PdfKind::Joint => {
+            let x1 = linspace(0.0, max, n);
+            let x2 = linspace(-max, max, n);
+            Points::Plane(
+                x1.iter()
+                    .flat_map(|&p| x2.iter().map(move |&q| (p, q)))
+                    .collect(),
+            )
+        }
+    })
+}
+
+fn default_max(kind: PdfKind, model: &Averaged) -> Result<f64, CliError> {
+    let h_max = TAIL_FACTOR * model.mean_energy()?;
+    let params: &Params = model.params();
+    Ok(match kind {
+        PdfKind::Energy => h_max,
+        PdfKind::Displacement => params.amplitude_sq(h_max).sqrt(),
+        PdfKind::Velocity => (2.0 * h_max).sqrt(),
+        PdfKind::Joint => params.amplitude_sq(h_max).sqrt().max((2.0 * h_max).sqrt()),
+    })
+}
+
+/// Runs `vibro pdf` and returns what goes to stdout.
+pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
+    let model = averaged(&args.model)?;
+    if let Some(text) = &args.at {
+        if args.kind == PdfKind::Energy && parse_points(text)?.iter().any(|&h| h < 0.0) {
+            return Err(CliError::usage("--at: energies must be >= 0"));
+        }
+        if args.kind == PdfKind::Displacement && parse_points(text)?.iter().any(|&x| x < 0.0) {
+            return Err(CliError::usage(
+                "--at: displacements must be >= 0 (the stop is at x = 0)",
+            ));
+        }
+    }
+    let kind_name = format!("{:?}", args.kind).to_lowercase();
+    match points(args, &model)? {
+        Points::Line(xs) => {
+            let pdf = xs
+                .iter()
+                .map(|&x| match args.kind {
+                    PdfKind::Energy => model.pdf_energy(x),
+                    PdfKind::Displacement => model.pdf_displacement(x),
+                    _ => model.pdf_velocity(x),
+                })
+                .collect::<Result<Vec<f64>, _>>()?;
+            check_finite(&pdf)?;
+            Ok(match args.format {
+                TableFormat::Csv => {
+                    let mut out = String::from("x,pdf\n");
+                    for (x, p) in xs.iter().zip(&pdf) {
+                        out.push_str(&format!("{},{}\n", format_number(*x), format_number(*p)));
+                    }
+                    out
+                }
+                TableFormat::Json => json_line(json!({
+                    "params": params_json(&model),
+                    "kind": kind_name,
+                    "x": xs,
+                    "pdf": pdf,
+                })),
+            })
+        }
+        Points::Plane(pairs) => {
+            let pdf = pairs
+                .iter()
+                .map(|&(x1, x2)| model.pdf_joint(x1, x2))
+                .collect::<Result<Vec<f64>, _>>()?;
+            check_finite(&pdf)?;
+            Ok(match args.format {
+                TableFormat::Csv => {
+                    let mut out = String::from("x1,x2,pdf\n");
+                    for ((x1, x2), p) in pairs.iter().zip(&pdf) {
+                        out.push_str(&format!(
+                            "{},{},{}\n",
+                            format_number(*x1),
+                            format_number(*x2),
+                            format_number(*p)
+                        ));
+                    }
+                    out
+                }
+                TableFormat::Json => {
+                    let (x1, x2): (Vec<f64>, Vec<f64>) = pairs.into_iter().unzip();
+                    json_line(json!({
+                        "params": params_json(&model),
+                        "kind": kind_name,
+                        "x1": x1,
+                        "x2": x2,
+                        "pdf": pdf,
+                    }))
+                }
+            })
+        }
+    }
+}
+
+/// Runs `vibro stats` and returns what goes to stdout.
+pub fn stats(args: &StatsArgs) -> Result<String, CliError> {
+    let model = averaged(&args.model)?;
+    let m = model.moments()?;
+    let p = model.params();
+    check_finite(&[
+        m.mean_energy,
+        m.mean_displacement,
+        m.velocity_variance,
+        m.impact_rate,
+    ])?;
+    Ok(match args.format {
+        StatsFormat::Json => json_line(json!({
+            "params": params_json(&model),
+            "mean_energy": m.mean_energy,
+            "mean_displacement": m.mean_displacement,
+            "velocity_variance": m.velocity_variance,
+            "impact_rate": m.impact_rate,
+            "b_eff": p.b_eff(),
+            "c_eff": p.c_eff(),
+            "f_eff": p.f_eff(),
+            "loss_factor": model.loss_factor(),
+        })),
+        StatsFormat::Text => {
+            let rows = [
+                ("a", p.a()),
+                ("b_eff = eps*b", p.b_eff()),
+                ("c_eff = eps*c", p.c_eff()),
+                ("f_eff = sqrt(eps)*f", p.f_eff()),
+                ("r", p.r()),
+                ("loss factor", model.loss_factor()),
+                ("mean energy E[H]", m.mean_energy),
+                ("mean displacement E[x1]", m.mean_displacement),
+                ("velocity variance E[x2^2]", m.velocity_variance),
+                ("impact rate (1/time)", m.impact_rate),
+            ];
+            let mut out = format!(
+                "averaged theory, loss model '{}'\n",
+                model.loss_model().name()
+            );
+            for (name, value) in rows {
+                out.push_str(&format!("{name:<27} {}\n", format_number(value)));
+            }
+            out
+        }
+    })
+}
+
+fn json_line(value: Value) -> String {
+    let mut text = value.to_string();
+    text.push('\n');
+    text
+}
+
+fn check_finite(values: &[f64]) -> Result<(), CliError> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(CliError::internal(
+            "internal error: a computed value is not finite; please report these flags",
+        ))
+    }
+}

@@ -1,0 +1,22 @@
+//! `vibro`: the host side of vibro. The command line, and (from the core) the
+//! analytical stationary response of the noisy vibro-impact Duffing oscillator.
+
+pub mod analytic;
+pub mod cli;
+pub mod error;
+pub mod output;
+
+pub use error::CliError;
+
+use cli::{Cli, Command};
+
+/// Runs a parsed command line and returns what goes to stdout.
+///
+/// # Errors
+/// A [`CliError`] with a one-line message and the exit status.
+pub fn run(cli: &Cli) -> Result<String, CliError> {
+    match &cli.command {
+        Command::Pdf(args) => analytic::pdf(args),
+        Command::Stats(args) => analytic::stats(args),
+    }
+}

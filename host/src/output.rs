@@ -1,0 +1,34 @@
+//! Writers shared by the commands.
+
+use serde_json::{json, Value};
+use vibro_core::Averaged;
+
+/// A number as text that round-trips exactly and stays short: plain decimals for
+/// moderate magnitudes, exponent notation for the rest (Rust's `{}` would print
+/// `1e-300` with three hundred zeros).
+pub fn format_number(x: f64) -> String {
+    let magnitude = x.abs();
+    if x == 0.0 || (1e-4..1e15).contains(&magnitude) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// The model parameters as given and effective, for every JSON output.
+pub fn params_json(model: &Averaged) -> Value {
+    let p = model.params();
+    json!({
+        "a": p.a(),
+        "b": p.b(),
+        "c": p.c(),
+        "f": p.f(),
+        "r": p.r(),
+        "eps": p.eps(),
+        "b_eff": p.b_eff(),
+        "c_eff": p.c_eff(),
+        "f_eff": p.f_eff(),
+        "loss": model.loss_model().name(),
+        "loss_factor": model.loss_factor(),
+    })
+}

@@ -1,0 +1,96 @@
+//! K and E from one AGM against mpmath (tests/reference/elliptic.txt, dps 50).
+
+use vibro_core::special::{complete_elliptic, integrate, Tolerance, GK15, GK21};
+use vibro_core::Error;
+use vibro_suite::{read_table, ulp_distance};
+
+const TABLE: &str = include_str!("reference/elliptic.txt");
+
+#[test]
+fn k_and_e_within_budget_of_mpmath() {
+    let rows = read_table(TABLE);
+    assert!(rows.len() > 150, "reference table is complete");
+    let mut worst = [0u64; 4];
+    for row in rows {
+        let (m, m1, k_ref, e_ref) = (row[0], row[1], row[2], row[3]);
+        let got = complete_elliptic(m, m1).unwrap();
+        let (dk, de) = (ulp_distance(got.k, k_ref), ulp_distance(got.e, e_ref));
+        // The budget of the issue: 4 ulp on [0, 0.9], 8 ulp up to m = 1 - 1e-15.
+        let budget = if m <= 0.9 { 4 } else { 8 };
+        assert!(dk <= budget, "K({m}) = {} vs {k_ref}: {dk} ulp", got.k);
+        assert!(de <= budget, "E({m}) = {} vs {e_ref}: {de} ulp", got.e);
+        let slot = if m <= 0.9 { 0 } else { 2 };
+        worst[slot] = worst[slot].max(dk);
+        worst[slot + 1] = worst[slot + 1].max(de);
+    }
+    println!(
+        "worst ulp: K, E on [0, 0.9]: {:?}; beyond: {:?}",
+        &worst[..2],
+        &worst[2..]
+    );
+}
+
+#[test]
+fn elliptic_rejects_bad_arguments() {
+    assert_eq!(
+        complete_elliptic(f64::NAN, 1.0),
+        Err(Error::NonFinite { param: "m" })
+    );
+    assert!(matches!(
+        complete_elliptic(-0.1, 1.1),
+        Err(Error::OutOfRange { param: "m", .. })
+    ));
+    assert!(matches!(
+        complete_elliptic(1.0, 0.0),
+        Err(Error::OutOfRange { param: "m", .. })
+    ));
+    assert!(matches!(
+        complete_elliptic(0.5, 0.6),
+        Err(Error::OutOfRange { param: "m1", .. })
+    ));
+}
+
+#[test]
+fn gauss_kronrod_integrates_polynomials_exactly_and_reports_error() {
+    // GK15 is exact to degree 22, GK21 to degree 31: one panel gives x^k to round-off.
+    // The error estimate compares with the embedded Gauss rule (exact to degree 13, 19):
+    // it must bound the true error, and be tiny where the Gauss rule is exact too.
+    for (rule, kronrod_degree, gauss_degree) in [(&GK15, 22, 13), (&GK21, 31, 19)] {
+        for degree in [gauss_degree, kronrod_degree] {
+            let mut f = |x: f64| Ok(x.powi(degree));
+            let est = rule.panel(&mut f, 0.0, 2.0).unwrap();
+            let exact = 2f64.powi(degree + 1) / f64::from(degree + 1);
+            let err = (est.value - exact).abs();
+            assert!(err < 4e-15 * exact, "degree {degree}: error {err:e}");
+            assert!(est.abs_error >= err, "estimate bounds the error");
+            if degree == gauss_degree {
+                assert!(
+                    est.abs_error < 1e-13 * exact,
+                    "degree {degree}: {:e}",
+                    est.abs_error
+                );
+            }
+        }
+    }
+    // An integrand with an endpoint singularity: adaptive refinement, honest estimate.
+    let est = integrate(
+        &GK21,
+        |x: f64| Ok(1.0 / x.sqrt()),
+        0.0,
+        1.0,
+        Tolerance::relative(1e-12),
+        "x^-1/2",
+    )
+    .unwrap();
+    assert!((est.value - 2.0).abs() < 1e-11 && est.abs_error < 2e-12);
+    // Non-convergence is an error, not a number.
+    let bad = integrate(
+        &GK15,
+        |x: f64| Ok((1.0 / x).sin() / x),
+        1e-300,
+        1.0,
+        Tolerance::relative(1e-14),
+        "wild",
+    );
+    assert_eq!(bad, Err(Error::QuadratureNotConverged { what: "wild" }));
+}

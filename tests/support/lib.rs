@@ -1,0 +1,46 @@
+//! Shared helpers for the cross-crate tests in `tests/`: tolerances in one place.
+
+/// Distance in units in the last place between two finite binary64 numbers.
+pub fn ulp_distance(x: f64, y: f64) -> u64 {
+    fn ordered(v: f64) -> i64 {
+        let bits = v.to_bits() as i64;
+        if bits < 0 {
+            i64::MIN - bits
+        } else {
+            bits
+        }
+    }
+    ordered(x).abs_diff(ordered(y))
+}
+
+/// `|x - y| / |y|`, with `y = 0` giving `|x|`.
+pub fn rel_error(x: f64, y: f64) -> f64 {
+    if y == 0.0 {
+        x.abs()
+    } else {
+        ((x - y) / y).abs()
+    }
+}
+
+/// Asserts `|x - y| <= tol |y|` with a message naming `what`.
+#[track_caller]
+pub fn assert_rel(what: &str, x: f64, y: f64, tol: f64) {
+    let e = rel_error(x, y);
+    assert!(
+        x.is_finite() && e <= tol,
+        "{what}: got {x:e}, want {y:e}, relative error {e:e} > {tol:e}"
+    );
+}
+
+/// Parses a reference file: `#` comments, then whitespace-separated numbers per line.
+pub fn read_table(text: &str) -> Vec<Vec<f64>> {
+    text.lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with('#'))
+        .map(|l| {
+            l.split_whitespace()
+                .map(|t| t.parse::<f64>().expect("reference files hold numbers"))
+                .collect()
+        })
+        .collect()
+}
