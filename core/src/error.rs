@@ -5,7 +5,7 @@ use core::fmt;
 /// What went wrong, naming the parameter or quantity at fault.
 ///
 /// `Copy` and free of allocation so that firmware can match on it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Error {
     /// A parameter or argument is NaN or infinite.
     NonFinite {
@@ -31,6 +31,18 @@ pub enum Error {
         /// Why, for the message.
         reason: &'static str,
     },
+    /// A Monte Carlo path became non-finite, ran away in energy, or left the range
+    /// where the fixed step resolves the motion.
+    Unstable {
+        /// The scheme's name (`"splitting"`, `"euler"`).
+        scheme: &'static str,
+        /// The step size.
+        dt: f64,
+        /// What was seen.
+        reason: &'static str,
+        /// Model time at which it was seen.
+        time: f64,
+    },
     /// A quadrature did not reach its tolerance within its fixed panel budget.
     QuadratureNotConverged {
         /// The quantity being integrated.
@@ -47,6 +59,15 @@ impl fmt::Display for Error {
             Error::NotNormalisable { reason } => {
                 write!(f, "no stationary density: {reason}")
             }
+            Error::Unstable {
+                scheme,
+                dt,
+                reason,
+                time,
+            } => write!(
+                f,
+                "scheme {scheme} with step {dt} is unstable here: {reason} at t = {time:.6e}; use a smaller --dt or the splitting scheme"
+            ),
             Error::QuadratureNotConverged { what } => {
                 write!(f, "quadrature of {what} did not converge")
             }

@@ -12,6 +12,16 @@
 //!
 //! Every fallible entry point returns [`Error`], a small `Copy` enum that names the
 //! offending parameter; nothing here panics on user-controlled values.
+//!
+//! ```
+//! use vibro_core::{Averaged, LossModel, Params};
+//! // a = b = c = 1, f = 1, r = 0.9, eps = 0.01 (the paper's Figs 2(a)/3(a)).
+//! let params = Params::new(1.0, 1.0, 1.0, 1.0, 0.9, 0.01)?;
+//! let model = Averaged::new(params, LossModel::Paper)?;
+//! let p = model.pdf_displacement(0.5)?;
+//! assert!(p > 0.0 && p.is_finite());
+//! # Ok::<(), vibro_core::Error>(())
+//! ```
 #![no_std]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -19,6 +29,7 @@
 pub mod averaging;
 pub mod error;
 pub mod model;
+pub mod sim;
 pub mod special;
 
 pub use averaging::{Averaged, LossModel, Moments};

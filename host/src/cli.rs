@@ -9,8 +9,8 @@ use vibro_core::{LossModel, Params};
 #[command(
     name = "vibro",
     version,
-    about = "Stationary response of the noisy vibro-impact Duffing oscillator: averaged theory (PDFs, moments)",
-    after_help = "Examples:\n  vibro stats\n  vibro stats --r 0.7 --f 2 --format json\n  vibro pdf energy --grid 200 --max 2\n  vibro pdf displacement --at 0,0.5,1.5 --format json\n  vibro pdf velocity --at -1.5,0,1.5\n  vibro pdf joint --at 0.5:-0.2,1:0.3\n\nThe model is x'' + a x + eps b x' + eps c x^3 = sqrt(eps) f xi(t) for x > 0,\nwith x' -> -r x' at the stop x = 0 (the seed paper's eqs. 1-4 and Section 4 scaling)."
+    about = "Stationary response of the noisy vibro-impact Duffing oscillator: averaged theory (PDFs, moments) and Monte Carlo",
+    after_help = "Examples:\n  vibro stats\n  vibro stats --r 0.7 --f 2 --format json\n  vibro simulate --r 0.7 --paths 400\n  vibro compare --r 0.9\n  vibro simulate --r 0.7 --paths 400\n  vibro compare --r 0.9\n  vibro pdf energy --grid 200 --max 2\n  vibro pdf displacement --at 0,0.5,1.5 --format json\n  vibro pdf velocity --at -1.5,0,1.5\n  vibro pdf joint --at 0.5:-0.2,1:0.3\n\nThe model is x'' + a x + eps b x' + eps c x^3 = sqrt(eps) f xi(t) for x > 0,\nwith x' -> -r x' at the stop x = 0 (the seed paper's eqs. 1-4 and Section 4 scaling)."
 )]
 pub struct Cli {
     /// What to run.
@@ -31,6 +31,21 @@ pub enum Command {
         after_help = "Examples:\n  vibro stats\n  vibro stats --r 0.5 --loss sawtooth --format json"
     )]
     Stats(StatsArgs),
+    /// Monte Carlo of the impacting system: mean energy, impact rate, histograms.
+    #[command(
+        after_help = "Examples:\n  vibro simulate\n  vibro simulate --r 0.5 --paths 1000 --time 500 --seed 7\n  vibro simulate --scheme euler --dt 0.002 --format csv\n  vibro simulate --paths 1000 --path-range 0..500 > a.json   # then: vibro merge a.json b.json"
+    )]
+    Simulate(SimulateArgs),
+    /// Monte Carlo beside the averaged theory on the same bins: L1 and Hellinger distances.
+    #[command(
+        after_help = "Examples:\n  vibro compare\n  vibro compare --r 0.7 --paths 400 --format json"
+    )]
+    Compare(CompareArgs),
+    /// Combine the JSON of path slices into exactly the result of the whole run.
+    #[command(
+        after_help = "Examples:\n  vibro simulate --paths 1000 --path-range 0..500 > a.json\n  vibro simulate --paths 1000 --path-range 500..1000 > b.json\n  vibro merge a.json b.json > all.json"
+    )]
+    Merge(MergeArgs),
 }
 
 /// The model flags shared by every command. Defaults: the paper's Figs 2(a)/3(a).
@@ -205,4 +220,114 @@ fn parse_number(item: &str) -> Result<f64, CliError> {
         )));
     }
     Ok(value)
+}
+
+/// Monte Carlo schemes on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SchemeArg {
+    /// BAOAB splitting with exact impacts in the free-flight sub-steps (default).
+    Splitting,
+    /// Euler-Maruyama with the impact located by interpolation.
+    Euler,
+}
+
+/// Output formats of `vibro simulate` and `vibro compare`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SimFormat {
+    /// One JSON object.
+    Json,
+    /// Long-format CSV: section,lo,hi,value,stderr.
+    Csv,
+    /// A short table (compare only; simulate prints JSON instead).
+    Text,
+}
+
+/// The Monte Carlo flags shared by `simulate` and `compare`.
+#[derive(Debug, Clone, Args)]
+pub struct SimArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// Scheme.
+    #[arg(long, value_enum, default_value_t = SchemeArg::Splitting)]
+    pub scheme: SchemeArg,
+    /// Step size h in model time.
+    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
+    pub dt: f64,
+    /// Number of paths of the study.
+    #[arg(long, default_value_t = 200)]
+    pub paths: u64,
+    /// Burn-in time of each path (model time units).
+    #[arg(long, default_value_t = 300.0, allow_negative_numbers = true)]
+    pub burn: f64,
+    /// Sampled time of each path (model time units).
+    #[arg(long, default_value_t = 2000.0, allow_negative_numbers = true)]
+    pub time: f64,
+    /// Seed of the study; path i draws from a stream derived from (seed, i) alone.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Bins of the energy, displacement, velocity and impact-speed histograms.
+    #[arg(long, default_value_t = 100)]
+    pub bins: usize,
+    /// Bins per axis of the joint (x, v) histogram; 0 leaves it out.
+    #[arg(long, default_value_t = 0)]
+    pub joint_bins: usize,
+    /// Run only paths START..END of the study (for batch systems; see `vibro merge`).
+    #[arg(long)]
+    pub path_range: Option<String>,
+    /// Sample the state every N steps (impacts are counted at every step).
+    #[arg(long, default_value_t = 4)]
+    pub sample_every: u64,
+    /// Chatter rule: an impact leaving slower than STICK * f_e * sqrt(dt) rests at the stop.
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+    pub stick: f64,
+    /// Histograms extend to this many energy scales f_e^2 / (2 b_e + 4 sqrt(a)(1-r)/pi).
+    #[arg(long, default_value_t = 8.0, allow_negative_numbers = true)]
+    pub range: f64,
+}
+
+/// `vibro simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    #[command(flatten)]
+    pub sim: SimArgs,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = SimFormat::Json)]
+    pub format: SimFormat,
+}
+
+/// `vibro compare`.
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    #[command(flatten)]
+    pub sim: SimArgs,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = SimFormat::Text)]
+    pub format: SimFormat,
+}
+
+/// `vibro merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// JSON outputs of `vibro simulate --format json --path-range ...`, any order.
+    #[arg(required = true)]
+    pub files: Vec<std::path::PathBuf>,
+}
+
+/// Parses `START..END`.
+pub fn parse_range(text: &str, paths: u64) -> Result<(u64, u64), CliError> {
+    let bad = || {
+        CliError::usage(format!(
+            "--path-range: '{text}' is not START..END with 0 <= START < END <= --paths ({paths})"
+        ))
+    };
+    let (a, b) = text.split_once("..").ok_or_else(bad)?;
+    let start: u64 = a.trim().parse().map_err(|_| bad())?;
+    let end: u64 = b.trim().parse().map_err(|_| bad())?;
+    if start >= end || end > paths {
+        return Err(bad());
+    }
+    Ok((start, end))
 }

@@ -46,6 +46,7 @@ impl CliError {
             E::NotNormalisable { reason } => Self::usage(format!(
                 "no stationary density: {reason} (raise --b or lower --r)"
             )),
+            E::Unstable { .. } => Self::usage(err.to_string()),
             E::QuadratureNotConverged { .. } => Self::internal(err.to_string()),
         }
     }

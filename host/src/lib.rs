@@ -3,8 +3,11 @@
 
 pub mod analytic;
 pub mod cli;
+pub mod compare;
+pub mod ensemble;
 pub mod error;
 pub mod output;
+pub mod simulate;
 
 pub use error::CliError;
 
@@ -18,5 +21,8 @@ pub fn run(cli: &Cli) -> Result<String, CliError> {
     match &cli.command {
         Command::Pdf(args) => analytic::pdf(args),
         Command::Stats(args) => analytic::stats(args),
+        Command::Simulate(args) => simulate::simulate(args),
+        Command::Compare(args) => compare::compare(args),
+        Command::Merge(args) => simulate::merge(args),
     }
 }

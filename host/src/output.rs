@@ -17,7 +17,14 @@ pub fn format_number(x: f64) -> String {
 
 /// The model parameters as given and effective, for every JSON output.
 pub fn params_json(model: &Averaged) -> Value {
-    let p = model.params();
+    let mut v = params_json_of(model.params());
+    v["loss"] = json!(model.loss_model().name());
+    v["loss_factor"] = json!(model.loss_factor());
+    v
+}
+
+/// The model parameters without a loss model (the Monte Carlo has none).
+pub fn params_json_of(p: &vibro_core::Params) -> Value {
     json!({
         "a": p.a(),
         "b": p.b(),
@@ -28,7 +35,5 @@ pub fn params_json(model: &Averaged) -> Value {
         "b_eff": p.b_eff(),
         "c_eff": p.c_eff(),
         "f_eff": p.f_eff(),
-        "loss": model.loss_model().name(),
-        "loss_factor": model.loss_factor(),
     })
 }

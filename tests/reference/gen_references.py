@@ -6,7 +6,7 @@ rounded once to binary64 (repr of float); all 17 printed digits are trusted for
 elliptic.txt and orbit.txt (mp.dps = 50), and at least 14 for averaged.txt
 (mp.dps = 24, composite 24-point Gauss-Legendre on geometric panels).
 
-Run from the repository root:  python3 tests/reference/gen_references.py
+Run from the repository root:  python3 tests/reference/gen_references.py [elliptic|orbit|gibbs|averaged ...]
 """
 import os
 import mpmath as mp
@@ -225,7 +225,8 @@ def gibbs():
     # Zx = (1/4) sqrt(2a/c) e^z K_{1/4}(z), z = beta a^2 / (8 c)   (physics.md 3.1)
     mp.mp.dps = 50
     rows = []
-    for a, b, c, f in ((1.0, 0.01, 0.01, 0.1), (1.0, 0.1, 0.1, 0.5), (2.0, 0.05, 3.0, 0.2), (1.0, 0.02, 0.0, 0.1)):
+    for a, b, c, f in ((1.0, 0.01, 0.01, 0.1), (1.0, 0.1, 0.1, 0.5), (2.0, 0.05, 3.0, 0.2), (1.0, 0.02, 0.0, 0.1),
+                       (1.0, 0.25, 0.5, 0.6)):
         A, B, C, F = map(mp.mpf, (a, b, c, f))
         beta = 2 * B / F**2
         if C == 0:
@@ -243,7 +244,7 @@ def gibbs():
 
 
 if __name__ == "__main__":
-    elliptic()
-    orbits()
-    gibbs()
-    averaged()
+    import sys
+    parts = {"elliptic": elliptic, "orbit": orbits, "gibbs": gibbs, "averaged": averaged}
+    for name in sys.argv[1:] or list(parts):
+        parts[name]()

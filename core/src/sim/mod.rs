@@ -1,0 +1,315 @@
+//! The Monte Carlo of the original impacting system (eqs. 1-2): Gaussian source,
+//! fixed-step schemes with exact or located impacts, the chatter rule, and
+//! fixed-capacity streaming statistics. It never calls [`crate::averaging`]: the
+//! simulator stays an independent judge of the theory.
+
+mod gauss;
+mod scheme;
+mod stats;
+
+pub use gauss::Ziggurat;
+pub use scheme::{Chatter, Euler, Scheme, Splitting, State, Step};
+pub use stats::{CompensatedSum, Histogram, Histogram2};
+
+use crate::error::Error;
+use crate::model::Params;
+use core::f64::consts::PI;
+use rand_core::{RngCore, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+
+/// The random stream of path `path` of a run seeded with `seed`: a function of the
+/// pair alone, so any slice of paths on any thread reproduces the same numbers.
+pub fn path_rng(seed: u64, path: u64) -> Xoshiro256PlusPlus {
+    // splitmix64 is a bijection: distinct paths of one seed get distinct states.
+    Xoshiro256PlusPlus::seed_from_u64(splitmix64(splitmix64(seed) ^ path))
+}
+
+fn splitmix64(x: u64) -> u64 {
+    let mut z = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The energy scale of the run: the exact mean energy of the linear oscillator with
+/// the same `a, b, f, r` (physics notes 3.2), `f^2 / (2b + 4 sqrt(a)(1-r)/pi)`. Used for
+/// the initial state and the runaway limit, never as a result.
+///
+/// # Errors
+/// [`Error::NotNormalisable`] without any dissipation (`b_e = 0` and `r = 1`).
+pub fn energy_scale(params: &Params) -> Result<f64, Error> {
+    let f2 = params.f_eff() * params.f_eff();
+    let loss = 2.0 * params.b_eff() + 4.0 * libm::sqrt(params.a()) * (1.0 - params.r()) / PI;
+    if loss <= 0.0 {
+        return Err(Error::NotNormalisable {
+            reason: "with b*eps = 0 and elastic impacts (r = 1) the energy grows without bound",
+        });
+    }
+    Ok(f2 / loss)
+}
+
+/// A path whose energy passes this many energy scales has run away (the stationary
+/// law puts less than `exp(-1e6)` of its mass there).
+const RUNAWAY: f64 = 1e6;
+/// Steps between stability checks.
+const CHECK_EVERY: u64 = 256;
+
+/// How long each path runs and how often it is sampled.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Schedule {
+    /// Burn-in steps (not sampled).
+    pub burn_steps: u64,
+    /// Sampled steps.
+    pub sample_steps: u64,
+    /// Sample the state every this many steps (impacts are counted at every step).
+    pub sample_every: u64,
+}
+
+impl Schedule {
+    /// Steps for burn-in time `burn` and sampling time `time` at step `dt`.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] / [`Error::OutOfRange`] naming `burn`, `time` or `sample-every`.
+    pub fn new(dt: f64, burn: f64, time: f64, sample_every: u64) -> Result<Self, Error> {
+        for (param, value) in [("dt", dt), ("burn", burn), ("time", time)] {
+            if !value.is_finite() {
+                return Err(Error::NonFinite { param });
+            }
+        }
+        if burn < 0.0 {
+            return Err(Error::OutOfRange {
+                param: "burn",
+                allowed: "[0, inf)",
+            });
+        }
+        let max_steps = 1e15;
+        if dt <= 0.0 || burn / dt > max_steps {
+            return Err(Error::OutOfRange {
+                param: "burn",
+                allowed: "at most 1e15 steps of --dt",
+            });
+        }
+        if time <= 0.0 || time / dt > max_steps {
+            return Err(Error::OutOfRange {
+                param: "time",
+                allowed: "(0, 1e15 steps of --dt]",
+            });
+        }
+        if sample_every == 0 {
+            return Err(Error::OutOfRange {
+                param: "sample-every",
+                allowed: "[1, inf)",
+            });
+        }
+        let sample_steps = (libm::ceil(time / dt) as u64).max(1);
+        if sample_steps < sample_every {
+            return Err(Error::OutOfRange {
+                param: "time",
+                allowed: "at least sample-every steps of --dt",
+            });
+        }
+        Ok(Schedule {
+            burn_steps: libm::round(burn / dt) as u64,
+            sample_steps,
+            sample_every,
+        })
+    }
+}
+
+/// What a path hands to its observer.
+pub trait Observer {
+    /// A sampled state with its energy.
+    fn sample(&mut self, state: &State, energy: f64);
+    /// An impact during the sampled time, with its incoming speed.
+    fn impact(&mut self, speed: f64);
+}
+
+/// Observes nothing: for runs that need only the scalar summaries.
+impl Observer for () {
+    #[inline]
+    fn sample(&mut self, _: &State, _: f64) {}
+    #[inline]
+    fn impact(&mut self, _: f64) {}
+}
+
+/// The scalar results of one path.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PathSummary {
+    /// Sum of the sampled energies (compensated).
+    pub energy_sum: f64,
+    /// Sum of the sampled displacements (compensated).
+    pub x_sum: f64,
+    /// Sum of the sampled squared velocities (compensated).
+    pub v2_sum: f64,
+    /// Number of samples.
+    pub samples: u64,
+    /// Impacts during the sampled time.
+    pub impacts: u64,
+    /// Of those, impacts that left the mass at rest (the chatter rule).
+    pub sticks: u64,
+    /// Steps run, burn-in included.
+    pub steps: u64,
+    /// Sampled model time.
+    pub sampled_time: f64,
+}
+
+impl PathSummary {
+    /// Mean sampled energy of the path.
+    pub fn mean_energy(&self) -> f64 {
+        self.energy_sum / self.samples as f64
+    }
+
+    /// Mean sampled displacement of the path.
+    pub fn mean_displacement(&self) -> f64 {
+        self.x_sum / self.samples as f64
+    }
+
+    /// Mean sampled squared velocity of the path.
+    pub fn velocity_variance(&self) -> f64 {
+        self.v2_sum / self.samples as f64
+    }
+
+    /// Impacts per unit time on the path.
+    pub fn impact_rate(&self) -> f64 {
+        self.impacts as f64 / self.sampled_time
+    }
+}
+
+/// Runs one path: burn-in, then sampling, checking stability every few hundred steps.
+///
+/// # Errors
+/// As [`run_lanes`].
+pub fn run_path<S, G, O>(
+    scheme: &S,
+    params: &Params,
+    gauss: &Ziggurat,
+    rng: &mut G,
+    schedule: &Schedule,
+    observer: &mut O,
+) -> Result<PathSummary, Error>
+where
+    S: Scheme,
+    G: RngCore,
+    O: Observer,
+{
+    let [summary] = run_lanes(
+        scheme,
+        params,
+        gauss,
+        core::array::from_mut(rng),
+        schedule,
+        observer,
+    )?;
+    Ok(summary)
+}
+
+/// Runs `L` independent paths in lockstep, path `k` drawing only from `rngs[k]`.
+///
+/// One path's step is a chain of dependent multiply-adds; interleaving independent
+/// paths lets the processor overlap their chains. Each path's numbers are exactly
+/// those of [`run_path`] with the same stream.
+///
+/// # Errors
+/// [`Error::Unstable`] naming the scheme and step when a state turns non-finite,
+/// the energy runs away, or the local frequency makes `omega h >= 2`;
+/// [`Error::NotNormalisable`] as [`energy_scale`].
+pub fn run_lanes<S, G, O, const L: usize>(
+    scheme: &S,
+    params: &Params,
+    gauss: &Ziggurat,
+    rngs: &mut [G; L],
+    schedule: &Schedule,
+    observer: &mut O,
+) -> Result<[PathSummary; L], Error>
+where
+    S: Scheme,
+    G: RngCore,
+    O: Observer,
+{
+    let scale = energy_scale(params)?;
+    let limit = RUNAWAY * scale;
+    let dt = scheme.dt();
+    let mut states = [State::default(); L];
+    for (state, rng) in states.iter_mut().zip(rngs.iter_mut()) {
+        state.v = libm::sqrt(2.0 * scale) * gauss.sample(rng);
+    }
+    let check = |states: &[State; L], step: u64| -> Result<(), Error> {
+        for state in states {
+            let energy = params.energy(state.x, state.v);
+            let omega2 = params.a() + 3.0 * params.c_eff() * state.x * state.x;
+            let unstable = |reason| Error::Unstable {
+                scheme: S::NAME,
+                dt,
+                reason,
+                time: step as f64 * dt,
+            };
+            if !energy.is_finite() {
+                return Err(unstable("the state is no longer finite"));
+            }
+            if energy > limit {
+                return Err(unstable("the energy ran away (over 1e6 times its scale)"));
+            }
+            if omega2 * dt * dt >= 4.0 {
+                return Err(unstable("the local frequency omega gives omega*dt >= 2"));
+            }
+        }
+        Ok(())
+    };
+
+    let mut done = 0;
+    while done < schedule.burn_steps {
+        let n = CHECK_EVERY.min(schedule.burn_steps - done);
+        for _ in 0..n {
+            for (state, rng) in states.iter_mut().zip(rngs.iter_mut()) {
+                scheme.step(state, gauss.sample(rng));
+            }
+        }
+        done += n;
+        check(&states, done)?;
+    }
+
+    let mut sums = [[CompensatedSum::default(); 3]; L];
+    let mut summaries = [PathSummary::default(); L];
+    let mut since_sample = 0;
+    let mut sampled = 0;
+    while sampled < schedule.sample_steps {
+        let n = CHECK_EVERY.min(schedule.sample_steps - sampled);
+        for _ in 0..n {
+            since_sample += 1;
+            let take_sample = since_sample == schedule.sample_every;
+            if take_sample {
+                since_sample = 0;
+            }
+            for k in 0..L {
+                let state = &mut states[k];
+                let step = scheme.step(state, gauss.sample(&mut rngs[k]));
+                if step.impacts > 0 {
+                    for &speed in &step.speeds[..usize::from(step.impacts.min(2))] {
+                        observer.impact(speed);
+                    }
+                    summaries[k].impacts += u64::from(step.impacts);
+                    summaries[k].sticks += u64::from(step.sticks);
+                }
+                if take_sample {
+                    let h = params.energy(state.x, state.v);
+                    sums[k][0].add(h);
+                    sums[k][1].add(state.x);
+                    sums[k][2].add(state.v * state.v);
+                    observer.sample(state, h);
+                }
+            }
+        }
+        sampled += n;
+        check(&states, done + sampled)?;
+    }
+    let samples = schedule.sample_steps / schedule.sample_every;
+    for (summary, sum) in summaries.iter_mut().zip(&sums) {
+        summary.energy_sum = sum[0].value();
+        summary.x_sum = sum[1].value();
+        summary.v2_sum = sum[2].value();
+        summary.samples = samples;
+        summary.steps = done + sampled;
+        summary.sampled_time = sampled as f64 * dt;
+    }
+    Ok(summaries)
+}

@@ -1,0 +1,48 @@
+//! Monte Carlo throughput in path-steps per second, per scheme, on one and two threads,
+//! with all histograms on (issue 3 targets: splitting >= 1.5e8 path-steps/s per core,
+//! >= 90 % parallel efficiency on two cores).
+//!
+//! Run: `cargo bench -p vibro --bench monte_carlo`
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use vibro::ensemble::{self, EnsembleSpec, Ranges, SchemeKind};
+use vibro_core::sim::Chatter;
+use vibro_core::Params;
+
+fn spec(scheme: SchemeKind) -> EnsembleSpec {
+    let params = Params::paper_default();
+    EnsembleSpec {
+        params,
+        scheme,
+        dt: 0.01,
+        chatter: Chatter::default(),
+        burn: 0.0,
+        time: 500.0,
+        sample_every: 4,
+        paths: 64,
+        path_range: (0, 64),
+        seed: 1,
+        bins: 100,
+        joint_bins: 50,
+        ranges: Ranges::automatic(&params, 8.0).unwrap(),
+    }
+}
+
+fn benches(c: &mut Criterion) {
+    let mut group = c.benchmark_group("path-steps");
+    group.sample_size(10);
+    for scheme in [SchemeKind::Splitting, SchemeKind::Euler] {
+        let spec = spec(scheme);
+        let steps = 64 * 50_000;
+        group.throughput(Throughput::Elements(steps));
+        for threads in [1, 2] {
+            group.bench_function(format!("{} on {threads} thread(s)", scheme.name()), |b| {
+                b.iter(|| ensemble::run(&spec, threads).unwrap().path_steps)
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(monte_carlo, benches);
+criterion_main!(monte_carlo);

@@ -1,0 +1,212 @@
+//! `vibro compare`: the Monte Carlo beside the averaged theory on the same bins.
+
+use crate::analytic::averaged;
+use crate::cli::{CompareArgs, SimFormat};
+use crate::ensemble::{self, Ensemble, WithError};
+use crate::error::CliError;
+use crate::output::format_number;
+use crate::simulate::{spec, threads, to_json};
+use serde_json::json;
+use vibro_core::sim::Histogram;
+use vibro_core::special::GK15;
+use vibro_core::Averaged;
+
+/// How a histogram compares with the theory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Distances {
+    /// `sum |P_mc - P_theory|` over the bins and the mass outside them (0 to 2).
+    pub l1: f64,
+    /// Hellinger distance `sqrt(1 - sum sqrt(P_mc P_theory))` (0 to 1).
+    pub hellinger: f64,
+    /// The theory's bin averages of the density.
+    pub theory_density: Vec<f64>,
+}
+
+/// The theory's probability of each bin of `hist` (one G7K15 panel per bin, whose
+/// error estimate is checked) and of the rest of the line.
+pub fn bin_probabilities<const N: usize>(
+    hist: &Histogram<N>,
+    pdf: impl Fn(f64) -> Result<f64, vibro_core::Error>,
+) -> Result<Vec<f64>, CliError> {
+    let mut out = Vec::with_capacity(hist.bins());
+    for i in 0..hist.bins() {
+        let (lo, hi) = (hist.edge(i), hist.edge(i + 1));
+        let mut f = |x: f64| pdf(x);
+        let est = GK15.panel(&mut f, lo, hi)?;
+        if est.abs_error > 1e-8 * est.value.abs().max(1e-12) {
+            // A bin too wide for one panel: split it.
+            let est = vibro_core::special::integrate(
+                &GK15,
+                &mut f,
+                lo,
+                hi,
+                vibro_core::special::Tolerance {
+                    abs: 1e-14,
+                    rel: 1e-9,
+                },
+                "a bin of the theory",
+            )?;
+            out.push(est.value);
+        } else {
+            out.push(est.value);
+        }
+    }
+    Ok(out)
+}
+
+/// L1 and Hellinger distances between a histogram and the theory's bin probabilities
+/// (`total_theory`: the theory's mass on the histogram's whole line, 1 for a density,
+/// 0.5 for the half line of a symmetric velocity density is not needed: pass 1).
+pub fn distances<const N: usize>(hist: &Histogram<N>, theory: &[f64]) -> Distances {
+    let total = hist.total().max(1) as f64;
+    let (below, above) = hist.outside();
+    let mc_out = (below + above) as f64 / total;
+    let th_in: f64 = theory.iter().sum();
+    let th_out = (1.0 - th_in).max(0.0);
+    let mut l1 = (mc_out - th_out).abs();
+    let mut affinity = (mc_out * th_out).sqrt();
+    for (count, &p) in hist.counts().iter().zip(theory) {
+        let q = *count as f64 / total;
+        l1 += (q - p).abs();
+        affinity += (q * p.max(0.0)).sqrt();
+    }
+    let width = hist.edge(1) - hist.edge(0);
+    Distances {
+        l1,
+        hellinger: (1.0 - affinity).max(0.0).sqrt(),
+        theory_density: theory.iter().map(|p| p / width).collect(),
+    }
+}
+
+/// The comparison of one run with the theory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Comparison {
+    /// Energy, displacement, velocity, in that order.
+    pub pdfs: [(&'static str, Distances); 3],
+    /// Theory's mean energy.
+    pub theory_mean_energy: f64,
+    /// Theory's impact rate.
+    pub theory_impact_rate: f64,
+}
+
+/// Compares a finished run with the averaged theory on its bins.
+pub fn compare_run(run: &Ensemble, theory: &Averaged) -> Result<Comparison, CliError> {
+    let h = &run.histograms;
+    let energy = bin_probabilities(&h.energy, |x| theory.pdf_energy(x))?;
+    let disp = bin_probabilities(&h.displacement, |x| theory.pdf_displacement(x))?;
+    let vel = bin_probabilities(&h.velocity, |x| theory.pdf_velocity(x))?;
+    let m = theory.moments()?;
+    Ok(Comparison {
+        pdfs: [
+            ("energy", distances(&h.energy, &energy)),
+            ("displacement", distances(&h.displacement, &disp)),
+            ("velocity", distances(&h.velocity, &vel)),
+        ],
+        theory_mean_energy: m.mean_energy,
+        theory_impact_rate: m.impact_rate,
+    })
+}
+
+fn in_errors(mc: WithError, theory: f64) -> Option<f64> {
+    mc.stderr
+        .filter(|se| *se > 0.0)
+        .map(|se| (mc.value - theory) / se)
+}
+
+/// Runs `vibro compare`.
+pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
+    let theory = averaged(&args.sim.model)?;
+    let spec = spec(&args.sim)?;
+    let n_threads = threads(&args.sim);
+    let run = ensemble::run(&spec, n_threads)?;
+    let cmp = compare_run(&run, &theory)?;
+    let (me, rate) = (run.mean_energy(), run.impact_rate());
+    Ok(match args.format {
+        SimFormat::Json => {
+            let mut value = to_json(&run, n_threads);
+            let mut pdfs = json!({});
+            for (name, d) in &cmp.pdfs {
+                pdfs[*name] = json!({ "l1": d.l1, "hellinger": d.hellinger, "theory_density": d.theory_density });
+            }
+            value["theory"] = json!({
+                "loss": theory.loss_model().name(),
+                "mean_energy": cmp.theory_mean_energy,
+                "impact_rate": cmp.theory_impact_rate,
+                "pdfs": pdfs,
+            });
+            value["mean_energy_diff_in_stderr"] = json!(in_errors(me, cmp.theory_mean_energy));
+            value["impact_rate_diff_in_stderr"] = json!(in_errors(rate, cmp.theory_impact_rate));
+            format!("{value}\n")
+        }
+        SimFormat::Csv => {
+            let mut out =
+                String::from("quantity,theory,monte_carlo,stderr,diff_in_stderr,l1,hellinger\n");
+            let row = |name: &str, th: f64, mc: WithError| {
+                format!(
+                    "{name},{},{},{},{},,\n",
+                    format_number(th),
+                    format_number(mc.value),
+                    mc.stderr.map(format_number).unwrap_or_default(),
+                    in_errors(mc, th).map(format_number).unwrap_or_default()
+                )
+            };
+            out.push_str(&row("mean_energy", cmp.theory_mean_energy, me));
+            out.push_str(&row("impact_rate", cmp.theory_impact_rate, rate));
+            for (name, d) in &cmp.pdfs {
+                out.push_str(&format!(
+                    "{name}_pdf,,,,,{},{}\n",
+                    format_number(d.l1),
+                    format_number(d.hellinger)
+                ));
+            }
+            out
+        }
+        SimFormat::Text => {
+            let se = |w: WithError| w.stderr.map_or("n/a".to_string(), |s| format!("{s:.2e}"));
+            let diff = |w: WithError, th: f64| {
+                in_errors(w, th).map_or("n/a".to_string(), |d| format!("{d:+.2}"))
+            };
+            let mut out = format!(
+                "averaged theory ('{}' loss) against Monte Carlo ({}, dt = {}, {} paths x {} time units, seed {})\n",
+                theory.loss_model().name(),
+                spec.scheme.name(),
+                spec.dt,
+                spec.path_range.1 - spec.path_range.0,
+                spec.time,
+                spec.seed
+            );
+            out.push_str(&format!(
+                "{:<14} {:>14} {:>14} {:>10} {:>10}\n",
+                "quantity", "theory", "monte carlo", "stderr", "diff/se"
+            ));
+            out.push_str(&format!(
+                "{:<14} {:>14.6e} {:>14.6e} {:>10} {:>10}\n",
+                "mean energy",
+                cmp.theory_mean_energy,
+                me.value,
+                se(me),
+                diff(me, cmp.theory_mean_energy)
+            ));
+            out.push_str(&format!(
+                "{:<14} {:>14.6e} {:>14.6e} {:>10} {:>10}\n",
+                "impact rate",
+                cmp.theory_impact_rate,
+                rate.value,
+                se(rate),
+                diff(rate, cmp.theory_impact_rate)
+            ));
+            out.push_str(&format!("{:<14} {:>14} {:>14}\n", "pdf", "L1", "Hellinger"));
+            for (name, d) in &cmp.pdfs {
+                out.push_str(&format!(
+                    "{:<14} {:>14.4e} {:>14.4e}\n",
+                    name, d.l1, d.hellinger
+                ));
+            }
+            out.push_str(&format!(
+                "({} path-steps in {:.2} s)\n",
+                run.path_steps, run.wall_seconds
+            ));
+            out
+        }
+    })
+}

@@ -1,0 +1,401 @@
+//! Deterministic parallel ensembles: path `i` draws from `path_rng(seed, i)` alone,
+//! histograms hold integer counts (merged in any order), and every floating
+//! reduction runs over per-path values in path order. No printed number depends on
+//! the thread count, and slices of paths merge into exactly the whole run.
+
+use crate::error::CliError;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+use std::time::{Duration, Instant};
+use vibro_core::sim::{
+    energy_scale, path_rng, run_lanes, run_path, Chatter, CompensatedSum, Euler, Histogram,
+    Histogram2, Observer, PathSummary, Schedule, Scheme, Splitting, State, Ziggurat,
+};
+use vibro_core::Params;
+
+/// Paths advanced in lockstep by one worker.
+const LANES: u64 = 4;
+
+/// Largest bin count of the one-dimensional histograms.
+pub const MAX_BINS: usize = 1000;
+/// Largest bin count per axis of the joint histogram.
+pub const MAX_JOINT_BINS: usize = 100;
+
+/// Which scheme to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SchemeKind {
+    /// BAOAB splitting with exact impacts.
+    Splitting,
+    /// Euler-Maruyama with located impacts.
+    Euler,
+}
+
+impl SchemeKind {
+    /// The name on the command line and in output.
+    pub fn name(self) -> &'static str {
+        match self {
+            SchemeKind::Splitting => "splitting",
+            SchemeKind::Euler => "euler",
+        }
+    }
+}
+
+/// Histogram ranges, fixed before the run so that every path and slice shares bins.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ranges {
+    /// Energy range `[0, energy_max)`.
+    pub energy_max: f64,
+    /// Displacement range `[0, x_max)`.
+    pub x_max: f64,
+    /// Velocity range `[-v_max, v_max)`; impact speeds on `[0, v_max)`.
+    pub v_max: f64,
+}
+
+impl Ranges {
+    /// Ranges holding all but a negligible part of the mass: up to `factor` energy
+    /// scales of the linear oscillator with the same `a, b, f, r`.
+    pub fn automatic(params: &Params, factor: f64) -> Result<Self, CliError> {
+        let h = factor * energy_scale(params)?;
+        Ok(Ranges {
+            energy_max: h,
+            x_max: params.amplitude_sq(h).sqrt(),
+            v_max: (2.0 * h).sqrt(),
+        })
+    }
+}
+
+/// Everything that defines an ensemble run (and must agree between merged slices).
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnsembleSpec {
+    /// Model parameters.
+    pub params: Params,
+    /// The scheme.
+    pub scheme: SchemeKind,
+    /// Step size.
+    pub dt: f64,
+    /// The chatter rule.
+    pub chatter: Chatter,
+    /// Burn-in time per path.
+    pub burn: f64,
+    /// Sampled time per path.
+    pub time: f64,
+    /// Sample every this many steps.
+    pub sample_every: u64,
+    /// Total paths of the study.
+    pub paths: u64,
+    /// The paths this run covers, `start..end`.
+    pub path_range: (u64, u64),
+    /// The seed.
+    pub seed: u64,
+    /// Bins of the one-dimensional histograms.
+    pub bins: usize,
+    /// Bins per axis of the joint histogram (0: none).
+    pub joint_bins: usize,
+    /// Histogram ranges.
+    pub ranges: Ranges,
+}
+
+/// The histograms a run fills.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Histograms {
+    /// Energy `H`.
+    pub energy: Histogram<MAX_BINS>,
+    /// Displacement `x`.
+    pub displacement: Histogram<MAX_BINS>,
+    /// Velocity `v`.
+    pub velocity: Histogram<MAX_BINS>,
+    /// Incoming speed at impacts.
+    pub impact_speed: Histogram<MAX_BINS>,
+    /// Joint `(x, v)`, when asked for.
+    pub joint: Option<Box<Histogram2<MAX_JOINT_BINS, MAX_JOINT_BINS>>>,
+}
+
+impl Histograms {
+    /// Empty histograms for `spec`.
+    pub fn new(spec: &EnsembleSpec) -> Result<Box<Self>, CliError> {
+        let r = spec.ranges;
+        let k = spec.bins;
+        let joint = match spec.joint_bins {
+            0 => None,
+            j => Some(Box::new(Histogram2::new(
+                0.0, r.x_max, j, -r.v_max, r.v_max, j,
+            )?)),
+        };
+        Ok(Box::new(Histograms {
+            energy: Histogram::new(0.0, r.energy_max, k)?,
+            displacement: Histogram::new(0.0, r.x_max, k)?,
+            velocity: Histogram::new(-r.v_max, r.v_max, k)?,
+            impact_speed: Histogram::new(0.0, r.v_max, k)?,
+            joint,
+        }))
+    }
+
+    /// Adds another set with the same bins.
+    pub fn merge(&mut self, other: &Self) -> Result<(), CliError> {
+        self.energy.merge(&other.energy)?;
+        self.displacement.merge(&other.displacement)?;
+        self.velocity.merge(&other.velocity)?;
+        self.impact_speed.merge(&other.impact_speed)?;
+        if let (Some(a), Some(b)) = (self.joint.as_mut(), other.joint.as_ref()) {
+            a.merge(b)?;
+        }
+        Ok(())
+    }
+}
+
+impl Observer for Histograms {
+    #[inline]
+    fn sample(&mut self, s: &State, energy: f64) {
+        self.energy.push(energy);
+        self.displacement.push(s.x);
+        self.velocity.push(s.v);
+        if let Some(joint) = self.joint.as_mut() {
+            joint.push(s.x, s.v);
+        }
+    }
+
+    #[inline]
+    fn impact(&mut self, speed: f64) {
+        self.impact_speed.push(speed);
+    }
+}
+
+/// A value with its standard error (`None` with fewer than two paths).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WithError {
+    /// The estimate.
+    pub value: f64,
+    /// Its standard error from the spread of the per-path values.
+    pub stderr: Option<f64>,
+}
+
+/// The per-path scalars of a run, in path order.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PathTable {
+    /// Index of the first path.
+    pub first: u64,
+    /// Mean sampled energy of each path.
+    pub mean_energy: Vec<f64>,
+    /// Mean sampled displacement of each path.
+    pub mean_displacement: Vec<f64>,
+    /// Mean sampled squared velocity of each path.
+    pub velocity_variance: Vec<f64>,
+    /// Impacts of each path during its sampled time.
+    pub impacts: Vec<u64>,
+    /// Sticking impacts of each path.
+    pub sticks: Vec<u64>,
+}
+
+impl PathTable {
+    /// Mean and standard error over paths, summed in path order.
+    pub fn estimate(values: impl Iterator<Item = f64> + Clone) -> WithError {
+        let n = values.clone().count();
+        let mut sum = CompensatedSum::default();
+        values.clone().for_each(|v| sum.add(v));
+        let mean = sum.value() / n as f64;
+        let stderr = (n >= 2).then(|| {
+            let mut sq = CompensatedSum::default();
+            values.for_each(|v| sq.add((v - mean) * (v - mean)));
+            (sq.value() / (n as f64 - 1.0) / n as f64).sqrt()
+        });
+        WithError {
+            value: mean,
+            stderr,
+        }
+    }
+}
+
+/// A finished ensemble (or slice of one).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ensemble {
+    /// What was run.
+    pub spec: EnsembleSpec,
+    /// The histograms over all paths run.
+    pub histograms: Box<Histograms>,
+    /// The per-path scalars.
+    pub paths: PathTable,
+    /// Steps run in all, burn-in included.
+    pub path_steps: u64,
+    /// Wall time of the run (not part of the deterministic result).
+    pub wall_seconds: f64,
+}
+
+impl Ensemble {
+    /// The mean energy with its standard error.
+    pub fn mean_energy(&self) -> WithError {
+        PathTable::estimate(self.paths.mean_energy.iter().copied())
+    }
+
+    /// The mean displacement with its standard error.
+    pub fn mean_displacement(&self) -> WithError {
+        PathTable::estimate(self.paths.mean_displacement.iter().copied())
+    }
+
+    /// The mean squared velocity with its standard error.
+    pub fn velocity_variance(&self) -> WithError {
+        PathTable::estimate(self.paths.velocity_variance.iter().copied())
+    }
+
+    /// Impacts per unit time with its standard error.
+    pub fn impact_rate(&self) -> WithError {
+        let t = self.sampled_time();
+        PathTable::estimate(self.paths.impacts.iter().map(move |&n| n as f64 / t))
+    }
+
+    /// Sticking impacts (chatter rule) per unit time with its standard error.
+    pub fn stick_rate(&self) -> WithError {
+        let t = self.sampled_time();
+        PathTable::estimate(self.paths.sticks.iter().map(move |&n| n as f64 / t))
+    }
+
+    /// Sampled time of one path.
+    pub fn sampled_time(&self) -> f64 {
+        Schedule::new(
+            self.spec.dt,
+            self.spec.burn,
+            self.spec.time,
+            self.spec.sample_every,
+        )
+        .map(|s| s.sample_steps as f64 * self.spec.dt)
+        .unwrap_or(self.spec.time)
+    }
+}
+
+/// What one worker has gathered: histograms and `(path index, summary)` rows.
+type Partial = (Box<Histograms>, Vec<(u64, PathSummary)>);
+
+/// Runs the paths of `spec.path_range` on `threads` threads.
+pub fn run(spec: &EnsembleSpec, threads: usize) -> Result<Ensemble, CliError> {
+    match spec.scheme {
+        SchemeKind::Splitting => {
+            let scheme = Splitting::new(&spec.params, spec.dt, spec.chatter)?;
+            run_with(spec, &scheme, threads)
+        }
+        SchemeKind::Euler => {
+            let scheme = Euler::new(&spec.params, spec.dt, spec.chatter)?;
+            run_with(spec, &scheme, threads)
+        }
+    }
+}
+
+fn run_with<S: Scheme + Sync>(
+    spec: &EnsembleSpec,
+    scheme: &S,
+    threads: usize,
+) -> Result<Ensemble, CliError> {
+    let schedule = Schedule::new(spec.dt, spec.burn, spec.time, spec.sample_every)?;
+    let gauss = Ziggurat::new();
+    let (start, end) = spec.path_range;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| CliError::internal(format!("cannot start {threads} threads: {e}")))?;
+    let progress = Progress::new(end - start);
+    let began = Instant::now();
+    let empty = Histograms::new(spec)?;
+    // Paths run in groups of LANES in lockstep (run_lanes); each path's numbers depend
+    // only on its own stream, so the grouping changes no result.
+    let groups = (end - start).div_ceil(LANES);
+    let outcome: Result<Partial, CliError> = pool.install(|| {
+        (0..groups)
+            .into_par_iter()
+            .try_fold(
+                || (empty.clone(), Vec::new()),
+                |(mut hist, mut rows), g| {
+                    let first = start + g * LANES;
+                    if first + LANES <= end {
+                        let mut rngs: [_; LANES as usize] =
+                            core::array::from_fn(|k| path_rng(spec.seed, first + k as u64));
+                        let summaries = run_lanes(
+                            scheme,
+                            &spec.params,
+                            &gauss,
+                            &mut rngs,
+                            &schedule,
+                            hist.as_mut(),
+                        )?;
+                        rows.extend((first..).zip(summaries));
+                    } else {
+                        for i in first..end {
+                            let mut rng = path_rng(spec.seed, i);
+                            rows.push((
+                                i,
+                                run_path(
+                                    scheme,
+                                    &spec.params,
+                                    &gauss,
+                                    &mut rng,
+                                    &schedule,
+                                    hist.as_mut(),
+                                )?,
+                            ));
+                        }
+                    }
+                    progress.advance();
+                    Ok((hist, rows))
+                },
+            )
+            .try_reduce(
+                || (empty.clone(), Vec::new()),
+                |(mut a, mut rows_a), (b, rows_b)| {
+                    a.merge(&b)?;
+                    rows_a.extend(rows_b);
+                    Ok((a, rows_a))
+                },
+            )
+    });
+    progress.finish();
+    let (histograms, mut rows) = outcome?;
+    rows.sort_by_key(|(i, _)| *i);
+    let paths = PathTable {
+        first: start,
+        mean_energy: rows.iter().map(|(_, s)| s.mean_energy()).collect(),
+        mean_displacement: rows.iter().map(|(_, s)| s.mean_displacement()).collect(),
+        velocity_variance: rows.iter().map(|(_, s)| s.velocity_variance()).collect(),
+        impacts: rows.iter().map(|(_, s)| s.impacts).collect(),
+        sticks: rows.iter().map(|(_, s)| s.sticks).collect(),
+    };
+    Ok(Ensemble {
+        spec: spec.clone(),
+        histograms,
+        path_steps: rows.iter().map(|(_, s)| s.steps).sum(),
+        paths,
+        wall_seconds: began.elapsed().as_secs_f64(),
+    })
+}
+
+/// A progress bar on stderr, drawn only when stderr is a terminal and the run has
+/// taken more than a second.
+struct Progress {
+    bar: ProgressBar,
+    began: Instant,
+}
+
+impl Progress {
+    fn new(total: u64) -> Self {
+        let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:40}] {pos}/{len} paths, eta {eta}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+        );
+        Progress {
+            bar,
+            began: Instant::now(),
+        }
+    }
+
+    fn advance(&self) {
+        self.bar.inc(LANES);
+        if self.bar.is_hidden() && self.began.elapsed() > Duration::from_secs(1) {
+            // ProgressDrawTarget::stderr draws nothing when stderr is not a terminal.
+            self.bar.set_draw_target(ProgressDrawTarget::stderr());
+        }
+    }
+
+    fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}

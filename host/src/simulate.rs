@@ -1,0 +1,432 @@
+//! `vibro simulate` and `vibro merge`: ensembles as JSON or CSV, and slices merged
+//! back into the whole run.
+
+use crate::cli::{parse_range, MergeArgs, SchemeArg, SimArgs, SimFormat, SimulateArgs};
+use crate::ensemble::{
+    self, Ensemble, EnsembleSpec, Histograms, PathTable, Ranges, SchemeKind, WithError, MAX_BINS,
+    MAX_JOINT_BINS,
+};
+use crate::error::CliError;
+use crate::output::{format_number, params_json_of};
+use serde_json::{json, Value};
+use vibro_core::sim::{Chatter, Histogram, Histogram2};
+use vibro_core::Params;
+
+/// Validates the Monte Carlo flags into a run specification.
+pub fn spec(args: &SimArgs) -> Result<EnsembleSpec, CliError> {
+    let params = args.model.params()?;
+    if args.paths == 0 {
+        return Err(CliError::usage("--paths must be at least 1"));
+    }
+    if args.bins == 0 || args.bins > MAX_BINS {
+        return Err(CliError::usage(format!(
+            "--bins must lie in [1, {MAX_BINS}]"
+        )));
+    }
+    if args.joint_bins > MAX_JOINT_BINS {
+        return Err(CliError::usage(format!(
+            "--joint-bins must lie in [0, {MAX_JOINT_BINS}]"
+        )));
+    }
+    if !(args.range.is_finite() && args.range > 0.0 && args.range <= 1e6) {
+        return Err(CliError::usage("--range must lie in (0, 1e6]"));
+    }
+    if args.threads == Some(0) || args.threads.is_some_and(|t| t > 1024) {
+        return Err(CliError::usage("--threads must lie in [1, 1024]"));
+    }
+    let path_range = match &args.path_range {
+        Some(text) => parse_range(text, args.paths)?,
+        None => (0, args.paths),
+    };
+    let spec = EnsembleSpec {
+        params,
+        scheme: match args.scheme {
+            SchemeArg::Splitting => SchemeKind::Splitting,
+            SchemeArg::Euler => SchemeKind::Euler,
+        },
+        dt: args.dt,
+        chatter: Chatter { factor: args.stick },
+        burn: args.burn,
+        time: args.time,
+        sample_every: args.sample_every,
+        paths: args.paths,
+        path_range,
+        seed: args.seed,
+        bins: args.bins,
+        joint_bins: args.joint_bins,
+        ranges: Ranges::automatic(&params, args.range)?,
+    };
+    // Validate the schedule and scheme now, before any thread starts.
+    vibro_core::sim::Schedule::new(spec.dt, spec.burn, spec.time, spec.sample_every)?;
+    vibro_core::sim::Splitting::new(&params, spec.dt, spec.chatter)?;
+    Ok(spec)
+}
+
+/// The thread count: the flag, or every core.
+pub fn threads(args: &SimArgs) -> usize {
+    args.threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
+/// Runs `vibro simulate`.
+pub fn simulate(args: &SimulateArgs) -> Result<String, CliError> {
+    let spec = spec(&args.sim)?;
+    let run = ensemble::run(&spec, threads(&args.sim))?;
+    render(&run, args.format, threads(&args.sim))
+}
+
+fn render(run: &Ensemble, format: SimFormat, threads: usize) -> Result<String, CliError> {
+    let value = to_json(run, threads);
+    check_finite(&value)?;
+    Ok(match format {
+        SimFormat::Json | SimFormat::Text => format!("{value}\n"),
+        SimFormat::Csv => to_csv(run),
+    })
+}
+
+fn with_error(w: WithError) -> Value {
+    json!({ "value": w.value, "stderr": w.stderr })
+}
+
+fn histogram_json<const N: usize>(h: &Histogram<N>) -> Value {
+    let edges: Vec<f64> = (0..=h.bins()).map(|i| h.edge(i)).collect();
+    let density: Vec<f64> = (0..h.bins()).map(|i| h.density(i)).collect();
+    let (below, above) = h.outside();
+    json!({ "edges": edges, "density": density, "counts": h.counts(), "below": below, "above": above })
+}
+
+/// The JSON of a run: the public contract of issue 3 plus what `merge` needs.
+pub fn to_json(run: &Ensemble, threads: usize) -> Value {
+    let s = &run.spec;
+    let h = &run.histograms;
+    let mut histograms = json!({
+        "energy": histogram_json(&h.energy),
+        "displacement": histogram_json(&h.displacement),
+        "velocity": histogram_json(&h.velocity),
+        "impact_speed": histogram_json(&h.impact_speed),
+    });
+    if let Some(j) = &h.joint {
+        let (bx, by) = j.shape();
+        let x_edges: Vec<f64> = (0..=bx).map(|i| j.edges(i, 0).0).collect();
+        let v_edges: Vec<f64> = (0..=by).map(|k| j.edges(0, k).1).collect();
+        let density: Vec<Vec<f64>> = (0..bx)
+            .map(|i| (0..by).map(|k| j.density(i, k)).collect())
+            .collect();
+        let counts: Vec<Vec<u64>> = (0..bx)
+            .map(|i| (0..by).map(|k| j.count(i, k)).collect())
+            .collect();
+        histograms["joint"] = json!({
+            "x_edges": x_edges, "v_edges": v_edges, "density": density, "counts": counts, "outside": j.outside(),
+        });
+    }
+    json!({
+        "params": params_json_of(&s.params),
+        "sim": {
+            "scheme": s.scheme.name(),
+            "dt": s.dt,
+            "paths": s.paths,
+            "path_range": [s.path_range.0, s.path_range.1],
+            "burn": s.burn,
+            "time": s.time,
+            "seed": s.seed,
+            "threads": threads,
+            "bins": s.bins,
+            "joint_bins": s.joint_bins,
+            "sample_every": s.sample_every,
+            "stick": s.chatter.factor,
+            "ranges": { "energy_max": s.ranges.energy_max, "x_max": s.ranges.x_max, "v_max": s.ranges.v_max },
+            "version": env!("CARGO_PKG_VERSION"),
+        },
+        "mean_energy": with_error(run.mean_energy()),
+        "impact_rate": with_error(run.impact_rate()),
+        "mean_displacement": with_error(run.mean_displacement()),
+        "velocity_variance": with_error(run.velocity_variance()),
+        "stick_rate": with_error(run.stick_rate()),
+        "histograms": histograms,
+        "paths": {
+            "first": run.paths.first,
+            "mean_energy": run.paths.mean_energy,
+            "mean_displacement": run.paths.mean_displacement,
+            "velocity_variance": run.paths.velocity_variance,
+            "impacts": run.paths.impacts,
+            "sticks": run.paths.sticks,
+        },
+        "path_steps": run.path_steps,
+        "wall_seconds": run.wall_seconds,
+    })
+}
+
+fn to_csv(run: &Ensemble) -> String {
+    let mut out = String::from("section,lo,hi,value,stderr\n");
+    let scalar = |name: &str, w: WithError| {
+        let se = w.stderr.map(format_number).unwrap_or_default();
+        format!("{name},,,{},{se}\n", format_number(w.value))
+    };
+    out.push_str(&scalar("mean_energy", run.mean_energy()));
+    out.push_str(&scalar("impact_rate", run.impact_rate()));
+    out.push_str(&scalar("mean_displacement", run.mean_displacement()));
+    out.push_str(&scalar("velocity_variance", run.velocity_variance()));
+    out.push_str(&scalar("stick_rate", run.stick_rate()));
+    let h = &run.histograms;
+    for (name, hist) in [
+        ("energy", &h.energy),
+        ("displacement", &h.displacement),
+        ("velocity", &h.velocity),
+        ("impact_speed", &h.impact_speed),
+    ] {
+        for i in 0..hist.bins() {
+            out.push_str(&format!(
+                "{name},{},{},{},\n",
+                format_number(hist.edge(i)),
+                format_number(hist.edge(i + 1)),
+                format_number(hist.density(i))
+            ));
+        }
+    }
+    out
+}
+
+fn check_finite(value: &Value) -> Result<(), CliError> {
+    fn walk(v: &Value) -> bool {
+        match v {
+            Value::Number(n) => n.as_f64().is_some_and(f64::is_finite),
+            Value::Array(a) => a.iter().all(walk),
+            Value::Object(o) => o.values().all(walk),
+            _ => true,
+        }
+    }
+    if walk(value) {
+        Ok(())
+    } else {
+        Err(CliError::internal(
+            "internal error: a result is not finite; please report these flags",
+        ))
+    }
+}
+
+// ---- reading results back, for merge ----
+
+fn field<'a>(v: &'a Value, path: &[&str], file: &str) -> Result<&'a Value, CliError> {
+    let mut cur = v;
+    for key in path {
+        cur = cur.get(key).ok_or_else(|| {
+            CliError::usage(format!(
+                "{file}: missing '{}'; is it the JSON of vibro simulate?",
+                path.join(".")
+            ))
+        })?;
+    }
+    Ok(cur)
+}
+
+fn num(v: &Value, path: &[&str], file: &str) -> Result<f64, CliError> {
+    field(v, path, file)?
+        .as_f64()
+        .ok_or_else(|| CliError::usage(format!("{file}: '{}' is not a number", path.join("."))))
+}
+
+fn int(v: &Value, path: &[&str], file: &str) -> Result<u64, CliError> {
+    field(v, path, file)?.as_u64().ok_or_else(|| {
+        CliError::usage(format!(
+            "{file}: '{}' is not a whole number",
+            path.join(".")
+        ))
+    })
+}
+
+fn ints(v: &Value, file: &str, what: &str) -> Result<Vec<u64>, CliError> {
+    v.as_array()
+        .ok_or_else(|| CliError::usage(format!("{file}: '{what}' is not an array")))?
+        .iter()
+        .map(|x| {
+            x.as_u64()
+                .ok_or_else(|| CliError::usage(format!("{file}: '{what}' holds a non-integer")))
+        })
+        .collect()
+}
+
+fn floats(v: &Value, file: &str, what: &str) -> Result<Vec<f64>, CliError> {
+    v.as_array()
+        .ok_or_else(|| CliError::usage(format!("{file}: '{what}' is not an array")))?
+        .iter()
+        .map(|x| {
+            x.as_f64()
+                .ok_or_else(|| CliError::usage(format!("{file}: '{what}' holds a non-number")))
+        })
+        .collect()
+}
+
+/// Reads a run back from its JSON.
+pub fn from_json(v: &Value, file: &str) -> Result<(Ensemble, u64), CliError> {
+    let p = |k: &str| num(v, &["params", k], file);
+    let params = Params::new(p("a")?, p("b")?, p("c")?, p("f")?, p("r")?, p("eps")?)?;
+    let scheme = match field(v, &["sim", "scheme"], file)?.as_str() {
+        Some("splitting") => SchemeKind::Splitting,
+        Some("euler") => SchemeKind::Euler,
+        _ => return Err(CliError::usage(format!("{file}: unknown sim.scheme"))),
+    };
+    let range = field(v, &["sim", "path_range"], file)?;
+    let path_range = (
+        range
+            .get(0)
+            .and_then(Value::as_u64)
+            .ok_or_else(|| CliError::usage(format!("{file}: bad sim.path_range")))?,
+        range
+            .get(1)
+            .and_then(Value::as_u64)
+            .ok_or_else(|| CliError::usage(format!("{file}: bad sim.path_range")))?,
+    );
+    let spec = EnsembleSpec {
+        params,
+        scheme,
+        dt: num(v, &["sim", "dt"], file)?,
+        chatter: Chatter {
+            factor: num(v, &["sim", "stick"], file)?,
+        },
+        burn: num(v, &["sim", "burn"], file)?,
+        time: num(v, &["sim", "time"], file)?,
+        sample_every: int(v, &["sim", "sample_every"], file)?,
+        paths: int(v, &["sim", "paths"], file)?,
+        path_range,
+        seed: int(v, &["sim", "seed"], file)?,
+        bins: int(v, &["sim", "bins"], file)? as usize,
+        joint_bins: int(v, &["sim", "joint_bins"], file)? as usize,
+        ranges: Ranges {
+            energy_max: num(v, &["sim", "ranges", "energy_max"], file)?,
+            x_max: num(v, &["sim", "ranges", "x_max"], file)?,
+            v_max: num(v, &["sim", "ranges", "v_max"], file)?,
+        },
+    };
+    let hist = |name: &str, lo: f64, hi: f64| -> Result<Histogram<MAX_BINS>, CliError> {
+        let h = field(v, &["histograms", name], file)?;
+        let counts = ints(field(h, &["counts"], file)?, file, "counts")?;
+        Ok(Histogram::from_counts(
+            lo,
+            hi,
+            &counts,
+            int(h, &["below"], file)?,
+            int(h, &["above"], file)?,
+        )?)
+    };
+    let r = spec.ranges;
+    let joint = match v.get("histograms").and_then(|h| h.get("joint")) {
+        None => None,
+        Some(j) => {
+            let rows: Vec<Vec<u64>> = field(j, &["counts"], file)?
+                .as_array()
+                .ok_or_else(|| CliError::usage(format!("{file}: bad joint counts")))?
+                .iter()
+                .map(|row| ints(row, file, "joint counts"))
+                .collect::<Result<_, _>>()?;
+            let by = rows.first().map_or(0, Vec::len);
+            let outside = int(j, &["outside"], file)?;
+            Some(Box::new(Histogram2::from_counts(
+                0.0,
+                r.x_max,
+                -r.v_max,
+                r.v_max,
+                rows.iter().map(Vec::as_slice),
+                by,
+                outside,
+            )?))
+        }
+    };
+    let histograms = Box::new(Histograms {
+        energy: hist("energy", 0.0, r.energy_max)?,
+        displacement: hist("displacement", 0.0, r.x_max)?,
+        velocity: hist("velocity", -r.v_max, r.v_max)?,
+        impact_speed: hist("impact_speed", 0.0, r.v_max)?,
+        joint,
+    });
+    let paths = PathTable {
+        first: int(v, &["paths", "first"], file)?,
+        mean_energy: floats(
+            field(v, &["paths", "mean_energy"], file)?,
+            file,
+            "paths.mean_energy",
+        )?,
+        mean_displacement: floats(
+            field(v, &["paths", "mean_displacement"], file)?,
+            file,
+            "paths.mean_displacement",
+        )?,
+        velocity_variance: floats(
+            field(v, &["paths", "velocity_variance"], file)?,
+            file,
+            "paths.velocity_variance",
+        )?,
+        impacts: ints(
+            field(v, &["paths", "impacts"], file)?,
+            file,
+            "paths.impacts",
+        )?,
+        sticks: ints(field(v, &["paths", "sticks"], file)?, file, "paths.sticks")?,
+    };
+    let n = path_range.1.saturating_sub(path_range.0) as usize;
+    if paths.mean_energy.len() != n
+        || paths.mean_displacement.len() != n
+        || paths.velocity_variance.len() != n
+        || paths.impacts.len() != n
+        || paths.sticks.len() != n
+        || paths.first != path_range.0
+    {
+        return Err(CliError::usage(format!(
+            "{file}: the per-path arrays do not match sim.path_range"
+        )));
+    }
+    let threads = int(v, &["sim", "threads"], file)?;
+    Ok((
+        Ensemble {
+            spec,
+            histograms,
+            paths,
+            path_steps: int(v, &["path_steps"], file)?,
+            wall_seconds: num(v, &["wall_seconds"], file)?,
+        },
+        threads,
+    ))
+}
+
+/// Runs `vibro merge`.
+pub fn merge(args: &MergeArgs) -> Result<String, CliError> {
+    let mut runs = Vec::new();
+    for path in &args.files {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| CliError::usage(format!("{name}: cannot read: {e}")))?;
+        let value: Value = serde_json::from_str(&text)
+            .map_err(|e| CliError::usage(format!("{name}: not JSON: {e}")))?;
+        runs.push((name.clone(), from_json(&value, &name)?));
+    }
+    runs.sort_by_key(|(_, (run, _))| run.spec.path_range.0);
+    let (first_name, (mut merged, threads)) = runs.remove(0);
+    let mut key = merged.spec.clone();
+    for (name, (run, _)) in runs {
+        key.path_range = run.spec.path_range;
+        if run.spec != key {
+            return Err(CliError::usage(format!("{name}: its model or run flags differ from {first_name}'s; only --path-range may differ")));
+        }
+        if run.spec.path_range.0 != merged.spec.path_range.1 {
+            return Err(CliError::usage(format!(
+                "{name}: paths {}..{} do not continue {}..{}; slices must tile the paths without gaps or overlap",
+                run.spec.path_range.0, run.spec.path_range.1, merged.spec.path_range.0, merged.spec.path_range.1
+            )));
+        }
+        merged.histograms.merge(&run.histograms)?;
+        merged.paths.mean_energy.extend(run.paths.mean_energy);
+        merged
+            .paths
+            .mean_displacement
+            .extend(run.paths.mean_displacement);
+        merged
+            .paths
+            .velocity_variance
+            .extend(run.paths.velocity_variance);
+        merged.paths.impacts.extend(run.paths.impacts);
+        merged.paths.sticks.extend(run.paths.sticks);
+        merged.path_steps += run.path_steps;
+        merged.wall_seconds += run.wall_seconds;
+        merged.spec.path_range.1 = run.spec.path_range.1;
+    }
+    render(&merged, SimFormat::Json, threads as usize)
+}

@@ -1,0 +1,139 @@
+//! Determinism of `vibro simulate` across thread counts and slices merged by `vibro merge`.
+
+use serde_json::Value;
+use std::process::Command;
+
+fn vibro(args: &[&str]) -> (Option<i32>, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_vibro"))
+        .args(args)
+        .output()
+        .expect("vibro runs");
+    (
+        out.status.code(),
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+    )
+}
+
+/// The result without what may differ between equivalent runs.
+fn result(text: &str) -> Value {
+    let mut v: Value = serde_json::from_str(text).expect("JSON");
+    v.as_object_mut().unwrap().remove("wall_seconds");
+    v["sim"].as_object_mut().unwrap().remove("threads");
+    v
+}
+
+const RUN: [&str; 14] = [
+    "simulate",
+    "--paths",
+    "10",
+    "--time",
+    "60",
+    "--burn",
+    "10",
+    "--dt",
+    "0.02",
+    "--r",
+    "0.7",
+    "--seed",
+    "42",
+    "--joint-bins=8",
+];
+
+#[test]
+fn thread_count_changes_no_printed_number() {
+    let mut outputs = Vec::new();
+    for threads in ["1", "2", "4"] {
+        let mut args = RUN.to_vec();
+        args.extend(["--threads", threads]);
+        let (code, out, err) = vibro(&args);
+        assert_eq!(code, Some(0), "{err}");
+        outputs.push(result(&out));
+    }
+    assert_eq!(outputs[0], outputs[1]);
+    assert_eq!(outputs[0], outputs[2]);
+    let v = &outputs[0];
+    for key in [
+        "params",
+        "sim",
+        "mean_energy",
+        "impact_rate",
+        "histograms",
+        "path_steps",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    for h in ["energy", "displacement", "velocity"] {
+        let hist = &v["histograms"][h];
+        assert_eq!(
+            hist["edges"].as_array().unwrap().len(),
+            hist["density"].as_array().unwrap().len() + 1
+        );
+    }
+    assert!(v["mean_energy"]["stderr"].as_f64().unwrap() > 0.0);
+    // 10 paths x (10 + 60) / 0.02 steps.
+    assert_eq!(v["path_steps"].as_u64(), Some(10 * 3500));
+}
+
+#[test]
+fn slices_merge_into_exactly_the_whole_run() {
+    let dir = std::env::temp_dir().join(format!("vibro-merge-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut files = Vec::new();
+    for (i, range) in ["7..10", "0..3", "3..7"].iter().enumerate() {
+        let mut args = RUN.to_vec();
+        args.extend(["--path-range", range, "--threads", "1"]);
+        let (code, out, err) = vibro(&args);
+        assert_eq!(code, Some(0), "{err}");
+        let file = dir.join(format!("slice{i}.json"));
+        std::fs::write(&file, out).unwrap();
+        files.push(file.display().to_string());
+    }
+    let mut args = vec!["merge"];
+    args.extend(files.iter().map(String::as_str));
+    let (code, merged, err) = vibro(&args);
+    assert_eq!(code, Some(0), "{err}");
+    let (_, whole, _) = vibro(&RUN);
+    assert_eq!(result(&merged), result(&whole));
+    // Overlapping or gapped slices are refused.
+    let (code, _, err) = vibro(&["merge", &files[0], &files[1]]);
+    assert_eq!(code, Some(2));
+    assert!(err.contains("do not continue"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn simulate_rejects_bad_input_with_status_2() {
+    for (args, needle) in [
+        (vec!["simulate", "--paths", "0"], "--paths"),
+        (vec!["simulate", "--dt", "0"], "--dt"),
+        (vec!["simulate", "--dt", "nan"], "--dt"),
+        (vec!["simulate", "--time", "-1"], "--time"),
+        (vec!["simulate", "--bins", "0"], "--bins"),
+        (vec!["simulate", "--bins", "100000"], "--bins"),
+        (vec!["simulate", "--threads", "0"], "--threads"),
+        (vec!["simulate", "--path-range", "5..2"], "--path-range"),
+        (vec!["simulate", "--path-range", "0..999"], "--path-range"),
+        (vec!["simulate", "--scheme", "rk4"], "--scheme"),
+        (vec!["simulate", "--r", "1", "--b", "0"], "stationary"),
+        (vec!["merge", "/nonexistent/file.json"], "cannot read"),
+    ] {
+        let (code, out, err) = vibro(&args);
+        assert_eq!(code, Some(2), "{args:?}: {err}");
+        assert!(
+            out.is_empty() && err.trim_end().lines().count() == 1,
+            "{args:?}: {err}"
+        );
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+    // Euler beyond its stability limit: a clear error naming scheme and step, no NaN.
+    let (code, out, err) = vibro(&[
+        "simulate", "--scheme", "euler", "--dt", "0.2", "--r", "1", "--paths", "2", "--time",
+        "100000",
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        out.is_empty() && err.contains("euler") && err.contains("0.2"),
+        "{err}"
+    );
+}

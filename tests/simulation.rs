@@ -1,0 +1,268 @@
+//! The Monte Carlo against exact results, with stated standard errors and fixed seeds.
+
+use vibro::ensemble::{self, EnsembleSpec, Ranges, SchemeKind, WithError};
+use vibro_core::sim::{path_rng, run_path, Chatter, Euler, Schedule, Splitting, Ziggurat};
+use vibro_core::{Error, Params};
+use vibro_suite::read_table;
+
+const GIBBS: &str = include_str!("reference/gibbs.txt");
+
+/// Standard normal tail `P(|Z| > t)`.
+fn two_sided_tail(t: f64) -> f64 {
+    // erfc by its continued fraction is overkill here: integrate the density.
+    let n = 200_000;
+    let end = 12.0;
+    let h = (end - t) / n as f64;
+    let f = |x: f64| (-0.5 * x * x).exp() / (2.0 * std::f64::consts::PI).sqrt();
+    // Simpson's rule, error far below the test's standard errors.
+    let mut s = f(t) + f(end);
+    for i in 1..n {
+        s += f(t + h * i as f64) * if i % 2 == 1 { 4.0 } else { 2.0 };
+    }
+    2.0 * s * h / 3.0
+}
+
+#[test]
+fn ziggurat_moments_and_tails_within_four_standard_errors() {
+    let gauss = Ziggurat::new();
+    let mut rng = path_rng(2026, 0);
+    let n = 4_000_000usize;
+    let (mut m1, mut m2, mut m4) = (0.0, 0.0, 0.0);
+    let thresholds = [1.0, 2.0, 3.654_152_885_361_009, 4.5];
+    let mut beyond = [0usize; 4];
+    for _ in 0..n {
+        let z = gauss.sample(&mut rng);
+        m1 += z;
+        m2 += z * z;
+        m4 += z * z * z * z;
+        for (count, t) in beyond.iter_mut().zip(thresholds) {
+            *count += usize::from(z.abs() > t);
+        }
+    }
+    let nf = n as f64;
+    let (m1, m2, m4) = (m1 / nf, m2 / nf, m4 / nf);
+    // Standard errors of the sample moments of N(0,1): sqrt(1/n), sqrt(2/n), sqrt(96/n).
+    assert!(m1.abs() < 4.0 * (1.0 / nf).sqrt(), "mean {m1}");
+    assert!((m2 - 1.0).abs() < 4.0 * (2.0 / nf).sqrt(), "variance {m2}");
+    assert!(
+        (m4 - 3.0).abs() < 4.0 * (96.0 / nf).sqrt(),
+        "fourth moment {m4}"
+    );
+    for (count, t) in beyond.iter().zip(thresholds) {
+        let p = two_sided_tail(t);
+        let se = (p * (1.0 - p) / nf).sqrt();
+        let got = *count as f64 / nf;
+        assert!(
+            (got - p).abs() < 4.0 * se,
+            "P(|Z| > {t}) = {got} vs {p} (se {se})"
+        );
+    }
+}
+
+fn spec(
+    params: Params,
+    scheme: SchemeKind,
+    dt: f64,
+    paths: u64,
+    burn: f64,
+    time: f64,
+    seed: u64,
+) -> EnsembleSpec {
+    EnsembleSpec {
+        params,
+        scheme,
+        dt,
+        chatter: Chatter::default(),
+        burn,
+        time,
+        sample_every: 2,
+        paths,
+        path_range: (0, paths),
+        seed,
+        bins: 50,
+        joint_bins: 0,
+        ranges: Ranges::automatic(&params, 8.0).unwrap(),
+    }
+}
+
+fn se(w: WithError) -> f64 {
+    w.stderr.expect("several paths give a standard error")
+}
+
+#[test]
+fn elastic_monte_carlo_matches_the_gibbs_law_within_errors_plus_step_bias() {
+    // The last row of gibbs.txt relaxes fast (b_e = 0.25): exact E[H], E[x2^2], rate.
+    let row = read_table(GIBBS).pop().unwrap();
+    let (a, b, c, f) = (row[0], row[1], row[2], row[3]);
+    assert_eq!((a, b, c, f), (1.0, 0.25, 0.5, 0.6));
+    let (mean_h, mean_x, var_v, rate) = (row[5], row[6], row[7], row[8]);
+    let params = Params::new(a, b, c, f, 1.0, 1.0).unwrap();
+    let coarse = ensemble::run(
+        &spec(params, SchemeKind::Splitting, 0.1, 256, 40.0, 400.0, 11),
+        2,
+    )
+    .unwrap();
+    let fine = ensemble::run(
+        &spec(params, SchemeKind::Splitting, 0.05, 256, 40.0, 400.0, 12),
+        2,
+    )
+    .unwrap();
+    for (name, exact, pick) in [
+        (
+            "E[H]",
+            mean_h,
+            ensemble::Ensemble::mean_energy as fn(&ensemble::Ensemble) -> WithError,
+        ),
+        ("E[x1]", mean_x, ensemble::Ensemble::mean_displacement),
+        ("E[x2^2]", var_v, ensemble::Ensemble::velocity_variance),
+        ("impact rate", rate, ensemble::Ensemble::impact_rate),
+    ] {
+        let (c, f) = (pick(&coarse), pick(&fine));
+        // Weak order 2: bias(h) = 4 bias(h/2), so the fine run's bias is about
+        // (coarse - fine) / 3, measured here with its own noise.
+        let bias = (c.value - f.value).abs() / 3.0;
+        let allowed = 4.0 * se(f) + bias;
+        println!(
+            "{name}: fine {} +- {} coarse {} exact {exact} (bias estimate {bias:e})",
+            f.value,
+            se(f),
+            c.value
+        );
+        assert!(
+            (f.value - exact).abs() <= allowed,
+            "{name}: {} vs exact {exact}, allowed {allowed}",
+            f.value
+        );
+        assert!(
+            se(f) < 0.01 * exact,
+            "{name}: the test resolves 1% ({})",
+            se(f)
+        );
+    }
+}
+
+#[test]
+fn hard_parameter_sets_run_finite_and_stable() {
+    for (name, params) in [
+        ("c = 0", Params::new(1.0, 1.0, 0.0, 1.0, 0.9, 0.01).unwrap()),
+        ("b = 0", Params::new(1.0, 0.0, 1.0, 1.0, 0.8, 0.01).unwrap()),
+        (
+            "r = 0.05",
+            Params::new(1.0, 1.0, 1.0, 1.0, 0.05, 0.01).unwrap(),
+        ),
+        (
+            "r = 0.01",
+            Params::new(1.0, 1.0, 1.0, 1.0, 0.01, 0.1).unwrap(),
+        ),
+    ] {
+        for scheme in [SchemeKind::Splitting, SchemeKind::Euler] {
+            let dt = if scheme == SchemeKind::Euler {
+                0.002
+            } else {
+                0.01
+            };
+            let run = ensemble::run(&spec(params, scheme, dt, 8, 50.0, 200.0, 3), 2).unwrap();
+            for w in [
+                run.mean_energy(),
+                run.impact_rate(),
+                run.velocity_variance(),
+                run.mean_displacement(),
+            ] {
+                assert!(
+                    w.value.is_finite() && w.value >= 0.0 && se(w).is_finite(),
+                    "{name} {scheme:?}: {w:?}"
+                );
+            }
+            assert!(
+                run.mean_energy().value > 0.0,
+                "{name}: the noise keeps it moving"
+            );
+        }
+    }
+}
+
+#[test]
+fn chatter_rule_threshold_does_not_matter_at_small_steps() {
+    // r = 0.05 < r_c: inelastic collapse at the stop. The resting rule's threshold
+    // (a fraction of one step's velocity increment) must not move the statistics.
+    let params = Params::new(1.0, 1.0, 1.0, 1.0, 0.05, 0.1).unwrap();
+    let mut runs = Vec::new();
+    for factor in [0.02, 1.0] {
+        let mut s = spec(params, SchemeKind::Splitting, 0.002, 64, 20.0, 200.0, 5);
+        s.chatter = Chatter { factor };
+        runs.push(ensemble::run(&s, 2).unwrap());
+    }
+    for pick in [
+        ensemble::Ensemble::mean_energy as fn(&ensemble::Ensemble) -> WithError,
+        ensemble::Ensemble::mean_displacement,
+    ] {
+        let (a, b) = (pick(&runs[0]), pick(&runs[1]));
+        let combined = (se(a).powi(2) + se(b).powi(2)).sqrt();
+        assert!((a.value - b.value).abs() < 4.0 * combined, "{a:?} vs {b:?}");
+    }
+    assert!(
+        runs[1].stick_rate().value > runs[0].stick_rate().value,
+        "a higher threshold sticks more often"
+    );
+}
+
+#[test]
+fn unstable_steps_are_typed_errors_found_early() {
+    // Euler on a lightly damped oscillator: energy grows once h > b / omega^2.
+    let params = Params::new(1.0, 0.01, 0.0, 0.1, 1.0, 1.0).unwrap();
+    let gauss = Ziggurat::new();
+    let schedule = Schedule::new(0.2, 0.0, 1e6, 1).unwrap();
+    let euler = Euler::new(&params, 0.2, Chatter::default()).unwrap();
+    let err = run_path(
+        &euler,
+        &params,
+        &gauss,
+        &mut path_rng(1, 0),
+        &schedule,
+        &mut (),
+    )
+    .unwrap_err();
+    match err {
+        Error::Unstable {
+            scheme, dt, time, ..
+        } => {
+            assert_eq!((scheme, dt), ("euler", 0.2));
+            assert!(time < 1e4, "found after {time} of 1e6 time units");
+        }
+        other => panic!("expected Unstable, got {other:?}"),
+    }
+    // Splitting beyond omega h = 2.
+    let splitting = Splitting::new(&params, 2.5, Chatter::default()).unwrap();
+    let schedule = Schedule::new(2.5, 0.0, 1e4, 1).unwrap();
+    let err = run_path(
+        &splitting,
+        &params,
+        &gauss,
+        &mut path_rng(1, 0),
+        &schedule,
+        &mut (),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            Error::Unstable {
+                scheme: "splitting",
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+    assert!(matches!(
+        Splitting::new(&params, f64::NAN, Chatter::default()),
+        Err(Error::NonFinite { param: "dt" })
+    ));
+    assert!(matches!(
+        Euler::new(&params, 0.0, Chatter::default()),
+        Err(Error::OutOfRange { param: "dt", .. })
+    ));
+    assert!(matches!(
+        Schedule::new(0.01, -1.0, 10.0, 1),
+        Err(Error::OutOfRange { param: "burn", .. })
+    ));
+}
