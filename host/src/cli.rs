@@ -46,6 +46,11 @@ pub enum Command {
         after_help = "Examples:\n  vibro simulate --paths 1000 --path-range 0..500 > a.json\n  vibro simulate --paths 1000 --path-range 500..1000 > b.json\n  vibro merge a.json b.json > all.json"
     )]
     Merge(MergeArgs),
+    /// The paper's Figures 1-4: theory lines, Monte Carlo markers with error bars, as SVG and JSON.
+    #[command(
+        after_help = "Examples:\n  vibro figure all\n  vibro figure fig2a --out figures\n  vibro figure all --quick --out /tmp/figs\n\nall also writes summary.md: per curve the L1 and Hellinger distances and the mean-energy difference in standard errors."
+    )]
+    Figure(FigureArgs),
 }
 
 /// The model flags shared by every command. Defaults: the paper's Figs 2(a)/3(a).
@@ -330,4 +335,55 @@ pub fn parse_range(text: &str, paths: u64) -> Result<(u64, u64), CliError> {
         return Err(bad());
     }
     Ok((start, end))
+}
+
+/// Which figure panel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FigureName {
+    /// p(H) for several r and f.
+    Fig1,
+    /// p_X1, f = 1, several r.
+    Fig2a,
+    /// p_X1, r = 0.99, several f.
+    Fig2b,
+    /// p_X2, f = 1, several r.
+    Fig3a,
+    /// p_X2, r = 0.99, several f.
+    Fig3b,
+    /// p(H) at eps = 0.1, small r.
+    Fig4a,
+    /// The joint density at eps = 0.1, theory beside Monte Carlo.
+    Fig4b,
+    /// Every panel and summary.md.
+    All,
+}
+
+impl FigureName {
+    /// The file stem of the panel.
+    pub fn file_name(self) -> &'static str {
+        match self {
+            FigureName::Fig1 => "fig1",
+            FigureName::Fig2a => "fig2a",
+            FigureName::Fig2b => "fig2b",
+            FigureName::Fig3a => "fig3a",
+            FigureName::Fig3b => "fig3b",
+            FigureName::Fig4a => "fig4a",
+            FigureName::Fig4b => "fig4b",
+            FigureName::All => "all",
+        }
+    }
+}
+
+/// `vibro figure`.
+#[derive(Debug, Args)]
+pub struct FigureArgs {
+    /// The panel, or all of them.
+    #[arg(value_enum)]
+    pub name: FigureName,
+    /// Output directory.
+    #[arg(long, default_value = "figures")]
+    pub out: std::path::PathBuf,
+    /// A tenth of the Monte Carlo budget (about 3 % error in the peak bins instead of 1 %).
+    #[arg(long)]
+    pub quick: bool,
 }

@@ -6,6 +6,7 @@ pub mod cli;
 pub mod compare;
 pub mod ensemble;
 pub mod error;
+pub mod figure;
 pub mod output;
 pub mod simulate;
 
@@ -24,5 +25,6 @@ pub fn run(cli: &Cli) -> Result<String, CliError> {
         Command::Simulate(args) => simulate::simulate(args),
         Command::Compare(args) => compare::compare(args),
         Command::Merge(args) => simulate::merge(args),
+        Command::Figure(args) => figure::figure(args),
     }
 }

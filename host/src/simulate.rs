@@ -64,8 +64,12 @@ pub fn spec(args: &SimArgs) -> Result<EnsembleSpec, CliError> {
 
 /// The thread count: the flag, or every core.
 pub fn threads(args: &SimArgs) -> usize {
-    args.threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+    args.threads.unwrap_or_else(threads_default)
+}
+
+/// Every core of the machine.
+pub fn threads_default() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
 /// Runs `vibro simulate`.

@@ -1,0 +1,729 @@
+//! `vibro figure`: the paper's Figures 1-4, theory as lines and Monte Carlo as markers
+//! with error bars, written as SVG (plotters) with a JSON data file per panel.
+//!
+//! Settings (physics notes, section 1): Figs 1-3 `a = b = c = 1`, `eps = 0.01`;
+//! Fig. 4 `a = 1`, `eps = 0.1`, `b = c = 1`, `f = 0.5 / sqrt(0.1)` (so `b_e = c_e = 0.1`,
+//! `f_e = 0.5`). The paper does not list its curves' `r` and `f`; the values below
+//! show the trends its text describes, and every output records them.
+
+use crate::cli::{FigureArgs, FigureName};
+use crate::compare::{bin_probabilities, distances};
+use crate::ensemble::{self, Ensemble, EnsembleSpec, Ranges, SchemeKind};
+use crate::error::CliError;
+use crate::simulate::threads_default;
+use plotters::coord::ranged1d::ValueFormatter;
+use plotters::prelude::*;
+use plotters::style::colors::colormaps::ViridisRGB;
+use serde_json::{json, Value};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use vibro_core::sim::{Chatter, Histogram};
+use vibro_core::{Averaged, LossModel, Params};
+
+/// Restitution coefficients of the `r` families (Figs 1, 2(a), 3(a)).
+pub const R_FAMILY: [f64; 4] = [0.6, 0.8, 0.9, 0.99];
+/// Noise intensities of the `f` families at `r = 0.99` (Figs 1, 2(b), 3(b)).
+pub const F_FAMILY: [f64; 3] = [0.5, 1.0, 2.0];
+/// Restitution coefficients of Fig. 4 (small `r`, `eps = 0.1`).
+pub const R_FIG4: [f64; 3] = [0.3, 0.5, 0.7];
+/// The `r` of the joint density in Fig. 4(b).
+pub const R_FIG4_JOINT: f64 = 0.5;
+/// Seed of every figure run.
+pub const SEED: u64 = 2024;
+/// Path groups whose spread gives each bin's standard error.
+const GROUPS: u64 = 16;
+/// Histogram bins of the one-dimensional panels.
+const BINS: usize = 40;
+/// Bins per axis of the joint histogram of Fig. 4(b).
+const JOINT_BINS: usize = 40;
+/// Independent samples per curve (relaxation times sampled in all): about 1 %
+/// statistical error in the peak bins. `--quick` uses a tenth.
+const SAMPLES: f64 = 2e5;
+
+/// One parameter setting: a Monte Carlo run and its theory.
+struct Setting {
+    params: Params,
+    label: String,
+    theory: Averaged,
+    run: Ensemble,
+    /// Per-bin standard errors of the energy, displacement and velocity densities.
+    errors: [Vec<f64>; 3],
+    /// The same for the joint histogram, if any.
+    joint_errors: Option<Vec<Vec<f64>>>,
+}
+
+fn params_for(fig4: bool, r: f64, f: f64) -> Result<Params, CliError> {
+    Ok(if fig4 {
+        Params::new(1.0, 1.0, 1.0, 0.5 / 0.1f64.sqrt(), r, 0.1)?
+    } else {
+        Params::new(1.0, 1.0, 1.0, f, r, 0.01)?
+    })
+}
+
+/// The relaxation time of the energy, `1 / (b_e + 2 (1-r) sqrt(a) / pi)` (the linear
+/// oscillator's), which sets the burn-in and the sampling budget.
+fn relaxation_time(p: &Params) -> f64 {
+    1.0 / (p.b_eff() + 2.0 * (1.0 - p.r()) * p.a().sqrt() / std::f64::consts::PI)
+}
+
+/// Runs one setting: the budget is chosen from the statistical error wanted.
+fn run_setting(
+    params: Params,
+    label: String,
+    quick: bool,
+    joint: bool,
+    threads: usize,
+) -> Result<Setting, CliError> {
+    let theory = Averaged::new(params, LossModel::Paper)?;
+    let mean_h = theory.mean_energy()?;
+    let h_max = 6.0 * mean_h;
+    let ranges = Ranges {
+        energy_max: h_max,
+        x_max: params.amplitude_sq(h_max).sqrt(),
+        v_max: (2.0 * h_max).sqrt(),
+    };
+    let tau = relaxation_time(&params);
+    let samples = if quick { SAMPLES / 10.0 } else { SAMPLES };
+    let time = 50.0 * tau;
+    let per_group = ((samples * tau / time) / GROUPS as f64).ceil().max(1.0) as u64;
+    let paths = per_group * GROUPS;
+    let dt = if params.eps() >= 0.1 { 0.01 } else { 0.02 };
+    let spec = EnsembleSpec {
+        params,
+        scheme: SchemeKind::Splitting,
+        dt,
+        chatter: Chatter::default(),
+        burn: 5.0 * tau,
+        time,
+        sample_every: 5,
+        paths,
+        path_range: (0, paths),
+        seed: SEED,
+        bins: BINS,
+        joint_bins: if joint { JOINT_BINS } else { 0 },
+        ranges,
+    };
+    // Run in GROUPS slices (merged below exactly as one run) to get per-bin errors.
+    let mut groups = Vec::new();
+    for g in 0..GROUPS {
+        let mut slice = spec.clone();
+        slice.path_range = (g * per_group, (g + 1) * per_group);
+        groups.push(ensemble::run(&slice, threads)?);
+    }
+    let mut run = groups[0].clone();
+    for g in &groups[1..] {
+        run.histograms.merge(&g.histograms)?;
+        run.paths.mean_energy.extend(&g.paths.mean_energy);
+        run.paths
+            .mean_displacement
+            .extend(&g.paths.mean_displacement);
+        run.paths
+            .velocity_variance
+            .extend(&g.paths.velocity_variance);
+        run.paths.impacts.extend(&g.paths.impacts);
+        run.paths.sticks.extend(&g.paths.sticks);
+        run.path_steps += g.path_steps;
+        run.wall_seconds += g.wall_seconds;
+    }
+    run.spec.path_range = (0, paths);
+    let spread = |pick: &dyn Fn(&Ensemble) -> &Histogram<{ ensemble::MAX_BINS }>| -> Vec<f64> {
+        let bins = pick(&run).bins();
+        (0..bins)
+            .map(|i| std_error(groups.iter().map(|g| pick(g).density(i))))
+            .collect()
+    };
+    let errors = [
+        spread(&|e: &Ensemble| &e.histograms.energy),
+        spread(&|e: &Ensemble| &e.histograms.displacement),
+        spread(&|e: &Ensemble| &e.histograms.velocity),
+    ];
+    let joint_errors = run.histograms.joint.as_ref().map(|j| {
+        let (bx, by) = j.shape();
+        (0..bx)
+            .map(|i| {
+                (0..by)
+                    .map(|k| {
+                        std_error(
+                            groups
+                                .iter()
+                                .filter_map(|g| g.histograms.joint.as_ref())
+                                .map(|h| h.density(i, k)),
+                        )
+                    })
+                    .collect()
+            })
+            .collect()
+    });
+    Ok(Setting {
+        params,
+        label,
+        theory,
+        run,
+        errors,
+        joint_errors,
+    })
+}
+
+/// Standard error of the mean of equally weighted group values.
+fn std_error(values: impl Iterator<Item = f64> + Clone) -> f64 {
+    let n = values.clone().count() as f64;
+    let mean = values.clone().sum::<f64>() / n;
+    let var = values.map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1.0);
+    (var / n).sqrt()
+}
+
+/// Which density a panel shows.
+#[derive(Clone, Copy, PartialEq)]
+enum Quantity {
+    Energy,
+    Displacement,
+    Velocity,
+}
+
+impl Quantity {
+    fn index(self) -> usize {
+        self as usize
+    }
+    fn axis(self) -> (&'static str, &'static str) {
+        match self {
+            Quantity::Energy => ("energy H (dimensionless model units)", "p(H)"),
+            Quantity::Displacement => ("displacement x1 (dimensionless model units)", "p_X1(x1)"),
+            Quantity::Velocity => ("velocity x2 (dimensionless model units)", "p_X2(x2)"),
+        }
+    }
+    fn histogram(self, run: &Ensemble) -> &Histogram<{ ensemble::MAX_BINS }> {
+        match self {
+            Quantity::Energy => &run.histograms.energy,
+            Quantity::Displacement => &run.histograms.displacement,
+            Quantity::Velocity => &run.histograms.velocity,
+        }
+    }
+    fn pdf(self, theory: &Averaged, x: f64) -> Result<f64, vibro_core::Error> {
+        match self {
+            Quantity::Energy => theory.pdf_energy(x),
+            Quantity::Displacement => theory.pdf_displacement(x),
+            Quantity::Velocity => theory.pdf_velocity(x),
+        }
+    }
+}
+
+/// One curve of a panel, with everything the data file and the summary need.
+struct Curve {
+    label: String,
+    params: Params,
+    theory_x: Vec<f64>,
+    theory_y: Vec<f64>,
+    centers: Vec<f64>,
+    density: Vec<f64>,
+    stderr: Vec<f64>,
+    l1: f64,
+    hellinger: f64,
+    mean_energy_theory: f64,
+    mean_energy_mc: f64,
+    mean_energy_se: f64,
+    scheme: &'static str,
+    dt: f64,
+    paths: u64,
+    time: f64,
+}
+
+fn curve(s: &Setting, q: Quantity, points: usize) -> Result<Curve, CliError> {
+    let hist = q.histogram(&s.run);
+    let (lo, hi) = (hist.edge(0), hist.edge(hist.bins()));
+    let theory_x: Vec<f64> = (0..points)
+        .map(|i| lo + (hi - lo) * i as f64 / (points - 1) as f64)
+        .collect();
+    let theory_y = theory_x
+        .iter()
+        .map(|&x| q.pdf(&s.theory, x))
+        .collect::<Result<Vec<_>, _>>()?;
+    let probs = bin_probabilities(hist, |x| q.pdf(&s.theory, x))?;
+    let d = distances(hist, &probs);
+    let me = s.run.mean_energy();
+    Ok(Curve {
+        label: s.label.clone(),
+        params: s.params,
+        theory_x,
+        theory_y,
+        centers: (0..hist.bins())
+            .map(|i| 0.5 * (hist.edge(i) + hist.edge(i + 1)))
+            .collect(),
+        density: (0..hist.bins()).map(|i| hist.density(i)).collect(),
+        stderr: s.errors[q.index()].clone(),
+        l1: d.l1,
+        hellinger: d.hellinger,
+        mean_energy_theory: s.theory.mean_energy()?,
+        mean_energy_mc: me.value,
+        mean_energy_se: me.stderr.unwrap_or(f64::NAN),
+        scheme: s.run.spec.scheme.name(),
+        dt: s.run.spec.dt,
+        paths: s.run.spec.paths,
+        time: s.run.spec.time,
+    })
+}
+
+const PALETTE: [RGBColor; 6] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(86, 180, 233),
+    RGBColor(230, 159, 0),
+];
+
+fn plot_error(e: impl std::fmt::Display) -> CliError {
+    CliError::internal(format!("cannot draw the figure: {e}"))
+}
+
+/// Draws a one-dimensional panel: theory lines, Monte Carlo markers with 2-sigma bars.
+fn draw_lines(
+    path: &Path,
+    title: &str,
+    q: Quantity,
+    curves: &[Curve],
+    log_y: bool,
+) -> Result<(), CliError> {
+    let root = SVGBackend::new(path, (760, 540)).into_drawing_area();
+    root.fill(&WHITE).map_err(plot_error)?;
+    let x_max = curves
+        .iter()
+        .flat_map(|c| c.theory_x.iter().copied())
+        .fold(f64::MIN, f64::max);
+    let x_min = curves
+        .iter()
+        .flat_map(|c| c.theory_x.iter().copied())
+        .fold(f64::MAX, f64::min);
+    let y_max = curves
+        .iter()
+        .flat_map(|c| c.theory_y.iter().chain(&c.density).copied())
+        .fold(0.0, f64::max)
+        * 1.08;
+    let (xl, yl) = q.axis();
+    let mut builder = ChartBuilder::on(&root);
+    builder
+        .caption(title, ("sans-serif", 20))
+        .margin(14)
+        .x_label_area_size(48)
+        .y_label_area_size(70);
+    if log_y {
+        let y_min = (y_max * 1e-4).max(1e-300);
+        let mut chart = builder
+            .build_cartesian_2d(x_min..x_max, (y_min..y_max).log_scale())
+            .map_err(plot_error)?;
+        mesh(&mut chart, xl, yl)?;
+        for (k, c) in curves.iter().enumerate() {
+            series(&mut chart, k, c, y_min)?;
+        }
+        legend(&mut chart)?;
+    } else {
+        let mut chart = builder
+            .build_cartesian_2d(x_min..x_max, 0.0..y_max)
+            .map_err(plot_error)?;
+        mesh(&mut chart, xl, yl)?;
+        for (k, c) in curves.iter().enumerate() {
+            series(&mut chart, k, c, 0.0)?;
+        }
+        legend(&mut chart)?;
+    }
+    root.present().map_err(plot_error)
+}
+
+type Chart<'a, Y> =
+    ChartContext<'a, SVGBackend<'a>, Cartesian2d<plotters::coord::types::RangedCoordf64, Y>>;
+
+fn mesh<Y>(chart: &mut Chart<'_, Y>, xl: &str, yl: &str) -> Result<(), CliError>
+where
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(xl)
+        .y_desc(yl)
+        .axis_desc_style(("sans-serif", 16))
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(plot_error)
+}
+
+fn series<Y>(chart: &mut Chart<'_, Y>, k: usize, c: &Curve, floor: f64) -> Result<(), CliError>
+where
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    let color = PALETTE[k % PALETTE.len()];
+    chart
+        .draw_series(LineSeries::new(
+            // On a log axis the theory stops where it falls below the axis.
+            c.theory_x
+                .iter()
+                .zip(&c.theory_y)
+                .filter(|(_, &y)| y > floor)
+                .map(|(&x, &y)| (x, y)),
+            color.stroke_width(2),
+        ))
+        .map_err(plot_error)?
+        .label(format!("{} (theory: line, MC: markers)", c.label))
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(2)));
+    let keep = |&(_, &y): &(&f64, &f64)| y > floor;
+    chart
+        .draw_series(
+            c.centers
+                .iter()
+                .zip(&c.density)
+                .filter(keep)
+                .map(|(&x, &y)| Circle::new((x, y), 3, color.filled())),
+        )
+        .map_err(plot_error)?;
+    chart
+        .draw_series(
+            c.centers
+                .iter()
+                .zip(&c.density)
+                .zip(&c.stderr)
+                .filter(|((_, &y), _)| y > floor)
+                .map(|((&x, &y), &se)| {
+                    ErrorBar::new_vertical(
+                        x,
+                        (y - 2.0 * se).max(floor * 1.0001).max(f64::MIN_POSITIVE),
+                        y,
+                        y + 2.0 * se,
+                        color.stroke_width(1),
+                        4,
+                    )
+                }),
+        )
+        .map_err(plot_error)?;
+    Ok(())
+}
+
+fn legend<Y>(chart: &mut Chart<'_, Y>) -> Result<(), CliError>
+where
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.4))
+        .label_font(("sans-serif", 13))
+        .draw()
+        .map_err(plot_error)
+}
+
+/// Fig. 4(b): the joint density as heat maps, theory beside Monte Carlo, one colour scale.
+fn draw_joint(path: &Path, s: &Setting) -> Result<Value, CliError> {
+    let j = s
+        .run
+        .histograms
+        .joint
+        .as_ref()
+        .ok_or_else(|| CliError::internal("no joint histogram"))?;
+    let (bx, by) = j.shape();
+    let mut theory = vec![vec![0.0; by]; bx];
+    let mut mc = vec![vec![0.0; by]; bx];
+    let mut peak: f64 = 0.0;
+    for i in 0..bx {
+        for k in 0..by {
+            let (x0, v0) = j.edges(i, k);
+            let (x1, v1) = j.edges(i + 1, k + 1);
+            theory[i][k] = s.theory.pdf_joint(0.5 * (x0 + x1), 0.5 * (v0 + v1))?;
+            mc[i][k] = j.density(i, k);
+            peak = peak.max(theory[i][k]).max(mc[i][k]);
+        }
+    }
+    let root = SVGBackend::new(path, (1100, 520)).into_drawing_area();
+    root.fill(&WHITE).map_err(plot_error)?;
+    let title = format!(
+        "Fig. 4(b): joint density pbar(x1, x2), {} (eps = 0.1); viridis colour scale from 0 to {peak:.3}",
+        s.label
+    );
+    let root = root
+        .titled(&title, ("sans-serif", 20))
+        .map_err(plot_error)?;
+    let (left, right) = root.split_horizontally(520);
+    let (x_hi, _) = j.edges(bx, 0);
+    let (_, v_lo) = j.edges(0, 0);
+    let (_, v_hi) = j.edges(0, by);
+    for (area, grid, name) in [
+        (&left, &theory, "averaged theory"),
+        (&right, &mc, "Monte Carlo (splitting)"),
+    ] {
+        let mut chart = ChartBuilder::on(area)
+            .caption(name, ("sans-serif", 16))
+            .margin(12)
+            .x_label_area_size(44)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..x_hi, v_lo..v_hi)
+            .map_err(plot_error)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("displacement x1 (model units)")
+            .y_desc("velocity x2 (model units)")
+            .axis_desc_style(("sans-serif", 14))
+            .label_style(("sans-serif", 12))
+            .draw()
+            .map_err(plot_error)?;
+        chart
+            .draw_series(
+                (0..bx)
+                    .flat_map(|i| (0..by).map(move |k| (i, k)))
+                    .map(|(i, k)| {
+                        let (x0, v0) = j.edges(i, k);
+                        let (x1, v1) = j.edges(i + 1, k + 1);
+                        let color = ViridisRGB::get_color_normalized(grid[i][k], 0.0, peak);
+                        Rectangle::new([(x0, v0), (x1, v1)], color.filled())
+                    }),
+            )
+            .map_err(plot_error)?;
+    }
+    root.present().map_err(plot_error)?;
+    let l1: f64 = theory
+        .iter()
+        .flatten()
+        .zip(mc.iter().flatten())
+        .map(|(t, m)| (t - m).abs())
+        .sum::<f64>()
+        * (x_hi / bx as f64)
+        * ((v_hi - v_lo) / by as f64);
+    Ok(json!({
+        "label": s.label,
+        "x_edges": (0..=bx).map(|i| j.edges(i, 0).0).collect::<Vec<_>>(),
+        "v_edges": (0..=by).map(|k| j.edges(0, k).1).collect::<Vec<_>>(),
+        "theory_at_centres": theory,
+        "monte_carlo": mc,
+        "monte_carlo_stderr": s.joint_errors,
+        "l1_on_grid": l1,
+        "colour_scale": "viridis, 0 to the larger peak of the two",
+    }))
+}
+
+fn curve_json(c: &Curve) -> Value {
+    json!({
+        "label": c.label,
+        "params": crate::output::params_json_of(&c.params),
+        "theory": { "x": c.theory_x, "pdf": c.theory_y, "loss": "paper" },
+        "monte_carlo": {
+            "bin_centres": c.centers, "density": c.density, "stderr": c.stderr,
+            "scheme": c.scheme, "dt": c.dt, "paths": c.paths, "time_per_path": c.time, "seed": SEED,
+        },
+        "l1": c.l1,
+        "hellinger": c.hellinger,
+        "mean_energy": { "theory": c.mean_energy_theory, "monte_carlo": c.mean_energy_mc, "stderr": c.mean_energy_se },
+    })
+}
+
+/// A panel's description: name, title, quantity, which settings, log axis.
+struct PanelSpec {
+    name: &'static str,
+    title: &'static str,
+    quantity: Quantity,
+    settings: Vec<(bool, f64, f64)>,
+    log_y: bool,
+}
+
+fn panels() -> Vec<PanelSpec> {
+    let r_family: Vec<_> = R_FAMILY.iter().map(|&r| (false, r, 1.0)).collect();
+    let f_family: Vec<_> = F_FAMILY.iter().map(|&f| (false, 0.99, f)).collect();
+    let mut fig1 = r_family.clone();
+    fig1.extend(f_family.iter().filter(|&&(_, _, f)| f != 1.0));
+    vec![
+        PanelSpec {
+            name: "fig1",
+            title: "Fig. 1: energy PDF p(H), several r (f = 1) and f (r = 0.99)",
+            quantity: Quantity::Energy,
+            settings: fig1,
+            log_y: true,
+        },
+        PanelSpec {
+            name: "fig2a",
+            title: "Fig. 2(a): displacement PDF, f = 1",
+            quantity: Quantity::Displacement,
+            settings: r_family.clone(),
+            log_y: false,
+        },
+        PanelSpec {
+            name: "fig2b",
+            title: "Fig. 2(b): displacement PDF, r = 0.99",
+            quantity: Quantity::Displacement,
+            settings: f_family.clone(),
+            log_y: false,
+        },
+        PanelSpec {
+            name: "fig3a",
+            title: "Fig. 3(a): velocity PDF, f = 1",
+            quantity: Quantity::Velocity,
+            settings: r_family,
+            log_y: false,
+        },
+        PanelSpec {
+            name: "fig3b",
+            title: "Fig. 3(b): velocity PDF, r = 0.99",
+            quantity: Quantity::Velocity,
+            settings: f_family,
+            log_y: false,
+        },
+        PanelSpec {
+            name: "fig4a",
+            title: "Fig. 4(a): energy PDF p(H), eps = 0.1, small r",
+            quantity: Quantity::Energy,
+            settings: R_FIG4.iter().map(|&r| (true, r, 0.0)).collect(),
+            log_y: true,
+        },
+    ]
+}
+
+fn label(fig4: bool, r: f64, f: f64) -> String {
+    if fig4 {
+        format!("r = {r}")
+    } else {
+        format!("r = {r}, f = {f}")
+    }
+}
+
+/// Runs `vibro figure`.
+pub fn figure(args: &FigureArgs) -> Result<String, CliError> {
+    plotters::style::register_font(
+        "sans-serif",
+        FontStyle::Normal,
+        include_bytes!("../assets/DejaVuSans.ttf"),
+    )
+    .map_err(|_| CliError::internal("the bundled font could not be loaded"))?;
+    let out = args.out.clone();
+    std::fs::create_dir_all(&out).map_err(|e| {
+        CliError::usage(format!(
+            "--out {}: cannot create the directory: {e}",
+            out.display()
+        ))
+    })?;
+    let probe = out.join(".vibro-write-test");
+    std::fs::write(&probe, b"")
+        .map_err(|e| CliError::usage(format!("--out {}: not writable: {e}", out.display())))?;
+    let _ = std::fs::remove_file(&probe);
+    let wanted: Vec<&str> = match args.name {
+        FigureName::All => vec!["fig1", "fig2a", "fig2b", "fig3a", "fig3b", "fig4a", "fig4b"],
+        other => vec![other.file_name()],
+    };
+    let threads = threads_default();
+    let points = if args.quick { 80 } else { 200 };
+    let mut cache: BTreeMap<String, Setting> = BTreeMap::new();
+    let mut report = String::new();
+    let mut summary_rows = Vec::new();
+    let ensure = |cache: &mut BTreeMap<String, Setting>,
+                  fig4: bool,
+                  r: f64,
+                  f: f64,
+                  joint: bool|
+     -> Result<String, CliError> {
+        let key = format!("{fig4}-{r}-{f}-{joint}");
+        if !cache.contains_key(&key) {
+            let params = params_for(fig4, r, f)?;
+            cache.insert(
+                key.clone(),
+                run_setting(params, label(fig4, r, f), args.quick, joint, threads)?,
+            );
+        }
+        Ok(key)
+    };
+    for spec in panels().into_iter().filter(|p| wanted.contains(&p.name)) {
+        let mut curves = Vec::new();
+        for &(fig4, r, f) in &spec.settings {
+            let key = ensure(&mut cache, fig4, r, f, fig4 && r == R_FIG4_JOINT)?;
+            curves.push(curve(&cache[&key], spec.quantity, points)?);
+        }
+        let svg = out.join(format!("{}.svg", spec.name));
+        draw_tmp(&svg, |tmp| {
+            draw_lines(tmp, spec.title, spec.quantity, &curves, spec.log_y)
+        })?;
+        let data = json!({
+            "panel": spec.name,
+            "title": spec.title,
+            "version": env!("CARGO_PKG_VERSION"),
+            "curves": curves.iter().map(curve_json).collect::<Vec<_>>(),
+        });
+        write_atomic(
+            &out.join(format!("{}.json", spec.name)),
+            &format!("{data}\n"),
+        )?;
+        for c in &curves {
+            summary_rows.push((
+                spec.name,
+                c.label.clone(),
+                c.l1,
+                c.hellinger,
+                c.mean_energy_theory,
+                c.mean_energy_mc,
+                c.mean_energy_se,
+            ));
+        }
+        let _ = writeln!(report, "wrote {}", svg.display());
+    }
+    if wanted.contains(&"fig4b") {
+        let key = ensure(&mut cache, true, R_FIG4_JOINT, 0.0, true)?;
+        let svg = out.join("fig4b.svg");
+        let mut data = Value::Null;
+        draw_tmp(&svg, |tmp| {
+            data = draw_joint(tmp, &cache[&key])?;
+            Ok(())
+        })?;
+        let data = json!({ "panel": "fig4b", "version": env!("CARGO_PKG_VERSION"), "seed": SEED, "scheme": "splitting", "joint": data });
+        write_atomic(&out.join("fig4b.json"), &format!("{data}\n"))?;
+        let _ = writeln!(report, "wrote {}", svg.display());
+    }
+    if args.name == FigureName::All {
+        let summary = summary_md(&summary_rows, args.quick);
+        write_atomic(&out.join("summary.md"), &summary)?;
+        let _ = writeln!(report, "wrote {}", out.join("summary.md").display());
+    }
+    Ok(report)
+}
+
+fn summary_md(rows: &[(&str, String, f64, f64, f64, f64, f64)], quick: bool) -> String {
+    let mut s = String::from("# Averaged theory against Monte Carlo, per curve\n\n");
+    let _ = writeln!(
+        s,
+        "Generated by `vibro figure all{}` (vibro {}), seed {SEED}, scheme splitting. L1 and Hellinger distances between the Monte Carlo histogram and the theory's bin probabilities (0 = identical; L1 at most 2, Hellinger at most 1). `diff/se`: Monte Carlo mean energy minus theory, in standard errors of the Monte Carlo.\n",
+        if quick { " --quick" } else { "" },
+        env!("CARGO_PKG_VERSION")
+    );
+    s.push_str("| panel | curve | L1 | Hellinger | E[H] theory | E[H] Monte Carlo | diff/se | theory error |\n|---|---|---|---|---|---|---|---|\n");
+    for (panel, label, l1, hel, th, mc, se) in rows {
+        let _ = writeln!(
+            s,
+            "| {panel} | {label} | {l1:.4} | {hel:.4} | {th:.5} | {mc:.5} +- {se:.5} | {:+.1} | {:+.1} % |",
+            (mc - th) / se,
+            100.0 * (th - mc) / mc
+        );
+    }
+    s
+}
+
+/// Draws into a temporary file and renames it, so that no half-written SVG is left.
+fn draw_tmp(path: &Path, draw: impl FnOnce(&Path) -> Result<(), CliError>) -> Result<(), CliError> {
+    let tmp = tmp_path(path);
+    let result = draw(&tmp);
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+        return result;
+    }
+    std::fs::rename(&tmp, path)
+        .map_err(|e| CliError::usage(format!("cannot write {}: {e}", path.display())))
+}
+
+fn tmp_path(path: &Path) -> PathBuf {
+    let mut name = path
+        .file_name()
+        .map(|n| n.to_os_string())
+        .unwrap_or_default();
+    name.push(".tmp");
+    path.with_file_name(name)
+}
+
+/// Writes a file through a temporary name.
+pub fn write_atomic(path: &Path, text: &str) -> Result<(), CliError> {
+    draw_tmp(path, |tmp| {
+        std::fs::write(tmp, text)
+            .map_err(|e| CliError::usage(format!("cannot write {}: {e}", tmp.display())))
+    })
+}
