@@ -57,22 +57,22 @@ pub enum Command {
 #[derive(Debug, Clone, Args)]
 pub struct ModelArgs {
     /// Linear stiffness a (> 0; not scaled by eps).
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub a: f64,
     /// Viscous damping b (>= 0); the effective value is eps*b.
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub b: f64,
     /// Cubic stiffness c (>= 0); the effective value is eps*c.
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub c: f64,
     /// Noise intensity f (> 0); the effective value is sqrt(eps)*f.
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub f: f64,
     /// Restitution coefficient r in (0, 1].
-    #[arg(long, default_value_t = 0.9, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.9, allow_hyphen_values = true)]
     pub r: f64,
     /// The paper's small-parameter scale eps (> 0).
-    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
     pub eps: f64,
     /// Loss factor kappa in S(H) = kappa H: paper = 1-r (eq. 20), ivanov = 2(1-r)/(1+r),
     /// energy = (1-r^2)/2, sawtooth = (1-r^2)/(1+r^2).
@@ -160,7 +160,7 @@ pub struct PdfArgs {
     pub grid: Option<usize>,
     /// Grid end: [0, X] for energy and displacement, [-X, X] for velocity, both for joint.
     /// Default: a range holding all but a negligible part of the mass.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub max: Option<f64>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = TableFormat::Csv)]
@@ -256,16 +256,16 @@ pub struct SimArgs {
     #[arg(long, value_enum, default_value_t = SchemeArg::Splitting)]
     pub scheme: SchemeArg,
     /// Step size h in model time.
-    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
     pub dt: f64,
     /// Number of paths of the study.
     #[arg(long, default_value_t = 200)]
     pub paths: u64,
     /// Burn-in time of each path (model time units).
-    #[arg(long, default_value_t = 300.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 300.0, allow_hyphen_values = true)]
     pub burn: f64,
     /// Sampled time of each path (model time units).
-    #[arg(long, default_value_t = 2000.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 2000.0, allow_hyphen_values = true)]
     pub time: f64,
     /// Seed of the study; path i draws from a stream derived from (seed, i) alone.
     #[arg(long, default_value_t = 1)]
@@ -286,10 +286,10 @@ pub struct SimArgs {
     #[arg(long, default_value_t = 4)]
     pub sample_every: u64,
     /// Chatter rule: an impact leaving slower than STICK * f_e * sqrt(dt) rests at the stop.
-    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.1, allow_hyphen_values = true)]
     pub stick: f64,
     /// Histograms extend to this many energy scales f_e^2 / (2 b_e + 4 sqrt(a)(1-r)/pi).
-    #[arg(long, default_value_t = 8.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 8.0, allow_hyphen_values = true)]
     pub range: f64,
 }
 

@@ -130,6 +130,19 @@ fn bad_input_exits_2_with_one_line_naming_the_flag() {
     rejects(&["stats", "--loss", "magic"], "--loss");
     rejects(&["pdf", "wobble"], "wobble");
     rejects(&["stats", "--r", "abc"], "--r");
+    rejects(&["stats", "--r", "inf"], "--r");
+    rejects(&["stats", "--eps", "-inf"], "--eps");
+    rejects(&["stats", "--f", "1e-200", "--eps", "1e-200"], "--eps");
+    rejects(&["pdf", "energy", "--grid", "100000000"], "--grid");
+    rejects(&["pdf", "joint", "--grid", "5000"], "--grid");
+    rejects(&["simulate", "--joint-bins", "1000"], "--joint-bins");
+    rejects(&["simulate", "--stick", "nan"], "--stick");
+    rejects(&["simulate", "--sample-every", "0"], "--sample-every");
+    rejects(&["figure", "fig9"], "fig9");
+    rejects(
+        &["figure", "fig1", "--out", "/proc/vibro-cannot-write-here"],
+        "--out",
+    );
 }
 
 #[test]
@@ -162,4 +175,27 @@ fn tails_print_zero_not_nan() {
     let text =
         String::from_utf8(vibro(&["pdf", "displacement", "--at", "0,10,1e300"]).stdout).unwrap();
     assert!(!text.to_lowercase().contains("nan") && !text.contains("inf"));
+}
+
+#[test]
+fn no_partial_files_on_failure() {
+    let dir = std::env::temp_dir().join(format!("vibro-nofile-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // A read-only directory: the figure command fails before writing anything.
+    let ro = dir.join("ro");
+    std::fs::create_dir_all(&ro).unwrap();
+    let mut perm = std::fs::metadata(&ro).unwrap().permissions();
+    perm.set_readonly(true);
+    std::fs::set_permissions(&ro, perm).unwrap();
+    let out = vibro(&["figure", "fig2a", "--quick", "--out", ro.to_str().unwrap()]);
+    // root may write anyway; then the run succeeds and leaves complete files only.
+    let names: Vec<String> = std::fs::read_dir(&ro)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert!(names.iter().all(|n| !n.ends_with(".tmp")), "{names:?}");
+    if out.status.code() == Some(2) {
+        assert!(names.is_empty(), "{names:?}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
 }

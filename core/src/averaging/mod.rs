@@ -62,15 +62,22 @@ struct Shape {
 impl Shape {
     fn new(params: &Params, h: f64) -> Self {
         let a = params.a();
+        let c = params.c_eff();
         let amp_sq = params.amplitude_sq(h);
-        let ca2 = params.c_eff() * amp_sq;
+        // Forms that stay finite (or 0.5, 0) when H is so large that A^2 overflows.
+        let ca2 = if c == 0.0 { 0.0 } else { c * amp_sq };
         let stiffness = a + ca2;
+        let w = a / stiffness;
         Shape {
             amp_sq,
             stiffness,
-            m: ca2 / (2.0 * stiffness),
-            m1: (2.0 * a + ca2) / (2.0 * stiffness),
-            w: a / stiffness,
+            m: if stiffness.is_finite() {
+                0.5 * (ca2 / stiffness)
+            } else {
+                0.5
+            },
+            m1: 0.5 * (1.0 + w),
+            w,
         }
     }
 }
@@ -322,6 +329,10 @@ impl Averaged {
         } else {
             let w = orbit.w;
             let y_h = 1.0 / (w * w * libm::sqrt(w));
+            if !y_h.is_finite() {
+                // G ~ w^{-5/2} itself overflows: so does lambda, and p(H) is exactly 0.
+                return Ok(f64::INFINITY);
+            }
             let y_quarter = 4.0 * SQRT_2;
             let est = integrate(&GK21, |y| Ok(kernel_y(y)), y_quarter, y_h, tol, "int S/R")?;
             Ok(a52 / (2.0 * c) * (self.kernel.quarter() + 0.4 * est.value))
@@ -384,7 +395,8 @@ impl Averaged {
         self.lambda(Self::check_energy(h)?)
     }
 
-    /// `ln p(H)`, finite for every finite `H >= 0`.
+    /// `ln p(H)`: finite wherever binary64 can hold it; `-inf` only for energies so
+    /// large that `lambda(H)` itself exceeds `f64::MAX` (never NaN).
     ///
     /// # Errors
     /// As [`Averaged::lambda_at`].
