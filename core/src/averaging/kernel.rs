@@ -21,9 +21,11 @@ use core::f64::consts::PI;
 
 /// Chebyshev terms per series.
 pub(crate) const TERMS: usize = 24;
-/// Most octaves of `w` in the table: down to `w = 2^-41`, far beyond any energy a
-/// normalisable density reaches in binary64.
-pub(crate) const MAX_OCTAVES: usize = 40;
+/// Most octaves of `w` in the table: down to `w = 2^-25 ~ 3e-8`, which covers every
+/// energy up to `H ~ 2.8e11` even at `c_e = 100` (far further for softer springs);
+/// beyond, adaptive quadrature takes over. The table is about 5 KiB, which matters
+/// on a microcontroller's stack.
+pub(crate) const MAX_OCTAVES: usize = 24;
 /// Tolerance of the quadratures that fill the table.
 const TOL: f64 = 2e-14;
 

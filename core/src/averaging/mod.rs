@@ -165,16 +165,10 @@ impl Averaged {
     /// quadrature fail (not seen on any valid input; the hard-case tests probe it).
     pub fn new(params: Params, loss: LossModel) -> Result<Self, Error> {
         let f = params.f_eff();
-        let mut model = Averaged {
-            params,
-            loss,
-            kappa: loss.factor(params.r()),
-            two_over_f2: 2.0 / (f * f),
-            quarter_period_zero: FRAC_PI_2 / libm::sqrt(params.a()),
-            kernel: LossKernel::new(1.0)?,
-            ln_norm: 0.0,
-        };
-        let rate = model.decay_rate_from(0.0, 0.0);
+        let kappa = loss.factor(params.r());
+        let two_over_f2 = 2.0 / (f * f);
+        // d lambda / dH >= rate everywhere (see decay_rate_from).
+        let rate = two_over_f2 * (params.b_eff() + kappa * 2.0 * libm::sqrt(params.a()) / PI);
         if rate.is_nan() || rate <= 0.0 {
             return Err(Error::NotNormalisable {
                 reason: "with b*eps = 0 and no impact loss (r = 1) the energy is not confined",
@@ -183,7 +177,15 @@ impl Averaged {
         // Tabulate G as far as any density above binary64's underflow can reach:
         // lambda >= rate H, and -ln Z <= ln lambda'(0) + 1 is far below 200.
         let h_need = (1000.0 + 200.0) / rate;
-        model.kernel = LossKernel::new(Shape::new(&params, h_need).w)?;
+        let mut model = Averaged {
+            params,
+            loss,
+            kappa,
+            two_over_f2,
+            quarter_period_zero: FRAC_PI_2 / libm::sqrt(params.a()),
+            kernel: LossKernel::new(Shape::new(&params, h_need).w)?,
+            ln_norm: 0.0,
+        };
         let span = model.energy_span(0.0, 0.0);
         let z = integrate(
             &GK21,

@@ -1,0 +1,155 @@
+//! vibro-core for JavaScript: a C ABI of plain `f64`s, no allocator, no bindgen.
+//!
+//! Call `vibro_set_model(a, b, c, f, r, eps)` once (returns 0, or a negative error
+//! code), then any of the evaluations. A density that cannot be evaluated returns
+//! `-1` (densities are never negative), never NaN. Grids are written to a static
+//! buffer whose address `vibro_fill_grid` returns (read it as a `Float64Array`).
+#![no_std]
+
+use core::cell::UnsafeCell;
+use vibro_core::sim::{path_rng, run_path, Chatter, Schedule, Splitting, Ziggurat};
+use vibro_core::{Averaged, LossModel, Params};
+
+/// Largest grid `vibro_fill_grid` writes.
+const GRID_CAPACITY: usize = 2048;
+
+/// Module state. WebAssembly here is single-threaded: nothing can touch a cell while
+/// an exported function is running, which is what makes the `Sync` claim sound.
+struct Cell<T>(UnsafeCell<T>);
+// SAFETY: wasm32-unknown-unknown without threads runs one call at a time.
+unsafe impl<T> Sync for Cell<T> {}
+
+static MODEL: Cell<Option<Averaged>> = Cell(UnsafeCell::new(None));
+static GRID: Cell<[f64; GRID_CAPACITY]> = Cell(UnsafeCell::new([0.0; GRID_CAPACITY]));
+
+fn model() -> Option<&'static Averaged> {
+    // SAFETY: single-threaded (see `Cell`); the reference does not outlive the call
+    // that uses it, and `vibro_set_model` is the only writer.
+    unsafe { (*MODEL.0.get()).as_ref() }
+}
+
+/// Sets the model; 0 on success, -1 for invalid parameters, -2 without a stationary law.
+#[no_mangle]
+pub extern "C" fn vibro_set_model(a: f64, b: f64, c: f64, f: f64, r: f64, eps: f64) -> i32 {
+    let params = match Params::new(a, b, c, f, r, eps) {
+        Ok(p) => p,
+        Err(_) => return -1,
+    };
+    match Averaged::new(params, LossModel::Paper) {
+        Ok(m) => {
+            // SAFETY: single-threaded (see `Cell`); no reference from `model()` is alive.
+            unsafe { *MODEL.0.get() = Some(m) };
+            0
+        }
+        Err(_) => -2,
+    }
+}
+
+fn or_minus_one(value: Option<Result<f64, vibro_core::Error>>) -> f64 {
+    match value {
+        Some(Ok(v)) => v,
+        _ => -1.0,
+    }
+}
+
+/// `p(H)`.
+#[no_mangle]
+pub extern "C" fn vibro_pdf_energy(h: f64) -> f64 {
+    or_minus_one(model().map(|m| m.pdf_energy(h)))
+}
+
+/// `p_X1(x1)`.
+#[no_mangle]
+pub extern "C" fn vibro_pdf_displacement(x: f64) -> f64 {
+    or_minus_one(model().map(|m| m.pdf_displacement(x)))
+}
+
+/// `p_X2(x2)`.
+#[no_mangle]
+pub extern "C" fn vibro_pdf_velocity(v: f64) -> f64 {
+    or_minus_one(model().map(|m| m.pdf_velocity(v)))
+}
+
+/// Moment `which`: 0 mean energy, 1 mean displacement, 2 velocity variance, 3 impact rate.
+#[no_mangle]
+pub extern "C" fn vibro_moment(which: i32) -> f64 {
+    let Some(Ok(m)) = model().map(|m| m.moments()) else {
+        return -1.0;
+    };
+    match which {
+        0 => m.mean_energy,
+        1 => m.mean_displacement,
+        2 => m.velocity_variance,
+        3 => m.impact_rate,
+        _ => -1.0,
+    }
+}
+
+/// Fills `n` points of density `kind` (0 energy, 1 displacement, 2 velocity) on
+/// `[0, x_max]` (velocity: `[-x_max, x_max]`) and returns the buffer's address, or 0.
+#[no_mangle]
+pub extern "C" fn vibro_fill_grid(kind: i32, x_max: f64, n: usize) -> *const f64 {
+    let Some(m) = model() else {
+        return core::ptr::null();
+    };
+    let valid = (2..=GRID_CAPACITY).contains(&n) && x_max > 0.0 && x_max.is_finite();
+    if !valid {
+        return core::ptr::null();
+    }
+    let lo = if kind == 2 { -x_max } else { 0.0 };
+    // SAFETY: single-threaded (see `Cell`); JS reads the buffer only after we return.
+    let grid = unsafe { &mut *GRID.0.get() };
+    for (i, slot) in grid[..n].iter_mut().enumerate() {
+        let x = lo + (x_max - lo) * i as f64 / (n - 1) as f64;
+        let p = match kind {
+            0 => m.pdf_energy(x),
+            1 => m.pdf_displacement(x),
+            _ => m.pdf_velocity(x),
+        };
+        *slot = p.unwrap_or(-1.0);
+    }
+    grid.as_ptr()
+}
+
+/// One splitting path of the set model: burn-in `burn`, sampling `time`, step `dt`,
+/// path 0 of `seed`. `which`: 0 mean energy, 1 mean squared velocity, 2 impacts.
+#[no_mangle]
+pub extern "C" fn vibro_simulate(dt: f64, burn: f64, time: f64, seed: f64, which: i32) -> f64 {
+    let Some(m) = model() else { return -1.0 };
+    let params = *m.params();
+    let (Ok(scheme), Ok(schedule)) = (
+        Splitting::new(&params, dt, Chatter::default()),
+        Schedule::new(dt, burn, time, 4),
+    ) else {
+        return -1.0;
+    };
+    let mut rng = path_rng(seed as u64, 0);
+    match run_path(
+        &scheme,
+        &params,
+        &Ziggurat::new(),
+        &mut rng,
+        &schedule,
+        &mut (),
+    ) {
+        Ok(s) => match which {
+            0 => s.mean_energy(),
+            1 => s.velocity_variance(),
+            2 => s.impacts as f64,
+            _ => s.steps as f64,
+        },
+        Err(_) => -1.0,
+    }
+}
+
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    // Nothing here panics on any input (the core has no panics on user values); should
+    // one happen, trap in WebAssembly and halt elsewhere.
+    #[cfg(target_arch = "wasm32")]
+    core::arch::wasm32::unreachable();
+    #[cfg(not(target_arch = "wasm32"))]
+    loop {
+        core::hint::spin_loop();
+    }
+}
