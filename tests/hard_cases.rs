@@ -233,7 +233,7 @@ fn compensated_sums_keep_their_digits() {
 }
 
 #[test]
-#[ignore = "1e10 path-steps: about a minute on two cores; run with --ignored"]
+#[ignore = "1e10 path-steps: 157 s on this 2-core machine; run with --ignored"]
 fn ten_billion_path_steps_without_overflow_or_drift() {
     let p = Params::new(1.0, 25.0, 50.0, 0.6, 1.0, 0.01).unwrap();
     // b_e = 0.25, c_e = 0.5, f_e = 0.06, r = 1: Gibbs law, E[x2^2] = f_e^2 / (2 b_e).

@@ -51,6 +51,11 @@ pub enum Command {
         after_help = "Examples:\n  vibro figure all\n  vibro figure fig2a --out figures\n  vibro figure all --quick --out /tmp/figs\n\nall also writes summary.md: per curve the L1 and Hellinger distances and the mean-energy difference in standard errors."
     )]
     Figure(FigureArgs),
+    /// Speed against error: every scheme on a ladder of steps, the Gaussian floor, the analytic path.
+    #[command(
+        after_help = "Examples:\n  vibro bench\n  vibro bench --quick --out /tmp/bench\n\nWrites bench.md, bench.json and bench.svg into --out."
+    )]
+    Bench(BenchArgs),
 }
 
 /// The model flags shared by every command. Defaults: the paper's Figs 2(a)/3(a).
@@ -384,6 +389,17 @@ pub struct FigureArgs {
     #[arg(long, default_value = "figures")]
     pub out: std::path::PathBuf,
     /// A tenth of the Monte Carlo budget (about 3 % error in the peak bins instead of 1 %).
+    #[arg(long)]
+    pub quick: bool,
+}
+
+/// `vibro bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Output directory for bench.md, bench.json, bench.svg.
+    #[arg(long, default_value = "bench")]
+    pub out: std::path::PathBuf,
+    /// A tenth of the budget and three steps per scheme (about 10 s).
     #[arg(long)]
     pub quick: bool,
 }

@@ -2,6 +2,7 @@
 //! analytical stationary response of the noisy vibro-impact Duffing oscillator.
 
 pub mod analytic;
+pub mod bench;
 pub mod cli;
 pub mod compare;
 pub mod ensemble;
@@ -26,5 +27,6 @@ pub fn run(cli: &Cli) -> Result<String, CliError> {
         Command::Compare(args) => compare::compare(args),
         Command::Merge(args) => simulate::merge(args),
         Command::Figure(args) => figure::figure(args),
+        Command::Bench(args) => bench::bench(args),
     }
 }

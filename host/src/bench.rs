@@ -1,0 +1,582 @@
+//! `vibro bench`: speed against error for every scheme and step, the Gaussian-only
+//! floor, and the analytic path's cost; writes bench.md, bench.json and bench.svg.
+//!
+//! The Monte Carlo is judged where its error can be resolved: a fast-relaxing setting
+//! (`a = 1, b_e = 0.25, c_e = 0.5, f_e = 0.6`, relaxation time about 4) at `r = 1`
+//! against the exact Gibbs law, and at `r = 0.9`, `0.5` against a reference (the
+//! splitting scheme at the two smallest steps, Richardson-extrapolated to `h = 0`).
+
+use crate::cli::BenchArgs;
+use crate::compare::{bin_probabilities, distances};
+use crate::ensemble::{self, Ensemble, EnsembleSpec, Ranges, SchemeKind};
+use crate::error::CliError;
+use crate::figure::write_atomic;
+use crate::simulate::threads_default;
+use plotters::prelude::*;
+use rayon::prelude::*;
+use serde_json::{json, Value};
+use std::fmt::Write as _;
+use std::time::Instant;
+use vibro_core::sim::{path_rng, Chatter, Ziggurat};
+use vibro_core::special::complete_elliptic;
+use vibro_core::{Averaged, LossModel, Params};
+
+/// One run of the ladder.
+struct Rung {
+    scheme: SchemeKind,
+    r: f64,
+    dt: f64,
+    /// `None` when the scheme was unstable at this step.
+    run: Option<Ensemble>,
+    error: Option<String>,
+}
+
+fn params(r: f64) -> Result<Params, CliError> {
+    Ok(Params::new(1.0, 0.25, 0.5, 0.6, r, 1.0)?)
+}
+
+fn spec(r: f64, scheme: SchemeKind, dt: f64, path_time: f64) -> Result<EnsembleSpec, CliError> {
+    let p = params(r)?;
+    let paths = 64u64.max((path_time / 2000.0).ceil() as u64);
+    Ok(EnsembleSpec {
+        params: p,
+        scheme,
+        dt,
+        chatter: Chatter::default(),
+        burn: 40.0,
+        time: path_time / paths as f64,
+        // Thinned as in `vibro simulate`: histogram updates at every step would cost
+        // more than the step itself.
+        sample_every: 4,
+        paths,
+        path_range: (0, paths),
+        seed: 99,
+        bins: 60,
+        joint_bins: 0,
+        ranges: Ranges::automatic(&p, 8.0)?,
+    })
+}
+
+/// Relative error of `value` against `reference`, with the standard error of `value`.
+fn rel(value: f64, se: f64, reference: f64) -> (f64, f64) {
+    ((value - reference) / reference, se / reference.abs())
+}
+
+/// Runs `vibro bench`.
+pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
+    plotters::style::register_font(
+        "sans-serif",
+        FontStyle::Normal,
+        include_bytes!("../assets/DejaVuSans.ttf"),
+    )
+    .map_err(|_| CliError::internal("the bundled font could not be loaded"))?;
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| CliError::usage(format!("--out {}: {e}", args.out.display())))?;
+    let threads = threads_default();
+    let ladder: Vec<f64> = if args.quick {
+        vec![0.2, 0.1, 0.05]
+    } else {
+        vec![0.2, 0.1, 0.05, 0.025, 0.0125]
+    };
+    // Path-time per rung: the same statistical error for every step size.
+    let path_time = if args.quick { 1e6 } else { 1e7 };
+    let started = Instant::now();
+
+    // 1. The Gaussian-only floor and single-core throughput.
+    let floor_1 = gaussian_floor(1, 2e8 as u64 / if args.quick { 10 } else { 1 });
+    let floor_all = gaussian_floor(threads, 4e8 as u64 / if args.quick { 10 } else { 1 });
+
+    // 2. The ladder.
+    let mut rungs = Vec::new();
+    for &r in &[1.0, 0.9, 0.5] {
+        for scheme in [SchemeKind::Splitting, SchemeKind::Euler] {
+            for &dt in &ladder {
+                let s = spec(r, scheme, dt, path_time)?;
+                match ensemble::run(&s, threads) {
+                    Ok(run) => rungs.push(Rung {
+                        scheme,
+                        r,
+                        dt,
+                        run: Some(run),
+                        error: None,
+                    }),
+                    Err(e) => rungs.push(Rung {
+                        scheme,
+                        r,
+                        dt,
+                        run: None,
+                        error: Some(e.message),
+                    }),
+                }
+            }
+        }
+    }
+    let single = {
+        let s = spec(0.9, SchemeKind::Splitting, 0.05, path_time / 8.0)?;
+        let run = ensemble::run(&s, 1)?;
+        run.path_steps as f64 / run.wall_seconds
+    };
+    let single_euler = {
+        let s = spec(0.9, SchemeKind::Euler, 0.05, path_time / 8.0)?;
+        let run = ensemble::run(&s, 1)?;
+        run.path_steps as f64 / run.wall_seconds
+    };
+
+    // 3. References: exact at r = 1; Richardson (order 2) from splitting's two finest steps.
+    let exact = Averaged::new(params(1.0)?, LossModel::Paper)?;
+    let exact_m = exact.moments()?;
+    let (h1, h2) = (ladder[ladder.len() - 2], ladder[ladder.len() - 1]);
+    let reference = |r: f64, pick: &dyn Fn(&Ensemble) -> f64| -> Option<f64> {
+        let find = |h: f64| {
+            rungs
+                .iter()
+                .find(|g| g.r == r && g.scheme == SchemeKind::Splitting && g.dt == h)?
+                .run
+                .as_ref()
+                .map(pick)
+        };
+        let (a, b) = (find(h1)?, find(h2)?);
+        let ratio = (h1 / h2).powi(2);
+        Some((ratio * b - a) / (ratio - 1.0))
+    };
+
+    let mut rows = Vec::new();
+    for g in &rungs {
+        let Some(run) = &g.run else {
+            rows.push(
+                json!({ "scheme": g.scheme.name(), "r": g.r, "dt": g.dt, "unstable": g.error }),
+            );
+            continue;
+        };
+        let me = run.mean_energy();
+        let rate = run.impact_rate();
+        let (ref_e, ref_rate) = if g.r == 1.0 {
+            (exact_m.mean_energy, exact_m.impact_rate)
+        } else {
+            (
+                reference(g.r, &|e| e.mean_energy().value).unwrap_or(f64::NAN),
+                reference(g.r, &|e| e.impact_rate().value).unwrap_or(f64::NAN),
+            )
+        };
+        let (e_err, e_se) = rel(me.value, me.stderr.unwrap_or(0.0), ref_e);
+        let (r_err, r_se) = rel(rate.value, rate.stderr.unwrap_or(0.0), ref_rate);
+        let (l1_h, l1_x) = if g.r == 1.0 {
+            let ph = bin_probabilities(&run.histograms.energy, |x| exact.pdf_energy(x))?;
+            let px =
+                bin_probabilities(&run.histograms.displacement, |x| exact.pdf_displacement(x))?;
+            (
+                Some(distances(&run.histograms.energy, &ph).l1),
+                Some(distances(&run.histograms.displacement, &px).l1),
+            )
+        } else {
+            let finest = rungs
+                .iter()
+                .find(|x| x.r == g.r && x.scheme == SchemeKind::Splitting && x.dt == h2)
+                .and_then(|x| x.run.as_ref());
+            match finest {
+                Some(f) if f.spec.dt != g.dt || g.scheme != SchemeKind::Splitting => {
+                    let probs =
+                        |h: &vibro_core::sim::Histogram<{ ensemble::MAX_BINS }>| -> Vec<f64> {
+                            let t = h.total().max(1) as f64;
+                            h.counts().iter().map(|&c| c as f64 / t).collect()
+                        };
+                    (
+                        Some(distances(&run.histograms.energy, &probs(&f.histograms.energy)).l1),
+                        Some(
+                            distances(
+                                &run.histograms.displacement,
+                                &probs(&f.histograms.displacement),
+                            )
+                            .l1,
+                        ),
+                    )
+                }
+                _ => (None, None),
+            }
+        };
+        rows.push(json!({
+            "scheme": g.scheme.name(), "r": g.r, "dt": g.dt,
+            "path_steps": run.path_steps, "wall_seconds": run.wall_seconds,
+            "path_steps_per_second": run.path_steps as f64 / run.wall_seconds,
+            "mean_energy": { "value": me.value, "reference": ref_e, "bias": e_err, "stderr": e_se },
+            "impact_rate": { "value": rate.value, "reference": ref_rate, "bias": r_err, "stderr": r_se },
+            "l1_energy": l1_h, "l1_displacement": l1_x,
+        }));
+    }
+
+    // 4. Weak orders, times to 1 % and 0.1 %.
+    let mut orders = Vec::new();
+    let mut reach = Vec::new();
+    for &r in &[1.0, 0.9, 0.5] {
+        for scheme in [SchemeKind::Splitting, SchemeKind::Euler] {
+            let pts: Vec<(f64, f64, f64, f64)> = rows
+                .iter()
+                .filter(|v| {
+                    v["scheme"] == scheme.name() && v["r"] == r && v.get("mean_energy").is_some()
+                })
+                .map(|v| {
+                    (
+                        v["dt"].as_f64().unwrap_or(0.0),
+                        v["mean_energy"]["bias"].as_f64().unwrap_or(f64::NAN),
+                        v["mean_energy"]["stderr"].as_f64().unwrap_or(f64::NAN),
+                        v["path_steps_per_second"].as_f64().unwrap_or(f64::NAN),
+                    )
+                })
+                .collect();
+            // Resolved biases only (|bias| > 2 se), and not the reference's own steps at r < 1.
+            let fit: Vec<(f64, f64)> = pts
+                .iter()
+                .filter(|(h, b, se, _)| {
+                    b.abs() > 2.0 * se
+                        && (r == 1.0 || scheme == SchemeKind::Euler || (*h != h1 && *h != h2))
+                })
+                .map(|(h, b, _, _)| (h.ln(), b.abs().ln()))
+                .collect();
+            let order = slope(&fit);
+            orders.push(json!({ "scheme": scheme.name(), "r": r, "weak_order": order, "points": fit.len() }));
+            for target in [0.01, 0.001] {
+                // Largest step whose bias (or 3 se where unresolved) is below half the target,
+                // then the path-time for 2 se = target / 2 at that step's throughput.
+                let best = pts
+                    .iter()
+                    .filter(|(h, b, se, _)| {
+                        b.is_finite()
+                            && b.abs().max(3.0 * se) < 0.5 * target
+                            && (r == 1.0 || scheme == SchemeKind::Euler || *h != h2)
+                    })
+                    .map(|&(h, _, se, speed)| {
+                        let needed = path_time * (se / (0.25 * target)).powi(2);
+                        (h, needed / h / speed)
+                    })
+                    .min_by(|a, b| a.1.total_cmp(&b.1));
+                reach.push(json!({ "scheme": scheme.name(), "r": r, "target": target, "dt": best.map(|b| b.0), "wall_seconds": best.map(|b| b.1) }));
+            }
+        }
+    }
+
+    // 5. The analytic path.
+    let analytic = analytic_costs()?;
+
+    let value = json!({
+        "machine": format!("{} threads ({} cores available)", threads, threads),
+        "quick": args.quick,
+        "setting": "a = 1, b_e = 0.25, c_e = 0.5, f_e = 0.6 (eps = 1); r = 1 exact, r = 0.9 and 0.5 against a Richardson reference",
+        "gaussian_floor": { "one_core": floor_1, "all_cores": floor_all },
+        "single_core": { "splitting": single, "euler": single_euler },
+        "ladder": rows,
+        "weak_orders": orders,
+        "time_to_error": reach,
+        "analytic": analytic,
+        "total_wall_seconds": started.elapsed().as_secs_f64(),
+        "version": env!("CARGO_PKG_VERSION"),
+    });
+    write_atomic(&args.out.join("bench.json"), &format!("{value}\n"))?;
+    let md = markdown(&value);
+    write_atomic(&args.out.join("bench.md"), &md)?;
+    plot(&args.out.join("bench.svg"), &value)?;
+    Ok(md)
+}
+
+fn slope(points: &[(f64, f64)]) -> Option<f64> {
+    if points.len() < 2 {
+        return None;
+    }
+    let n = points.len() as f64;
+    let (mx, my) = (
+        points.iter().map(|p| p.0).sum::<f64>() / n,
+        points.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let sxy: f64 = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let sxx: f64 = points.iter().map(|p| (p.0 - mx) * (p.0 - mx)).sum();
+    (sxx > 0.0).then(|| sxy / sxx)
+}
+
+/// Gaussian variates per second from the same generator and ziggurat, on `threads`
+/// threads, in the same per-path layout as the ensembles: the floor of any scheme.
+fn gaussian_floor(threads: usize, draws: u64) -> f64 {
+    let gauss = Ziggurat::new();
+    let pool = match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
+        Ok(p) => p,
+        Err(_) => return f64::NAN,
+    };
+    let chunks = 64u64;
+    let per = draws / chunks;
+    let t = Instant::now();
+    let total: f64 = pool.install(|| {
+        (0..chunks)
+            .into_par_iter()
+            .map(|i| {
+                let mut rng = path_rng(1, i);
+                let mut acc = 0.0;
+                for _ in 0..per {
+                    acc += gauss.sample(&mut rng);
+                }
+                acc
+            })
+            .collect::<Vec<f64>>()
+            .iter()
+            .sum()
+    });
+    std::hint::black_box(total);
+    (per * chunks) as f64 / t.elapsed().as_secs_f64()
+}
+
+fn time_per_call(mut f: impl FnMut() -> f64) -> f64 {
+    let mut n = 1u64;
+    loop {
+        let t = Instant::now();
+        let mut acc = 0.0;
+        for _ in 0..n {
+            acc += f();
+        }
+        std::hint::black_box(acc);
+        let dt = t.elapsed().as_secs_f64();
+        if dt > 0.05 {
+            return dt / n as f64;
+        }
+        n *= 4;
+    }
+}
+
+/// Cost and error of the analytic kernels: T4 and R by quadrature against the closed
+/// forms (one G7K15 panel after y = A sin(theta)), and the densities' costs.
+fn analytic_costs() -> Result<Value, CliError> {
+    let m = Averaged::new(Params::paper_default(), LossModel::Paper)?;
+    let h = 0.3;
+    let (t4, r) = (m.quarter_period(h)?, m.quarter_area(h)?);
+    let (t4q, rq) = m.orbit_by_quadrature(h)?;
+    Ok(json!({
+        "k_and_e_ns": 1e9 * time_per_call(|| complete_elliptic(0.3, 0.7).map_or(0.0, |v| v.k + v.e)),
+        "t4_closed_form_ns": 1e9 * time_per_call(|| m.quarter_period(h).unwrap_or(0.0)),
+        "t4_r_quadrature_ns": 1e9 * time_per_call(|| m.orbit_by_quadrature(h).map_or(0.0, |(a, b)| a.value + b.value)),
+        "t4_quadrature_rel_diff": ((t4q.value - t4) / t4).abs(),
+        "r_quadrature_rel_diff": ((rq.value - r) / r).abs(),
+        "pdf_energy_ns": 1e9 * time_per_call(|| m.pdf_energy(0.07).unwrap_or(0.0)),
+        "lambda_table_ns": 1e9 * time_per_call(|| m.lambda_at(0.07).unwrap_or(0.0)),
+        "lambda_quadrature_ns": 1e9 * time_per_call(|| m.lambda_by_quadrature(0.07).unwrap_or(0.0)),
+        "lambda_table_vs_quadrature": (m.lambda_at(0.07)? - m.lambda_by_quadrature(0.07)?).abs(),
+        "pdf_displacement_us": 1e6 * time_per_call(|| m.pdf_displacement(0.2).unwrap_or(0.0)),
+        "model_construction_us": 1e6 * time_per_call(|| Averaged::new(Params::paper_default(), LossModel::Paper).map_or(0.0, |a| a.ln_normalisation())),
+    }))
+}
+
+fn fmt(v: &Value) -> String {
+    match v.as_f64() {
+        Some(x) if x.abs() >= 1e-3 && x.abs() < 1e5 => format!("{x:.4}"),
+        Some(x) => format!("{x:.2e}"),
+        None => "-".into(),
+    }
+}
+
+fn markdown(v: &Value) -> String {
+    let mut s = String::from("# vibro bench: speed against error\n\n");
+    let _ = writeln!(
+        s,
+        "Generated by `vibro bench{}` (vibro {}). {}.\n",
+        if v["quick"].as_bool() == Some(true) {
+            " --quick"
+        } else {
+            ""
+        },
+        v["version"].as_str().unwrap_or(""),
+        v["setting"].as_str().unwrap_or("")
+    );
+    let floor1 = v["gaussian_floor"]["one_core"].as_f64().unwrap_or(f64::NAN);
+    let split1 = v["single_core"]["splitting"].as_f64().unwrap_or(f64::NAN);
+    let euler1 = v["single_core"]["euler"].as_f64().unwrap_or(f64::NAN);
+    let _ = writeln!(
+        s,
+        "## Throughput\n\n| | one core | all cores |\n|---|---|---|"
+    );
+    let _ = writeln!(
+        s,
+        "| Gaussian variates only (the floor) | {:.3e}/s | {:.3e}/s |",
+        floor1,
+        v["gaussian_floor"]["all_cores"]
+            .as_f64()
+            .unwrap_or(f64::NAN)
+    );
+    let _ = writeln!(s, "| splitting path-steps (all histograms on) | {:.3e}/s ({:.0} % of the floor) | see ladder |", split1, 100.0 * split1 / floor1);
+    let _ = writeln!(
+        s,
+        "| euler path-steps | {:.3e}/s ({:.0} % of the floor) | see ladder |\n",
+        euler1,
+        100.0 * euler1 / floor1
+    );
+    let _ = writeln!(s, "## The ladder: relative bias of the mean energy and impact rate, with the standard error beside it\n\n| r | scheme | dt | E[H] bias | se | rate bias | se | L1 p(H) | L1 p_X1 | path-steps/s (all cores) |\n|---|---|---|---|---|---|---|---|---|---|");
+    for row in v["ladder"].as_array().into_iter().flatten() {
+        if let Some(msg) = row.get("unstable") {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | unstable: {} | | | | | | |",
+                row["r"],
+                row["scheme"].as_str().unwrap_or(""),
+                row["dt"],
+                msg.as_str().unwrap_or("")
+            );
+            continue;
+        }
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            row["r"],
+            row["scheme"].as_str().unwrap_or(""),
+            row["dt"],
+            fmt(&row["mean_energy"]["bias"]),
+            fmt(&row["mean_energy"]["stderr"]),
+            fmt(&row["impact_rate"]["bias"]),
+            fmt(&row["impact_rate"]["stderr"]),
+            fmt(&row["l1_energy"]),
+            fmt(&row["l1_displacement"]),
+            fmt(&row["path_steps_per_second"]),
+        );
+    }
+    let _ = writeln!(s, "\nAt r < 1 the reference is the splitting scheme itself, extrapolated from its two finest steps, so those two rows are not independent checks. L1 at r < 1 is against the finest splitting histogram (its statistical noise included).\n\n## Fitted weak order (mean energy, biases above 2 se only)\n\n| r | scheme | order | points |\n|---|---|---|---|");
+    for o in v["weak_orders"].as_array().into_iter().flatten() {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} |",
+            o["r"],
+            o["scheme"].as_str().unwrap_or(""),
+            fmt(&o["weak_order"]),
+            o["points"]
+        );
+    }
+    let _ = writeln!(s, "\n## Wall time to reach a relative error of the mean energy (all cores)\n\n| r | scheme | target | step | wall time |\n|---|---|---|---|---|");
+    for t in v["time_to_error"].as_array().into_iter().flatten() {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} |",
+            t["r"],
+            t["scheme"].as_str().unwrap_or(""),
+            t["target"],
+            fmt(&t["dt"]),
+            t["wall_seconds"]
+                .as_f64()
+                .map_or("not reached on this ladder".into(), |w| format!("{w:.3} s"))
+        );
+    }
+    let a = &v["analytic"];
+    let _ = writeln!(
+        s,
+        "\n## The analytic path (paper default)\n\n| quantity | cost | error |\n|---|---|---|"
+    );
+    let _ = writeln!(
+        s,
+        "| K and E (one AGM) | {} ns | within 2 ulp of mpmath (tests) |",
+        fmt(&a["k_and_e_ns"])
+    );
+    let _ = writeln!(
+        s,
+        "| T4 closed form | {} ns | reference |",
+        fmt(&a["t4_closed_form_ns"])
+    );
+    let _ = writeln!(
+        s,
+        "| T4 and R by adaptive G7K15 | {} ns | {} and {} relative to the closed forms |",
+        fmt(&a["t4_r_quadrature_ns"]),
+        fmt(&a["t4_quadrature_rel_diff"]),
+        fmt(&a["r_quadrature_rel_diff"])
+    );
+    let _ = writeln!(
+        s,
+        "| lambda(H), Chebyshev table | {} ns | {} from the quadrature |",
+        fmt(&a["lambda_table_ns"]),
+        fmt(&a["lambda_table_vs_quadrature"])
+    );
+    let _ = writeln!(
+        s,
+        "| lambda(H), adaptive quadrature | {} ns | reference |",
+        fmt(&a["lambda_quadrature_ns"])
+    );
+    let _ = writeln!(
+        s,
+        "| p(H) | {} ns | 1e-10 (tests, mpmath) |",
+        fmt(&a["pdf_energy_ns"])
+    );
+    let _ = writeln!(
+        s,
+        "| p_X1(x1) | {} us | 1e-10 (tests, mpmath) |",
+        fmt(&a["pdf_displacement_us"])
+    );
+    let _ = writeln!(
+        s,
+        "| Averaged::new | {} us | - |",
+        fmt(&a["model_construction_us"])
+    );
+    let _ = writeln!(
+        s,
+        "\nTotal: {:.1} s.",
+        v["total_wall_seconds"].as_f64().unwrap_or(0.0)
+    );
+    s
+}
+
+fn plot(path: &std::path::Path, v: &Value) -> Result<(), CliError> {
+    let err = |e: &dyn std::fmt::Display| CliError::internal(format!("cannot draw bench.svg: {e}"));
+    let root = SVGBackend::new(path, (820, 560)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            "Error of the mean energy against cost (path-steps per unit of path-time = 1/dt)",
+            ("sans-serif", 17),
+        )
+        .margin(14)
+        .x_label_area_size(48)
+        .y_label_area_size(70)
+        .build_cartesian_2d((4.0..100.0f64).log_scale(), (1e-4..1.0f64).log_scale())
+        .map_err(|e| err(&e))?;
+    chart
+        .configure_mesh()
+        .x_desc("steps per unit model time (1/dt)")
+        .y_desc("|relative bias| of E[H], floored at 2 standard errors")
+        .axis_desc_style(("sans-serif", 14))
+        .label_style(("sans-serif", 12))
+        .draw()
+        .map_err(|e| err(&e))?;
+    let colours = [RGBColor(0, 114, 178), RGBColor(213, 94, 0)];
+    let marks = [1.0, 0.9, 0.5];
+    for (k, scheme) in ["splitting", "euler"].iter().enumerate() {
+        for (j, r) in marks.iter().enumerate() {
+            let pts: Vec<(f64, f64)> = v["ladder"]
+                .as_array()
+                .into_iter()
+                .flatten()
+                .filter(|row| {
+                    row["scheme"] == *scheme && row["r"] == *r && row.get("mean_energy").is_some()
+                })
+                .map(|row| {
+                    let b = row["mean_energy"]["bias"]
+                        .as_f64()
+                        .unwrap_or(f64::NAN)
+                        .abs();
+                    let se = row["mean_energy"]["stderr"].as_f64().unwrap_or(f64::NAN);
+                    (
+                        1.0 / row["dt"].as_f64().unwrap_or(1.0),
+                        b.max(2.0 * se).clamp(1e-5, 1.0),
+                    )
+                })
+                .collect();
+            let colour = colours[k].mix(1.0 - 0.3 * j as f64);
+            chart
+                .draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))
+                .map_err(|e| err(&e))?
+                .label(format!("{scheme}, r = {r}"))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+                });
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, 4, colour.filled())))
+                .map_err(|e| err(&e))?;
+        }
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.4))
+        .label_font(("sans-serif", 13))
+        .draw()
+        .map_err(|e| err(&e))?;
+    root.present().map_err(|e| err(&e))
+}

@@ -1,0 +1,46 @@
+//! `vibro bench --quick` writes its three files with the speed/error report.
+
+use std::process::Command;
+
+#[test]
+fn quick_bench_writes_the_report() {
+    let dir = std::env::temp_dir().join(format!("vibro-bench-{}", std::process::id()));
+    let out = Command::new(env!("CARGO_BIN_EXE_vibro"))
+        .args(["bench", "--quick", "--out"])
+        .arg(&dir)
+        .output()
+        .expect("vibro runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for file in ["bench.md", "bench.json", "bench.svg"] {
+        assert!(dir.join(file).metadata().unwrap().len() > 1000, "{file}");
+    }
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("bench.json")).unwrap()).unwrap();
+    let ladder = v["ladder"].as_array().unwrap();
+    assert_eq!(
+        ladder.len(),
+        3 * 2 * 3,
+        "3 restitutions x 2 schemes x 3 steps"
+    );
+    // Euler at h = 0.2 with light damping and r = 1 is found unstable, not printed as NaN.
+    let euler = ladder
+        .iter()
+        .find(|r| r["scheme"] == "euler" && r["r"] == 1.0 && r["dt"] == 0.2)
+        .unwrap();
+    assert!(euler["unstable"].as_str().unwrap().contains("euler"));
+    // Splitting at r = 1 against the exact law: small bias, with its standard error.
+    for row in ladder
+        .iter()
+        .filter(|r| r["scheme"] == "splitting" && r["r"] == 1.0)
+    {
+        let bias = row["mean_energy"]["bias"].as_f64().unwrap();
+        let se = row["mean_energy"]["stderr"].as_f64().unwrap();
+        assert!(se > 0.0 && bias.abs() < 0.02 + 4.0 * se, "{row}");
+    }
+    assert!(v["gaussian_floor"]["one_core"].as_f64().unwrap() > 1e6);
+    std::fs::remove_dir_all(&dir).ok();
+}
