@@ -64,12 +64,7 @@ fn rel(value: f64, se: f64, reference: f64) -> (f64, f64) {
 
 /// Runs `vibro bench`.
 pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
-    plotters::style::register_font(
-        "sans-serif",
-        FontStyle::Normal,
-        include_bytes!("../assets/DejaVuSans.ttf"),
-    )
-    .map_err(|_| CliError::internal("the bundled font could not be loaded"))?;
+    crate::output::register_font()?;
     std::fs::create_dir_all(&args.out)
         .map_err(|e| CliError::usage(format!("--out {}: {e}", args.out.display())))?;
     let threads = threads_default();

@@ -584,12 +584,7 @@ fn label(fig4: bool, r: f64, f: f64) -> String {
 
 /// Runs `vibro figure`.
 pub fn figure(args: &FigureArgs) -> Result<String, CliError> {
-    plotters::style::register_font(
-        "sans-serif",
-        FontStyle::Normal,
-        include_bytes!("../assets/DejaVuSans.ttf"),
-    )
-    .map_err(|_| CliError::internal("the bundled font could not be loaded"))?;
+    crate::output::register_font()?;
     let out = args.out.clone();
     std::fs::create_dir_all(&out).map_err(|e| {
         CliError::usage(format!(

@@ -37,3 +37,14 @@ pub fn params_json_of(p: &vibro_core::Params) -> Value {
         "f_eff": p.f_eff(),
     })
 }
+
+/// Registers the bundled DejaVu Sans as the plots' "sans-serif", so that text renders
+/// without any system font (host/assets, with its licence).
+pub fn register_font() -> Result<(), crate::error::CliError> {
+    plotters::style::register_font(
+        "sans-serif",
+        plotters::style::FontStyle::Normal,
+        include_bytes!("../assets/DejaVuSans.ttf"),
+    )
+    .map_err(|_| crate::error::CliError::internal("the bundled font could not be loaded"))
+}
