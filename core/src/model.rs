@@ -180,13 +180,20 @@ impl Params {
 
     /// Squared amplitude `A^2` with `U(A) = H` (eq. 23), in the form
     /// `4H / (a + sqrt(a^2 + 4 c_e H))` that does not cancel for small `c_e H`, with
-    /// `hypot` and the factor `4 / (...)` formed first so that no intermediate
-    /// overflows for any finite `H` (the result is `inf` only where `A^2` itself is).
+    /// the factor `4 / (...)` formed first (and `hypot` for the root at huge `c_e H`) so
+    /// that no intermediate overflows for any finite `H` (the result is `inf` only
+    /// where `A^2` itself is).
     /// Requires `H >= 0`.
     #[inline]
     pub fn amplitude_sq(&self, h: f64) -> f64 {
         let a = self.a;
-        let root = libm::hypot(a, 2.0 * libm::sqrt(self.c_eff) * libm::sqrt(h));
+        let four_ch = 4.0 * self.c_eff * h;
+        // hypot only where a^2 + 4 c H would overflow: it costs several times sqrt.
+        let root = if four_ch < 1e300 {
+            libm::sqrt(a * a + four_ch)
+        } else {
+            libm::hypot(a, 2.0 * libm::sqrt(self.c_eff) * libm::sqrt(h))
+        };
         h * (4.0 / (a + root))
     }
 }
