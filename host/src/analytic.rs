@@ -38,10 +38,22 @@ fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 
 fn points(args: &PdfArgs, model: &Averaged) -> Result<Points, CliError> {
     if let Some(text) = &args.at {
-        return Ok(match args.kind {
-            PdfKind::Joint => Points::Plane(parse_pairs(text)?),
-            _ => Points::Line(parse_points(text)?),
-        });
+        if args.kind == PdfKind::Joint {
+            return Ok(Points::Plane(parse_pairs(text)?));
+        }
+        let xs = parse_points(text)?;
+        if xs.iter().any(|&x| x < 0.0) {
+            match args.kind {
+                PdfKind::Energy => return Err(CliError::usage("--at: energies must be >= 0")),
+                PdfKind::Displacement => {
+                    return Err(CliError::usage(
+                        "--at: displacements must be >= 0 (the stop is at x = 0)",
+                    ))
+                }
+                _ => {}
+            }
+        }
+        return Ok(Points::Line(xs));
     }
     let n = args.grid.unwrap_or(DEFAULT_GRID);
     if n == 0 {
@@ -95,16 +107,6 @@ fn default_max(kind: PdfKind, model: &Averaged) -> Result<f64, CliError> {
 /// Runs `vibro pdf` and returns what goes to stdout.
 pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
     let model = averaged(&args.model)?;
-    if let Some(text) = &args.at {
-        if args.kind == PdfKind::Energy && parse_points(text)?.iter().any(|&h| h < 0.0) {
-            return Err(CliError::usage("--at: energies must be >= 0"));
-        }
-        if args.kind == PdfKind::Displacement && parse_points(text)?.iter().any(|&x| x < 0.0) {
-            return Err(CliError::usage(
-                "--at: displacements must be >= 0 (the stop is at x = 0)",
-            ));
-        }
-    }
     let kind_name = format!("{:?}", args.kind).to_lowercase();
     match points(args, &model)? {
         Points::Line(xs) => {

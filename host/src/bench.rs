@@ -106,16 +106,12 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
             }
         }
     }
-    let single = {
-        let s = spec(0.9, SchemeKind::Splitting, 0.05, path_time / 8.0)?;
-        let run = ensemble::run(&s, 1)?;
-        run.path_steps as f64 / run.wall_seconds
+    let single_core = |scheme| -> Result<f64, CliError> {
+        let run = ensemble::run(&spec(0.9, scheme, 0.05, path_time / 8.0)?, 1)?;
+        Ok(run.path_steps as f64 / run.wall_seconds)
     };
-    let single_euler = {
-        let s = spec(0.9, SchemeKind::Euler, 0.05, path_time / 8.0)?;
-        let run = ensemble::run(&s, 1)?;
-        run.path_steps as f64 / run.wall_seconds
-    };
+    let single = single_core(SchemeKind::Splitting)?;
+    let single_euler = single_core(SchemeKind::Euler)?;
 
     // 3. References: exact at r = 1; Richardson (order 2) from splitting's two finest steps.
     let exact = Averaged::new(params(1.0)?, LossModel::Paper)?;

@@ -248,6 +248,29 @@ impl Ensemble {
         PathTable::estimate(self.paths.sticks.iter().map(move |&n| n as f64 / t))
     }
 
+    /// Appends the run of the next slice of paths (`other.path_range` must start where
+    /// this one ends): integer histograms add, per-path values concatenate in path order,
+    /// so the result is exactly the run over both slices.
+    pub fn append(&mut self, other: &Ensemble) -> Result<(), CliError> {
+        if other.spec.path_range.0 != self.spec.path_range.1 {
+            return Err(CliError::usage(format!(
+                "paths {}..{} do not continue {}..{}; slices must tile the paths without gaps or overlap",
+                other.spec.path_range.0, other.spec.path_range.1, self.spec.path_range.0, self.spec.path_range.1
+            )));
+        }
+        self.histograms.merge(&other.histograms)?;
+        let (a, b) = (&mut self.paths, &other.paths);
+        a.mean_energy.extend(&b.mean_energy);
+        a.mean_displacement.extend(&b.mean_displacement);
+        a.velocity_variance.extend(&b.velocity_variance);
+        a.impacts.extend(&b.impacts);
+        a.sticks.extend(&b.sticks);
+        self.path_steps += other.path_steps;
+        self.wall_seconds += other.wall_seconds;
+        self.spec.path_range.1 = other.spec.path_range.1;
+        Ok(())
+    }
+
     /// Sampled time of one path.
     pub fn sampled_time(&self) -> f64 {
         Schedule::new(

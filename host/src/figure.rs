@@ -113,20 +113,8 @@ fn run_setting(
     }
     let mut run = groups[0].clone();
     for g in &groups[1..] {
-        run.histograms.merge(&g.histograms)?;
-        run.paths.mean_energy.extend(&g.paths.mean_energy);
-        run.paths
-            .mean_displacement
-            .extend(&g.paths.mean_displacement);
-        run.paths
-            .velocity_variance
-            .extend(&g.paths.velocity_variance);
-        run.paths.impacts.extend(&g.paths.impacts);
-        run.paths.sticks.extend(&g.paths.sticks);
-        run.path_steps += g.path_steps;
-        run.wall_seconds += g.wall_seconds;
+        run.append(g)?;
     }
-    run.spec.path_range = (0, paths);
     let spread = |pick: &dyn Fn(&Ensemble) -> &Histogram<{ ensemble::MAX_BINS }>| -> Vec<f64> {
         let bins = pick(&run).bins();
         (0..bins)

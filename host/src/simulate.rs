@@ -410,27 +410,9 @@ pub fn merge(args: &MergeArgs) -> Result<String, CliError> {
         if run.spec != key {
             return Err(CliError::usage(format!("{name}: its model or run flags differ from {first_name}'s; only --path-range may differ")));
         }
-        if run.spec.path_range.0 != merged.spec.path_range.1 {
-            return Err(CliError::usage(format!(
-                "{name}: paths {}..{} do not continue {}..{}; slices must tile the paths without gaps or overlap",
-                run.spec.path_range.0, run.spec.path_range.1, merged.spec.path_range.0, merged.spec.path_range.1
-            )));
-        }
-        merged.histograms.merge(&run.histograms)?;
-        merged.paths.mean_energy.extend(run.paths.mean_energy);
         merged
-            .paths
-            .mean_displacement
-            .extend(run.paths.mean_displacement);
-        merged
-            .paths
-            .velocity_variance
-            .extend(run.paths.velocity_variance);
-        merged.paths.impacts.extend(run.paths.impacts);
-        merged.paths.sticks.extend(run.paths.sticks);
-        merged.path_steps += run.path_steps;
-        merged.wall_seconds += run.wall_seconds;
-        merged.spec.path_range.1 = run.spec.path_range.1;
+            .append(&run)
+            .map_err(|e| CliError::usage(format!("{name}: {}", e.message)))?;
     }
     render(&merged, SimFormat::Json, threads as usize)
 }
