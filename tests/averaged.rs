@@ -111,6 +111,99 @@ fn linear_oscillator_has_the_exponential_energy_law() {
     }
 }
 
+/// The loss factors of physics.md section 4, written out independently of the core.
+fn kappa_by_hand(loss: LossModel, r: f64) -> f64 {
+    match loss {
+        LossModel::Paper => 1.0 - r,
+        LossModel::Ivanov => 2.0 * (1.0 - r) / (1.0 + r),
+        LossModel::EnergyJump => (1.0 - r * r) / 2.0,
+        LossModel::Sawtooth => (1.0 - r * r) / (1.0 + r * r),
+        LossModel::Jump => unreachable!("depends on b and a"),
+    }
+}
+
+#[test]
+fn every_constant_loss_factor_gives_the_exponential_law_at_c_0() {
+    // c = 0: p(H) = k exp(-k H), k = 2b/f^2 + 4 sqrt(a) kappa / (pi f^2) for any kappa.
+    for loss in [
+        LossModel::Ivanov,
+        LossModel::EnergyJump,
+        LossModel::Sawtooth,
+    ] {
+        for (a, b, f, r) in [(1.0, 0.01, 0.1, 0.7), (2.0, 0.0, 0.3, 0.3)] {
+            let m = model(a, b, 0.0, f, r, loss);
+            let kappa = kappa_by_hand(loss, r);
+            assert_rel("kappa", m.loss_factor(), kappa, 4e-16);
+            let k = 2.0 * b / (f * f) + 4.0 * a.sqrt() * kappa / (std::f64::consts::PI * f * f);
+            assert_rel("E[H]", m.mean_energy().unwrap(), 1.0 / k, 1e-12);
+            assert_rel(
+                "p(1/k)",
+                m.pdf_energy(1.0 / k).unwrap(),
+                k / std::f64::consts::E,
+                1e-12,
+            );
+        }
+    }
+}
+
+/// Mean energy of the periodic-jump model for the linear oscillator, straight from its
+/// definition (docs/fidelity.md section 2): between impacts `dH/dt = f^2/2 - b H` for
+/// the half period `pi / sqrt(a)`, then `H -> r^2 H`. The stationary cycle starts at
+/// `H_a = r^2 H_b`; the time average of `H_inf + (H_a - H_inf) e^{-b t}` over the cycle.
+fn periodic_jump_mean(a: f64, b: f64, f: f64, r: f64) -> f64 {
+    let period = std::f64::consts::PI / a.sqrt();
+    let h_inf = f * f / (2.0 * b);
+    let q = (-b * period).exp();
+    let h_b = h_inf * (1.0 - q) / (1.0 - r * r * q);
+    let h_a = r * r * h_b;
+    h_inf + (h_a - h_inf) * (1.0 - q) / (b * period)
+}
+
+#[test]
+fn jump_theory_has_the_periodic_jump_mean_at_c_0() {
+    // beta = b pi / sqrt(a) on both sides of the series switch at 0.05, and large.
+    for (a, b, f, r) in [
+        (1.0, 0.03 / std::f64::consts::PI, 0.1, 0.7),
+        (1.0, 0.3, 0.5477, 0.3),
+        (2.0, 0.05, 0.2, 0.9),
+        (0.5, 2.0, 1.0, 0.5),
+    ] {
+        let m = model(a, b, 0.0, f, r, LossModel::Jump);
+        // The direct form loses about 1e-16 / beta^2 to cancellation: 2e-13 at beta = 0.03.
+        assert_rel(
+            &format!("E[H] a={a} b={b} r={r}"),
+            m.mean_energy().unwrap(),
+            periodic_jump_mean(a, b, f, r),
+            5e-13,
+        );
+    }
+    // Without damping the jump model is the sawtooth, to the last bit or two.
+    for r in [0.01, 0.3, 0.9, 0.999_999] {
+        let jump = model(1.3, 0.0, 0.0, 0.2, r, LossModel::Jump).loss_factor();
+        let saw = model(1.3, 0.0, 0.0, 0.2, r, LossModel::Sawtooth).loss_factor();
+        assert_rel("b = 0", jump, saw, 4.5e-16);
+    }
+    // Continuous across the series switch: beta = 0.05 (1 -+ 1e-15), where kappa itself
+    // moves by only ~1e-16.
+    let at = |beta: f64| {
+        model(
+            1.0,
+            beta / std::f64::consts::PI,
+            0.0,
+            0.2,
+            0.6,
+            LossModel::Jump,
+        )
+        .loss_factor()
+    };
+    assert_rel(
+        "series switch",
+        at(0.05 * (1.0 - 1e-15)),
+        at(0.05 * (1.0 + 1e-15)),
+        1e-14,
+    );
+}
+
 #[test]
 fn small_energy_limits() {
     // H -> 0: T4 -> pi / (2 sqrt a), R -> pi H / (2 sqrt a), lambda -> 0   (physics.md 3.3)

@@ -17,7 +17,7 @@ const TAIL_FACTOR: f64 = 10.0;
 /// Builds the averaged model from the model flags.
 pub fn averaged(model: &crate::cli::ModelArgs) -> Result<Averaged, CliError> {
     let params = model.params()?;
-    Ok(Averaged::new(params, model.loss.into())?)
+    Ok(Averaged::new(params, model.theory.into())?)
 }
 
 /// The points of a one-variable density, from `--at` or the grid flags.
@@ -128,7 +128,7 @@ pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
                     out
                 }
                 TableFormat::Json => json_line(json!({
-                    "params": params_json(&model),
+                    "params": params_json(&model, args.model.theory),
                     "kind": kind_name,
                     "x": xs,
                     "pdf": pdf,
@@ -157,7 +157,7 @@ pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
                 TableFormat::Json => {
                     let (x1, x2): (Vec<f64>, Vec<f64>) = pairs.into_iter().unzip();
                     json_line(json!({
-                        "params": params_json(&model),
+                        "params": params_json(&model, args.model.theory),
                         "kind": kind_name,
                         "x1": x1,
                         "x2": x2,
@@ -182,7 +182,7 @@ pub fn stats(args: &StatsArgs) -> Result<String, CliError> {
     ])?;
     Ok(match args.format {
         StatsFormat::Json => json_line(json!({
-            "params": params_json(&model),
+            "params": params_json(&model, args.model.theory),
             "mean_energy": m.mean_energy,
             "mean_displacement": m.mean_displacement,
             "velocity_variance": m.velocity_variance,
@@ -206,7 +206,8 @@ pub fn stats(args: &StatsArgs) -> Result<String, CliError> {
                 ("impact rate (1/time)", m.impact_rate),
             ];
             let mut out = format!(
-                "averaged theory, loss model '{}'\n",
+                "averaged theory '{}', loss model '{}'\n",
+                args.model.theory.name(),
                 model.loss_model().name()
             );
             for (name, value) in rows {

@@ -28,7 +28,7 @@ pub enum Command {
     Pdf(PdfArgs),
     /// Moments of the averaged theory: mean energy, mean displacement, velocity variance, impact rate.
     #[command(
-        after_help = "Examples:\n  vibro stats\n  vibro stats --r 0.5 --loss sawtooth --format json"
+        after_help = "Examples:\n  vibro stats\n  vibro stats --r 0.5 --theory corrected --format json\n  vibro pdf energy --theory ivanov --grid 50"
     )]
     Stats(StatsArgs),
     /// Monte Carlo of the impacting system: mean energy, impact rate, histograms.
@@ -56,6 +56,11 @@ pub enum Command {
         after_help = "Examples:\n  vibro bench\n  vibro bench --quick --out /tmp/bench\n\nWrites bench.md, bench.json and bench.svg into --out."
     )]
     Bench(BenchArgs),
+    /// Where the averaged theory holds: every loss model against the Monte Carlo over r and eps, as heat maps.
+    #[command(
+        after_help = "Examples:\n  vibro validity --quick --out /tmp/map\n  vibro validity --out docs/fidelity --threads 2\n\nThe grid: r in {0.3, 0.5, 0.7, 0.8, 0.9, 0.95, 0.99}, eps in {0.001, 0.01, 0.1, 0.3},\na = b = c = f = 1 (the setting of Figs 1-3). Writes map.md, map.json and one SVG heat map\nper quantity (mean energy, impact rate, L1 of p(H), p_X1, p_X2) into --out.\nThe full map takes several minutes on two cores; --quick about a hundredth of that."
+    )]
+    Validity(ValidityArgs),
 }
 
 /// The model flags shared by every command. Defaults: the paper's Figs 2(a)/3(a).
@@ -79,10 +84,11 @@ pub struct ModelArgs {
     /// The paper's small-parameter scale eps (> 0).
     #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
     pub eps: f64,
-    /// Loss factor kappa in S(H) = kappa H: paper = 1-r (eq. 20), ivanov = 2(1-r)/(1+r),
-    /// energy = (1-r^2)/2, sawtooth = (1-r^2)/(1+r^2).
-    #[arg(long, value_enum, default_value_t = Loss::Paper)]
-    pub loss: Loss,
+    /// Which averaged theory: the paper's (eq. 20 loss factor 1-r), another loss factor
+    /// kappa in S(H) = kappa H, or `corrected` (the one docs/fidelity.md finds closest to
+    /// the Monte Carlo: today `jump`). `--loss` is an alias.
+    #[arg(long, alias = "loss", value_enum, default_value_t = Theory::Paper)]
+    pub theory: Theory,
 }
 
 impl ModelArgs {
@@ -94,26 +100,57 @@ impl ModelArgs {
     }
 }
 
-/// The loss factor on the command line.
+/// The averaged theory on the command line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Loss {
-    /// 1 - r, the paper's eq. 20.
+pub enum Theory {
+    /// The paper as published (misprints fixed): kappa = 1 - r, eq. 20.
     Paper,
-    /// 2 (1 - r) / (1 + r).
+    /// Ivanov-type transformation: kappa = 2 (1 - r) / (1 + r).
     Ivanov,
-    /// (1 - r^2) / 2.
+    /// Exact energy lost per impact, spread over the half period: kappa = (1 - r^2) / 2.
     Energy,
-    /// (1 - r^2) / (1 + r^2).
+    /// Sawtooth time average of the energy between impacts: kappa = (1 - r^2) / (1 + r^2).
     Sawtooth,
+    /// Periodic jumps H -> r^2 H one half period apart, damping and noise between them
+    /// (the sawtooth with damping; docs/fidelity.md).
+    Jump,
+    /// The best of these on the validity map (docs/fidelity.md): today `jump`.
+    Corrected,
 }
 
-impl From<Loss> for LossModel {
-    fn from(loss: Loss) -> Self {
-        match loss {
-            Loss::Paper => LossModel::Paper,
-            Loss::Ivanov => LossModel::Ivanov,
-            Loss::Energy => LossModel::EnergyJump,
-            Loss::Sawtooth => LossModel::Sawtooth,
+impl Theory {
+    /// Every theory, in the order of the help text.
+    pub const ALL: [Theory; 6] = [
+        Theory::Paper,
+        Theory::Ivanov,
+        Theory::Energy,
+        Theory::Sawtooth,
+        Theory::Jump,
+        Theory::Corrected,
+    ];
+
+    /// The name on the command line and in output.
+    pub fn name(self) -> &'static str {
+        match self {
+            Theory::Paper => "paper",
+            Theory::Ivanov => "ivanov",
+            Theory::Energy => "energy",
+            Theory::Sawtooth => "sawtooth",
+            Theory::Jump => "jump",
+            Theory::Corrected => "corrected",
+        }
+    }
+}
+
+impl From<Theory> for LossModel {
+    fn from(theory: Theory) -> Self {
+        match theory {
+            Theory::Paper => LossModel::Paper,
+            Theory::Ivanov => LossModel::Ivanov,
+            Theory::Energy => LossModel::EnergyJump,
+            Theory::Sawtooth => LossModel::Sawtooth,
+            Theory::Jump => LossModel::Jump,
+            Theory::Corrected => LossModel::CORRECTED,
         }
     }
 }
@@ -402,4 +439,18 @@ pub struct BenchArgs {
     /// A tenth of the budget and three steps per scheme (about 10 s).
     #[arg(long)]
     pub quick: bool,
+}
+
+/// Flags of `vibro validity`.
+#[derive(Debug, Clone, Args)]
+pub struct ValidityArgs {
+    /// Output directory for map.md, map.json and the heat maps.
+    #[arg(long, default_value = "validity")]
+    pub out: std::path::PathBuf,
+    /// Ten times the statistical error (a hundredth of the work): a smoke run.
+    #[arg(long)]
+    pub quick: bool,
+    /// Worker threads (default: all cores); results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
 }

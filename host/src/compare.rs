@@ -129,6 +129,7 @@ pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
                 pdfs[*name] = json!({ "l1": d.l1, "hellinger": d.hellinger, "theory_density": d.theory_density });
             }
             value["theory"] = json!({
+                "name": args.sim.model.theory.name(),
                 "loss": theory.loss_model().name(),
                 "mean_energy": cmp.theory_mean_energy,
                 "impact_rate": cmp.theory_impact_rate,
@@ -167,7 +168,8 @@ pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
                 in_errors(w, th).map_or("n/a".to_string(), |d| format!("{d:+.2}"))
             };
             let mut out = format!(
-                "averaged theory ('{}' loss) against Monte Carlo ({}, dt = {}, {} paths x {} time units, seed {})\n",
+                "averaged theory '{}' ('{}' loss) against Monte Carlo ({}, dt = {}, {} paths x {} time units, seed {})\n",
+                args.sim.model.theory.name(),
                 theory.loss_model().name(),
                 spec.scheme.name(),
                 spec.dt,

@@ -574,16 +574,7 @@ fn label(fig4: bool, r: f64, f: f64) -> String {
 pub fn figure(args: &FigureArgs) -> Result<String, CliError> {
     crate::output::register_font()?;
     let out = args.out.clone();
-    std::fs::create_dir_all(&out).map_err(|e| {
-        CliError::usage(format!(
-            "--out {}: cannot create the directory: {e}",
-            out.display()
-        ))
-    })?;
-    let probe = out.join(".vibro-write-test");
-    std::fs::write(&probe, b"")
-        .map_err(|e| CliError::usage(format!("--out {}: not writable: {e}", out.display())))?;
-    let _ = std::fs::remove_file(&probe);
+    crate::output::prepare_out_dir(&out)?;
     let wanted: Vec<&str> = match args.name {
         FigureName::All => vec!["fig1", "fig2a", "fig2b", "fig3a", "fig3b", "fig4a", "fig4b"],
         other => vec![other.file_name()],
@@ -683,7 +674,11 @@ fn summary_md(rows: &[(&str, String, f64, f64, f64, f64, f64)], quick: bool) -> 
 }
 
 /// Draws into a temporary file and renames it, so that no half-written SVG is left.
-fn draw_tmp(path: &Path, draw: impl FnOnce(&Path) -> Result<(), CliError>) -> Result<(), CliError> {
+/// Draws into a temporary file and renames it into place, so no half-written file is left.
+pub fn draw_tmp(
+    path: &Path,
+    draw: impl FnOnce(&Path) -> Result<(), CliError>,
+) -> Result<(), CliError> {
     let tmp = tmp_path(path);
     let result = draw(&tmp);
     if result.is_err() {

@@ -10,6 +10,7 @@ pub mod error;
 pub mod figure;
 pub mod output;
 pub mod simulate;
+pub mod validity;
 
 pub use error::CliError;
 
@@ -28,5 +29,6 @@ pub fn run(cli: &Cli) -> Result<String, CliError> {
         Command::Merge(args) => simulate::merge(args),
         Command::Figure(args) => figure::figure(args),
         Command::Bench(args) => bench::bench(args),
+        Command::Validity(args) => validity::validity(args),
     }
 }

@@ -1,5 +1,6 @@
 //! Writers shared by the commands.
 
+use crate::cli::Theory;
 use serde_json::{json, Value};
 use vibro_core::Averaged;
 
@@ -15,9 +16,11 @@ pub fn format_number(x: f64) -> String {
     }
 }
 
-/// The model parameters as given and effective, for every JSON output.
-pub fn params_json(model: &Averaged) -> Value {
+/// The model parameters as given and effective, with the theory and its loss model,
+/// for every JSON output of the theory.
+pub fn params_json(model: &Averaged, theory: Theory) -> Value {
     let mut v = params_json_of(model.params());
+    v["theory"] = json!(theory.name());
     v["loss"] = json!(model.loss_model().name());
     v["loss_factor"] = json!(model.loss_factor());
     v
@@ -47,4 +50,21 @@ pub fn register_font() -> Result<(), crate::error::CliError> {
         include_bytes!("../assets/DejaVuSans.ttf"),
     )
     .map_err(|_| crate::error::CliError::internal("the bundled font could not be loaded"))
+}
+
+/// Creates `--out` if needed and checks that it is writable, so that a command fails
+/// with a clear message before its work rather than after it.
+pub fn prepare_out_dir(out: &std::path::Path) -> Result<(), crate::error::CliError> {
+    use crate::error::CliError;
+    std::fs::create_dir_all(out).map_err(|e| {
+        CliError::usage(format!(
+            "--out {}: cannot create the directory: {e}",
+            out.display()
+        ))
+    })?;
+    let probe = out.join(".vibro-write-test");
+    std::fs::write(&probe, b"")
+        .map_err(|e| CliError::usage(format!("--out {}: not writable: {e}", out.display())))?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
 }

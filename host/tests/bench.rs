@@ -1,20 +1,10 @@
 //! `vibro bench --quick` writes its three files with the speed/error report.
 
-use std::process::Command;
+mod common;
 
 #[test]
 fn quick_bench_writes_the_report() {
-    let dir = std::env::temp_dir().join(format!("vibro-bench-{}", std::process::id()));
-    let out = Command::new(env!("CARGO_BIN_EXE_vibro"))
-        .args(["bench", "--quick", "--out"])
-        .arg(&dir)
-        .output()
-        .expect("vibro runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let dir = common::run_into_temp_dir("bench", &["bench", "--quick"]);
     for file in ["bench.md", "bench.json", "bench.svg"] {
         assert!(dir.join(file).metadata().unwrap().len() > 1000, "{file}");
     }

@@ -127,7 +127,8 @@ fn bad_input_exits_2_with_one_line_naming_the_flag() {
     rejects(&["stats", "--a", "-1"], "not supported yet");
     rejects(&["stats", "--c", "-1"], "not supported yet");
     rejects(&["stats", "--b", "0", "--r", "1"], "no stationary density");
-    rejects(&["stats", "--loss", "magic"], "--loss");
+    rejects(&["stats", "--loss", "magic"], "--theory");
+    rejects(&["stats", "--theory", "magic"], "--theory");
     rejects(&["pdf", "wobble"], "wobble");
     rejects(&["stats", "--r", "abc"], "--r");
     rejects(&["stats", "--r", "inf"], "--r");

@@ -1,20 +1,12 @@
 //! `vibro figure` renders a panel that a real SVG renderer turns into a non-blank image.
 
+mod common;
+
 use std::process::Command;
 
 #[test]
 fn a_rendered_panel_is_not_blank() {
-    let dir = std::env::temp_dir().join(format!("vibro-figure-{}", std::process::id()));
-    let out = Command::new(env!("CARGO_BIN_EXE_vibro"))
-        .args(["figure", "fig3b", "--quick", "--out"])
-        .arg(&dir)
-        .output()
-        .expect("vibro runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let dir = common::run_into_temp_dir("figure", &["figure", "fig3b", "--quick"]);
     let svg = dir.join("fig3b.svg");
     let data: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("fig3b.json")).unwrap()).unwrap();

@@ -165,7 +165,7 @@ impl Averaged {
     /// quadrature fail (not seen on any valid input; the hard-case tests probe it).
     pub fn new(params: Params, loss: LossModel) -> Result<Self, Error> {
         let f = params.f_eff();
-        let kappa = loss.factor(params.r());
+        let kappa = loss.factor(&params);
         let two_over_f2 = 2.0 / (f * f);
         // d lambda / dH >= rate everywhere (see decay_rate_from).
         let rate = two_over_f2 * (params.b_eff() + kappa * 2.0 * libm::sqrt(params.a()) / PI);
