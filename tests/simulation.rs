@@ -266,3 +266,87 @@ fn unstable_steps_are_typed_errors_found_early() {
         Err(Error::OutOfRange { param: "burn", .. })
     ));
 }
+
+#[test]
+fn lane_generators_are_the_scalar_streams_bit_for_bit() {
+    use rand_core::RngCore;
+    use vibro_core::sim::{NormalLanes, XoshiroLanes};
+    // Raw words: lane k of XoshiroLanes(seed, first) is rand_xoshiro's path_rng(seed, first + k).
+    for (seed, first) in [(0u64, 0u64), (2026, 17), (u64::MAX, 1 << 40)] {
+        let mut lanes = XoshiroLanes::<8>::new(seed, first);
+        let mut scalar: Vec<_> = (0..8).map(|k| path_rng(seed, first + k)).collect();
+        for _ in 0..1000 {
+            let words = lanes.next_u64s();
+            for (k, rng) in scalar.iter_mut().enumerate() {
+                assert_eq!(
+                    words[k],
+                    rng.next_u64(),
+                    "seed {seed} path {}",
+                    first + k as u64
+                );
+            }
+        }
+    }
+    // Normals, slow paths (wedges, tail: about 1 % of draws) included.
+    let gauss = Ziggurat::new();
+    let mut lanes = XoshiroLanes::<4>::new(9, 100);
+    let mut scalar: Vec<_> = (0..4).map(|k| path_rng(9, 100 + k)).collect();
+    let mut xi = [0.0; 4];
+    let mut slow = 0;
+    for _ in 0..200_000 {
+        lanes.fill(&gauss, &mut xi);
+        for (k, rng) in scalar.iter_mut().enumerate() {
+            let z = gauss.sample(rng);
+            assert_eq!(xi[k].to_bits(), z.to_bits());
+            slow += usize::from(z.abs() > 3.654_152_885_361_009);
+        }
+    }
+    assert!(slow > 50, "the tail was exercised ({slow} draws)");
+}
+
+/// Runs eight paths in lockstep and each alone with its own stream; returns the lockstep
+/// summaries after checking that they are the single paths' exactly.
+fn lockstep_equals_single_paths<S: vibro_core::sim::Scheme>(
+    scheme: &S,
+    params: &Params,
+    schedule: &Schedule,
+) -> [vibro_core::sim::PathSummary; 8] {
+    use vibro_core::sim::{run_lanes, XoshiroLanes};
+    let gauss = Ziggurat::new();
+    let lanes = run_lanes(
+        scheme,
+        params,
+        &gauss,
+        &mut XoshiroLanes::<8>::new(5, 40),
+        schedule,
+        &mut (),
+    )
+    .unwrap();
+    for (k, lane) in lanes.iter().enumerate() {
+        let mut rng = path_rng(5, 40 + k as u64);
+        let one = run_path(scheme, params, &gauss, &mut rng, schedule, &mut ()).unwrap();
+        assert_eq!(*lane, one, "{} lane {k}", S::NAME);
+    }
+    let impacts: u64 = lanes.iter().map(|s| s.impacts).sum();
+    assert!(impacts > 20, "impacts happened ({impacts})");
+    lanes
+}
+
+#[test]
+fn lockstep_lanes_reproduce_single_paths_exactly() {
+    // r = 0.05 and a coarse step: impacts, sticking and the chatter rule on many steps.
+    for (r, dt) in [(0.9, 0.05), (0.05, 0.2)] {
+        let params = Params::new(1.0, 1.0, 1.0, 1.0, r, 0.1).unwrap();
+        let schedule = Schedule::new(dt, 20.0, 400.0, 3).unwrap();
+        let split = Splitting::new(&params, dt, Chatter::default()).unwrap();
+        let lanes = lockstep_equals_single_paths(&split, &params, &schedule);
+        let euler = Euler::new(&params, dt.min(0.01), Chatter::default()).unwrap();
+        lockstep_equals_single_paths(&euler, &params, &schedule);
+        if r < 0.1 {
+            assert!(
+                lanes.iter().any(|s| s.sticks > 0),
+                "the chatter rule was exercised"
+            );
+        }
+    }
+}

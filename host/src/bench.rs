@@ -17,7 +17,7 @@ use rayon::prelude::*;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::time::Instant;
-use vibro_core::sim::{path_rng, Chatter, Ziggurat};
+use vibro_core::sim::{Chatter, NormalLanes, XoshiroLanes, Ziggurat};
 use vibro_core::special::complete_elliptic;
 use vibro_core::{Averaged, LossModel, Params};
 
@@ -65,8 +65,7 @@ fn rel(value: f64, se: f64, reference: f64) -> (f64, f64) {
 /// Runs `vibro bench`.
 pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
     crate::output::register_font()?;
-    std::fs::create_dir_all(&args.out)
-        .map_err(|e| CliError::usage(format!("--out {}: {e}", args.out.display())))?;
+    crate::output::prepare_out_dir(&args.out)?;
     let threads = threads_default();
     let ladder: Vec<f64> = if args.quick {
         vec![0.2, 0.1, 0.05]
@@ -297,19 +296,26 @@ fn gaussian_floor(threads: usize, draws: u64) -> f64 {
         (0..chunks)
             .into_par_iter()
             .map(|i| {
-                let mut rng = path_rng(1, i);
-                let mut acc = 0.0;
-                for _ in 0..per {
-                    acc += gauss.sample(&mut rng);
+                // The ensembles' generator and lane layout; one accumulator per lane so
+                // that no addition chain limits the loop.
+                let mut lanes = XoshiroLanes::<{ crate::ensemble::LANES as usize }>::new(1, i * 64);
+                let mut xi = [0.0; crate::ensemble::LANES as usize];
+                let mut acc = [0.0; crate::ensemble::LANES as usize];
+                for _ in 0..per / crate::ensemble::LANES {
+                    lanes.fill(&gauss, &mut xi);
+                    for (a, z) in acc.iter_mut().zip(xi) {
+                        *a += z;
+                    }
                 }
-                acc
+                acc.iter().sum::<f64>()
             })
             .collect::<Vec<f64>>()
             .iter()
             .sum()
     });
     std::hint::black_box(total);
-    (per * chunks) as f64 / t.elapsed().as_secs_f64()
+    ((per / crate::ensemble::LANES) * crate::ensemble::LANES * chunks) as f64
+        / t.elapsed().as_secs_f64()
 }
 
 fn time_per_call(mut f: impl FnMut() -> f64) -> f64 {

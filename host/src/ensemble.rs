@@ -9,12 +9,12 @@ use rayon::prelude::*;
 use std::time::{Duration, Instant};
 use vibro_core::sim::{
     energy_scale, path_rng, run_lanes, run_path, Chatter, CompensatedSum, Euler, Histogram,
-    Histogram2, Observer, PathSummary, Schedule, Scheme, Splitting, State, Ziggurat,
+    Histogram2, Observer, PathSummary, Schedule, Scheme, Splitting, State, XoshiroLanes, Ziggurat,
 };
 use vibro_core::Params;
 
 /// Paths advanced in lockstep by one worker.
-const LANES: u64 = 4;
+pub const LANES: u64 = 8;
 
 /// Largest bin count of the one-dimensional histograms.
 pub const MAX_BINS: usize = 1000;
@@ -157,6 +157,18 @@ impl Observer for Histograms {
     #[inline]
     fn impact(&mut self, speed: f64) {
         self.impact_speed.push(speed);
+    }
+
+    #[inline(always)]
+    fn sample_lanes<const L: usize>(&mut self, x: &[f64; L], v: &[f64; L], energy: &[f64; L]) {
+        self.energy.push_lanes(energy);
+        self.displacement.push_lanes(x);
+        self.velocity.push_lanes(v);
+        if let Some(joint) = self.joint.as_mut() {
+            for (&x, &v) in x.iter().zip(v) {
+                joint.push(x, v);
+            }
+        }
     }
 }
 
@@ -327,9 +339,8 @@ fn run_with<S: Scheme + Sync>(
                 |(mut hist, mut rows), g| {
                     let first = start + g * LANES;
                     if first + LANES <= end {
-                        let mut rngs: [_; LANES as usize] =
-                            core::array::from_fn(|k| path_rng(spec.seed, first + k as u64));
-                        let summaries = run_lanes(
+                        let mut rngs = XoshiroLanes::<{ LANES as usize }>::new(spec.seed, first);
+                        let summaries = run_block(
                             scheme,
                             &spec.params,
                             &gauss,
@@ -385,6 +396,58 @@ fn run_with<S: Scheme + Sync>(
         paths,
         wall_seconds: began.elapsed().as_secs_f64(),
     })
+}
+
+/// Whether the lockstep loop may use the AVX2 build: the processor has AVX2 and the
+/// environment does not set `VIBRO_NO_SIMD` (for comparing the two builds, which must
+/// agree bit for bit: the code has no multiply-adds that a wider build could fuse).
+pub fn simd_in_use() -> bool {
+    static ENABLED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *ENABLED.get_or_init(|| {
+        #[cfg(target_arch = "x86_64")]
+        {
+            std::is_x86_feature_detected!("avx2") && std::env::var_os("VIBRO_NO_SIMD").is_none()
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            false
+        }
+    })
+}
+
+type Block = XoshiroLanes<{ LANES as usize }>;
+
+/// One group of LANES paths: [`run_lanes`] compiled for AVX2 where the processor has it
+/// (about 1.4x the path-steps per second of the baseline x86-64 build here), else as is.
+fn run_block<S: Scheme>(
+    scheme: &S,
+    params: &vibro_core::Params,
+    gauss: &Ziggurat,
+    rngs: &mut Block,
+    schedule: &Schedule,
+    hist: &mut Histograms,
+) -> Result<[PathSummary; LANES as usize], vibro_core::Error> {
+    #[cfg(target_arch = "x86_64")]
+    if simd_in_use() {
+        // SAFETY: run_block_avx2 is compiled for AVX2, and simd_in_use() has just checked
+        // that this processor supports it; nothing else about the call is unsafe.
+        return unsafe { run_block_avx2(scheme, params, gauss, rngs, schedule, hist) };
+    }
+    run_lanes(scheme, params, gauss, rngs, schedule, hist)
+}
+
+/// [`run_lanes`] (inlined with everything it calls) in AVX2 registers.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn run_block_avx2<S: Scheme>(
+    scheme: &S,
+    params: &vibro_core::Params,
+    gauss: &Ziggurat,
+    rngs: &mut Block,
+    schedule: &Schedule,
+    hist: &mut Histograms,
+) -> Result<[PathSummary; LANES as usize], vibro_core::Error> {
+    run_lanes(scheme, params, gauss, rngs, schedule, hist)
 }
 
 /// A progress bar on stderr, drawn only when stderr is a terminal and the run has

@@ -137,3 +137,42 @@ fn simulate_rejects_bad_input_with_status_2() {
         "{err}"
     );
 }
+
+#[test]
+fn vector_build_and_baseline_build_print_the_same_numbers() {
+    // 64 paths: eight full lockstep groups of eight, r = 0.05 for sticking and chatter.
+    let args = [
+        "simulate",
+        "--paths",
+        "64",
+        "--time",
+        "50",
+        "--burn",
+        "5",
+        "--dt",
+        "0.05",
+        "--r",
+        "0.05",
+        "--seed",
+        "3",
+        "--joint-bins=8",
+        "--format",
+        "json",
+    ];
+    let vector = Command::new(env!("CARGO_BIN_EXE_vibro"))
+        .args(args)
+        .output()
+        .expect("vibro runs");
+    let baseline = Command::new(env!("CARGO_BIN_EXE_vibro"))
+        .args(args)
+        .env("VIBRO_NO_SIMD", "1")
+        .output()
+        .expect("vibro runs");
+    assert!(vector.status.success() && baseline.status.success());
+    let (a, b) = (
+        result(std::str::from_utf8(&vector.stdout).unwrap()),
+        result(std::str::from_utf8(&baseline.stdout).unwrap()),
+    );
+    assert!(a["impact_rate"]["value"].as_f64().unwrap() > 0.0);
+    assert_eq!(a, b);
+}

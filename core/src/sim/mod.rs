@@ -4,11 +4,13 @@
 //! simulator stays an independent judge of the theory.
 
 mod gauss;
+mod lanes;
 mod scheme;
 mod stats;
 
 pub use gauss::Ziggurat;
-pub use scheme::{Chatter, Euler, Scheme, Splitting, State, Step};
+pub use lanes::{Lane, NormalLanes, XoshiroLanes};
+pub use scheme::{Chatter, Euler, LaneSteps, Scheme, Splitting, State, Step};
 pub use stats::{CompensatedSum, Histogram, Histogram2};
 
 use crate::error::Error;
@@ -122,6 +124,14 @@ pub trait Observer {
     fn sample(&mut self, state: &State, energy: f64);
     /// An impact during the sampled time, with its incoming speed.
     fn impact(&mut self, speed: f64);
+    /// Sampled states of `L` lanes at once: the same as [`Observer::sample`] on each
+    /// lane; observers override it with a form that vectorises.
+    #[inline(always)]
+    fn sample_lanes<const L: usize>(&mut self, x: &[f64; L], v: &[f64; L], energy: &[f64; L]) {
+        for k in 0..L {
+            self.sample(&State { x: x[k], v: v[k] }, energy[k]);
+        }
+    }
 }
 
 /// Observes nothing: for runs that need only the scalar summaries.
@@ -203,40 +213,45 @@ where
     Ok(summary)
 }
 
-/// Runs `L` independent paths in lockstep, path `k` drawing only from `rngs[k]`.
+/// Runs `L` independent paths in lockstep, path `k` drawing only from lane `k` of
+/// `rngs` (`[G; L]` of any generators, or [`XoshiroLanes`] for the vectorised draws).
 ///
 /// One path's step is a chain of dependent multiply-adds; interleaving independent
-/// paths lets the processor overlap their chains. Each path's numbers are exactly
-/// those of [`run_path`] with the same stream.
+/// paths lets the processor overlap their chains, and the lanes' state is kept as
+/// arrays so that the compiler can run them as vectors. Each path's numbers are
+/// exactly those of [`run_path`] with the same stream.
 ///
 /// # Errors
 /// [`Error::Unstable`] naming the scheme and step when a state turns non-finite,
 /// the energy runs away, or the local frequency makes `omega h >= 2`;
 /// [`Error::NotNormalisable`] as [`energy_scale`].
-pub fn run_lanes<S, G, O, const L: usize>(
+// Always inlined, with everything it calls, so that a caller compiled for wider vector
+// registers (the host's AVX2 path) gets the whole loop in them.
+#[inline(always)]
+pub fn run_lanes<S, R, O, const L: usize>(
     scheme: &S,
     params: &Params,
     gauss: &Ziggurat,
-    rngs: &mut [G; L],
+    rngs: &mut R,
     schedule: &Schedule,
     observer: &mut O,
 ) -> Result<[PathSummary; L], Error>
 where
     S: Scheme,
-    G: RngCore,
+    R: NormalLanes<L>,
     O: Observer,
 {
     let scale = energy_scale(params)?;
     let limit = RUNAWAY * scale;
     let dt = scheme.dt();
-    let mut states = [State::default(); L];
-    for (state, rng) in states.iter_mut().zip(rngs.iter_mut()) {
-        state.v = libm::sqrt(2.0 * scale) * gauss.sample(rng);
-    }
-    let check = |states: &[State; L], step: u64| -> Result<(), Error> {
-        for state in states {
-            let energy = params.energy(state.x, state.v);
-            let omega2 = params.a() + 3.0 * params.c_eff() * state.x * state.x;
+    let mut xi = [0.0; L];
+    let mut x = [0.0; L];
+    rngs.fill(gauss, &mut xi);
+    let mut v = xi.map(|z| libm::sqrt(2.0 * scale) * z);
+    let check = |x: &[f64; L], v: &[f64; L], step: u64| -> Result<(), Error> {
+        for (&x, &v) in x.iter().zip(v) {
+            let energy = params.energy(x, v);
+            let omega2 = params.a() + 3.0 * params.c_eff() * x * x;
             let unstable = |reason| Error::Unstable {
                 scheme: S::NAME,
                 dt,
@@ -256,16 +271,16 @@ where
         Ok(())
     };
 
+    let mut events = LaneSteps::default();
     let mut done = 0;
     while done < schedule.burn_steps {
         let n = CHECK_EVERY.min(schedule.burn_steps - done);
         for _ in 0..n {
-            for (state, rng) in states.iter_mut().zip(rngs.iter_mut()) {
-                scheme.step(state, gauss.sample(rng));
-            }
+            rngs.fill(gauss, &mut xi);
+            scheme.step_lanes(&mut x, &mut v, &xi, &mut events);
         }
         done += n;
-        check(&states, done)?;
+        check(&x, &v, done)?;
     }
 
     let mut sums = [[CompensatedSum::default(); 3]; L];
@@ -275,32 +290,33 @@ where
     while sampled < schedule.sample_steps {
         let n = CHECK_EVERY.min(schedule.sample_steps - sampled);
         for _ in 0..n {
-            since_sample += 1;
-            let take_sample = since_sample == schedule.sample_every;
-            if take_sample {
-                since_sample = 0;
-            }
-            for k in 0..L {
-                let state = &mut states[k];
-                let step = scheme.step(state, gauss.sample(&mut rngs[k]));
-                if step.impacts > 0 {
-                    for &speed in &step.speeds[..usize::from(step.impacts.min(2))] {
-                        observer.impact(speed);
+            rngs.fill(gauss, &mut xi);
+            if scheme.step_lanes(&mut x, &mut v, &xi, &mut events) {
+                for (k, summary) in summaries.iter_mut().enumerate() {
+                    for slot in 0..2 {
+                        if events.hit[slot][k] != 0 {
+                            observer.impact(events.speeds[slot][k]);
+                        }
                     }
-                    summaries[k].impacts += u64::from(step.impacts);
-                    summaries[k].sticks += u64::from(step.sticks);
+                    summary.impacts += events.impacts(k);
+                    summary.sticks += events.sticks(k);
                 }
-                if take_sample {
-                    let h = params.energy(state.x, state.v);
-                    sums[k][0].add(h);
-                    sums[k][1].add(state.x);
-                    sums[k][2].add(state.v * state.v);
-                    observer.sample(state, h);
+            }
+            since_sample += 1;
+            if since_sample == schedule.sample_every {
+                since_sample = 0;
+                let mut energy = [0.0; L];
+                for k in 0..L {
+                    energy[k] = params.energy(x[k], v[k]);
+                    sums[k][0].add(energy[k]);
+                    sums[k][1].add(x[k]);
+                    sums[k][2].add(v[k] * v[k]);
                 }
+                observer.sample_lanes(&x, &v, &energy);
             }
         }
         sampled += n;
-        check(&states, done + sampled)?;
+        check(&x, &v, done + sampled)?;
     }
     let samples = schedule.sample_steps / schedule.sample_every;
     for (summary, sum) in summaries.iter_mut().zip(&sums) {

@@ -59,6 +59,55 @@ impl Default for Chatter {
     }
 }
 
+/// What one step did on each of `L` lanes, in two impact slots (one per free-flight
+/// sub-step of the splitting scheme). Flags are lane masks, all ones or zero, so that
+/// the step can set them without branches.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LaneSteps<const L: usize> {
+    /// `hit[j][k]`: lane `k` had an impact in slot `j`.
+    pub hit: [[u64; L]; 2],
+    /// `stuck[j][k]`: that impact left the lane at rest (the [`Chatter`] rule).
+    pub stuck: [[u64; L]; 2],
+    /// `speeds[j][k]`: the incoming speed of that impact (meaningless where not hit).
+    pub speeds: [[f64; L]; 2],
+}
+
+impl<const L: usize> Default for LaneSteps<L> {
+    fn default() -> Self {
+        LaneSteps {
+            hit: [[0; L]; 2],
+            stuck: [[0; L]; 2],
+            speeds: [[0.0; L]; 2],
+        }
+    }
+}
+
+impl<const L: usize> LaneSteps<L> {
+    /// Impacts of lane `k` in this step.
+    #[inline]
+    pub fn impacts(&self, k: usize) -> u64 {
+        (self.hit[0][k] & 1) + (self.hit[1][k] & 1)
+    }
+
+    /// Impacts of lane `k` that left it at rest.
+    #[inline]
+    pub fn sticks(&self, k: usize) -> u64 {
+        (self.stuck[0][k] & 1) + (self.stuck[1][k] & 1)
+    }
+}
+
+/// All ones where `flag`, else zero.
+#[inline(always)]
+fn mask(flag: bool) -> u64 {
+    u64::from(flag).wrapping_neg()
+}
+
+/// `a` where `m` is all ones, `b` where it is zero.
+#[inline(always)]
+fn select(m: u64, a: f64, b: f64) -> f64 {
+    f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m))
+}
+
 /// A fixed-step scheme for the impacting system.
 pub trait Scheme {
     /// The name used on the command line and in errors.
@@ -67,6 +116,32 @@ pub trait Scheme {
     fn step(&self, state: &mut State, xi: f64) -> Step;
     /// The step size `h`.
     fn dt(&self) -> f64;
+
+    /// Advances `L` independent paths (positions `x`, velocities `v`) by one step each,
+    /// exactly as [`Scheme::step`] would one by one; returns whether any lane had an
+    /// impact. Schemes override it with a form the compiler can vectorise.
+    #[inline(always)]
+    fn step_lanes<const L: usize>(
+        &self,
+        x: &mut [f64; L],
+        v: &mut [f64; L],
+        xi: &[f64; L],
+        out: &mut LaneSteps<L>,
+    ) -> bool {
+        let mut any = false;
+        for k in 0..L {
+            let mut s = State { x: x[k], v: v[k] };
+            let step = self.step(&mut s, xi[k]);
+            (x[k], v[k]) = (s.x, s.v);
+            for j in 0..2 {
+                out.hit[j][k] = mask(j < usize::from(step.impacts));
+                out.stuck[j][k] = mask(j < usize::from(step.sticks));
+                out.speeds[j][k] = step.speeds[j];
+            }
+            any |= step.impacts > 0;
+        }
+        any
+    }
 }
 
 /// Validates a step size.
@@ -195,6 +270,66 @@ impl Scheme for Splitting {
 
     fn dt(&self) -> f64 {
         self.dt
+    }
+
+    /// [`Scheme::step`] on `L` lanes without branches: every lane computes both the
+    /// free flight and the impact, and selects; the same operations in the same order
+    /// as the scalar step, so each lane's numbers are identical to it.
+    #[inline(always)]
+    fn step_lanes<const L: usize>(
+        &self,
+        x: &mut [f64; L],
+        v: &mut [f64; L],
+        xi: &[f64; L],
+        out: &mut LaneSteps<L>,
+    ) -> bool {
+        self.kick_lanes(x, v);
+        self.drift_lanes(x, v, 0, out);
+        for k in 0..L {
+            v[k] = self.damping * v[k] + self.noise * xi[k];
+        }
+        self.drift_lanes(x, v, 1, out);
+        self.kick_lanes(x, v);
+        let mut any = 0;
+        for k in 0..L {
+            any |= out.hit[0][k] | out.hit[1][k];
+        }
+        any != 0
+    }
+}
+
+impl Splitting {
+    #[inline(always)]
+    fn kick_lanes<const L: usize>(&self, x: &[f64; L], v: &mut [f64; L]) {
+        for k in 0..L {
+            v[k] -= self.half_dt * x[k] * (self.a + self.c * x[k] * x[k]);
+        }
+    }
+
+    /// The A sub-step on every lane, recording impacts in slot `slot`: both outcomes
+    /// computed and selected by masks (as [`impact`] does with branches, bit for bit).
+    #[inline(always)]
+    fn drift_lanes<const L: usize>(
+        &self,
+        x: &mut [f64; L],
+        v: &mut [f64; L],
+        slot: usize,
+        out: &mut LaneSteps<L>,
+    ) {
+        for k in 0..L {
+            let flown = x[k] + self.half_dt * v[k];
+            // The complement of the scalar `x >= 0.0` test, so NaN counts as crossed there too.
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
+            let crossed = mask(!(flown >= 0.0));
+            let speed = f64::from_bits(v[k].to_bits() & !(1 << 63));
+            let outgoing = self.r * speed;
+            let rests = mask(outgoing < self.stick_speed);
+            x[k] = select(crossed, select(rests, 0.0, -self.r * flown), flown);
+            v[k] = select(crossed, select(rests, 0.0, outgoing), v[k]);
+            out.hit[slot][k] = crossed;
+            out.stuck[slot][k] = crossed & rests;
+            out.speeds[slot][k] = speed;
+        }
     }
 }
 

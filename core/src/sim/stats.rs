@@ -76,6 +76,33 @@ impl<const N: usize> Histogram<N> {
         Ok(h)
     }
 
+    /// Counts every value of `xs`, exactly as that many [`Histogram::push`] calls: the
+    /// bin indices of all lanes first (a form that vectorises), then the counts.
+    #[inline(always)]
+    pub fn push_lanes<const L: usize>(&mut self, xs: &[f64; L]) {
+        const BELOW: u32 = u32::MAX;
+        const ABOVE: u32 = u32::MAX - 1;
+        let last = self.bins as u32 - 1;
+        let mut index = [0u32; L];
+        for (i, &x) in index.iter_mut().zip(xs) {
+            // `as` saturates; inside the range the value is in [0, bins]. Masks rather
+            // than `&&` and `if`, so that no lane branches (NaN: neither test holds,
+            // so it counts as overflow, as in `push`).
+            let bin = (((x - self.lo) * self.scale) as i32 as u32).min(last);
+            let inside = u32::from((x >= self.lo) & (x < self.hi)).wrapping_neg();
+            let below = u32::from(x < self.lo).wrapping_neg();
+            let outside = (BELOW & below) | (ABOVE & !below);
+            *i = (bin & inside) | (outside & !inside);
+        }
+        for i in index {
+            match i {
+                BELOW => self.below += 1,
+                ABOVE => self.above += 1,
+                bin => self.counts[bin as usize] += 1,
+            }
+        }
+    }
+
     /// Counts `x` (NaN counts as overflow, so it is never lost silently).
     #[inline]
     pub fn push(&mut self, x: f64) {
@@ -280,8 +307,9 @@ impl<const NX: usize, const NY: usize> Histogram2<NX, NY> {
     }
 }
 
-/// Neumaier's compensated sum: the error stays near one rounding however many terms
-/// (1e10 samples lose no digits).
+/// A compensated sum: the exact rounding error of every addition (Knuth's branch-free
+/// TwoSum, the same carry as Neumaier's ordered form) is accumulated apart, so the
+/// error stays near one rounding however many terms (1e10 samples lose no digits).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct CompensatedSum {
     sum: f64,
@@ -290,14 +318,11 @@ pub struct CompensatedSum {
 
 impl CompensatedSum {
     /// Adds `x`.
-    #[inline]
+    #[inline(always)]
     pub fn add(&mut self, x: f64) {
         let t = self.sum + x;
-        if libm::fabs(self.sum) >= libm::fabs(x) {
-            self.carry += (self.sum - t) + x;
-        } else {
-            self.carry += (x - t) + self.sum;
-        }
+        let x_part = t - self.sum;
+        self.carry += (self.sum - (t - x_part)) + (x - x_part);
         self.sum = t;
     }
 

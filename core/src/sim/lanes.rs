@@ -1,0 +1,145 @@
+//! Normal variates for `L` paths at once, laid out so the compiler can vectorise them.
+//!
+//! [`XoshiroLanes`] holds the Xoshiro256++ states of `L` paths as four arrays (one per
+//! state word) and advances all of them together; each lane's stream is exactly that
+//! of [`path_rng`](super::path_rng) for its path (a test checks it against
+//! `rand_xoshiro`). The ziggurat's fast path then runs on all lanes at once, and only a
+//! lane that falls outside its rectangle (about 1 % of draws) takes the scalar slow
+//! path, drawing from its own stream. So every path's numbers are those of the scalar
+//! code, bit for bit, whatever `L`.
+
+use super::gauss::Ziggurat;
+use rand_core::{impls, Error as RandError, RngCore};
+
+/// A source of one standard normal variate per lane per call.
+pub trait NormalLanes<const L: usize> {
+    /// Fills `out[k]` with the next variate of lane `k`.
+    fn fill(&mut self, gauss: &Ziggurat, out: &mut [f64; L]);
+}
+
+/// Any `L` scalar generators, one per lane: the portable (and reference) source.
+impl<G: RngCore, const L: usize> NormalLanes<L> for [G; L] {
+    #[inline]
+    fn fill(&mut self, gauss: &Ziggurat, out: &mut [f64; L]) {
+        for (x, rng) in out.iter_mut().zip(self.iter_mut()) {
+            *x = gauss.sample(rng);
+        }
+    }
+}
+
+/// The Xoshiro256++ states of `L` paths, word by word.
+#[derive(Debug, Clone)]
+pub struct XoshiroLanes<const L: usize> {
+    s: [[u64; L]; 4],
+}
+
+/// SplitMix64, as `rand_xoshiro` uses it to expand a `u64` seed.
+#[inline]
+fn splitmix_next(x: &mut u64) -> u64 {
+    *x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *x;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+impl<const L: usize> XoshiroLanes<L> {
+    /// The streams of paths `first .. first + L` of `seed`: lane `k` is
+    /// `path_rng(seed, first + k)`.
+    pub fn new(seed: u64, first: u64) -> Self {
+        let mut s = [[0u64; L]; 4];
+        for k in 0..L {
+            // path_rng: Xoshiro256PlusPlus::seed_from_u64(splitmix64(splitmix64(seed) ^ path)),
+            // and seed_from_u64 fills the four words from SplitMix64 started at its seed.
+            let mut x = super::splitmix64(super::splitmix64(seed) ^ (first + k as u64));
+            for word in s.iter_mut() {
+                word[k] = splitmix_next(&mut x);
+            }
+        }
+        XoshiroLanes { s }
+    }
+
+    /// The next output of every lane.
+    #[inline(always)]
+    pub fn next_u64s(&mut self) -> [u64; L] {
+        let mut out = [0u64; L];
+        for (k, word) in out.iter_mut().enumerate() {
+            *word = self.next_of(k);
+        }
+        out
+    }
+
+    /// The next output of lane `k` alone: one Xoshiro256++ step on its column.
+    #[inline(always)]
+    fn next_of(&mut self, k: usize) -> u64 {
+        let [s0, s1, s2, s3] = &mut self.s;
+        let out = s0[k]
+            .wrapping_add(s3[k])
+            .rotate_left(23)
+            .wrapping_add(s0[k]);
+        let t = s1[k] << 17;
+        s2[k] ^= s0[k];
+        s3[k] ^= s1[k];
+        s1[k] ^= s2[k];
+        s0[k] ^= s3[k];
+        s2[k] ^= t;
+        s3[k] = s3[k].rotate_left(45);
+        out
+    }
+
+    /// Lane `k` as a scalar generator (for the ziggurat's slow path and for tests).
+    pub fn lane(&mut self, k: usize) -> Lane<'_, L> {
+        Lane {
+            lanes: self,
+            k: k % L,
+        }
+    }
+}
+
+impl<const L: usize> NormalLanes<L> for XoshiroLanes<L> {
+    #[inline(always)]
+    fn fill(&mut self, gauss: &Ziggurat, out: &mut [f64; L]) {
+        let bits = self.next_u64s();
+        let mut rejected = false;
+        for k in 0..L {
+            let (z, inside) = gauss.fast_path(bits[k]);
+            out[k] = z;
+            rejected |= !inside;
+        }
+        if rejected {
+            for k in 0..L {
+                let (_, inside) = gauss.fast_path(bits[k]);
+                if !inside {
+                    out[k] = gauss.slow_path(bits[k], &mut self.lane(k));
+                }
+            }
+        }
+    }
+}
+
+/// One lane of [`XoshiroLanes`] as a [`RngCore`].
+#[derive(Debug)]
+pub struct Lane<'a, const L: usize> {
+    lanes: &'a mut XoshiroLanes<L>,
+    k: usize,
+}
+
+impl<const L: usize> RngCore for Lane<'_, L> {
+    fn next_u32(&mut self) -> u32 {
+        // As rand_xoshiro: the upper half of the 64-bit output.
+        (self.lanes.next_of(self.k) >> 32) as u32
+    }
+
+    fn next_u64(&mut self) -> u64 {
+        self.lanes.next_of(self.k)
+    }
+
+    fn fill_bytes(&mut self, dest: &mut [u8]) {
+        impls::fill_bytes_via_next(self, dest);
+    }
+
+    fn try_fill_bytes(&mut self, dest: &mut [u8]) -> Result<(), RandError> {
+        self.fill_bytes(dest);
+        Ok(())
+    }
+}
