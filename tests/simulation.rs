@@ -92,51 +92,97 @@ fn se(w: WithError) -> f64 {
 #[test]
 fn elastic_monte_carlo_matches_the_gibbs_law_within_errors_plus_step_bias() {
     // The last row of gibbs.txt relaxes fast (b_e = 0.25): exact E[H], E[x2^2], rate.
+    // Normal and three-point increments alike (the latter's first five moments are
+    // normal, so the same weak order is expected).
     let row = read_table(GIBBS).pop().unwrap();
     let (a, b, c, f) = (row[0], row[1], row[2], row[3]);
     assert_eq!((a, b, c, f), (1.0, 0.25, 0.5, 0.6));
     let (mean_h, mean_x, var_v, rate) = (row[5], row[6], row[7], row[8]);
     let params = Params::new(a, b, c, f, 1.0, 1.0).unwrap();
-    let coarse = ensemble::run(
-        &spec(params, SchemeKind::Splitting, 0.1, 256, 40.0, 400.0, 11),
-        2,
-    )
-    .unwrap();
-    let fine = ensemble::run(
-        &spec(params, SchemeKind::Splitting, 0.05, 256, 40.0, 400.0, 12),
-        2,
-    )
-    .unwrap();
-    for (name, exact, pick) in [
-        (
-            "E[H]",
-            mean_h,
-            ensemble::Ensemble::mean_energy as fn(&ensemble::Ensemble) -> WithError,
-        ),
-        ("E[x1]", mean_x, ensemble::Ensemble::mean_displacement),
-        ("E[x2^2]", var_v, ensemble::Ensemble::velocity_variance),
-        ("impact rate", rate, ensemble::Ensemble::impact_rate),
+    for scheme in [SchemeKind::Splitting, SchemeKind::SplittingThreePoint] {
+        let coarse = ensemble::run(&spec(params, scheme, 0.1, 256, 40.0, 400.0, 11), 2).unwrap();
+        let fine = ensemble::run(&spec(params, scheme, 0.05, 256, 40.0, 400.0, 12), 2).unwrap();
+        for (name, exact, pick) in [
+            (
+                "E[H]",
+                mean_h,
+                ensemble::Ensemble::mean_energy as fn(&ensemble::Ensemble) -> WithError,
+            ),
+            ("E[x1]", mean_x, ensemble::Ensemble::mean_displacement),
+            ("E[x2^2]", var_v, ensemble::Ensemble::velocity_variance),
+            ("impact rate", rate, ensemble::Ensemble::impact_rate),
+        ] {
+            let (c, f) = (pick(&coarse), pick(&fine));
+            // Weak order 2: bias(h) = 4 bias(h/2), so the fine run's bias is about
+            // (coarse - fine) / 3, measured here with its own noise.
+            let bias = (c.value - f.value).abs() / 3.0;
+            let allowed = 4.0 * se(f) + bias;
+            let scheme = scheme.name();
+            println!(
+                "{scheme} {name}: fine {} +- {} coarse {} exact {exact} (bias estimate {bias:e})",
+                f.value,
+                se(f),
+                c.value
+            );
+            assert!(
+                (f.value - exact).abs() <= allowed,
+                "{scheme} {name}: {} vs exact {exact}, allowed {allowed}",
+                f.value
+            );
+            assert!(
+                se(f) < 0.01 * exact,
+                "{name}: the test resolves 1% ({})",
+                se(f)
+            );
+        }
+    }
+}
+
+#[test]
+fn three_point_increments_have_the_normal_low_moments() {
+    use vibro_core::sim::{three_point, IncrementLanes, ThreePointLanes};
+    let s3 = 3f64.sqrt();
+    // The word boundaries: lowest sixth -sqrt 3, next sixth +sqrt 3, the rest 0.
+    let sixth = 3_074_457_345_618_258_603u64;
+    for (bits, want) in [
+        (0, -s3),
+        (sixth - 1, -s3),
+        (sixth, s3),
+        (2 * sixth - 1, s3),
+        (2 * sixth, 0.0),
+        (u64::MAX, 0.0),
     ] {
-        let (c, f) = (pick(&coarse), pick(&fine));
-        // Weak order 2: bias(h) = 4 bias(h/2), so the fine run's bias is about
-        // (coarse - fine) / 3, measured here with its own noise.
-        let bias = (c.value - f.value).abs() / 3.0;
-        let allowed = 4.0 * se(f) + bias;
-        println!(
-            "{name}: fine {} +- {} coarse {} exact {exact} (bias estimate {bias:e})",
-            f.value,
-            se(f),
-            c.value
-        );
+        assert_eq!(three_point(bits), want, "word {bits:#x}");
+    }
+    // Sample moments against 0, 1, 0, 3 (the fifth is 0 too; the sixth is 9, not the
+    // normal 15), standard errors sqrt(Var[z^k] / n) from the law itself.
+    let mut lanes = ThreePointLanes::<8>::new(4, 0);
+    let gauss = Ziggurat::new();
+    let mut z = [0.0; 8];
+    let n = 4_000_000usize;
+    let mut m = [0.0f64; 4];
+    for _ in 0..n / 8 {
+        lanes.fill(&gauss, &mut z);
+        for x in z {
+            let x2 = x * x;
+            m[0] += x;
+            m[1] += x2;
+            m[2] += x2 * x;
+            m[3] += x2 * x2;
+        }
+    }
+    let nf = n as f64;
+    // Var[z] = 1, Var[z^2] = 3 - 1 = 2, Var[z^3] = 9, Var[z^4] = 27 - 9 = 18.
+    for (k, (want, var)) in [(0.0, 1.0), (1.0, 2.0), (0.0, 9.0), (3.0, 18.0)]
+        .into_iter()
+        .enumerate()
+    {
+        let got = m[k] / nf;
+        let se = (var / nf).sqrt();
         assert!(
-            (f.value - exact).abs() <= allowed,
-            "{name}: {} vs exact {exact}, allowed {allowed}",
-            f.value
-        );
-        assert!(
-            se(f) < 0.01 * exact,
-            "{name}: the test resolves 1% ({})",
-            se(f)
+            (got - want).abs() < 4.0 * se,
+            "moment {}: {got} vs {want} (se {se})",
+            k + 1
         );
     }
 }
@@ -270,7 +316,7 @@ fn unstable_steps_are_typed_errors_found_early() {
 #[test]
 fn lane_generators_are_the_scalar_streams_bit_for_bit() {
     use rand_core::RngCore;
-    use vibro_core::sim::{NormalLanes, XoshiroLanes};
+    use vibro_core::sim::{IncrementLanes, XoshiroLanes};
     // Raw words: lane k of XoshiroLanes(seed, first) is rand_xoshiro's path_rng(seed, first + k).
     for (seed, first) in [(0u64, 0u64), (2026, 17), (u64::MAX, 1 << 40)] {
         let mut lanes = XoshiroLanes::<8>::new(seed, first);

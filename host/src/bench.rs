@@ -17,9 +17,16 @@ use rayon::prelude::*;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::time::Instant;
-use vibro_core::sim::{Chatter, NormalLanes, XoshiroLanes, Ziggurat};
+use vibro_core::sim::{Chatter, IncrementLanes, XoshiroLanes, Ziggurat};
 use vibro_core::special::complete_elliptic;
 use vibro_core::{Averaged, LossModel, Params};
+
+/// The schemes of the ladder: both of `vibro simulate`'s and the three-point variant.
+const SCHEMES: [SchemeKind; 3] = [
+    SchemeKind::Splitting,
+    SchemeKind::SplittingThreePoint,
+    SchemeKind::Euler,
+];
 
 /// One run of the ladder.
 struct Rung {
@@ -83,7 +90,7 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
     // 2. The ladder.
     let mut rungs = Vec::new();
     for &r in &[1.0, 0.9, 0.5] {
-        for scheme in [SchemeKind::Splitting, SchemeKind::Euler] {
+        for scheme in SCHEMES {
             for &dt in &ladder {
                 let s = spec(r, scheme, dt, path_time)?;
                 match ensemble::run(&s, threads) {
@@ -111,6 +118,7 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
     };
     let single = single_core(SchemeKind::Splitting)?;
     let single_euler = single_core(SchemeKind::Euler)?;
+    let single_three_point = single_core(SchemeKind::SplittingThreePoint)?;
 
     // 3. References: exact at r = 1; Richardson (order 2) from splitting's two finest steps.
     let exact = Averaged::new(params(1.0)?, LossModel::Paper)?;
@@ -198,7 +206,9 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
     let mut orders = Vec::new();
     let mut reach = Vec::new();
     for &r in &[1.0, 0.9, 0.5] {
-        for scheme in [SchemeKind::Splitting, SchemeKind::Euler] {
+        for scheme in SCHEMES {
+            // At r < 1 the reference is built from splitting's own two finest steps.
+            let independent = r == 1.0 || scheme != SchemeKind::Splitting;
             let pts: Vec<(f64, f64, f64, f64)> = rows
                 .iter()
                 .filter(|v| {
@@ -217,8 +227,7 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
             let fit: Vec<(f64, f64)> = pts
                 .iter()
                 .filter(|(h, b, se, _)| {
-                    b.abs() > 2.0 * se
-                        && (r == 1.0 || scheme == SchemeKind::Euler || (*h != h1 && *h != h2))
+                    b.abs() > 2.0 * se && (independent || (*h != h1 && *h != h2))
                 })
                 .map(|(h, b, _, _)| (h.ln(), b.abs().ln()))
                 .collect();
@@ -232,7 +241,7 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
                     .filter(|(h, b, se, _)| {
                         b.is_finite()
                             && b.abs().max(3.0 * se) < 0.5 * target
-                            && (r == 1.0 || scheme == SchemeKind::Euler || *h != h2)
+                            && (independent || *h != h2)
                     })
                     .map(|&(h, _, se, speed)| {
                         let needed = path_time * (se / (0.25 * target)).powi(2);
@@ -252,7 +261,7 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
         "quick": args.quick,
         "setting": "a = 1, b_e = 0.25, c_e = 0.5, f_e = 0.6 (eps = 1); r = 1 exact, r = 0.9 and 0.5 against a Richardson reference",
         "gaussian_floor": { "one_core": floor_1, "all_cores": floor_all },
-        "single_core": { "splitting": single, "euler": single_euler },
+        "single_core": { "splitting": single, "euler": single_euler, "splitting-3pt": single_three_point },
         "ladder": rows,
         "weak_orders": orders,
         "time_to_error": reach,
@@ -381,6 +390,9 @@ fn markdown(v: &Value) -> String {
     let floor1 = v["gaussian_floor"]["one_core"].as_f64().unwrap_or(f64::NAN);
     let split1 = v["single_core"]["splitting"].as_f64().unwrap_or(f64::NAN);
     let euler1 = v["single_core"]["euler"].as_f64().unwrap_or(f64::NAN);
+    let three1 = v["single_core"]["splitting-3pt"]
+        .as_f64()
+        .unwrap_or(f64::NAN);
     let _ = writeln!(
         s,
         "## Throughput\n\n| | one core | all cores |\n|---|---|---|"
@@ -394,6 +406,7 @@ fn markdown(v: &Value) -> String {
             .unwrap_or(f64::NAN)
     );
     let _ = writeln!(s, "| splitting path-steps (all histograms on) | {:.3e}/s ({:.0} % of the floor) | see ladder |", split1, 100.0 * split1 / floor1);
+    let _ = writeln!(s, "| splitting-3pt path-steps (three-point increments) | {:.3e}/s ({:.0} % of the floor) | see ladder |", three1, 100.0 * three1 / floor1);
     let _ = writeln!(
         s,
         "| euler path-steps | {:.3e}/s ({:.0} % of the floor) | see ladder |\n",
@@ -531,16 +544,20 @@ fn plot(path: &std::path::Path, v: &Value) -> Result<(), CliError> {
         .label_style(("sans-serif", 12))
         .draw()
         .map_err(|e| err(&e))?;
-    let colours = [RGBColor(0, 114, 178), RGBColor(213, 94, 0)];
+    let colours = [
+        RGBColor(0, 114, 178),
+        RGBColor(0, 158, 115),
+        RGBColor(213, 94, 0),
+    ];
     let marks = [1.0, 0.9, 0.5];
-    for (k, scheme) in ["splitting", "euler"].iter().enumerate() {
+    for (k, scheme) in SCHEMES.iter().map(|s| s.name()).enumerate() {
         for (j, r) in marks.iter().enumerate() {
             let pts: Vec<(f64, f64)> = v["ladder"]
                 .as_array()
                 .into_iter()
                 .flatten()
                 .filter(|row| {
-                    row["scheme"] == *scheme && row["r"] == *r && row.get("mean_energy").is_some()
+                    row["scheme"] == scheme && row["r"] == *r && row.get("mean_energy").is_some()
                 })
                 .map(|row| {
                     let b = row["mean_energy"]["bias"]

@@ -276,6 +276,10 @@ pub enum SchemeArg {
     Splitting,
     /// Euler-Maruyama with the impact located by interpolation.
     Euler,
+    /// The splitting scheme driven by three-point increments (+-sqrt(3) with probability
+    /// 1/6 each, else 0: the first five moments of a normal), cheaper than normal variates.
+    #[value(name = "splitting-3pt")]
+    Splitting3pt,
 }
 
 /// Output formats of `vibro simulate` and `vibro compare`.

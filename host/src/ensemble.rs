@@ -8,8 +8,9 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
 use vibro_core::sim::{
-    energy_scale, path_rng, run_lanes, run_path, Chatter, CompensatedSum, Euler, Histogram,
-    Histogram2, Observer, PathSummary, Schedule, Scheme, Splitting, State, XoshiroLanes, Ziggurat,
+    energy_scale, run_lanes, Chatter, CompensatedSum, Euler, Histogram, Histogram2, IncrementLanes,
+    Observer, PathSummary, Schedule, Scheme, Splitting, State, ThreePointLanes, XoshiroLanes,
+    Ziggurat,
 };
 use vibro_core::Params;
 
@@ -28,6 +29,8 @@ pub enum SchemeKind {
     Splitting,
     /// Euler-Maruyama with located impacts.
     Euler,
+    /// The splitting scheme with three-point increments instead of normal variates.
+    SplittingThreePoint,
 }
 
 impl SchemeKind {
@@ -36,7 +39,19 @@ impl SchemeKind {
         match self {
             SchemeKind::Splitting => "splitting",
             SchemeKind::Euler => "euler",
+            SchemeKind::SplittingThreePoint => "splitting-3pt",
         }
+    }
+
+    /// The scheme of this name, if any.
+    pub fn from_name(name: &str) -> Option<Self> {
+        [
+            SchemeKind::Splitting,
+            SchemeKind::Euler,
+            SchemeKind::SplittingThreePoint,
+        ]
+        .into_iter()
+        .find(|s| s.name() == name)
     }
 }
 
@@ -304,19 +319,45 @@ pub fn run(spec: &EnsembleSpec, threads: usize) -> Result<Ensemble, CliError> {
     match spec.scheme {
         SchemeKind::Splitting => {
             let scheme = Splitting::new(&spec.params, spec.dt, spec.chatter)?;
-            run_with(spec, &scheme, threads)
+            run_with(spec, &scheme, threads, XoshiroLanes::new)
         }
         SchemeKind::Euler => {
             let scheme = Euler::new(&spec.params, spec.dt, spec.chatter)?;
-            run_with(spec, &scheme, threads)
+            run_with(spec, &scheme, threads, XoshiroLanes::new)
+        }
+        SchemeKind::SplittingThreePoint => {
+            let scheme = Splitting::new(&spec.params, spec.dt, spec.chatter)?;
+            run_with(spec, &scheme, threads, ThreePointLanes::new)
         }
     }
 }
 
-fn run_with<S: Scheme + Sync>(
+/// The increments of one lane group and of a single path, from `(seed, first path)`.
+trait Source: IncrementLanes<{ LANES as usize }> {
+    /// The same kind of source for one path.
+    type Single: IncrementLanes<1>;
+    fn single(seed: u64, path: u64) -> Self::Single;
+}
+
+impl Source for XoshiroLanes<{ LANES as usize }> {
+    type Single = XoshiroLanes<1>;
+    fn single(seed: u64, path: u64) -> XoshiroLanes<1> {
+        XoshiroLanes::new(seed, path)
+    }
+}
+
+impl Source for ThreePointLanes<{ LANES as usize }> {
+    type Single = ThreePointLanes<1>;
+    fn single(seed: u64, path: u64) -> ThreePointLanes<1> {
+        ThreePointLanes::new(seed, path)
+    }
+}
+
+fn run_with<S: Scheme + Sync, R: Source>(
     spec: &EnsembleSpec,
     scheme: &S,
     threads: usize,
+    lanes: fn(u64, u64) -> R,
 ) -> Result<Ensemble, CliError> {
     let schedule = Schedule::new(spec.dt, spec.burn, spec.time, spec.sample_every)?;
     let gauss = Ziggurat::new();
@@ -339,7 +380,7 @@ fn run_with<S: Scheme + Sync>(
                 |(mut hist, mut rows), g| {
                     let first = start + g * LANES;
                     if first + LANES <= end {
-                        let mut rngs = XoshiroLanes::<{ LANES as usize }>::new(spec.seed, first);
+                        let mut rngs = lanes(spec.seed, first);
                         let summaries = run_block(
                             scheme,
                             &spec.params,
@@ -350,19 +391,17 @@ fn run_with<S: Scheme + Sync>(
                         )?;
                         rows.extend((first..).zip(summaries));
                     } else {
+                        // The last, partial group: one path at a time, same streams.
                         for i in first..end {
-                            let mut rng = path_rng(spec.seed, i);
-                            rows.push((
-                                i,
-                                run_path(
-                                    scheme,
-                                    &spec.params,
-                                    &gauss,
-                                    &mut rng,
-                                    &schedule,
-                                    hist.as_mut(),
-                                )?,
-                            ));
+                            let [summary] = run_lanes(
+                                scheme,
+                                &spec.params,
+                                &gauss,
+                                &mut R::single(spec.seed, i),
+                                &schedule,
+                                hist.as_mut(),
+                            )?;
+                            rows.push((i, summary));
                         }
                     }
                     progress.advance();
@@ -415,15 +454,13 @@ pub fn simd_in_use() -> bool {
     })
 }
 
-type Block = XoshiroLanes<{ LANES as usize }>;
-
 /// One group of LANES paths: [`run_lanes`] compiled for AVX2 where the processor has it
 /// (about 1.4x the path-steps per second of the baseline x86-64 build here), else as is.
-fn run_block<S: Scheme>(
+fn run_block<S: Scheme, R: IncrementLanes<{ LANES as usize }>>(
     scheme: &S,
     params: &vibro_core::Params,
     gauss: &Ziggurat,
-    rngs: &mut Block,
+    rngs: &mut R,
     schedule: &Schedule,
     hist: &mut Histograms,
 ) -> Result<[PathSummary; LANES as usize], vibro_core::Error> {
@@ -439,11 +476,11 @@ fn run_block<S: Scheme>(
 /// [`run_lanes`] (inlined with everything it calls) in AVX2 registers.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn run_block_avx2<S: Scheme>(
+fn run_block_avx2<S: Scheme, R: IncrementLanes<{ LANES as usize }>>(
     scheme: &S,
     params: &vibro_core::Params,
     gauss: &Ziggurat,
-    rngs: &mut Block,
+    rngs: &mut R,
     schedule: &Schedule,
     hist: &mut Histograms,
 ) -> Result<[PathSummary; LANES as usize], vibro_core::Error> {

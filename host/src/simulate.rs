@@ -43,6 +43,7 @@ pub fn spec(args: &SimArgs) -> Result<EnsembleSpec, CliError> {
         scheme: match args.scheme {
             SchemeArg::Splitting => SchemeKind::Splitting,
             SchemeArg::Euler => SchemeKind::Euler,
+            SchemeArg::Splitting3pt => SchemeKind::SplittingThreePoint,
         },
         dt: args.dt,
         chatter: Chatter { factor: args.stick },
@@ -264,11 +265,10 @@ fn floats(v: &Value, file: &str, what: &str) -> Result<Vec<f64>, CliError> {
 pub fn from_json(v: &Value, file: &str) -> Result<(Ensemble, u64), CliError> {
     let p = |k: &str| num(v, &["params", k], file);
     let params = Params::new(p("a")?, p("b")?, p("c")?, p("f")?, p("r")?, p("eps")?)?;
-    let scheme = match field(v, &["sim", "scheme"], file)?.as_str() {
-        Some("splitting") => SchemeKind::Splitting,
-        Some("euler") => SchemeKind::Euler,
-        _ => return Err(CliError::usage(format!("{file}: unknown sim.scheme"))),
-    };
+    let scheme = field(v, &["sim", "scheme"], file)?
+        .as_str()
+        .and_then(SchemeKind::from_name)
+        .ok_or_else(|| CliError::usage(format!("{file}: unknown sim.scheme")))?;
     let range = field(v, &["sim", "path_range"], file)?;
     let path_range = (
         range

@@ -13,8 +13,8 @@ fn quick_bench_writes_the_report() {
     let ladder = v["ladder"].as_array().unwrap();
     assert_eq!(
         ladder.len(),
-        3 * 2 * 3,
-        "3 restitutions x 2 schemes x 3 steps"
+        3 * 3 * 3,
+        "3 restitutions x 3 schemes x 3 steps"
     );
     // Euler at h = 0.2 with light damping and r = 1 is found unstable, not printed as NaN.
     let euler = ladder
@@ -25,7 +25,7 @@ fn quick_bench_writes_the_report() {
     // Splitting at r = 1 against the exact law: small bias, with its standard error.
     for row in ladder
         .iter()
-        .filter(|r| r["scheme"] == "splitting" && r["r"] == 1.0)
+        .filter(|r| r["scheme"].as_str().unwrap().starts_with("splitting") && r["r"] == 1.0)
     {
         let bias = row["mean_energy"]["bias"].as_f64().unwrap();
         let se = row["mean_energy"]["stderr"].as_f64().unwrap();

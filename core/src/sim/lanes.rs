@@ -11,14 +11,15 @@
 use super::gauss::Ziggurat;
 use rand_core::{impls, Error as RandError, RngCore};
 
-/// A source of one standard normal variate per lane per call.
-pub trait NormalLanes<const L: usize> {
-    /// Fills `out[k]` with the next variate of lane `k`.
+/// A source of one standardised random increment (mean 0, variance 1) per lane per
+/// call: standard normal variates, or the three-point law of [`ThreePointLanes`].
+pub trait IncrementLanes<const L: usize> {
+    /// Fills `out[k]` with the next increment of lane `k`.
     fn fill(&mut self, gauss: &Ziggurat, out: &mut [f64; L]);
 }
 
 /// Any `L` scalar generators, one per lane: the portable (and reference) source.
-impl<G: RngCore, const L: usize> NormalLanes<L> for [G; L] {
+impl<G: RngCore, const L: usize> IncrementLanes<L> for [G; L] {
     #[inline]
     fn fill(&mut self, gauss: &Ziggurat, out: &mut [f64; L]) {
         for (x, rng) in out.iter_mut().zip(self.iter_mut()) {
@@ -96,7 +97,7 @@ impl<const L: usize> XoshiroLanes<L> {
     }
 }
 
-impl<const L: usize> NormalLanes<L> for XoshiroLanes<L> {
+impl<const L: usize> IncrementLanes<L> for XoshiroLanes<L> {
     #[inline(always)]
     fn fill(&mut self, gauss: &Ziggurat, out: &mut [f64; L]) {
         let bits = self.next_u64s();
@@ -141,5 +142,48 @@ impl<const L: usize> RngCore for Lane<'_, L> {
     fn try_fill_bytes(&mut self, dest: &mut [u8]) -> Result<(), RandError> {
         self.fill_bytes(dest);
         Ok(())
+    }
+}
+
+/// Three-point increments for `L` paths: `-sqrt(3)`, `0`, `+sqrt(3)` with probabilities
+/// 1/6, 2/3, 1/6, one 64-bit word each. Their first five moments are those of N(0, 1)
+/// (0, 1, 0, 3, 0), which is what a weak second-order scheme needs of its increments
+/// (Milstein and Tretyakov, *Stochastic Numerics for Mathematical Physics*, ch. 2), at a
+/// fraction of a normal variate's cost. The streams are those of [`XoshiroLanes`].
+#[derive(Debug, Clone)]
+pub struct ThreePointLanes<const L: usize> {
+    words: XoshiroLanes<L>,
+}
+
+impl<const L: usize> ThreePointLanes<L> {
+    /// The streams of paths `first .. first + L` of `seed`, as [`XoshiroLanes::new`].
+    pub fn new(seed: u64, first: u64) -> Self {
+        ThreePointLanes {
+            words: XoshiroLanes::new(seed, first),
+        }
+    }
+}
+
+/// `2^64 / 6`, rounded: a word below it has probability `1/6` to within `2e-20`.
+const SIXTH: u64 = 3_074_457_345_618_258_603;
+/// `sqrt(3)`, correctly rounded.
+const SQRT_3: f64 = 1.732_050_807_568_877_2;
+
+/// The three-point increment of one word: `-sqrt 3` on the lowest sixth of the words,
+/// `+sqrt 3` on the next sixth, `0` otherwise (masks, so that lanes vectorise).
+#[inline(always)]
+pub fn three_point(bits: u64) -> f64 {
+    let low = u64::from(bits < SIXTH).wrapping_neg();
+    let next = u64::from(bits.wrapping_sub(SIXTH) < SIXTH).wrapping_neg();
+    f64::from_bits(((-SQRT_3).to_bits() & low) | (SQRT_3.to_bits() & next))
+}
+
+impl<const L: usize> IncrementLanes<L> for ThreePointLanes<L> {
+    #[inline(always)]
+    fn fill(&mut self, _gauss: &Ziggurat, out: &mut [f64; L]) {
+        let bits = self.words.next_u64s();
+        for (z, word) in out.iter_mut().zip(bits) {
+            *z = three_point(word);
+        }
     }
 }

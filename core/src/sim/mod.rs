@@ -9,7 +9,7 @@ mod scheme;
 mod stats;
 
 pub use gauss::Ziggurat;
-pub use lanes::{Lane, NormalLanes, XoshiroLanes};
+pub use lanes::{three_point, IncrementLanes, Lane, ThreePointLanes, XoshiroLanes};
 pub use scheme::{Chatter, Euler, LaneSteps, Scheme, Splitting, State, Step};
 pub use stats::{CompensatedSum, Histogram, Histogram2};
 
@@ -238,7 +238,7 @@ pub fn run_lanes<S, R, O, const L: usize>(
 ) -> Result<[PathSummary; L], Error>
 where
     S: Scheme,
-    R: NormalLanes<L>,
+    R: IncrementLanes<L>,
     O: Observer,
 {
     let scale = energy_scale(params)?;
