@@ -20,6 +20,8 @@ fn main() -> Result<(), vibro_core::Error> {
     line("mean_displacement", m.mean_displacement);
     line("velocity_variance", m.velocity_variance);
     line("impact_rate", m.impact_rate);
+    let corrected = Averaged::new(params, LossModel::CORRECTED)?;
+    line("corrected_mean_energy", corrected.moments()?.mean_energy);
     let scheme = Splitting::new(&params, 0.01, Chatter::default())?;
     let schedule = Schedule::new(0.01, 10.0, 100.0, 4)?;
     let mut rng = path_rng(7, 0);

@@ -31,7 +31,7 @@ shot() {
     --screenshot="$work/$1.png" "http://127.0.0.1:$port/index.html?$2" > /dev/null 2>&1
 }
 shot a "r=0.9&f=1"
-shot b "r=0.4&f=2"
+shot b "r=0.4&f=2&theory=5"
 python3 "$here/check_png.py" "$work/a.png" "$work/b.png"
 cp "$work/b.png" /tmp/vibro-web-screenshot.png
 echo "wasm: module $(wc -c < "$wasm") bytes; web page checked in headless Chromium"

@@ -84,7 +84,10 @@ fn report_analytic(out: &mut impl core::fmt::Write) -> Result<(), ()> {
     line(out, "mean_energy", m.mean_energy).map_err(|_| ())?;
     line(out, "mean_displacement", m.mean_displacement).map_err(|_| ())?;
     line(out, "velocity_variance", m.velocity_variance).map_err(|_| ())?;
-    line(out, "impact_rate", m.impact_rate).map_err(|_| ())
+    line(out, "impact_rate", m.impact_rate).map_err(|_| ())?;
+    let corrected = Averaged::new(params, LossModel::CORRECTED).map_err(|_| ())?;
+    let m = corrected.moments().map_err(|_| ())?;
+    line(out, "corrected_mean_energy", m.mean_energy).map_err(|_| ())
 }
 
 fn report_monte_carlo(out: &mut impl core::fmt::Write) -> Result<(), ()> {

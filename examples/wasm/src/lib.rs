@@ -1,7 +1,8 @@
 //! vibro-core for JavaScript: a C ABI of plain `f64`s, no allocator, no bindgen.
 //!
 //! Call `vibro_set_model(a, b, c, f, r, eps)` once (returns 0, or a negative error
-//! code), then any of the evaluations. A density that cannot be evaluated returns
+//! code), then any of the evaluations. `vibro_set_theory(k)` before it picks the loss
+//! model (0 paper, the default; 1 ivanov, 2 energy, 3 sawtooth, 4 jump, 5 corrected). A density that cannot be evaluated returns
 //! `-1` (densities are never negative), never NaN. Grids are written to a static
 //! buffer whose address `vibro_fill_grid` returns (read it as a `Float64Array`).
 #![no_std]
@@ -20,6 +21,21 @@ struct Cell<T>(UnsafeCell<T>);
 unsafe impl<T> Sync for Cell<T> {}
 
 static MODEL: Cell<Option<Averaged>> = Cell(UnsafeCell::new(None));
+static THEORY: Cell<LossModel> = Cell(UnsafeCell::new(LossModel::Paper));
+
+/// Picks the loss model of the next `vibro_set_model`: 0 to 4 index `LossModel::ALL`
+/// (paper, ivanov, energy, sawtooth, jump), 5 is `corrected`. 0 on success, -1 else.
+#[no_mangle]
+pub extern "C" fn vibro_set_theory(which: i32) -> i32 {
+    let theory = match usize::try_from(which) {
+        Ok(k) if k < LossModel::ALL.len() => LossModel::ALL[k],
+        Ok(k) if k == LossModel::ALL.len() => LossModel::CORRECTED,
+        _ => return -1,
+    };
+    // SAFETY: single-threaded (see `Cell`); nothing else holds a reference to it.
+    unsafe { *THEORY.0.get() = theory };
+    0
+}
 static GRID: Cell<[f64; GRID_CAPACITY]> = Cell(UnsafeCell::new([0.0; GRID_CAPACITY]));
 
 fn model() -> Option<&'static Averaged> {
@@ -35,7 +51,9 @@ pub extern "C" fn vibro_set_model(a: f64, b: f64, c: f64, f: f64, r: f64, eps: f
         Ok(p) => p,
         Err(_) => return -1,
     };
-    match Averaged::new(params, LossModel::Paper) {
+    // SAFETY: single-threaded (see `Cell`); `vibro_set_theory` is the only writer.
+    let theory = unsafe { *THEORY.0.get() };
+    match Averaged::new(params, theory) {
         Ok(m) => {
             // SAFETY: single-threaded (see `Cell`); no reference from `model()` is alive.
             unsafe { *MODEL.0.get() = Some(m) };

@@ -50,6 +50,7 @@ function draw() {
   document.getElementById("r-out").textContent = r.toFixed(2);
   document.getElementById("f-out").textContent = f.toFixed(2);
   const status = document.getElementById("status");
+  vibro.vibro_set_theory(parseInt(document.getElementById("theory").value, 10));
   if (vibro.vibro_set_model(1, 1, 1, f, r, 0.01) !== 0) {
     status.textContent = "no stationary density for these parameters";
     return;
@@ -67,7 +68,7 @@ function draw() {
 
 async function main() {
   const params = new URLSearchParams(location.search);
-  for (const name of ["r", "f"]) {
+  for (const name of ["r", "f", "theory"]) {
     if (params.has(name)) document.getElementById(name).value = params.get(name);
     document.getElementById(name).addEventListener("input", draw);
   }
