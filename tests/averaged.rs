@@ -183,6 +183,13 @@ fn jump_theory_has_the_periodic_jump_mean_at_c_0() {
         let saw = model(1.3, 0.0, 0.0, 0.2, r, LossModel::Sawtooth).loss_factor();
         assert_rel("b = 0", jump, saw, 4.5e-16);
     }
+    // Damping that relaxes the energy fully within a half period (beta = pi 1e6, past the
+    // e^-beta underflow branch): the energy at impact is the mean, kappa -> (1 - r^2) / 2
+    // with relative correction (1 - r^2) / beta ~ 2e-7.
+    for r in [0.3, 0.9] {
+        let kappa = model(1.0, 1e6, 0.0, 1.0, r, LossModel::Jump).loss_factor();
+        assert_rel("beta -> inf", kappa, (1.0 - r * r) / 2.0, 1e-6);
+    }
     // Continuous across the series switch: beta = 0.05 (1 -+ 1e-15), where kappa itself
     // moves by only ~1e-16.
     let at = |beta: f64| {

@@ -10,7 +10,7 @@ use vibro_core::{LossModel, Params};
     name = "vibro",
     version,
     about = "Stationary response of the noisy vibro-impact Duffing oscillator: averaged theory (PDFs, moments) and Monte Carlo",
-    after_help = "Examples:\n  vibro stats\n  vibro stats --r 0.7 --f 2 --format json\n  vibro simulate --r 0.7 --paths 400\n  vibro compare --r 0.9\n  vibro simulate --r 0.7 --paths 400\n  vibro compare --r 0.9\n  vibro pdf energy --grid 200 --max 2\n  vibro pdf displacement --at 0,0.5,1.5 --format json\n  vibro pdf velocity --at -1.5,0,1.5\n  vibro pdf joint --at 0.5:-0.2,1:0.3\n\nThe model is x'' + a x + eps b x' + eps c x^3 = sqrt(eps) f xi(t) for x > 0,\nwith x' -> -r x' at the stop x = 0 (the seed paper's eqs. 1-4 and Section 4 scaling)."
+    after_help = "Examples:\n  vibro stats\n  vibro stats --r 0.7 --f 2 --format json\n  vibro stats --r 0.7 --theory corrected\n  vibro simulate --r 0.7 --paths 400\n  vibro compare --r 0.9\n  vibro validity --quick --out /tmp/map\n  vibro pdf energy --grid 200 --max 2\n  vibro pdf displacement --at 0,0.5,1.5 --format json\n  vibro pdf velocity --at -1.5,0,1.5\n  vibro pdf joint --at 0.5:-0.2,1:0.3\n\nThe model is x'' + a x + eps b x' + eps c x^3 = sqrt(eps) f xi(t) for x > 0,\nwith x' -> -r x' at the stop x = 0 (the seed paper's eqs. 1-4 and Section 4 scaling)."
 )]
 pub struct Cli {
     /// What to run.
