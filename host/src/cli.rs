@@ -119,16 +119,6 @@ pub enum Theory {
 }
 
 impl Theory {
-    /// Every theory, in the order of the help text.
-    pub const ALL: [Theory; 6] = [
-        Theory::Paper,
-        Theory::Ivanov,
-        Theory::Energy,
-        Theory::Sawtooth,
-        Theory::Jump,
-        Theory::Corrected,
-    ];
-
     /// The name on the command line and in output.
     pub fn name(self) -> &'static str {
         match self {

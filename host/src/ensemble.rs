@@ -55,6 +55,12 @@ impl SchemeKind {
     }
 }
 
+/// The relaxation time of the energy, `1 / (b_e + 2 (1-r) sqrt(a) / pi)` (the linear
+/// oscillator's with the same `a, b, f, r`): what sets burn-in and sampling budgets.
+pub fn relaxation_time(p: &Params) -> f64 {
+    1.0 / (p.b_eff() + 2.0 * (1.0 - p.r()) * p.a().sqrt() / std::f64::consts::PI)
+}
+
 /// Histogram ranges, fixed before the run so that every path and slice shares bins.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Ranges {
@@ -319,28 +325,34 @@ pub fn run(spec: &EnsembleSpec, threads: usize) -> Result<Ensemble, CliError> {
     match spec.scheme {
         SchemeKind::Splitting => {
             let scheme = Splitting::new(&spec.params, spec.dt, spec.chatter)?;
-            run_with(spec, &scheme, threads, XoshiroLanes::new)
+            run_with::<_, XoshiroLanes<{ LANES as usize }>>(spec, &scheme, threads)
         }
         SchemeKind::Euler => {
             let scheme = Euler::new(&spec.params, spec.dt, spec.chatter)?;
-            run_with(spec, &scheme, threads, XoshiroLanes::new)
+            run_with::<_, XoshiroLanes<{ LANES as usize }>>(spec, &scheme, threads)
         }
         SchemeKind::SplittingThreePoint => {
             let scheme = Splitting::new(&spec.params, spec.dt, spec.chatter)?;
-            run_with(spec, &scheme, threads, ThreePointLanes::new)
+            run_with::<_, ThreePointLanes<{ LANES as usize }>>(spec, &scheme, threads)
         }
     }
 }
 
-/// The increments of one lane group and of a single path, from `(seed, first path)`.
+/// The increments of a group of LANES paths, and of a single path, from `(seed, path)`.
 trait Source: IncrementLanes<{ LANES as usize }> {
     /// The same kind of source for one path.
     type Single: IncrementLanes<1>;
+    /// Paths `first .. first + LANES`.
+    fn group(seed: u64, first: u64) -> Self;
+    /// Path `path` alone.
     fn single(seed: u64, path: u64) -> Self::Single;
 }
 
 impl Source for XoshiroLanes<{ LANES as usize }> {
     type Single = XoshiroLanes<1>;
+    fn group(seed: u64, first: u64) -> Self {
+        XoshiroLanes::new(seed, first)
+    }
     fn single(seed: u64, path: u64) -> XoshiroLanes<1> {
         XoshiroLanes::new(seed, path)
     }
@@ -348,6 +360,9 @@ impl Source for XoshiroLanes<{ LANES as usize }> {
 
 impl Source for ThreePointLanes<{ LANES as usize }> {
     type Single = ThreePointLanes<1>;
+    fn group(seed: u64, first: u64) -> Self {
+        ThreePointLanes::new(seed, first)
+    }
     fn single(seed: u64, path: u64) -> ThreePointLanes<1> {
         ThreePointLanes::new(seed, path)
     }
@@ -357,7 +372,6 @@ fn run_with<S: Scheme + Sync, R: Source>(
     spec: &EnsembleSpec,
     scheme: &S,
     threads: usize,
-    lanes: fn(u64, u64) -> R,
 ) -> Result<Ensemble, CliError> {
     let schedule = Schedule::new(spec.dt, spec.burn, spec.time, spec.sample_every)?;
     let gauss = Ziggurat::new();
@@ -380,7 +394,7 @@ fn run_with<S: Scheme + Sync, R: Source>(
                 |(mut hist, mut rows), g| {
                     let first = start + g * LANES;
                     if first + LANES <= end {
-                        let mut rngs = lanes(spec.seed, first);
+                        let mut rngs = R::group(spec.seed, first);
                         let summaries = run_block(
                             scheme,
                             &spec.params,

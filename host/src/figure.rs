@@ -61,12 +61,6 @@ fn params_for(fig4: bool, r: f64, f: f64) -> Result<Params, CliError> {
     })
 }
 
-/// The relaxation time of the energy, `1 / (b_e + 2 (1-r) sqrt(a) / pi)` (the linear
-/// oscillator's), which sets the burn-in and the sampling budget.
-fn relaxation_time(p: &Params) -> f64 {
-    1.0 / (p.b_eff() + 2.0 * (1.0 - p.r()) * p.a().sqrt() / std::f64::consts::PI)
-}
-
 /// Runs one setting: the budget is chosen from the statistical error wanted.
 fn run_setting(
     params: Params,
@@ -83,7 +77,7 @@ fn run_setting(
         x_max: params.amplitude_sq(h_max).sqrt(),
         v_max: (2.0 * h_max).sqrt(),
     };
-    let tau = relaxation_time(&params);
+    let tau = ensemble::relaxation_time(&params);
     let samples = if quick { SAMPLES / 10.0 } else { SAMPLES };
     let time = 50.0 * tau;
     let per_group = ((samples * tau / time) / GROUPS as f64).ceil().max(1.0) as u64;

@@ -118,12 +118,6 @@ struct Cell {
     theories: Vec<TheoryCell>,
 }
 
-/// The relaxation time of the energy of the linear oscillator with the same `a, b, f, r`:
-/// it sets the burn-in and the budget.
-fn relaxation_time(p: &Params) -> f64 {
-    1.0 / (p.b_eff() + 2.0 * (1.0 - p.r()) * p.a().sqrt() / std::f64::consts::PI)
-}
-
 fn run_cell(r: f64, eps: f64, quick: bool, threads: usize) -> Result<Cell, CliError> {
     let params = Params::new(1.0, 1.0, 1.0, 1.0, r, eps)?;
     let theories: Vec<Averaged> = LossModel::ALL
@@ -137,7 +131,7 @@ fn run_cell(r: f64, eps: f64, quick: bool, threads: usize) -> Result<Cell, CliEr
         .into_iter()
         .fold(0.0, f64::max);
     let h_max = 8.0 * highest_mean;
-    let tau = relaxation_time(&params);
+    let tau = ensemble::relaxation_time(&params);
     let se = if quick { 10.0 * TARGET_SE } else { TARGET_SE };
     // Integrated autocorrelation of H ~ 1/tau and a coefficient of variation ~ 1 give
     // se^2 ~ 2 tau / T for T path-time units sampled in all.

@@ -108,6 +108,8 @@ impl<const L: usize> IncrementLanes<L> for XoshiroLanes<L> {
             rejected |= !inside;
         }
         if rejected {
+            // Rare (under 10 % of calls for eight lanes): re-deriving which lanes missed
+            // costs less here than keeping a flag per lane on the common path.
             for k in 0..L {
                 let (_, inside) = gauss.fast_path(bits[k]);
                 if !inside {

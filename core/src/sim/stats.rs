@@ -76,8 +76,10 @@ impl<const N: usize> Histogram<N> {
         Ok(h)
     }
 
-    /// Counts every value of `xs`, exactly as that many [`Histogram::push`] calls: the
-    /// bin indices of all lanes first (a form that vectorises), then the counts.
+    /// Counts every value of `xs` (the one binning rule; [`Histogram::push`] is its
+    /// one-lane case): the bin indices of all lanes first, in a form that vectorises,
+    /// then the counts. Values below `lo` count as underflow, at or above `hi` (and
+    /// NaN) as overflow.
     #[inline(always)]
     pub fn push_lanes<const L: usize>(&mut self, xs: &[f64; L]) {
         const BELOW: u32 = u32::MAX;
@@ -106,14 +108,7 @@ impl<const N: usize> Histogram<N> {
     /// Counts `x` (NaN counts as overflow, so it is never lost silently).
     #[inline]
     pub fn push(&mut self, x: f64) {
-        if x < self.lo {
-            self.below += 1;
-        } else if x < self.hi {
-            let i = ((x - self.lo) * self.scale) as usize;
-            self.counts[i.min(self.bins - 1)] += 1;
-        } else {
-            self.above += 1;
-        }
+        self.push_lanes(&[x]);
     }
 
     /// Adds another histogram with the same bins.
