@@ -17,7 +17,7 @@ use rayon::prelude::*;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::time::Instant;
-use vibro_core::sim::{Chatter, IncrementLanes, XoshiroLanes, Ziggurat};
+use vibro_core::sim::{Chatter, XoshiroLanes, Ziggurat};
 use vibro_core::special::complete_elliptic;
 use vibro_core::{Averaged, LossModel, Params};
 
@@ -308,14 +308,8 @@ fn gaussian_floor(threads: usize, draws: u64) -> f64 {
                 // The ensembles' generator and lane layout; one accumulator per lane so
                 // that no addition chain limits the loop.
                 let mut lanes = XoshiroLanes::<{ crate::ensemble::LANES as usize }>::new(1, i * 64);
-                let mut xi = [0.0; crate::ensemble::LANES as usize];
-                let mut acc = [0.0; crate::ensemble::LANES as usize];
-                for _ in 0..per / crate::ensemble::LANES {
-                    lanes.fill(&gauss, &mut xi);
-                    for (a, z) in acc.iter_mut().zip(xi) {
-                        *a += z;
-                    }
-                }
+                let acc =
+                    crate::ensemble::sum_normals(&gauss, &mut lanes, per / crate::ensemble::LANES);
                 acc.iter().sum::<f64>()
             })
             .collect::<Vec<f64>>()

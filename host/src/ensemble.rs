@@ -14,8 +14,13 @@ use vibro_core::sim::{
 };
 use vibro_core::Params;
 
-/// Paths advanced in lockstep by one worker.
-pub const LANES: u64 = 8;
+/// Paths advanced in lockstep by one worker: four AVX-512 registers of eight, so that
+/// four independent step chains overlap (one chain of eight lanes leaves the
+/// processor waiting on its latency; measured 1.2e8 path-steps/s at 16 lanes, 1.4e8
+/// at 32).
+pub const LANES: u64 = 32;
+/// The group size for the paths left over after the groups of LANES: one register.
+pub const SHORT_LANES: u64 = 8;
 
 /// Largest bin count of the one-dimensional histograms.
 pub const MAX_BINS: usize = 1000;
@@ -325,50 +330,79 @@ pub fn run(spec: &EnsembleSpec, threads: usize) -> Result<Ensemble, CliError> {
     match spec.scheme {
         SchemeKind::Splitting => {
             let scheme = Splitting::new(&spec.params, spec.dt, spec.chatter)?;
-            run_with::<_, XoshiroLanes<{ LANES as usize }>>(spec, &scheme, threads)
+            run_with::<_, Normal>(spec, &scheme, threads)
         }
         SchemeKind::Euler => {
             let scheme = Euler::new(&spec.params, spec.dt, spec.chatter)?;
-            run_with::<_, XoshiroLanes<{ LANES as usize }>>(spec, &scheme, threads)
+            run_with::<_, Normal>(spec, &scheme, threads)
         }
         SchemeKind::SplittingThreePoint => {
             let scheme = Splitting::new(&spec.params, spec.dt, spec.chatter)?;
-            run_with::<_, ThreePointLanes<{ LANES as usize }>>(spec, &scheme, threads)
+            run_with::<_, ThreePoint>(spec, &scheme, threads)
         }
     }
 }
 
-/// The increments of a group of LANES paths, and of a single path, from `(seed, path)`.
-trait Source: IncrementLanes<{ LANES as usize }> {
-    /// The same kind of source for one path.
-    type Single: IncrementLanes<1>;
-    /// Paths `first .. first + LANES`.
-    fn group(seed: u64, first: u64) -> Self;
-    /// Path `path` alone.
-    fn single(seed: u64, path: u64) -> Self::Single;
+/// A kind of random increments, with the source of any group of `L` paths from
+/// `(seed, first path)`.
+trait SourceKind {
+    /// The increments of `L` paths in lockstep.
+    type Lanes<const L: usize>: IncrementLanes<L> + 'static;
+    /// Paths `first .. first + L`.
+    fn group<const L: usize>(seed: u64, first: u64) -> Self::Lanes<L>;
 }
 
-impl Source for XoshiroLanes<{ LANES as usize }> {
-    type Single = XoshiroLanes<1>;
-    fn group(seed: u64, first: u64) -> Self {
+/// Normal variates (Xoshiro256++ and the ziggurat).
+struct Normal;
+
+impl SourceKind for Normal {
+    type Lanes<const L: usize> = XoshiroLanes<L>;
+    fn group<const L: usize>(seed: u64, first: u64) -> XoshiroLanes<L> {
         XoshiroLanes::new(seed, first)
     }
-    fn single(seed: u64, path: u64) -> XoshiroLanes<1> {
-        XoshiroLanes::new(seed, path)
-    }
 }
 
-impl Source for ThreePointLanes<{ LANES as usize }> {
-    type Single = ThreePointLanes<1>;
-    fn group(seed: u64, first: u64) -> Self {
+/// Three-point increments.
+struct ThreePoint;
+
+impl SourceKind for ThreePoint {
+    type Lanes<const L: usize> = ThreePointLanes<L>;
+    fn group<const L: usize>(seed: u64, first: u64) -> ThreePointLanes<L> {
         ThreePointLanes::new(seed, first)
     }
-    fn single(seed: u64, path: u64) -> ThreePointLanes<1> {
-        ThreePointLanes::new(seed, path)
-    }
 }
 
-fn run_with<S: Scheme + Sync, R: Source>(
+/// How `start..end` is cut into lockstep groups: as many groups of LANES as fit,
+/// then of SHORT_LANES, then single paths. Returns `(first path, size)` pairs.
+fn groups(start: u64, end: u64) -> Vec<(u64, u64)> {
+    let mut out = Vec::new();
+    let mut first = start;
+    for size in [LANES, SHORT_LANES, 1] {
+        while end - first >= size {
+            out.push((first, size));
+            first += size;
+        }
+    }
+    out
+}
+
+/// Runs the group of `L` paths from `first` into `hist`, appending their rows.
+fn run_group<S: Scheme + 'static, K: SourceKind, const L: usize>(
+    spec: &EnsembleSpec,
+    scheme: &S,
+    gauss: &Ziggurat,
+    schedule: &Schedule,
+    first: u64,
+    hist: &mut Histograms,
+    rows: &mut Vec<(u64, PathSummary)>,
+) -> Result<(), vibro_core::Error> {
+    let mut rngs = K::group::<L>(spec.seed, first);
+    let summaries = run_block(scheme, &spec.params, gauss, &mut rngs, schedule, hist)?;
+    rows.extend((first..).zip(summaries));
+    Ok(())
+}
+
+fn run_with<S: Scheme + Sync + 'static, K: SourceKind>(
     spec: &EnsembleSpec,
     scheme: &S,
     threads: usize,
@@ -383,42 +417,26 @@ fn run_with<S: Scheme + Sync, R: Source>(
     let progress = Progress::new(end - start);
     let began = Instant::now();
     let empty = Histograms::new(spec)?;
-    // Paths run in groups of LANES in lockstep (run_lanes); each path's numbers depend
-    // only on its own stream, so the grouping changes no result.
-    let groups = (end - start).div_ceil(LANES);
+    // Paths run in lockstep groups (run_lanes); each path's numbers depend only on its
+    // own stream, so the grouping changes no result.
+    let groups = groups(start, end);
     let outcome: Result<Partial, CliError> = pool.install(|| {
-        (0..groups)
-            .into_par_iter()
+        groups
+            .par_iter()
             .try_fold(
                 || (empty.clone(), Vec::new()),
-                |(mut hist, mut rows), g| {
-                    let first = start + g * LANES;
-                    if first + LANES <= end {
-                        let mut rngs = R::group(spec.seed, first);
-                        let summaries = run_block(
-                            scheme,
-                            &spec.params,
-                            &gauss,
-                            &mut rngs,
-                            &schedule,
-                            hist.as_mut(),
-                        )?;
-                        rows.extend((first..).zip(summaries));
-                    } else {
-                        // The last, partial group: one path at a time, same streams.
-                        for i in first..end {
-                            let [summary] = run_lanes(
-                                scheme,
-                                &spec.params,
-                                &gauss,
-                                &mut R::single(spec.seed, i),
-                                &schedule,
-                                hist.as_mut(),
-                            )?;
-                            rows.push((i, summary));
-                        }
+                |(mut hist, mut rows), &(first, size)| {
+                    let (h, r) = (hist.as_mut(), &mut rows);
+                    match size {
+                        LANES => run_group::<S, K, { LANES as usize }>(
+                            spec, scheme, &gauss, &schedule, first, h, r,
+                        )?,
+                        SHORT_LANES => run_group::<S, K, { SHORT_LANES as usize }>(
+                            spec, scheme, &gauss, &schedule, first, h, r,
+                        )?,
+                        _ => run_group::<S, K, 1>(spec, scheme, &gauss, &schedule, first, h, r)?,
                     }
-                    progress.advance();
+                    progress.advance(size);
                     Ok((hist, rows))
                 },
             )
@@ -451,53 +469,167 @@ fn run_with<S: Scheme + Sync, R: Source>(
     })
 }
 
-/// Whether the lockstep loop may use the AVX2 build: the processor has AVX2 and the
-/// environment does not set `VIBRO_NO_SIMD` (for comparing the two builds, which must
-/// agree bit for bit: the code has no multiply-adds that a wider build could fuse).
-pub fn simd_in_use() -> bool {
-    static ENABLED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *ENABLED.get_or_init(|| {
-        #[cfg(target_arch = "x86_64")]
-        {
-            std::is_x86_feature_detected!("avx2") && std::env::var_os("VIBRO_NO_SIMD").is_none()
+/// The instruction sets the lockstep loop may use, best first.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum SimdLevel {
+    /// The baseline build for the target.
+    None,
+    /// The core's loop compiled for AVX2 (x86-64).
+    Avx2,
+    /// The AVX-512 kernels of [`crate::simd`] (x86-64).
+    Avx512,
+}
+
+impl SimdLevel {
+    /// The name used by `VIBRO_SIMD` and in output.
+    pub fn name(self) -> &'static str {
+        match self {
+            SimdLevel::None => "none",
+            SimdLevel::Avx2 => "avx2",
+            SimdLevel::Avx512 => "avx512",
         }
-        #[cfg(not(target_arch = "x86_64"))]
-        {
-            false
-        }
+    }
+}
+
+/// The level in use: the best this processor has, capped by the environment variable
+/// `VIBRO_SIMD` (`none`, `avx2` or `avx512`; `VIBRO_NO_SIMD` set means `none`). Every
+/// level prints the same numbers, bit for bit (the code has no multiply-add that a
+/// wider build could fuse); the variable is there to compare them.
+pub fn simd_level() -> SimdLevel {
+    static LEVEL: std::sync::OnceLock<SimdLevel> = std::sync::OnceLock::new();
+    *LEVEL.get_or_init(|| {
+        let cap = match std::env::var("VIBRO_SIMD").ok().as_deref() {
+            _ if std::env::var_os("VIBRO_NO_SIMD").is_some() => SimdLevel::None,
+            Some("none") => SimdLevel::None,
+            Some("avx2") => SimdLevel::Avx2,
+            Some("avx512") | None => SimdLevel::Avx512,
+            Some(other) => {
+                eprintln!("vibro: ignoring VIBRO_SIMD={other:?} (expected none, avx2 or avx512)");
+                SimdLevel::Avx512
+            }
+        };
+        cap.min(best_simd_level())
     })
 }
 
-/// One group of LANES paths: [`run_lanes`] compiled for AVX2 where the processor has it
-/// (about 1.4x the path-steps per second of the baseline x86-64 build here), else as is.
-fn run_block<S: Scheme, R: IncrementLanes<{ LANES as usize }>>(
+fn best_simd_level() -> SimdLevel {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if crate::simd::Avx512::detect().is_some() {
+            return SimdLevel::Avx512;
+        }
+        if std::is_x86_feature_detected!("avx2") {
+            return SimdLevel::Avx2;
+        }
+    }
+    SimdLevel::None
+}
+
+/// The AVX-512 token when that level is in use.
+#[cfg(target_arch = "x86_64")]
+fn avx512() -> Option<crate::simd::Avx512> {
+    (simd_level() == SimdLevel::Avx512)
+        .then(crate::simd::Avx512::detect)
+        .flatten()
+}
+
+/// One group of LANES paths: with the AVX-512 kernels where they apply (normal
+/// variates for every scheme, and the splitting step), else [`run_lanes`] compiled
+/// for AVX2 where the processor has it, else as is.
+fn run_block<S: Scheme + 'static, R: IncrementLanes<L> + 'static, const L: usize>(
     scheme: &S,
     params: &vibro_core::Params,
     gauss: &Ziggurat,
     rngs: &mut R,
     schedule: &Schedule,
     hist: &mut Histograms,
-) -> Result<[PathSummary; LANES as usize], vibro_core::Error> {
+) -> Result<[PathSummary; L], vibro_core::Error> {
     #[cfg(target_arch = "x86_64")]
-    if simd_in_use() {
-        // SAFETY: run_block_avx2 is compiled for AVX2, and simd_in_use() has just checked
-        // that this processor supports it; nothing else about the call is unsafe.
-        return unsafe { run_block_avx2(scheme, params, gauss, rngs, schedule, hist) };
+    {
+        use std::any::Any;
+        if let (Some(cpu), true) = (avx512(), L.is_multiple_of(SHORT_LANES as usize)) {
+            // The kernels are written for these concrete types and whole registers;
+            // other sources (the three-point law) take the AVX2 build below.
+            let normals = (rngs as &mut dyn Any).downcast_mut::<XoshiroLanes<L>>();
+            if let Some(normals) = normals {
+                let splitting = (scheme as &dyn Any).downcast_ref::<Splitting>();
+                return match splitting {
+                    Some(splitting) => crate::simd::run_splitting(
+                        cpu, splitting, params, gauss, normals, schedule, hist,
+                    ),
+                    None => crate::simd::run_with_normals(
+                        cpu, scheme, params, gauss, normals, schedule, hist,
+                    ),
+                };
+            }
+        }
+        if simd_level() >= SimdLevel::Avx2 {
+            // SAFETY: run_block_avx2 is compiled for AVX2, and simd_level() found it
+            // on this processor; nothing else about the call is unsafe.
+            return unsafe { run_block_avx2(scheme, params, gauss, rngs, schedule, hist) };
+        }
     }
     run_lanes(scheme, params, gauss, rngs, schedule, hist)
+}
+
+/// The sum of `rounds` fills of LANES normal variates from `rngs`, by the same
+/// code the ensembles use at the level in use: the floor of `vibro bench`.
+pub fn sum_normals(
+    gauss: &Ziggurat,
+    rngs: &mut XoshiroLanes<{ LANES as usize }>,
+    rounds: u64,
+) -> [f64; LANES as usize] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if let Some(cpu) = avx512() {
+            return crate::simd::sum_normals(cpu, gauss, rngs, rounds);
+        }
+        if simd_level() >= SimdLevel::Avx2 {
+            // SAFETY: as in run_block.
+            return unsafe { sum_normals_avx2(gauss, rngs, rounds) };
+        }
+    }
+    sum_normals_portable(gauss, rngs, rounds)
+}
+
+#[inline(always)]
+fn sum_normals_portable(
+    gauss: &Ziggurat,
+    rngs: &mut XoshiroLanes<{ LANES as usize }>,
+    rounds: u64,
+) -> [f64; LANES as usize] {
+    let mut xi = [0.0; LANES as usize];
+    let mut sum = [0.0; LANES as usize];
+    for _ in 0..rounds {
+        rngs.fill(gauss, &mut xi);
+        for (s, z) in sum.iter_mut().zip(xi) {
+            *s += z;
+        }
+    }
+    sum
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn sum_normals_avx2(
+    gauss: &Ziggurat,
+    rngs: &mut XoshiroLanes<{ LANES as usize }>,
+    rounds: u64,
+) -> [f64; LANES as usize] {
+    sum_normals_portable(gauss, rngs, rounds)
 }
 
 /// [`run_lanes`] (inlined with everything it calls) in AVX2 registers.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn run_block_avx2<S: Scheme, R: IncrementLanes<{ LANES as usize }>>(
+fn run_block_avx2<S: Scheme, R: IncrementLanes<L>, const L: usize>(
     scheme: &S,
     params: &vibro_core::Params,
     gauss: &Ziggurat,
     rngs: &mut R,
     schedule: &Schedule,
     hist: &mut Histograms,
-) -> Result<[PathSummary; LANES as usize], vibro_core::Error> {
+) -> Result<[PathSummary; L], vibro_core::Error> {
     run_lanes(scheme, params, gauss, rngs, schedule, hist)
 }
 
@@ -524,8 +656,8 @@ impl Progress {
         }
     }
 
-    fn advance(&self) {
-        self.bar.inc(LANES);
+    fn advance(&self, paths: u64) {
+        self.bar.inc(paths);
         if self.bar.is_hidden() && self.began.elapsed() > Duration::from_secs(1) {
             // ProgressDrawTarget::stderr draws nothing when stderr is not a terminal.
             self.bar.set_draw_target(ProgressDrawTarget::stderr());

@@ -9,6 +9,8 @@ pub mod ensemble;
 pub mod error;
 pub mod figure;
 pub mod output;
+#[cfg(target_arch = "x86_64")]
+pub mod simd;
 pub mod simulate;
 pub mod validity;
 

@@ -139,40 +139,53 @@ fn simulate_rejects_bad_input_with_status_2() {
 }
 
 #[test]
-fn vector_build_and_baseline_build_print_the_same_numbers() {
-    // 64 paths: eight full lockstep groups of eight, r = 0.05 for sticking and chatter.
-    let args = [
-        "simulate",
-        "--paths",
-        "64",
-        "--time",
-        "50",
-        "--burn",
-        "5",
-        "--dt",
-        "0.05",
-        "--r",
-        "0.05",
-        "--seed",
-        "3",
-        "--joint-bins=8",
-        "--format",
-        "json",
-    ];
-    let vector = Command::new(env!("CARGO_BIN_EXE_vibro"))
-        .args(args)
-        .output()
-        .expect("vibro runs");
-    let baseline = Command::new(env!("CARGO_BIN_EXE_vibro"))
-        .args(args)
-        .env("VIBRO_NO_SIMD", "1")
-        .output()
-        .expect("vibro runs");
-    assert!(vector.status.success() && baseline.status.success());
-    let (a, b) = (
-        result(std::str::from_utf8(&vector.stdout).unwrap()),
-        result(std::str::from_utf8(&baseline.stdout).unwrap()),
-    );
-    assert!(a["impact_rate"]["value"].as_f64().unwrap() > 0.0);
-    assert_eq!(a, b);
+fn every_simd_level_prints_the_same_numbers() {
+    // 77 paths: two lockstep groups of 32, one of 8 and five single paths; r = 0.05 for
+    // sticking and chatter, r = 0.7 for ordinary impacts; the splitting kernel and
+    // Euler on the vectorised variates. Levels above the processor's are capped, so
+    // on a machine without AVX-512 the avx512 run repeats the avx2 one.
+    for (scheme, r) in [
+        ("splitting", "0.05"),
+        ("splitting", "0.7"),
+        ("euler", "0.7"),
+    ] {
+        let args = [
+            "simulate",
+            "--scheme",
+            scheme,
+            "--paths",
+            "77",
+            "--time",
+            "50",
+            "--burn",
+            "5",
+            "--dt",
+            if scheme == "euler" { "0.01" } else { "0.05" },
+            "--r",
+            r,
+            "--seed",
+            "3",
+            "--joint-bins=8",
+            "--format",
+            "json",
+        ];
+        let runs: Vec<Value> = ["none", "avx2", "avx512"]
+            .iter()
+            .map(|level| {
+                let out = Command::new(env!("CARGO_BIN_EXE_vibro"))
+                    .args(args)
+                    .env("VIBRO_SIMD", level)
+                    .output()
+                    .expect("vibro runs");
+                assert!(out.status.success(), "{scheme} r = {r} at {level}");
+                result(std::str::from_utf8(&out.stdout).unwrap())
+            })
+            .collect();
+        assert!(runs[0]["impact_rate"]["value"].as_f64().unwrap() > 0.0);
+        if r == "0.05" {
+            assert!(runs[0]["stick_rate"]["value"].as_f64().unwrap() > 0.0);
+        }
+        assert_eq!(runs[0], runs[1], "{scheme} r = {r}: avx2 against none");
+        assert_eq!(runs[0], runs[2], "{scheme} r = {r}: avx512 against none");
+    }
 }

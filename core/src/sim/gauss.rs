@@ -14,13 +14,15 @@ const R: f64 = 3.654_152_885_361_009;
 const V: f64 = 4.928_673_233_99e-3;
 
 /// The ziggurat tables. Built once (`Ziggurat::new`, a few microseconds) and shared
-/// by every path; about 4 KiB.
+/// by every path; about 6 KiB.
 #[derive(Debug, Clone)]
 pub struct Ziggurat {
     /// Layer right edges `x[0] = V / f(R) > x[1] = R > ... > x[256] = 0`.
     x: [f64; LAYERS + 1],
     /// `x[i+1] / x[i]`: below it a draw is inside the rectangle and accepted at once.
     ratio: [f64; LAYERS],
+    /// `exp(-x[i]^2 / 2)`: the density at the layer edges, for the wedge test.
+    f: [f64; LAYERS + 1],
 }
 
 #[inline]
@@ -75,7 +77,15 @@ impl Ziggurat {
         for i in 0..LAYERS {
             ratio[i] = x[i + 1] / x[i];
         }
-        Ziggurat { x, ratio }
+        let f = x.map(density);
+        Ziggurat { x, ratio, f }
+    }
+
+    /// The layer edges `x[0..=256]` and the inner ratios `x[i+1] / x[i]` that
+    /// [`Ziggurat::fast_path`] looks up: for explicit-SIMD builds of the fast path,
+    /// which must give the same variates.
+    pub fn tables(&self) -> (&[f64; LAYERS + 1], &[f64; LAYERS]) {
+        (&self.x, &self.ratio)
     }
 
     /// One standard normal variate.
@@ -94,7 +104,7 @@ impl Ziggurat {
     /// float conversion): `u` is exactly `((bits as i64) >> 11) as f64 * 2^-52`, as a
     /// test checks.
     #[inline(always)]
-    pub(crate) fn fast_path(&self, bits: u64) -> (f64, bool) {
+    pub fn fast_path(&self, bits: u64) -> (f64, bool) {
         let layer = (bits & 0xff) as usize;
         let (u, magnitude) = signed_unit(bits);
         (u * self.x[layer], magnitude < self.ratio[layer])
@@ -103,7 +113,7 @@ impl Ziggurat {
     /// The rest of [`Ziggurat::sample`] after `bits` missed its rectangle: the tail or
     /// the wedge, then fresh draws from `rng` until one is accepted.
     #[cold]
-    pub(crate) fn slow_path<G: RngCore + ?Sized>(&self, mut bits: u64, rng: &mut G) -> f64 {
+    pub fn slow_path<G: RngCore + ?Sized>(&self, mut bits: u64, rng: &mut G) -> f64 {
         loop {
             let layer = (bits & 0xff) as usize;
             let (u, magnitude) = signed_unit(bits);
@@ -127,13 +137,62 @@ impl Ziggurat {
     }
 
     /// Whether the point at abscissa `z` and a uniform height in layer `layer`'s
-    /// wedge lies under the density.
+    /// wedge lies under the density: `y < exp(-z^2/2)`, decided by [`exp_close`] for
+    /// all but the points within `1e-9` of the curve, and by `libm::exp` for those,
+    /// so that the decision is the same as with `libm::exp` alone (see
+    /// [`EXP_CLOSE_MARGIN`]) at a fraction of its cost.
     #[cold]
     fn wedge_accepts(&self, layer: usize, z: f64, bits: u64) -> bool {
-        let f_top = density(self.x[layer + 1]);
-        let f_bottom = density(self.x[layer]);
-        f_bottom + unit(bits) * (f_top - f_bottom) < density(z)
+        let f_top = self.f[layer + 1];
+        let f_bottom = self.f[layer];
+        let y = f_bottom + unit(bits) * (f_top - f_bottom);
+        let t = -0.5 * z * z;
+        let close = exp_close(t);
+        if y < close * (1.0 - EXP_CLOSE_MARGIN) {
+            return true;
+        }
+        if y > close * (1.0 + EXP_CLOSE_MARGIN) {
+            return false;
+        }
+        y < libm::exp(t)
     }
+}
+
+/// Relative band around [`exp_close`] inside which `libm::exp` decides the wedge
+/// test. `exp_close` is within `1e-12` of `exp` on the wedges' range (a test checks
+/// it on a dense grid) and `libm::exp` within one ulp, so outside the band both
+/// place `y` on the same side of the curve.
+const EXP_CLOSE_MARGIN: f64 = 1e-9;
+
+/// `exp(t)` for `t` in `(-R^2/2, 0]` (where the wedges lie: `|z| < x[1] = R`) to
+/// within `1e-12` relative: `t = k ln 2 + r` with `|r| <= ln(2)/2` and `k` in
+/// `[-10, 0]`, `e^r` by its Taylor polynomial of degree 10 (truncation under `3e-13`,
+/// rounding a few ulp) in Estrin's form, whose short dependency chain matters more
+/// here than its operation count, times `2^k` built from its bits.
+#[inline]
+fn exp_close(t: f64) -> f64 {
+    // 1/n! for n = 0 ..= 10.
+    const C: [f64; 11] = {
+        let mut c = [1.0; 11];
+        let mut n = 1;
+        while n < 11 {
+            c[n] = c[n - 1] / n as f64;
+            n += 1;
+        }
+        c
+    };
+    // Adding and subtracting it rounds to the nearest integer for |x| < 2^51.
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    let k = (t * core::f64::consts::LOG2_E + ROUND) - ROUND;
+    let r = t - k * core::f64::consts::LN_2;
+    let r2 = r * r;
+    let r4 = r2 * r2;
+    let r8 = r4 * r4;
+    let low = (C[0] + C[1] * r) + (C[2] + C[3] * r) * r2;
+    let middle = (C[4] + C[5] * r) + (C[6] + C[7] * r) * r2;
+    let high = (C[8] + C[9] * r) + C[10] * r2;
+    let p = (low + middle * r4) + high * r8;
+    p * f64::from_bits(((1023 + k as i64) as u64) << 52)
 }
 
 /// One attempt at the excess over `R` of a tail variate, from two uniforms.
@@ -146,7 +205,57 @@ fn tail_excess(b1: u64, b2: u64) -> Option<f64> {
 
 #[cfg(test)]
 mod tests {
-    use super::signed_unit;
+    use super::{exp_close, signed_unit, Ziggurat, EXP_CLOSE_MARGIN, R};
+
+    #[test]
+    fn exp_close_is_within_its_bound_on_the_wedges() {
+        // A dense grid of (-R^2/2, 0] and both ends; the bound the wedge test relies
+        // on is 1e-12, a thousandth of its margin.
+        const { assert!(EXP_CLOSE_MARGIN >= 1000.0 * 1e-12) };
+        let worst = (0..=2_000_000)
+            .map(|i| -0.5 * R * R * f64::from(i) / 2e6)
+            .chain([0.0, -0.0, -1e-300, (-0.5 * R * R).next_up()])
+            .map(|t| (exp_close(t) / libm::exp(t) - 1.0).abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-12, "worst relative error {worst:e}");
+        assert!(worst > 0.0, "the check compares two different computations");
+    }
+
+    #[test]
+    fn wedge_decisions_are_those_of_libm_exp() {
+        // Points on, next to, and spread around the curve in every layer.
+        let zig = Ziggurat::new();
+        let mut state = 0x0123_4567_89AB_CDEFu64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut close_calls = 0;
+        for _ in 0..400_000 {
+            let layer = 1 + (next() % 255) as usize;
+            let z = (next() >> 11) as f64 / (1u64 << 53) as f64 * zig.x[layer];
+            let bits = next();
+            let y = zig.f[layer] + super::unit(bits) * (zig.f[layer + 1] - zig.f[layer]);
+            let exact = libm::exp(-0.5 * z * z);
+            assert_eq!(
+                zig.wedge_accepts(layer, z, bits),
+                y < exact,
+                "layer {layer} z {z}"
+            );
+            // The same layer and z with heights at the curve itself.
+            for target in [exact, exact.next_up(), exact.next_down()] {
+                let span = zig.f[layer + 1] - zig.f[layer];
+                let u = ((target - zig.f[layer]) / span).clamp(0.0, 1.0);
+                let bits = ((u * (1u64 << 53) as f64) as u64).min((1 << 53) - 1) << 11;
+                let y = zig.f[layer] + super::unit(bits) * span;
+                close_calls += usize::from((y / exact - 1.0).abs() < EXP_CLOSE_MARGIN);
+                assert_eq!(zig.wedge_accepts(layer, z, bits), y < exact);
+            }
+        }
+        assert!(close_calls > 0, "the libm fallback was exercised");
+    }
 
     #[test]
     fn signed_unit_is_the_converted_integer_exactly() {

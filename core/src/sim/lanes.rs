@@ -88,6 +88,13 @@ impl<const L: usize> XoshiroLanes<L> {
         out
     }
 
+    /// The four state words of every lane (`words[w][k]`: word `w` of lane `k`), for
+    /// explicit-SIMD builds of [`XoshiroLanes::next_u64s`], which must advance them
+    /// exactly as it does.
+    pub fn words_mut(&mut self) -> &mut [[u64; L]; 4] {
+        &mut self.s
+    }
+
     /// Lane `k` as a scalar generator (for the ziggurat's slow path and for tests).
     pub fn lane(&mut self, k: usize) -> Lane<'_, L> {
         Lane {

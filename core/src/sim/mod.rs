@@ -10,8 +10,8 @@ mod stats;
 
 pub use gauss::Ziggurat;
 pub use lanes::{three_point, IncrementLanes, Lane, ThreePointLanes, XoshiroLanes};
-pub use scheme::{Chatter, Euler, LaneSteps, Scheme, Splitting, State, Step};
-pub use stats::{CompensatedSum, Histogram, Histogram2};
+pub use scheme::{Chatter, Euler, LaneSteps, Scheme, Splitting, SplittingConstants, State, Step};
+pub use stats::{CompensatedLanes, CompensatedSum, Histogram, Histogram2};
 
 use crate::error::Error;
 use crate::model::Params;
@@ -241,6 +241,7 @@ where
     R: IncrementLanes<L>,
     O: Observer,
 {
+    const { assert!(L <= 64, "one bit per lane in the impact mask") };
     let scale = energy_scale(params)?;
     let limit = RUNAWAY * scale;
     let dt = scheme.dt();
@@ -283,7 +284,9 @@ where
         check(&x, &v, done)?;
     }
 
-    let mut sums = [[CompensatedSum::default(); 3]; L];
+    let mut energy_sums = CompensatedLanes::<L>::default();
+    let mut x_sums = CompensatedLanes::<L>::default();
+    let mut v2_sums = CompensatedLanes::<L>::default();
     let mut summaries = [PathSummary::default(); L];
     let mut since_sample = 0;
     let mut sampled = 0;
@@ -291,27 +294,25 @@ where
         let n = CHECK_EVERY.min(schedule.sample_steps - sampled);
         for _ in 0..n {
             rngs.fill(gauss, &mut xi);
-            if scheme.step_lanes(&mut x, &mut v, &xi, &mut events) {
-                for (k, summary) in summaries.iter_mut().enumerate() {
-                    for slot in 0..2 {
-                        if events.hit[slot][k] != 0 {
-                            observer.impact(events.speeds[slot][k]);
-                        }
+            let mut hit = scheme.step_lanes(&mut x, &mut v, &xi, &mut events);
+            while hit != 0 {
+                let k = hit.trailing_zeros() as usize;
+                hit &= hit - 1;
+                for slot in 0..2 {
+                    if events.hit[slot][k] != 0 {
+                        observer.impact(events.speeds[slot][k]);
                     }
-                    summary.impacts += events.impacts(k);
-                    summary.sticks += events.sticks(k);
                 }
+                summaries[k].impacts += events.impacts(k);
+                summaries[k].sticks += events.sticks(k);
             }
             since_sample += 1;
             if since_sample == schedule.sample_every {
                 since_sample = 0;
-                let mut energy = [0.0; L];
-                for k in 0..L {
-                    energy[k] = params.energy(x[k], v[k]);
-                    sums[k][0].add(energy[k]);
-                    sums[k][1].add(x[k]);
-                    sums[k][2].add(v[k] * v[k]);
-                }
+                let energy = core::array::from_fn(|k| params.energy(x[k], v[k]));
+                energy_sums.add(&energy);
+                x_sums.add(&x);
+                v2_sums.add(&core::array::from_fn(|k| v[k] * v[k]));
                 observer.sample_lanes(&x, &v, &energy);
             }
         }
@@ -319,10 +320,10 @@ where
         check(&x, &v, done + sampled)?;
     }
     let samples = schedule.sample_steps / schedule.sample_every;
-    for (summary, sum) in summaries.iter_mut().zip(&sums) {
-        summary.energy_sum = sum[0].value();
-        summary.x_sum = sum[1].value();
-        summary.v2_sum = sum[2].value();
+    for (k, summary) in summaries.iter_mut().enumerate() {
+        summary.energy_sum = energy_sums.value(k);
+        summary.x_sum = x_sums.value(k);
+        summary.v2_sum = v2_sums.value(k);
         summary.samples = samples;
         summary.steps = done + sampled;
         summary.sampled_time = sampled as f64 * dt;

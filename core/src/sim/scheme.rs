@@ -61,7 +61,8 @@ impl Default for Chatter {
 
 /// What one step did on each of `L` lanes, in two impact slots (one per free-flight
 /// sub-step of the splitting scheme). Flags are lane masks, all ones or zero, so that
-/// the step can set them without branches.
+/// the step can set them without branches. Only the lanes that
+/// [`Scheme::step_lanes`] reports as hit are read.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LaneSteps<const L: usize> {
     /// `hit[j][k]`: lane `k` had an impact in slot `j`.
@@ -117,9 +118,10 @@ pub trait Scheme {
     /// The step size `h`.
     fn dt(&self) -> f64;
 
-    /// Advances `L` independent paths (positions `x`, velocities `v`) by one step each,
-    /// exactly as [`Scheme::step`] would one by one; returns whether any lane had an
-    /// impact. Schemes override it with a form the compiler can vectorise.
+    /// Advances `L <= 64` independent paths (positions `x`, velocities `v`) by one step
+    /// each, exactly as [`Scheme::step`] would one by one; returns the lanes that had
+    /// an impact (bit `k` for lane `k`), so that a caller visits only those. Schemes
+    /// override it with a form the compiler can vectorise.
     #[inline(always)]
     fn step_lanes<const L: usize>(
         &self,
@@ -127,8 +129,8 @@ pub trait Scheme {
         v: &mut [f64; L],
         xi: &[f64; L],
         out: &mut LaneSteps<L>,
-    ) -> bool {
-        let mut any = false;
+    ) -> u64 {
+        let mut hit = 0;
         for k in 0..L {
             let mut s = State { x: x[k], v: v[k] };
             let step = self.step(&mut s, xi[k]);
@@ -138,9 +140,9 @@ pub trait Scheme {
                 out.stuck[j][k] = mask(j < usize::from(step.sticks));
                 out.speeds[j][k] = step.speeds[j];
             }
-            any |= step.impacts > 0;
+            hit |= u64::from(step.impacts > 0) << k;
         }
-        any
+        hit
     }
 }
 
@@ -237,6 +239,42 @@ impl Splitting {
     }
 }
 
+/// The constants of a [`Splitting`] step, for explicit-SIMD builds of
+/// [`Scheme::step_lanes`], which must run the same operations on them in the same
+/// order (see `Splitting::step_lanes`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SplittingConstants {
+    /// `h / 2`.
+    pub half_dt: f64,
+    /// Linear stiffness `a`.
+    pub a: f64,
+    /// Cubic stiffness `c_e`.
+    pub c: f64,
+    /// Restitution `r`.
+    pub r: f64,
+    /// `e^{-b h}`.
+    pub damping: f64,
+    /// The Ornstein-Uhlenbeck noise amplitude `f sqrt((1 - e^{-2bh}) / (2b))`.
+    pub noise: f64,
+    /// The chatter rule's outgoing-speed threshold.
+    pub stick_speed: f64,
+}
+
+impl Splitting {
+    /// The constants of the step.
+    pub fn constants(&self) -> SplittingConstants {
+        SplittingConstants {
+            half_dt: self.half_dt,
+            a: self.a,
+            c: self.c,
+            r: self.r,
+            damping: self.damping,
+            noise: self.noise,
+            stick_speed: self.stick_speed,
+        }
+    }
+}
+
 /// The exact free flight through the stop: `x -> -r x`, `v -> -r v`, or rest at the
 /// stop when the outgoing speed is below `stick_speed` (the [`Chatter`] rule).
 #[inline]
@@ -282,7 +320,7 @@ impl Scheme for Splitting {
         v: &mut [f64; L],
         xi: &[f64; L],
         out: &mut LaneSteps<L>,
-    ) -> bool {
+    ) -> u64 {
         self.kick_lanes(x, v);
         self.drift_lanes(x, v, 0, out);
         for k in 0..L {
@@ -290,11 +328,11 @@ impl Scheme for Splitting {
         }
         self.drift_lanes(x, v, 1, out);
         self.kick_lanes(x, v);
-        let mut any = 0;
+        let mut hit = 0;
         for k in 0..L {
-            any |= out.hit[0][k] | out.hit[1][k];
+            hit |= ((out.hit[0][k] | out.hit[1][k]) & 1) << k;
         }
-        any != 0
+        hit
     }
 }
 

@@ -82,27 +82,36 @@ impl<const N: usize> Histogram<N> {
     /// NaN) as overflow.
     #[inline(always)]
     pub fn push_lanes<const L: usize>(&mut self, xs: &[f64; L]) {
-        const BELOW: u32 = u32::MAX;
-        const ABOVE: u32 = u32::MAX - 1;
-        let last = self.bins as u32 - 1;
-        let mut index = [0u32; L];
-        for (i, &x) in index.iter_mut().zip(xs) {
-            // `as` saturates; inside the range the value is in [0, bins]. Masks rather
-            // than `&&` and `if`, so that no lane branches (NaN: neither test holds,
-            // so it counts as overflow, as in `push`).
-            let bin = (((x - self.lo) * self.scale) as i32 as u32).min(last);
-            let inside = u32::from((x >= self.lo) & (x < self.hi)).wrapping_neg();
-            let below = u32::from(x < self.lo).wrapping_neg();
-            let outside = (BELOW & below) | (ABOVE & !below);
-            *i = (bin & inside) | (outside & !inside);
+        // 2^52: adding it rounds a value in [0, 2^51) to an integer, exactly.
+        const MAGIC: f64 = 4_503_599_627_370_496.0;
+        let last = self.bins as u64 - 1;
+        let mut bins = [0u64; L];
+        let mut inside = [0u64; L];
+        let (mut below, mut above) = (0, 0);
+        for k in 0..L {
+            // Masks rather than `&&` and `if`, and the floor by exact float operations
+            // rather than a (saturating, scalar) `as` conversion, so that the lanes
+            // vectorise. NaN: neither test holds, so it counts as overflow.
+            let x = xs[k];
+            let in_range = (x >= self.lo) & (x < self.hi);
+            let mask = u64::from(in_range).wrapping_neg();
+            // In [0, bins] inside the range (0 outside, where it is not used).
+            let t = f64::from_bits(((x - self.lo) * self.scale).to_bits() & mask);
+            let nearest = (t + MAGIC) - MAGIC;
+            let above_t = u64::from(nearest > t).wrapping_neg();
+            let floor = nearest - f64::from_bits(1.0f64.to_bits() & above_t);
+            bins[k] = ((floor + MAGIC).to_bits() - MAGIC.to_bits()).min(last);
+            inside[k] = u64::from(in_range);
+            let under = x < self.lo;
+            below += u64::from(under);
+            above += u64::from(!in_range & !under);
         }
-        for i in index {
-            match i {
-                BELOW => self.below += 1,
-                ABOVE => self.above += 1,
-                bin => self.counts[bin as usize] += 1,
-            }
+        // Without branches: a lane outside the range adds 0 to bin 0.
+        for k in 0..L {
+            self.counts[bins[k] as usize] += inside[k];
         }
+        self.below += below;
+        self.above += above;
     }
 
     /// Counts `x` (NaN counts as overflow, so it is never lost silently).
@@ -311,18 +320,124 @@ pub struct CompensatedSum {
     carry: f64,
 }
 
+/// One compensated addition: `x` added to `sum`, the rounding error to `carry`.
+#[inline(always)]
+fn two_sum_into(sum: &mut f64, carry: &mut f64, x: f64) {
+    let t = *sum + x;
+    let x_part = t - *sum;
+    *carry += (*sum - (t - x_part)) + (x - x_part);
+    *sum = t;
+}
+
 impl CompensatedSum {
     /// Adds `x`.
     #[inline(always)]
     pub fn add(&mut self, x: f64) {
-        let t = self.sum + x;
-        let x_part = t - self.sum;
-        self.carry += (self.sum - (t - x_part)) + (x - x_part);
-        self.sum = t;
+        two_sum_into(&mut self.sum, &mut self.carry, x);
     }
 
     /// The sum.
     pub fn value(&self) -> f64 {
         self.sum + self.carry
+    }
+}
+
+/// `L` independent [`CompensatedSum`]s laid out lane by lane, so that adding a value
+/// to each vectorises; lane `k` is exactly the scalar sum of its values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CompensatedLanes<const L: usize> {
+    sum: [f64; L],
+    carry: [f64; L],
+}
+
+impl<const L: usize> Default for CompensatedLanes<L> {
+    fn default() -> Self {
+        CompensatedLanes {
+            sum: [0.0; L],
+            carry: [0.0; L],
+        }
+    }
+}
+
+impl<const L: usize> CompensatedLanes<L> {
+    /// Adds `xs[k]` to lane `k`.
+    #[inline(always)]
+    pub fn add(&mut self, xs: &[f64; L]) {
+        for ((sum, carry), &x) in self.sum.iter_mut().zip(&mut self.carry).zip(xs) {
+            two_sum_into(sum, carry, x);
+        }
+    }
+
+    /// The sum of lane `k`.
+    pub fn value(&self, k: usize) -> f64 {
+        self.sum[k % L] + self.carry[k % L]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Histogram;
+
+    /// The binning rule as first written, with a saturating `as` conversion: the lane
+    /// form's exact floor must count every value in the same place.
+    fn reference_bin(h: &Histogram<1000>, x: f64) -> Option<usize> {
+        if x >= h.lo && x < h.hi {
+            Some(((((x - h.lo) * h.scale) as i32) as usize).min(h.bins - 1))
+        } else {
+            None
+        }
+    }
+
+    #[test]
+    fn lane_binning_matches_the_truncating_rule() {
+        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        let mut uniform = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for (lo, hi, bins) in [
+            (0.0, 1.0, 10),
+            (-3.5, 2.25, 1000),
+            (0.0, 8.0e-3, 7),
+            (1e6, 1e6 + 1.0, 999),
+        ] {
+            let mut h = Histogram::<1000>::new(lo, hi, bins).unwrap();
+            let mut expected = [0u64; 1000];
+            let (mut below, mut above) = (0, 0);
+            let width = (hi - lo) / bins as f64;
+            let edges = (0..=bins).flat_map(|i| {
+                let e = lo + i as f64 * width;
+                [e, e.next_down(), e.next_up()]
+            });
+            let specials = [
+                f64::NAN,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                lo,
+                hi,
+                -0.0,
+                f64::MAX,
+            ];
+            let spread = (0..20_000).map(|_| lo - width + uniform() * (hi - lo + 2.0 * width));
+            let mut values = edges.chain(specials).chain(spread).peekable();
+            while values.peek().is_some() {
+                let mut lanes = [f64::NAN; 8];
+                for (lane, x) in lanes.iter_mut().zip(&mut values) {
+                    *lane = x;
+                }
+                h.push_lanes(&lanes);
+                for &x in &lanes {
+                    match reference_bin(&h, x) {
+                        Some(bin) => expected[bin] += 1,
+                        None if x < lo => below += 1,
+                        None => above += 1,
+                    }
+                }
+            }
+            assert_eq!(h.counts(), &expected[..bins], "[{lo}, {hi}) in {bins} bins");
+            assert_eq!(h.outside(), (below, above));
+        }
     }
 }

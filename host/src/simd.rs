@@ -1,0 +1,352 @@
+//! AVX-512 builds of the two hot loops of the Monte Carlo, eight lanes to a register:
+//! the normal variates of [`XoshiroLanes`] and the splitting step.
+//!
+//! The core's lockstep code is written to vectorise, and LLVM does vectorise most of
+//! it, but not well enough: it leaves Xoshiro256++'s 64-bit rotation scalar, spreads
+//! eight lanes over 128- and 256-bit registers and spills between them (measured:
+//! 92 instructions per path-step). Here the same operations run in the same order on
+//! the same values, with the ziggurat's table look-ups as gathers and the impact
+//! selection under mask registers, so every lane's numbers are the core's bit for
+//! bit (a test runs both and compares the printed JSON). The code has no multiply-add
+//! that could fuse: IEEE multiplication and addition round alike in any register.
+//!
+//! Everything unsafe about it is that the processor must have AVX-512 F and DQ: the
+//! [`Avx512`] token exists only where it does, and every entry point takes one.
+
+use std::arch::x86_64::*;
+use vibro_core::sim::{
+    run_lanes, IncrementLanes, LaneSteps, Observer, PathSummary, Schedule, Scheme, Splitting,
+    SplittingConstants, State, Step, XoshiroLanes, Ziggurat,
+};
+use vibro_core::{Error, Params};
+
+/// Proof that this processor has AVX-512 F and DQ; only [`Avx512::detect`] makes one.
+#[derive(Debug, Clone, Copy)]
+pub struct Avx512(());
+
+impl Avx512 {
+    /// The token, if the processor has the instructions.
+    pub fn detect() -> Option<Self> {
+        (is_x86_feature_detected!("avx512f") && is_x86_feature_detected!("avx512dq"))
+            .then_some(Avx512(()))
+    }
+}
+
+/// Lanes per register.
+const WIDTH: usize = 8;
+
+/// Runs a group of paths as [`run_lanes`] does with `scheme` and the variates of
+/// `rngs`, drawing the variates in AVX-512 registers.
+pub fn run_with_normals<S: Scheme, O: Observer, const L: usize>(
+    cpu: Avx512,
+    scheme: &S,
+    params: &Params,
+    gauss: &Ziggurat,
+    rngs: &mut XoshiroLanes<L>,
+    schedule: &Schedule,
+    observer: &mut O,
+) -> Result<[PathSummary; L], Error> {
+    // SAFETY: the token proves that the processor has AVX-512 F and DQ.
+    unsafe { run_normals_avx512(cpu, scheme, params, gauss, rngs, schedule, observer) }
+}
+
+/// Runs a group of paths as [`run_lanes`] does with the splitting scheme and the
+/// variates of `rngs`, both the variates and the step in AVX-512 registers.
+pub fn run_splitting<O: Observer, const L: usize>(
+    cpu: Avx512,
+    scheme: &Splitting,
+    params: &Params,
+    gauss: &Ziggurat,
+    rngs: &mut XoshiroLanes<L>,
+    schedule: &Schedule,
+    observer: &mut O,
+) -> Result<[PathSummary; L], Error> {
+    let fast = FastSplitting {
+        scheme,
+        constants: scheme.constants(),
+        cpu,
+    };
+    // SAFETY: the token proves that the processor has AVX-512 F and DQ.
+    unsafe { run_normals_avx512(cpu, &fast, params, gauss, rngs, schedule, observer) }
+}
+
+/// Fills `out` with the next variates of `rngs` `rounds` times and returns their sum
+/// per lane: the Gaussian-only floor of [`run_with_normals`], for `vibro bench`.
+pub fn sum_normals<const L: usize>(
+    cpu: Avx512,
+    gauss: &Ziggurat,
+    rngs: &mut XoshiroLanes<L>,
+    rounds: u64,
+) -> [f64; L] {
+    // SAFETY: the token proves that the processor has AVX-512 F and DQ.
+    unsafe { sum_normals_avx512(cpu, gauss, rngs, rounds) }
+}
+
+#[target_feature(enable = "avx512f,avx512dq")]
+fn sum_normals_avx512<const L: usize>(
+    cpu: Avx512,
+    gauss: &Ziggurat,
+    rngs: &mut XoshiroLanes<L>,
+    rounds: u64,
+) -> [f64; L] {
+    let mut normals = Normals { lanes: rngs, cpu };
+    let mut xi = [0.0; L];
+    let mut sum = [0.0; L];
+    for _ in 0..rounds {
+        normals.fill(gauss, &mut xi);
+        for (s, z) in sum.iter_mut().zip(xi) {
+            *s += z;
+        }
+    }
+    sum
+}
+
+/// [`run_lanes`] compiled for AVX-512, so that the kernels below inline into it.
+#[target_feature(enable = "avx512f,avx512dq")]
+fn run_normals_avx512<S: Scheme, O: Observer, const L: usize>(
+    cpu: Avx512,
+    scheme: &S,
+    params: &Params,
+    gauss: &Ziggurat,
+    rngs: &mut XoshiroLanes<L>,
+    schedule: &Schedule,
+    observer: &mut O,
+) -> Result<[PathSummary; L], Error> {
+    let mut normals = Normals { lanes: rngs, cpu };
+    run_lanes(scheme, params, gauss, &mut normals, schedule, observer)
+}
+
+/// The normal variates of an [`XoshiroLanes`], eight lanes per register.
+struct Normals<'a, const L: usize> {
+    lanes: &'a mut XoshiroLanes<L>,
+    cpu: Avx512,
+}
+
+impl<const L: usize> IncrementLanes<L> for Normals<'_, L> {
+    #[inline(always)]
+    fn fill(&mut self, gauss: &Ziggurat, out: &mut [f64; L]) {
+        let _ = self.cpu;
+        // SAFETY: `self.cpu` proves that the processor has AVX-512 F and DQ.
+        unsafe { fill_normals(self.lanes, gauss, out) }
+    }
+}
+
+/// The splitting scheme with its lockstep step in AVX-512 registers.
+struct FastSplitting<'a> {
+    scheme: &'a Splitting,
+    constants: SplittingConstants,
+    cpu: Avx512,
+}
+
+impl Scheme for FastSplitting<'_> {
+    const NAME: &'static str = Splitting::NAME;
+
+    fn step(&self, state: &mut State, xi: f64) -> Step {
+        self.scheme.step(state, xi)
+    }
+
+    fn dt(&self) -> f64 {
+        self.scheme.dt()
+    }
+
+    #[inline(always)]
+    fn step_lanes<const L: usize>(
+        &self,
+        x: &mut [f64; L],
+        v: &mut [f64; L],
+        xi: &[f64; L],
+        out: &mut LaneSteps<L>,
+    ) -> u64 {
+        if !L.is_multiple_of(WIDTH) || L > 64 {
+            return self.scheme.step_lanes(x, v, xi, out);
+        }
+        let _ = self.cpu;
+        // SAFETY: `self.cpu` proves that the processor has AVX-512 F and DQ.
+        unsafe { splitting_lanes(&self.constants, x, v, xi, out) }
+    }
+}
+
+/// Lanes `WIDTH c ..` of `a` as one register's worth.
+#[inline(always)]
+fn chunk<T, const L: usize>(a: &[T; L], c: usize) -> &[T; WIDTH] {
+    &a.as_chunks::<WIDTH>().0[c]
+}
+
+/// As [`chunk`], mutable.
+#[inline(always)]
+fn chunk_mut<T, const L: usize>(a: &mut [T; L], c: usize) -> &mut [T; WIDTH] {
+    &mut a.as_chunks_mut::<WIDTH>().0[c]
+}
+
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn load_pd(a: &[f64; WIDTH]) -> __m512d {
+    // SAFETY: `a` holds the eight values read.
+    unsafe { _mm512_loadu_pd(a.as_ptr()) }
+}
+
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn store_pd(a: &mut [f64; WIDTH], value: __m512d) {
+    // SAFETY: `a` holds the eight values written.
+    unsafe { _mm512_storeu_pd(a.as_mut_ptr(), value) }
+}
+
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn load_u64(a: &[u64; WIDTH]) -> __m512i {
+    // SAFETY: `a` holds the eight words read.
+    unsafe { _mm512_loadu_si512(a.as_ptr().cast()) }
+}
+
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn store_u64(a: &mut [u64; WIDTH], value: __m512i) {
+    // SAFETY: `a` holds the eight words written.
+    unsafe { _mm512_storeu_si512(a.as_mut_ptr().cast(), value) }
+}
+
+/// One Xoshiro256++ step on lanes `WIDTH c ..` of `words` (as
+/// `XoshiroLanes::next_u64s`): the outputs.
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn next_words<const L: usize>(words: &mut [[u64; L]; 4], c: usize) -> __m512i {
+    let [w0, w1, w2, w3] = words;
+    let (mut s0, mut s1, mut s2, mut s3) = (
+        load_u64(chunk(w0, c)),
+        load_u64(chunk(w1, c)),
+        load_u64(chunk(w2, c)),
+        load_u64(chunk(w3, c)),
+    );
+    let out = _mm512_add_epi64(_mm512_rol_epi64::<23>(_mm512_add_epi64(s0, s3)), s0);
+    let t = _mm512_slli_epi64::<17>(s1);
+    s2 = _mm512_xor_si512(s2, s0);
+    s3 = _mm512_xor_si512(s3, s1);
+    s1 = _mm512_xor_si512(s1, s2);
+    s0 = _mm512_xor_si512(s0, s3);
+    s2 = _mm512_xor_si512(s2, t);
+    s3 = _mm512_rol_epi64::<45>(s3);
+    store_u64(chunk_mut(w0, c), s0);
+    store_u64(chunk_mut(w1, c), s1);
+    store_u64(chunk_mut(w2, c), s2);
+    store_u64(chunk_mut(w3, c), s3);
+    out
+}
+
+/// `XoshiroLanes::fill`: the ziggurat's fast path on all lanes (`u` is
+/// `((bits as i64) >> 11) 2^-52`, exact in both forms), the slow path lane by lane
+/// for the few that miss their rectangle, from their own streams.
+#[target_feature(enable = "avx512f,avx512dq")]
+#[inline]
+fn fill_normals<const L: usize>(lanes: &mut XoshiroLanes<L>, gauss: &Ziggurat, out: &mut [f64; L]) {
+    if !L.is_multiple_of(WIDTH) || L > 64 {
+        // Not whole registers (or more lanes than the rejection mask has bits).
+        return lanes.fill(gauss, out);
+    }
+    let (edges, ratios) = gauss.tables();
+    let unit = _mm512_set1_pd(1.0 / (1u64 << 52) as f64);
+    let mut bits = [0u64; L];
+    let mut missed = 0u64;
+    for c in 0..L / WIDTH {
+        let word = next_words(lanes.words_mut(), c);
+        store_u64(chunk_mut(&mut bits, c), word);
+        let layer = _mm512_and_si512(word, _mm512_set1_epi64(0xff));
+        let u = _mm512_mul_pd(_mm512_cvtepi64_pd(_mm512_srai_epi64::<11>(word)), unit);
+        // SAFETY: every index is below 256, and both tables have at least 256 entries.
+        let (edge, ratio) = unsafe {
+            (
+                _mm512_i64gather_pd::<8>(layer, edges.as_ptr()),
+                _mm512_i64gather_pd::<8>(layer, ratios.as_ptr()),
+            )
+        };
+        let inside = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(_mm512_abs_pd(u), ratio);
+        store_pd(chunk_mut(out, c), _mm512_mul_pd(u, edge));
+        missed |= u64::from(!inside) << (WIDTH * c);
+    }
+    while missed != 0 {
+        let k = missed.trailing_zeros() as usize;
+        out[k] = gauss.slow_path(bits[k], &mut lanes.lane(k));
+        missed &= missed - 1;
+    }
+}
+
+/// `Splitting::step_lanes` on lanes in registers of eight: the same operations in
+/// the same order, the impact outcome chosen under masks.
+#[target_feature(enable = "avx512f,avx512dq")]
+#[inline]
+fn splitting_lanes<const L: usize>(
+    k: &SplittingConstants,
+    x: &mut [f64; L],
+    v: &mut [f64; L],
+    xi: &[f64; L],
+    out: &mut LaneSteps<L>,
+) -> u64 {
+    // Whole registers only (the caller checks); the mask has a bit per lane.
+    debug_assert!(L.is_multiple_of(WIDTH) && L <= 64);
+    let half_dt = _mm512_set1_pd(k.half_dt);
+    let a = _mm512_set1_pd(k.a);
+    let c = _mm512_set1_pd(k.c);
+    let r = _mm512_set1_pd(k.r);
+    let minus_r = _mm512_set1_pd(-k.r);
+    let damping = _mm512_set1_pd(k.damping);
+    let noise = _mm512_set1_pd(k.noise);
+    let stick_speed = _mm512_set1_pd(k.stick_speed);
+    let zero = _mm512_setzero_pd();
+    // B: v -= (h/2) x (a + c x x).
+    let kick = |x: __m512d, v: __m512d| {
+        let force = _mm512_add_pd(a, _mm512_mul_pd(_mm512_mul_pd(c, x), x));
+        _mm512_sub_pd(v, _mm512_mul_pd(_mm512_mul_pd(half_dt, x), force))
+    };
+    // A: free flight, or the exact flight through the stop (x -> -r x, v -> -r v), or
+    // rest at the stop; returns the crossing and resting masks and the speeds.
+    let drift = |x: &mut __m512d, v: &mut __m512d| {
+        let flown = _mm512_add_pd(*x, _mm512_mul_pd(half_dt, *v));
+        // !(flown >= 0), true for NaN, as the scalar test.
+        let crossed = _mm512_cmp_pd_mask::<_CMP_NGE_UQ>(flown, zero);
+        let speed = _mm512_abs_pd(*v);
+        let outgoing = _mm512_mul_pd(r, speed);
+        let rests = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(outgoing, stick_speed);
+        let bounced_x = _mm512_mask_blend_pd(rests, _mm512_mul_pd(minus_r, flown), zero);
+        let bounced_v = _mm512_mask_blend_pd(rests, outgoing, zero);
+        *x = _mm512_mask_blend_pd(crossed, flown, bounced_x);
+        *v = _mm512_mask_blend_pd(crossed, *v, bounced_v);
+        (crossed, crossed & rests, speed)
+    };
+    let mut hit = 0;
+    for chunk_index in 0..L / WIDTH {
+        let mut xs = load_pd(chunk(x, chunk_index));
+        let mut vs = load_pd(chunk(v, chunk_index));
+        let z = load_pd(chunk(xi, chunk_index));
+        vs = kick(xs, vs);
+        let (hit0, stuck0, speed0) = drift(&mut xs, &mut vs);
+        // O: the exact Ornstein-Uhlenbeck step.
+        vs = _mm512_add_pd(_mm512_mul_pd(damping, vs), _mm512_mul_pd(noise, z));
+        let (hit1, stuck1, speed1) = drift(&mut xs, &mut vs);
+        vs = kick(xs, vs);
+        store_pd(chunk_mut(x, chunk_index), xs);
+        store_pd(chunk_mut(v, chunk_index), vs);
+        // The caller reads the events only of the lanes it is told were hit.
+        if hit0 | hit1 != 0 {
+            store_u64(
+                chunk_mut(&mut out.hit[0], chunk_index),
+                _mm512_movm_epi64(hit0),
+            );
+            store_u64(
+                chunk_mut(&mut out.hit[1], chunk_index),
+                _mm512_movm_epi64(hit1),
+            );
+            store_u64(
+                chunk_mut(&mut out.stuck[0], chunk_index),
+                _mm512_movm_epi64(stuck0),
+            );
+            store_u64(
+                chunk_mut(&mut out.stuck[1], chunk_index),
+                _mm512_movm_epi64(stuck1),
+            );
+            store_pd(chunk_mut(&mut out.speeds[0], chunk_index), speed0);
+            store_pd(chunk_mut(&mut out.speeds[1], chunk_index), speed1);
+        }
+        hit |= u64::from(hit0 | hit1) << (WIDTH * chunk_index);
+    }
+    hit
+}
