@@ -115,8 +115,8 @@ impl<const L: usize> IncrementLanes<L> for XoshiroLanes<L> {
             rejected |= !inside;
         }
         if rejected {
-            // Rare (under 10 % of calls for eight lanes): re-deriving which lanes missed
-            // costs less here than keeping a flag per lane on the common path.
+            // About 1.5 % of lanes miss (11 % of calls for eight lanes, 38 % for 32):
+            // re-deriving which ones costs less than a flag per lane on the common path.
             for k in 0..L {
                 let (_, inside) = gauss.fast_path(bits[k]);
                 if !inside {
