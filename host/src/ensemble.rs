@@ -589,19 +589,21 @@ pub fn sum_normals(
             return unsafe { sum_normals_avx2(gauss, rngs, rounds) };
         }
     }
-    sum_normals_portable(gauss, rngs, rounds)
+    sum_fills(gauss, rngs, rounds)
 }
 
+/// The per-lane sum of `rounds` fills of `source`: the loop of the floor, shared by
+/// every build of it.
 #[inline(always)]
-fn sum_normals_portable(
+pub(crate) fn sum_fills<R: IncrementLanes<L>, const L: usize>(
     gauss: &Ziggurat,
-    rngs: &mut XoshiroLanes<{ LANES as usize }>,
+    source: &mut R,
     rounds: u64,
-) -> [f64; LANES as usize] {
-    let mut xi = [0.0; LANES as usize];
-    let mut sum = [0.0; LANES as usize];
+) -> [f64; L] {
+    let mut xi = [0.0; L];
+    let mut sum = [0.0; L];
     for _ in 0..rounds {
-        rngs.fill(gauss, &mut xi);
+        source.fill(gauss, &mut xi);
         for (s, z) in sum.iter_mut().zip(xi) {
             *s += z;
         }
@@ -616,7 +618,7 @@ fn sum_normals_avx2(
     rngs: &mut XoshiroLanes<{ LANES as usize }>,
     rounds: u64,
 ) -> [f64; LANES as usize] {
-    sum_normals_portable(gauss, rngs, rounds)
+    sum_fills(gauss, rngs, rounds)
 }
 
 /// [`run_lanes`] (inlined with everything it calls) in AVX2 registers.

@@ -66,8 +66,7 @@ pub fn run_splitting<O: Observer, const L: usize>(
         constants: scheme.constants(),
         cpu,
     };
-    // SAFETY: the token proves that the processor has AVX-512 F and DQ.
-    unsafe { run_normals_avx512(cpu, &fast, params, gauss, rngs, schedule, observer) }
+    run_with_normals(cpu, &fast, params, gauss, rngs, schedule, observer)
 }
 
 /// Fills `out` with the next variates of `rngs` `rounds` times and returns their sum
@@ -89,16 +88,7 @@ fn sum_normals_avx512<const L: usize>(
     rngs: &mut XoshiroLanes<L>,
     rounds: u64,
 ) -> [f64; L] {
-    let mut normals = Normals { lanes: rngs, cpu };
-    let mut xi = [0.0; L];
-    let mut sum = [0.0; L];
-    for _ in 0..rounds {
-        normals.fill(gauss, &mut xi);
-        for (s, z) in sum.iter_mut().zip(xi) {
-            *s += z;
-        }
-    }
-    sum
+    crate::ensemble::sum_fills(gauss, &mut Normals { lanes: rngs, cpu }, rounds)
 }
 
 /// [`run_lanes`] compiled for AVX-512, so that the kernels below inline into it.
