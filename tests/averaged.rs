@@ -8,6 +8,7 @@ use vibro_suite::{assert_rel, read_table};
 const ORBIT: &str = include_str!("reference/orbit.txt");
 const GIBBS: &str = include_str!("reference/gibbs.txt");
 const AVERAGED: &str = include_str!("reference/averaged.txt");
+const LINEAR_FPK: &str = include_str!("reference/linear_fpk.txt");
 
 /// Effective coefficients given directly: eps = 1.
 fn model(a: f64, b: f64, c: f64, f: f64, r: f64, loss: LossModel) -> Averaged {
@@ -118,7 +119,7 @@ fn kappa_by_hand(loss: LossModel, r: f64) -> f64 {
         LossModel::Ivanov => 2.0 * (1.0 - r) / (1.0 + r),
         LossModel::EnergyJump => (1.0 - r * r) / 2.0,
         LossModel::Sawtooth => (1.0 - r * r) / (1.0 + r * r),
-        LossModel::Jump => unreachable!("depends on b and a"),
+        LossModel::Jump | LossModel::LinearExact => unreachable!("depends on b and a"),
     }
 }
 
@@ -209,6 +210,64 @@ fn jump_theory_has_the_periodic_jump_mean_at_c_0() {
         at(0.05 * (1.0 + 1e-15)),
         1e-14,
     );
+}
+
+#[test]
+fn linear_exact_theory_has_the_exact_linear_mean_energy_at_c_0() {
+    // tests/reference/linear_fpk.txt: the stationary Fokker-Planck equation of the linear
+    // impact oscillator (a = f = 1) solved at points between the table's nodes, with the
+    // solver's own error estimate. The table is interpolated there, so the tolerance is
+    // that estimate plus 3e-4 for the interpolation; both sides checked (assert_rel).
+    let rows = read_table(LINEAR_FPK);
+    assert_eq!(rows.len(), 6);
+    for row in rows {
+        let (r, b, g, solver_error) = (row[0], row[1], row[2], row[3]);
+        let tolerance = solver_error / g + 3e-4;
+        let m = model(1.0, b, 0.0, 1.0, r, LossModel::LinearExact);
+        assert_rel(
+            &format!("E[H] r={r} b={b}"),
+            m.mean_energy().unwrap(),
+            g,
+            tolerance,
+        );
+        // Any linear case scales to a = f = 1: E[H] = (f^2 / sqrt(a)) g(r, b / sqrt(a)).
+        let (a, f) = (2.5_f64, 0.3);
+        let scaled = model(a, b * a.sqrt(), 0.0, f, r, LossModel::LinearExact);
+        assert_rel(
+            &format!("scaled E[H] r={r} b={b}"),
+            scaled.mean_energy().unwrap(),
+            f * f / a.sqrt() * g,
+            tolerance,
+        );
+    }
+    // The exact linear energy lies below the jump model's at light damping (the random
+    // return time: about 1.6 % at r = 0.7, 9 % at r = 0.3), and the two meet at r = 1.
+    for (r, low, high) in [(0.7, 1.014, 1.019), (0.3, 1.08, 1.10)] {
+        let exact = model(1.0, 0.001, 0.0, 1.0, r, LossModel::LinearExact)
+            .mean_energy()
+            .unwrap();
+        let jump = model(1.0, 0.001, 0.0, 1.0, r, LossModel::Jump)
+            .mean_energy()
+            .unwrap();
+        assert!(
+            (low..high).contains(&(exact / jump)),
+            "r={r}: {}",
+            exact / jump
+        );
+    }
+    let factor = |r: f64, b: f64| {
+        LossModel::LinearExact.factor(&Params::new(1.0, b, 0.0, 1.0, r, 1.0).unwrap())
+    };
+    for b in [0.0, 0.01, 3.0, 50.0] {
+        assert_eq!(factor(1.0, b), 0.0);
+    }
+    // Finite and non-negative everywhere, including outside the table (held at its edges).
+    for r in [1e-300, 0.01, 0.163, 0.2, 0.5, 0.9, 0.95, 0.999_999] {
+        for b in [0.0, 1e-9, 0.002, 0.7, 10.0, 1e3, 1e300] {
+            let kappa = factor(r, b);
+            assert!(kappa.is_finite() && kappa >= 0.0, "r={r} b={b}: {kappa}");
+        }
+    }
 }
 
 #[test]

@@ -27,7 +27,8 @@ console.log(`mc_steps ${v.vibro_simulate(0.01, 10, 100, 7, 3)}`);
 // Bad input answers -1 or a negative code, never NaN.
 if (v.vibro_set_theory(5) !== 0 || v.vibro_set_model(1, 1, 1, 1, 0.9, 0.01) !== 0) throw new Error("corrected theory failed");
 line("corrected_mean_energy", v.vibro_moment(0));
-if (v.vibro_set_theory(6) !== -1 || v.vibro_set_theory(-1) !== -1) throw new Error("theory 6 and -1 must be refused");
+if (v.vibro_set_theory(6) !== 0 || v.vibro_set_model(1, 1, 1, 1, 0.7, 0.01) !== 0) throw new Error("linear-exact theory failed");
+if (v.vibro_set_theory(7) !== -1 || v.vibro_set_theory(-1) !== -1) throw new Error("theory 7 and -1 must be refused");
 v.vibro_set_theory(0);
 if (v.vibro_set_model(1, 1, 1, 1, 1.5, 0.01) !== -1) throw new Error("r = 1.5 must be refused");
 if (v.vibro_pdf_energy(-1) !== -1) throw new Error("H = -1 must give -1");

@@ -86,7 +86,7 @@ pub struct ModelArgs {
     pub eps: f64,
     /// Which averaged theory: the paper's (eq. 20 loss factor 1-r), another loss factor
     /// kappa in S(H) = kappa H, or `corrected` (the one docs/fidelity.md finds closest to
-    /// the Monte Carlo: today `jump`). `--loss` is an alias.
+    /// the Monte Carlo: today `linear-exact`). `--loss` is an alias.
     #[arg(long, alias = "loss", value_enum, default_value_t = Theory::Paper)]
     pub theory: Theory,
 }
@@ -114,7 +114,10 @@ pub enum Theory {
     /// Periodic jumps H -> r^2 H one half period apart, damping and noise between them
     /// (the sawtooth with damping; docs/fidelity.md).
     Jump,
-    /// The best of these on the validity map (docs/fidelity.md): today `jump`.
+    /// The loss factor with which the theory has the exact mean energy of the linear
+    /// impact oscillator (its Fokker-Planck equation solved numerically; docs/fidelity.md).
+    LinearExact,
+    /// The best of these on the validity map (docs/fidelity.md): today `linear-exact`.
     Corrected,
 }
 
@@ -127,6 +130,7 @@ impl Theory {
             Theory::Energy => "energy",
             Theory::Sawtooth => "sawtooth",
             Theory::Jump => "jump",
+            Theory::LinearExact => "linear-exact",
             Theory::Corrected => "corrected",
         }
     }
@@ -140,6 +144,7 @@ impl From<Theory> for LossModel {
             Theory::Energy => LossModel::EnergyJump,
             Theory::Sawtooth => LossModel::Sawtooth,
             Theory::Jump => LossModel::Jump,
+            Theory::LinearExact => LossModel::LinearExact,
             Theory::Corrected => LossModel::CORRECTED,
         }
     }

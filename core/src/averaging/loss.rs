@@ -27,26 +27,38 @@ pub enum LossModel {
     ///
     /// the sawtooth factor at `b = 0`.
     Jump,
+    /// The factor with which the averaged theory has the exact mean energy of the
+    /// *linear* impact oscillator (`c = 0`) with the same `r` and `b_e / sqrt(a)`: the
+    /// periodic-jump model corrected for the random return time to the stop, which a
+    /// fixed half period misses. The exact linear mean energy comes from the stationary
+    /// Fokker-Planck equation on `(x, v)`, solved numerically by
+    /// `tests/reference/gen_linear_fpk.py` and tabulated as
+    /// `G = 1 + (1 - r)^2 q(r, b_e / sqrt(a))`, the ratio to the jump model's
+    /// (docs/fidelity.md, section 2). The nonlinear `p(H)` then uses the same factor.
+    LinearExact,
 }
 
 impl LossModel {
     /// The model `--theory corrected` selects: the one the validity map
     /// (`vibro validity`, docs/fidelity.md) shows closest to the Monte Carlo of the
-    /// impacting system. It accounts for the energy jump `H -> r^2 H` at each impact
-    /// instead of spreading the loss over the period, and for the damping between jumps.
-    pub const CORRECTED: LossModel = LossModel::Jump;
+    /// impacting system. It accounts for the energy jump `H -> r^2 H` at each impact,
+    /// the damping between jumps, and the random return time to the stop, exactly for
+    /// the linear oscillator.
+    pub const CORRECTED: LossModel = LossModel::LinearExact;
 
     /// Every model, in the order the CLI lists them.
-    pub const ALL: [LossModel; 5] = [
+    pub const ALL: [LossModel; 6] = [
         LossModel::Paper,
         LossModel::Ivanov,
         LossModel::EnergyJump,
         LossModel::Sawtooth,
         LossModel::Jump,
+        LossModel::LinearExact,
     ];
 
     /// The factor `kappa`, written in products of `1 - r` so that `r -> 1` keeps
-    /// its digits. Only [`LossModel::Jump`] depends on more than `r` (on `b_e` and `a`).
+    /// its digits. [`LossModel::Jump`] and [`LossModel::LinearExact`] depend on more than
+    /// `r` (on `b_e / sqrt(a)`).
     pub fn factor(self, params: &Params) -> f64 {
         let r = params.r();
         let loss = 1.0 - r;
@@ -55,12 +67,18 @@ impl LossModel {
             LossModel::Ivanov => 2.0 * loss / (1.0 + r),
             LossModel::EnergyJump => 0.5 * loss * (1.0 + r),
             LossModel::Sawtooth => loss * (1.0 + r) / (1.0 + r * r),
-            LossModel::Jump => {
-                // Damping over the half period between impacts.
+            // Damping over the half period pi / sqrt(a) between impacts.
+            LossModel::Jump => jump_factor(r, params.b_eff() * PI / libm::sqrt(params.a())),
+            LossModel::LinearExact => {
+                let damping = params.b_eff() / libm::sqrt(params.a());
                 let beta = params.b_eff() * PI / libm::sqrt(params.a());
-                let (phi1, phi2) = phi_functions(beta);
-                let loss_sq = loss * (1.0 + r);
-                loss_sq * phi1 / (2.0 * (loss_sq * phi2 + r * r * phi1))
+                // The linear mean energy is (f^2 / sqrt(a)) / (2 (damping + 2 kappa / pi))
+                // (physics notes 3.2); the exact one is G times the jump model's.
+                let jump_loss = damping + 2.0 * jump_factor(r, beta) / PI;
+                let ratio = 1.0 + loss * loss * linear_table_q(loss, damping);
+                // Never negative: where G > 1 the impacts still remove energy (the table
+                // keeps kappa > 0 on its nodes; the clamp guards interpolation only).
+                (0.5 * PI * (jump_loss / ratio - damping)).max(0.0)
             }
         }
     }
@@ -73,6 +91,7 @@ impl LossModel {
             LossModel::EnergyJump => "energy",
             LossModel::Sawtooth => "sawtooth",
             LossModel::Jump => "jump",
+            LossModel::LinearExact => "linear-exact",
         }
     }
 
@@ -80,6 +99,59 @@ impl LossModel {
     pub fn from_name(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|model| model.name() == name)
     }
+}
+
+/// The periodic-jump factor with damping `beta = b_e pi / sqrt(a)` over the half period.
+fn jump_factor(r: f64, beta: f64) -> f64 {
+    let (phi1, phi2) = phi_functions(beta);
+    let loss_sq = (1.0 - r) * (1.0 + r);
+    loss_sq * phi1 / (2.0 * (loss_sq * phi2 + r * r * phi1))
+}
+
+/// `q(d, damping)` of [`LossModel::LinearExact`] from the table, `d = 1 - r`: cubic
+/// Lagrange interpolation on four nodes in `d` and in `ln(1 + damping / 0.001)` (which
+/// spaces the damping nodes about evenly). Outside the table `q` is held at its edge:
+/// for `r > 0.9` (where `(1 - r)^2 q < 0.002` and `q` is flat), for `r < 0.2` (near
+/// inelastic collapse, `r < 0.163`, where the linear problem needs the chatter rule)
+/// and for `b_e / sqrt(a) > 10` (where damping, not impacts, sets the energy).
+fn linear_table_q(d: f64, damping: f64) -> f64 {
+    use super::linear_table::{B_NODES, D_NODES, Q};
+    let damping_coordinate = |b: f64| libm::log1p(b / 0.001);
+    let d = d.clamp(D_NODES[0], D_NODES[D_NODES.len() - 1]);
+    let s = damping_coordinate(damping.clamp(B_NODES[0], B_NODES[B_NODES.len() - 1]));
+    let (d_first, d_weights) = lagrange4(&D_NODES, |x| x, d);
+    let (b_first, b_weights) = lagrange4(&B_NODES, damping_coordinate, s);
+    let mut q = 0.0;
+    for (i, wd) in d_weights.iter().enumerate() {
+        for (j, wb) in b_weights.iter().enumerate() {
+            q += wd * wb * Q[d_first + i][b_first + j];
+        }
+    }
+    q
+}
+
+/// The first of four consecutive nodes around `at` (nodes mapped through `coordinate`,
+/// increasing) and their cubic Lagrange weights.
+fn lagrange4<const N: usize>(
+    nodes: &[f64; N],
+    coordinate: impl Fn(f64) -> f64,
+    at: f64,
+) -> (usize, [f64; 4]) {
+    const { assert!(N >= 4, "four nodes for a cubic") };
+    let interval = nodes
+        .iter()
+        .filter(|&&node| coordinate(node) <= at)
+        .count()
+        .saturating_sub(1);
+    let first = interval.saturating_sub(1).min(N - 4);
+    let t: [f64; 4] = core::array::from_fn(|k| coordinate(nodes[first + k]));
+    let weights = core::array::from_fn(|k| {
+        (0..4)
+            .filter(|&m| m != k)
+            .map(|m| (at - t[m]) / (t[k] - t[m]))
+            .product()
+    });
+    (first, weights)
 }
 
 /// `phi1(x) = (1 - e^-x) / x` and `phi2(x) = (e^-x - 1 + x) / x^2` (the functions of
@@ -95,8 +167,9 @@ fn phi_functions(x: f64) -> (f64, f64) {
         }
         (phi1, 0.5 * phi2)
     } else if x > 700.0 {
-        // e^-x underflows: phi1 = 1/x, phi2 = (x - 1)/x^2 to binary64 precision.
-        (1.0 / x, (x - 1.0) / (x * x))
+        // e^-x underflows: phi1 = 1/x, phi2 = (x - 1)/x^2 to binary64 precision, written
+        // as (1 - 1/x)/x so that x^2 cannot overflow.
+        (1.0 / x, (1.0 - 1.0 / x) / x)
     } else {
         let em1 = libm::expm1(-x);
         (-em1 / x, (em1 + x) / (x * x))

@@ -18,6 +18,7 @@
 //! far in the tails underflow to 0 and never become NaN.
 
 mod kernel;
+mod linear_table;
 mod loss;
 
 pub use loss::LossModel;

@@ -23,13 +23,19 @@ unsafe impl<T> Sync for Cell<T> {}
 static MODEL: Cell<Option<Averaged>> = Cell(UnsafeCell::new(None));
 static THEORY: Cell<LossModel> = Cell(UnsafeCell::new(LossModel::Paper));
 
-/// Picks the loss model of the next `vibro_set_model`: 0 to 4 index `LossModel::ALL`
-/// (paper, ivanov, energy, sawtooth, jump), 5 is `corrected`. 0 on success, -1 else.
+/// Picks the loss model of the next `vibro_set_model`: 0 paper, 1 ivanov, 2 energy,
+/// 3 sawtooth, 4 jump, 5 `corrected`, 6 linear-exact (a fixed ABI: new models get new
+/// numbers). 0 on success, -1 else.
 #[no_mangle]
 pub extern "C" fn vibro_set_theory(which: i32) -> i32 {
-    let theory = match usize::try_from(which) {
-        Ok(k) if k < LossModel::ALL.len() => LossModel::ALL[k],
-        Ok(k) if k == LossModel::ALL.len() => LossModel::CORRECTED,
+    let theory = match which {
+        0 => LossModel::Paper,
+        1 => LossModel::Ivanov,
+        2 => LossModel::EnergyJump,
+        3 => LossModel::Sawtooth,
+        4 => LossModel::Jump,
+        5 => LossModel::CORRECTED,
+        6 => LossModel::LinearExact,
         _ => return -1,
     };
     // SAFETY: single-threaded (see `Cell`); nothing else holds a reference to it.

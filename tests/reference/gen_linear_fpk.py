@@ -1,0 +1,177 @@
+"""The exact stationary mean energy of the linear impact oscillator, for the
+`linear-exact` theory (core/src/averaging/linear_table.rs) and its tests.
+
+    x'' + b x' + x = xi(t)   (x > 0),    v -> -r v  at x = 0     (a = f = 1)
+
+Any linear case scales to this one: <H> = (f^2 / sqrt(a)) g(r, b / sqrt(a)). We solve
+the stationary Fokker-Planck equation on (x, v) by finite volumes on a tensor grid
+graded towards the stop and towards v = 0 (where the rebound map v -> -r v
+concentrates the density): second-order upwind transport in x, central drift and
+diffusion in v, zero flux on the outer edges, and the outflow through x = 0 at
+velocity -w fed back, conservatively, into the cells of velocity r w. The mean energy
+of two grids (n and 2n cells per half axis) is extrapolated as of second order.
+
+Checks: at r = 1 the solver must reproduce the Gibbs value <H> = 1/(2b) (printed);
+the Monte Carlo of docs/fidelity.md agrees with it within its 0.1 % standard error.
+
+Tabulated: G(r, b) = g(r, b) / g_jump(r, b), where g_jump is the periodic-jump model
+(core/src/averaging/loss.rs), as q = (G - 1) / (1 - r)^2 (nearly constant, about 0.18).
+
+Run from the repository root (about 8 minutes on two cores):
+    python3 tests/reference/gen_linear_fpk.py
+Needs numpy and scipy.
+"""
+import os
+import sys
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from multiprocessing import Pool
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+
+# Table nodes: d = 1 - r and btilde = b / sqrt(a).
+D_NODES = [0.10 + 0.05 * k for k in range(15)]  # r = 0.9 ... 0.2
+B_NODES = [0.0, 0.001, 0.003, 0.01, 0.03, 0.1, 0.2, 0.4, 0.7, 1.0, 1.5, 2.5, 4.0, 6.0, 10.0]
+# Off-node points for the interpolation test.
+CHECKS = [(0.7, 0.02), (0.42, 0.2), (0.33, 0.005), (0.85, 0.5), (0.55, 2.0), (0.93, 0.0015)]
+
+
+def kappa_jump(r, beta):
+    if beta < 1e-8:
+        p1, p2 = 1.0, 0.5
+    else:
+        p1 = -np.expm1(-beta) / beta
+        p2 = (np.exp(-beta) - 1.0 + beta) / beta ** 2
+    return (1 - r * r) * p1 / (2 * ((1 - r * r) * p2 + r * r * p1))
+
+
+def g_jump(r, b):
+    return 1.0 / (2.0 * (b + 2.0 * kappa_jump(r, np.pi * b) / np.pi))
+
+
+def graded(n, length, gamma=1.6):
+    return length * np.linspace(0.0, 1.0, n + 1) ** gamma
+
+
+def mean_energy(r, b, n, rho_max):
+    """<H> of the finite-volume solution with n cells per half axis on [0, rho_max]."""
+    xf = graded(n, rho_max)
+    vf = np.concatenate([-xf[::-1], xf[1:]])
+    xc, dx = 0.5 * (xf[1:] + xf[:-1]), np.diff(xf)
+    vc, dv = 0.5 * (vf[1:] + vf[:-1]), np.diff(vf)
+    nx, nv = len(xc), len(vc)
+    J = np.arange(nv)
+    rows, cols, vals = [], [], []
+
+    def add(r_, c_, w):
+        w = np.ravel(w)
+        rows.append(np.broadcast_to(r_, w.shape).ravel())
+        cols.append(np.broadcast_to(c_, w.shape).ravel())
+        vals.append(w)
+
+    cell = lambda i, j: i * nv + j
+
+    def extrapolate(i_face, a, b_):
+        # value at x-face i_face from the cell centres a and b_ (linear)
+        if b_ < 0 or b_ >= nx:
+            return [(a, 1.0)]
+        t = (xf[i_face] - xc[a]) / (xc[b_] - xc[a])
+        return [(a, 1.0 - t), (b_, t)]
+
+    # Transport in x: mass flux v p dv through face i from cell i-1 into cell i.
+    pos = vc > 0
+    for i in range(1, nx):
+        for side, weights in ((pos, extrapolate(i, i - 1, i - 2)), (~pos, extrapolate(i, i, i + 1))):
+            for k, w in weights:
+                flux = np.where(side, vc * w * dv, 0.0)
+                add(cell(i - 1, J), cell(k, J), -flux)
+                add(cell(i, J), cell(k, J), flux)
+    # Outflow through x = 0 (v < 0) and the impact map into v > 0.
+    at_stop = extrapolate(0, 0, 1)
+    for k in np.nonzero(vc < 0)[0]:
+        out = -vc[k] * dv[k]
+        lo_u, hi_u = r * (-vf[k + 1]), r * (-vf[k])
+        overlap = np.clip(np.minimum(vf[1:], hi_u) - np.maximum(vf[:-1], lo_u), 0.0, None)
+        tgt = np.nonzero(overlap > 0)[0]
+        share = overlap[tgt] / (hi_u - lo_u)
+        for i, w in at_stop:
+            add(np.array([cell(0, k)]), np.array([cell(i, k)]), np.array([-out * w]))
+            add(cell(0, tgt), np.full(len(tgt), cell(i, k)), out * w * share)
+    # Drift (-x - b v) and diffusion 1/2 in v, central, through face j from j-1 into j.
+    I = np.arange(nx)
+    for j in range(1, nv):
+        drift = -xc - b * vf[j]
+        t = (vf[j] - vc[j - 1]) / (vc[j] - vc[j - 1])
+        g = 1.0 / (vc[j] - vc[j - 1])
+        w_lo = (drift * (1.0 - t) + 0.5 * g) * dx
+        w_hi = (drift * t - 0.5 * g) * dx
+        add(cell(I, j - 1), cell(I, j - 1), -w_lo)
+        add(cell(I, j), cell(I, j - 1), w_lo)
+        add(cell(I, j - 1), cell(I, j), -w_hi)
+        add(cell(I, j), cell(I, j), w_hi)
+    size = nx * nv
+    m = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(size, size)).tolil()
+    m[0, :] = (dx[:, None] * dv[None, :]).ravel()  # normalisation replaces one balance
+    rhs = np.zeros(size)
+    rhs[0] = 1.0
+    p = spla.spsolve(m.tocsc(), rhs).reshape(nx, nv)
+    energy = 0.5 * xc[:, None] ** 2 + 0.5 * vc[None, :] ** 2 + (dx[:, None] ** 2 + dv[None, :] ** 2) / 24.0
+    return float((p * dx[:, None] * dv[None, :] * energy).sum())
+
+
+def g_exact(args):
+    """(g, error estimate): Richardson from n = 100 and 200, domain 25 energy scales."""
+    r, b = args
+    rho = np.sqrt(2.0 * 25.0 * g_jump(r, b))
+    coarse = mean_energy(r, b, 100, rho)
+    fine = mean_energy(r, b, 200, rho)
+    return fine + (fine - coarse) / 3.0, abs(fine - coarse) / 3.0
+
+
+def main():
+    with Pool(2) as pool:
+        gibbs = pool.map(g_exact, [(1.0, 0.5), (1.0, 0.1)])
+        for (b, (g, err)) in zip((0.5, 0.1), gibbs):
+            print(f"check r = 1, b = {b}: g = {g:.7f}, Gibbs 1/(2b) = {1 / (2 * b):.7f}, est. error {err:.1e}")
+        points = [(1.0 - d, b) for d in D_NODES for b in B_NODES]
+        results = pool.map(g_exact, points)
+        checks = pool.map(g_exact, CHECKS)
+    q = []
+    worst = 0.0
+    for (r, b), (g, err) in zip(points, results):
+        big_g = g / g_jump(r, b)
+        q.append((big_g - 1.0) / (1.0 - r) ** 2)
+        worst = max(worst, err / g)
+    print(f"worst estimated relative error of g on the table: {worst:.1e}")
+    table = os.path.join(ROOT, "core", "src", "averaging", "linear_table.rs")
+    with open(table, "w") as out:
+        out.write("// generated by tests/reference/gen_linear_fpk.py; do not edit\n")
+        out.write("//! The table behind `LossModel::LinearExact`: q = (G - 1) / (1 - r)^2 with\n")
+        out.write("//! G = g / g_jump, the exact mean energy of the linear impact oscillator over the\n")
+        out.write("//! periodic-jump model's, from its stationary Fokker-Planck equation.\n")
+        out.write(f"//! Estimated relative error of g at the nodes: below {worst:.0e}.\n\n")
+        out.write("/// Nodes in d = 1 - r.\n")
+        # laid out as rustfmt lays them out, so that `cargo fmt --check` passes
+        out.write(f"pub(crate) const D_NODES: [f64; {len(D_NODES)}] = [\n    {', '.join(repr(round(d, 12)) for d in D_NODES)},\n];\n")
+        out.write("/// Nodes in b / sqrt(a).\n")
+        out.write(f"pub(crate) const B_NODES: [f64; {len(B_NODES)}] = [\n    {', '.join(repr(b) for b in B_NODES)},\n];\n")
+        out.write("/// q at (D_NODES[i], B_NODES[j]).\n")
+        out.write("#[rustfmt::skip]\n")
+        out.write(f"pub(crate) const Q: [[f64; {len(B_NODES)}]; {len(D_NODES)}] = [\n")
+        for i in range(len(D_NODES)):
+            row = q[i * len(B_NODES):(i + 1) * len(B_NODES)]
+            out.write("    [" + ", ".join(f"{v:.6f}" for v in row) + "],\n")
+        out.write("];\n")
+    with open(os.path.join(HERE, "linear_fpk.txt"), "w") as out:
+        out.write("# generated by tests/reference/gen_linear_fpk.py; do not edit\n")
+        out.write("# exact mean energy of x'' + b x' + x = xi, x > 0, v -> -r v (a = f = 1), off the table's nodes\n")
+        out.write("# r b g estimated_error\n")
+        for (r, b), (g, err) in zip(CHECKS, checks):
+            out.write(f"{r!r} {b!r} {g!r} {err!r}\n")
+    print("wrote", table)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
