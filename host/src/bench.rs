@@ -119,6 +119,7 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
     let single = single_core(SchemeKind::Splitting)?;
     let single_euler = single_core(SchemeKind::Euler)?;
     let single_three_point = single_core(SchemeKind::SplittingThreePoint)?;
+    let scaling = parallel_scaling(&simulate_defaults(args.quick)?, threads)?;
 
     // 3. References: exact at r = 1; Richardson (order 2) from splitting's two finest steps.
     let exact = Averaged::new(params(1.0)?, LossModel::Paper)?;
@@ -262,6 +263,7 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
         "setting": "a = 1, b_e = 0.25, c_e = 0.5, f_e = 0.6 (eps = 1); r = 1 exact, r = 0.9 and 0.5 against a Richardson reference",
         "gaussian_floor": { "one_core": floor_1, "all_cores": floor_all },
         "single_core": { "splitting": single, "euler": single_euler, "splitting-3pt": single_three_point },
+        "parallel_scaling": scaling,
         "ladder": rows,
         "weak_orders": orders,
         "time_to_error": reach,
@@ -319,6 +321,68 @@ fn gaussian_floor(threads: usize, draws: u64) -> f64 {
     std::hint::black_box(total);
     ((per / crate::ensemble::LANES) * crate::ensemble::LANES * chunks) as f64
         / t.elapsed().as_secs_f64()
+}
+
+/// The run `vibro simulate` makes with no flags (splitting, `dt = 0.01`, the Figs 1-3
+/// model at `r = 0.9`), on 256 paths of 5000 time units each (`--quick`: 500), without
+/// burn-in: 1.28e8 path-steps.
+fn simulate_defaults(quick: bool) -> Result<EnsembleSpec, CliError> {
+    let p = Params::new(1.0, 1.0, 1.0, 1.0, 0.9, 0.01)?;
+    Ok(EnsembleSpec {
+        params: p,
+        scheme: SchemeKind::Splitting,
+        dt: 0.01,
+        chatter: Chatter::default(),
+        burn: 0.0,
+        time: if quick { 500.0 } else { 5000.0 },
+        sample_every: 4,
+        paths: 256,
+        path_range: (0, 256),
+        seed: 1,
+        bins: 100,
+        joint_bins: 0,
+        ranges: Ranges::automatic(&p, 8.0)?,
+    })
+}
+
+/// Splitting path-steps per second on one thread, on `threads` threads of one ensemble,
+/// and in `threads` independent one-thread ensembles run at once. The last is what the
+/// machine gives that many copies of the loop side by side (shared caches, clocks, a
+/// hypervisor's other guests), so the ensemble's own parallel overhead can be told apart
+/// from the hardware's. Best of five, alternated, since timings here drift.
+fn parallel_scaling(spec: &EnsembleSpec, threads: usize) -> Result<Value, CliError> {
+    let rate = |run: &Ensemble| run.path_steps as f64 / run.wall_seconds;
+    let (mut one, mut many, mut side_by_side) = (0.0f64, 0.0f64, 0.0f64);
+    for _ in 0..5 {
+        one = one.max(rate(&ensemble::run(spec, 1)?));
+        many = many.max(rate(&ensemble::run(spec, threads)?));
+        let copies: Vec<Result<Ensemble, CliError>> = std::thread::scope(|scope| {
+            let handles: Vec<_> = (0..threads)
+                .map(|_| scope.spawn(|| ensemble::run(spec, 1)))
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| {
+                    h.join()
+                        .unwrap_or_else(|_| Err(CliError::internal("a bench thread panicked")))
+                })
+                .collect()
+        });
+        let mut total = 0.0;
+        for copy in copies {
+            total += rate(&copy?);
+        }
+        side_by_side = side_by_side.max(total);
+    }
+    Ok(json!({
+        "threads": threads,
+        "one_thread": one,
+        "ensemble_on_all_threads": many,
+        "independent_copies_at_once": side_by_side,
+        "efficiency": many / (threads as f64 * one),
+        "ceiling_efficiency": side_by_side / (threads as f64 * one),
+        "efficiency_against_ceiling": many / side_by_side,
+    }))
 }
 
 fn time_per_call(mut f: impl FnMut() -> f64) -> f64 {
@@ -406,6 +470,22 @@ fn markdown(v: &Value) -> String {
         "| euler path-steps | {:.3e}/s ({:.0} % of the floor) | see ladder |\n",
         euler1,
         100.0 * euler1 / floor1
+    );
+    let sc = &v["parallel_scaling"];
+    let num = |k: &str| sc[k].as_f64().unwrap_or(f64::NAN);
+    let _ = writeln!(
+        s,
+        "## Parallel scaling (`vibro simulate` defaults: splitting, r = 0.9, eps = 0.01, dt = 0.01, 256 paths, histograms on; best of five)\n\n| | path-steps/s | efficiency |\n|---|---|---|\n| one thread | {:.3e} | |\n| one ensemble on {} threads | {:.3e} | {:.0} % |\n| {} independent one-thread ensembles at once (the machine's share for {} copies) | {:.3e} | {:.0} % |\n\nThe ensemble reaches {:.0} % of what {} independent copies of the loop get side by side on this machine.\n",
+        num("one_thread"),
+        sc["threads"],
+        num("ensemble_on_all_threads"),
+        100.0 * num("efficiency"),
+        sc["threads"],
+        sc["threads"],
+        num("independent_copies_at_once"),
+        100.0 * num("ceiling_efficiency"),
+        100.0 * num("efficiency_against_ceiling"),
+        sc["threads"],
     );
     let _ = writeln!(s, "## The ladder: relative bias of the mean energy and impact rate, with the standard error beside it\n\n| r | scheme | dt | E[H] bias | se | rate bias | se | L1 p(H) | L1 p_X1 | path-steps/s (all cores) |\n|---|---|---|---|---|---|---|---|---|---|");
     for row in v["ladder"].as_array().into_iter().flatten() {

@@ -32,5 +32,20 @@ fn quick_bench_writes_the_report() {
         assert!(se > 0.0 && bias.abs() < 0.02 + 4.0 * se, "{row}");
     }
     assert!(v["gaussian_floor"]["one_core"].as_f64().unwrap() > 1e6);
+    // The scaling section: three positive rates and efficiencies that are their ratios
+    // (no bound on the values themselves: they are timings).
+    let sc = &v["parallel_scaling"];
+    let get = |k: &str| sc[k].as_f64().unwrap();
+    let threads = sc["threads"].as_f64().unwrap();
+    assert!(threads >= 1.0);
+    for k in [
+        "one_thread",
+        "ensemble_on_all_threads",
+        "independent_copies_at_once",
+    ] {
+        assert!(get(k) > 1e6, "{k}");
+    }
+    let ratio = get("ensemble_on_all_threads") / (threads * get("one_thread"));
+    assert!((get("efficiency") - ratio).abs() < 1e-12);
     std::fs::remove_dir_all(&dir).ok();
 }
