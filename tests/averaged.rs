@@ -9,6 +9,7 @@ const ORBIT: &str = include_str!("reference/orbit.txt");
 const GIBBS: &str = include_str!("reference/gibbs.txt");
 const AVERAGED: &str = include_str!("reference/averaged.txt");
 const LINEAR_FPK: &str = include_str!("reference/linear_fpk.txt");
+const CUBIC_FPK: &str = include_str!("reference/cubic_fpk.txt");
 
 /// Effective coefficients given directly: eps = 1.
 fn model(a: f64, b: f64, c: f64, f: f64, r: f64, loss: LossModel) -> Averaged {
@@ -119,7 +120,9 @@ fn kappa_by_hand(loss: LossModel, r: f64) -> f64 {
         LossModel::Ivanov => 2.0 * (1.0 - r) / (1.0 + r),
         LossModel::EnergyJump => (1.0 - r * r) / 2.0,
         LossModel::Sawtooth => (1.0 - r * r) / (1.0 + r * r),
-        LossModel::Jump | LossModel::LinearExact => unreachable!("depends on b and a"),
+        LossModel::Jump | LossModel::LinearExact | LossModel::Calibrated => {
+            unreachable!("depends on b and a")
+        }
     }
 }
 
@@ -266,6 +269,61 @@ fn linear_exact_theory_has_the_exact_linear_mean_energy_at_c_0() {
         for b in [0.0, 1e-9, 0.002, 0.7, 10.0, 1e3, 1e300] {
             let kappa = factor(r, b);
             assert!(kappa.is_finite() && kappa >= 0.0, "r={r} b={b}: {kappa}");
+        }
+    }
+}
+
+#[test]
+fn calibrated_theory_has_the_exact_mean_energy_with_the_cubic_stiffness() {
+    // tests/reference/cubic_fpk.txt: the Fokker-Planck equation with the force
+    // -x - c x^3 solved between the fit's nodes (kind 0, c <= 0.1). The fit passes
+    // through the solves at c = 0.01 and 0.1 on its nodes; between them it is
+    // interpolated in (r, b) and in c, so the tolerance is the solver's estimate plus
+    // 1e-3 (the largest cubic effect here is 7 %).
+    let rows = read_table(CUBIC_FPK);
+    let inside: Vec<_> = rows.iter().filter(|row| row[0] == 0.0).collect();
+    assert_eq!(inside.len(), 5);
+    for row in inside {
+        let (r, b, c, g, solver_error) = (row[1], row[2], row[3], row[4], row[5]);
+        let tolerance = solver_error / g + 1e-3;
+        let m = model(1.0, b, c, 1.0, r, LossModel::Calibrated);
+        assert_rel(
+            &format!("E[H] r={r} b={b} c={c}"),
+            m.mean_energy().unwrap(),
+            g,
+            tolerance,
+        );
+        // The same case in other units: a = 2, f = 0.5 (c_e scaled to keep c_e f^2 / a^2.5).
+        let (a, f) = (2.0_f64, 0.5);
+        let scaled = model(
+            a,
+            b * a.sqrt(),
+            c * a.powf(2.5) / (f * f),
+            f,
+            r,
+            LossModel::Calibrated,
+        );
+        assert_rel(
+            &format!("scaled E[H] r={r} b={b} c={c}"),
+            scaled.mean_energy().unwrap(),
+            f * f / a.sqrt() * g,
+            tolerance,
+        );
+    }
+    // Without the cubic term it is linear-exact, bit for bit.
+    for (r, b) in [(0.3, 0.3), (0.7, 0.01), (0.95, 2.0)] {
+        let p = Params::new(1.0, b, 0.0, 1.0, r, 1.0).unwrap();
+        assert_eq!(
+            LossModel::Calibrated.factor(&p),
+            LossModel::LinearExact.factor(&p)
+        );
+    }
+    // Finite and non-negative for any cubic strength (held beyond c = 1).
+    for c in [1e-300, 0.5, 1.0, 1e6, 1e300] {
+        for r in [0.01, 0.3, 0.9] {
+            let p = Params::new(1.0, 0.1, c, 1.0, r, 1.0).unwrap();
+            let kappa = LossModel::Calibrated.factor(&p);
+            assert!(kappa.is_finite() && kappa >= 0.0, "r={r} c={c}: {kappa}");
         }
     }
 }

@@ -8,7 +8,7 @@
 #include <stdint.h>
 
 /* 0 on success, -1 for invalid parameters, -2 without a stationary density. */
-int32_t vibro_set_theory(int32_t which); /* 0 paper (default) ... 4 jump, 5 corrected, 6 linear-exact; 0 or -1 */
+int32_t vibro_set_theory(int32_t which); /* 0 paper (default) ... 4 jump, 5 corrected, 6 linear-exact, 7 calibrated; 0 or -1 */
 int32_t vibro_set_model(double a, double b, double c, double f, double r, double eps);
 double vibro_pdf_energy(double h);
 double vibro_pdf_displacement(double x1);

@@ -86,7 +86,7 @@ pub struct ModelArgs {
     pub eps: f64,
     /// Which averaged theory: the paper's (eq. 20 loss factor 1-r), another loss factor
     /// kappa in S(H) = kappa H, or `corrected` (the one docs/fidelity.md finds closest to
-    /// the Monte Carlo: today `linear-exact`). `--loss` is an alias.
+    /// the Monte Carlo: today `calibrated`). `--loss` is an alias.
     #[arg(long, alias = "loss", value_enum, default_value_t = Theory::Paper)]
     pub theory: Theory,
 }
@@ -117,7 +117,10 @@ pub enum Theory {
     /// The loss factor with which the theory has the exact mean energy of the linear
     /// impact oscillator (its Fokker-Planck equation solved numerically; docs/fidelity.md).
     LinearExact,
-    /// The best of these on the validity map (docs/fidelity.md): today `linear-exact`.
+    /// linear-exact with a correction for the cubic stiffness fitted to the exact
+    /// Fokker-Planck solutions (docs/fidelity.md).
+    Calibrated,
+    /// The best of these on the validity map (docs/fidelity.md): today `calibrated`.
     Corrected,
 }
 
@@ -131,6 +134,7 @@ impl Theory {
             Theory::Sawtooth => "sawtooth",
             Theory::Jump => "jump",
             Theory::LinearExact => "linear-exact",
+            Theory::Calibrated => "calibrated",
             Theory::Corrected => "corrected",
         }
     }
@@ -145,6 +149,7 @@ impl From<Theory> for LossModel {
             Theory::Sawtooth => LossModel::Sawtooth,
             Theory::Jump => LossModel::Jump,
             Theory::LinearExact => LossModel::LinearExact,
+            Theory::Calibrated => LossModel::Calibrated,
             Theory::Corrected => LossModel::CORRECTED,
         }
     }

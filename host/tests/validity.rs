@@ -21,7 +21,7 @@ fn quick_map_covers_the_grid_and_separates_the_theories() {
     }
     let map: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("map.json")).unwrap()).unwrap();
-    assert_eq!(map["corrected"], "linear-exact");
+    assert_eq!(map["corrected"], "calibrated");
     let cells = map["cells"].as_array().unwrap();
     assert_eq!(cells.len(), 7 * 4, "r x eps grid");
     let error = |r: f64, eps: f64, theory: &str| -> (f64, f64) {
@@ -44,6 +44,7 @@ fn quick_map_covers_the_grid_and_separates_the_theories() {
             "sawtooth",
             "jump",
             "linear-exact",
+            "calibrated",
         ] {
             let t = &cell["theories"][theory];
             for key in [
@@ -61,7 +62,7 @@ fn quick_map_covers_the_grid_and_separates_the_theories() {
         }
     }
     // r = 0.7, eps = 0.01: the full map (docs/fidelity.md) has the paper 11 % high, the
-    // jump theory 1.6 % low and the corrected (linear-exact) one within 0.1 %. The quick run's standard error is about 1.5 %, so
+    // jump theory 1.6 % low and the corrected (calibrated) one within 0.1 %. The quick run's standard error is about 1.5 %, so
     // 4 se either side still separates them.
     let (paper, se) = error(0.7, 0.01, "paper");
     assert!(se > 0.005 && se < 0.03, "quick se {se}");
@@ -71,7 +72,7 @@ fn quick_map_covers_the_grid_and_separates_the_theories() {
     );
     let (jump, se) = error(0.7, 0.01, "jump");
     assert!((jump + 0.016).abs() < 4.0 * se, "jump error {jump}");
-    let (corrected, se) = error(0.7, 0.01, "linear-exact");
+    let (corrected, se) = error(0.7, 0.01, "calibrated");
     assert!(corrected.abs() < 4.0 * se, "corrected error {corrected}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -55,10 +55,16 @@ def graded(n, length, gamma=1.6):
     return length * np.linspace(0.0, 1.0, n + 1) ** gamma
 
 
-def mean_energy(r, b, n, rho_max):
-    """<H> of the finite-volume solution with n cells per half axis on [0, rho_max]."""
-    xf = graded(n, rho_max)
-    vf = np.concatenate([-xf[::-1], xf[1:]])
+def mean_energy(r, b, n, rho_max, cubic=0.0):
+    """<H> of the finite-volume solution with n cells per half axis: v on
+    [-rho_max, rho_max], x on [0, A] with A the amplitude of energy rho_max^2 / 2
+    (rho_max itself for the linear force). `cubic` adds the force -cubic x^3 (used by
+    gen_cubic_fpk.py)."""
+    energy_max = 0.5 * rho_max ** 2
+    x_max = np.sqrt(4.0 * energy_max / (1.0 + np.sqrt(1.0 + 4.0 * cubic * energy_max)))
+    xf = graded(n, x_max)
+    vf = graded(n, rho_max)
+    vf = np.concatenate([-vf[::-1], vf[1:]])
     xc, dx = 0.5 * (xf[1:] + xf[:-1]), np.diff(xf)
     vc, dv = 0.5 * (vf[1:] + vf[:-1]), np.diff(vf)
     nx, nv = len(xc), len(vc)
@@ -102,7 +108,7 @@ def mean_energy(r, b, n, rho_max):
     # Drift (-x - b v) and diffusion 1/2 in v, central, through face j from j-1 into j.
     I = np.arange(nx)
     for j in range(1, nv):
-        drift = -xc - b * vf[j]
+        drift = -xc - cubic * xc ** 3 - b * vf[j]
         t = (vf[j] - vc[j - 1]) / (vc[j] - vc[j - 1])
         g = 1.0 / (vc[j] - vc[j - 1])
         w_lo = (drift * (1.0 - t) + 0.5 * g) * dx
@@ -117,16 +123,19 @@ def mean_energy(r, b, n, rho_max):
     rhs = np.zeros(size)
     rhs[0] = 1.0
     p = spla.spsolve(m.tocsc(), rhs).reshape(nx, nv)
-    energy = 0.5 * xc[:, None] ** 2 + 0.5 * vc[None, :] ** 2 + (dx[:, None] ** 2 + dv[None, :] ** 2) / 24.0
+    potential = 0.5 * xc ** 2 + 0.25 * cubic * xc ** 4
+    energy = potential[:, None] + 0.5 * vc[None, :] ** 2 + (dx[:, None] ** 2 + dv[None, :] ** 2) / 24.0
     return float((p * dx[:, None] * dv[None, :] * energy).sum())
 
 
 def g_exact(args):
-    """(g, error estimate): Richardson from n = 100 and 200, domain 25 energy scales."""
-    r, b = args
+    """(g, error estimate): Richardson from n = 100 and 200, domain 25 energy scales.
+    args = (r, b) or (r, b, cubic)."""
+    r, b = args[0], args[1]
+    cubic = args[2] if len(args) > 2 else 0.0
     rho = np.sqrt(2.0 * 25.0 * g_jump(r, b))
-    coarse = mean_energy(r, b, 100, rho)
-    fine = mean_energy(r, b, 200, rho)
+    coarse = mean_energy(r, b, 100, rho, cubic)
+    fine = mean_energy(r, b, 200, rho, cubic)
     return fine + (fine - coarse) / 3.0, abs(fine - coarse) / 3.0
 
 

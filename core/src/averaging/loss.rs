@@ -36,6 +36,13 @@ pub enum LossModel {
     /// `G = 1 + (1 - r)^2 q(r, b_e / sqrt(a))`, the ratio to the jump model's
     /// (docs/fidelity.md, section 2). The nonlinear `p(H)` then uses the same factor.
     LinearExact,
+    /// [`LossModel::LinearExact`] with a correction for the cubic stiffness: the factor
+    /// moved so that the mean energy changes by `N`, the ratio of the exact mean energy of
+    /// the impact oscillator with its cubic term (the same Fokker-Planck solver,
+    /// `tests/reference/gen_cubic_fpk.py`) to the linear-exact theory's. `ln N` is fitted
+    /// as `n1 c / (1 + n2 c)` in `c = c_e f_e^2 / a^(5/2)` through the solutions at
+    /// `c = 0.01` and `0.1`, and held beyond `c = 1` (docs/fidelity.md, section 2).
+    Calibrated,
 }
 
 impl LossModel {
@@ -43,17 +50,18 @@ impl LossModel {
     /// (`vibro validity`, docs/fidelity.md) shows closest to the Monte Carlo of the
     /// impacting system. It accounts for the energy jump `H -> r^2 H` at each impact,
     /// the damping between jumps, and the random return time to the stop, exactly for
-    /// the linear oscillator.
-    pub const CORRECTED: LossModel = LossModel::LinearExact;
+    /// the linear oscillator, and corrects the averaging of the cubic stiffness.
+    pub const CORRECTED: LossModel = LossModel::Calibrated;
 
     /// Every model, in the order the CLI lists them.
-    pub const ALL: [LossModel; 6] = [
+    pub const ALL: [LossModel; 7] = [
         LossModel::Paper,
         LossModel::Ivanov,
         LossModel::EnergyJump,
         LossModel::Sawtooth,
         LossModel::Jump,
         LossModel::LinearExact,
+        LossModel::Calibrated,
     ];
 
     /// The factor `kappa`, written in products of `1 - r` so that `r -> 1` keeps
@@ -69,17 +77,8 @@ impl LossModel {
             LossModel::Sawtooth => loss * (1.0 + r) / (1.0 + r * r),
             // Damping over the half period pi / sqrt(a) between impacts.
             LossModel::Jump => jump_factor(r, params.b_eff() * PI / libm::sqrt(params.a())),
-            LossModel::LinearExact => {
-                let damping = params.b_eff() / libm::sqrt(params.a());
-                let beta = params.b_eff() * PI / libm::sqrt(params.a());
-                // The linear mean energy is (f^2 / sqrt(a)) / (2 (damping + 2 kappa / pi))
-                // (physics notes 3.2); the exact one is G times the jump model's.
-                let jump_loss = damping + 2.0 * jump_factor(r, beta) / PI;
-                let ratio = 1.0 + loss * loss * linear_table_q(loss, damping);
-                // Never negative: where G > 1 the impacts still remove energy (the table
-                // keeps kappa > 0 on its nodes; the clamp guards interpolation only).
-                (0.5 * PI * (jump_loss / ratio - damping)).max(0.0)
-            }
+            LossModel::LinearExact => linear_exact_factor(params),
+            LossModel::Calibrated => calibrated_factor(params),
         }
     }
 
@@ -92,6 +91,7 @@ impl LossModel {
             LossModel::Sawtooth => "sawtooth",
             LossModel::Jump => "jump",
             LossModel::LinearExact => "linear-exact",
+            LossModel::Calibrated => "calibrated",
         }
     }
 
@@ -108,26 +108,80 @@ fn jump_factor(r: f64, beta: f64) -> f64 {
     loss_sq * phi1 / (2.0 * (loss_sq * phi2 + r * r * phi1))
 }
 
-/// `q(d, damping)` of [`LossModel::LinearExact`] from the table, `d = 1 - r`: cubic
-/// Lagrange interpolation on four nodes in `d` and in `ln(1 + damping / 0.001)` (which
-/// spaces the damping nodes about evenly). Outside the table `q` is held at its edge:
-/// for `r > 0.9` (where `(1 - r)^2 q < 0.002` and `q` is flat), for `r < 0.2` (near
-/// inelastic collapse, `r < 0.163`, where the linear problem needs the chatter rule)
-/// and for `b_e / sqrt(a) > 10` (where damping, not impacts, sets the energy).
+/// `q(d, damping)` of [`LossModel::LinearExact`] from its table, `d = 1 - r`. Outside
+/// the table `q` is held at its edge: for `r > 0.9` (where `(1 - r)^2 q < 0.002` and `q`
+/// is flat), for `r < 0.2` (near inelastic collapse, `r < 0.163`, where the linear
+/// problem needs the chatter rule) and for `b_e / sqrt(a) > 10` (where damping, not
+/// impacts, sets the energy).
 fn linear_table_q(d: f64, damping: f64) -> f64 {
     use super::linear_table::{B_NODES, D_NODES, Q};
+    interpolate(&D_NODES, &B_NODES, &Q, d, damping)
+}
+
+/// The loss factor of [`LossModel::LinearExact`]: the one with which the averaged
+/// linear theory has the exact linear mean energy, `G` times the jump model's.
+fn linear_exact_factor(params: &Params) -> f64 {
+    let r = params.r();
+    let damping = params.b_eff() / libm::sqrt(params.a());
+    let beta = params.b_eff() * PI / libm::sqrt(params.a());
+    // The linear mean energy is (f^2 / sqrt(a)) / (2 (damping + 2 kappa / pi))
+    // (physics notes 3.2); the exact one is G times the jump model's.
+    let jump_loss = damping + 2.0 * jump_factor(r, beta) / PI;
+    let loss = 1.0 - r;
+    let ratio = 1.0 + loss * loss * linear_table_q(loss, damping);
+    // Never negative: where G > 1 the impacts still remove energy (the table keeps
+    // kappa > 0 on its nodes; the clamp guards interpolation only).
+    (0.5 * PI * (jump_loss / ratio - damping)).max(0.0)
+}
+
+/// Beyond this cubic strength `c_e f_e^2 / a^(5/2)`, ten times the larger of the two
+/// it is fitted at (0.01 and 0.1), the correction of [`LossModel::Calibrated`] is held.
+const CUBIC_HOLD: f64 = 10.0 * super::cubic_table::FIT_POINTS[1];
+
+/// The loss factor of [`LossModel::Calibrated`]: [`linear_exact_factor`], moved so that
+/// the mean energy changes by the fitted ratio `N` of the exact to the linear-exact mean
+/// energy, `ln N = n1 c / (1 + n2 c)`. The move uses the linear sensitivity
+/// `d ln <H> / d kappa = -(2 / pi) / (b~ + 2 kappa / pi)`.
+fn calibrated_factor(params: &Params) -> f64 {
+    use super::cubic_table::{B_NODES, D_NODES, N1, N2};
+    let kappa = linear_exact_factor(params);
+    let a = params.a();
+    let cubic = params.c_eff() * params.f_eff() * params.f_eff() / (a * a * libm::sqrt(a));
+    // NaN only for inf / inf (a and c_e f_e^2 both beyond binary64): no correction then.
+    if cubic.is_nan() || cubic <= 0.0 {
+        return kappa;
+    }
+    let cubic = cubic.min(CUBIC_HOLD);
+    let (d, damping) = (1.0 - params.r(), params.b_eff() / libm::sqrt(a));
+    let n1 = interpolate(&D_NODES, &B_NODES, &N1, d, damping);
+    // The fit has n2 >= 0 at its nodes; interpolation must not bring a pole.
+    let n2 = interpolate(&D_NODES, &B_NODES, &N2, d, damping).max(0.0);
+    let log_ratio = n1 * cubic / (1.0 + n2 * cubic);
+    (kappa - log_ratio * (0.5 * PI * damping + kappa)).max(0.0)
+}
+
+/// A table over `(d, damping)` nodes interpolated by cubic Lagrange polynomials on four
+/// nodes in `d` and in `ln(1 + damping / 0.001)` (which spaces the damping nodes about
+/// evenly), held at its edges outside.
+fn interpolate<const ND: usize, const NB: usize>(
+    d_nodes: &[f64; ND],
+    b_nodes: &[f64; NB],
+    values: &[[f64; NB]; ND],
+    d: f64,
+    damping: f64,
+) -> f64 {
     let damping_coordinate = |b: f64| libm::log1p(b / 0.001);
-    let d = d.clamp(D_NODES[0], D_NODES[D_NODES.len() - 1]);
-    let s = damping_coordinate(damping.clamp(B_NODES[0], B_NODES[B_NODES.len() - 1]));
-    let (d_first, d_weights) = lagrange4(&D_NODES, |x| x, d);
-    let (b_first, b_weights) = lagrange4(&B_NODES, damping_coordinate, s);
-    let mut q = 0.0;
+    let d = d.clamp(d_nodes[0], d_nodes[ND - 1]);
+    let s = damping_coordinate(damping.clamp(b_nodes[0], b_nodes[NB - 1]));
+    let (d_first, d_weights) = lagrange4(d_nodes, |x| x, d);
+    let (b_first, b_weights) = lagrange4(b_nodes, damping_coordinate, s);
+    let mut value = 0.0;
     for (i, wd) in d_weights.iter().enumerate() {
         for (j, wb) in b_weights.iter().enumerate() {
-            q += wd * wb * Q[d_first + i][b_first + j];
+            value += wd * wb * values[d_first + i][b_first + j];
         }
     }
-    q
+    value
 }
 
 /// The first of four consecutive nodes around `at` (nodes mapped through `coordinate`,

@@ -17,6 +17,7 @@
 //! Everything is evaluated in log space relative to the point at hand, so densities
 //! far in the tails underflow to 0 and never become NaN.
 
+mod cubic_table;
 mod kernel;
 mod linear_table;
 mod loss;

@@ -24,8 +24,8 @@ static MODEL: Cell<Option<Averaged>> = Cell(UnsafeCell::new(None));
 static THEORY: Cell<LossModel> = Cell(UnsafeCell::new(LossModel::Paper));
 
 /// Picks the loss model of the next `vibro_set_model`: 0 paper, 1 ivanov, 2 energy,
-/// 3 sawtooth, 4 jump, 5 `corrected`, 6 linear-exact (a fixed ABI: new models get new
-/// numbers). 0 on success, -1 else.
+/// 3 sawtooth, 4 jump, 5 `corrected`, 6 linear-exact, 7 calibrated (a fixed ABI: new
+/// models get new numbers). 0 on success, -1 else.
 #[no_mangle]
 pub extern "C" fn vibro_set_theory(which: i32) -> i32 {
     let theory = match which {
@@ -36,6 +36,7 @@ pub extern "C" fn vibro_set_theory(which: i32) -> i32 {
         4 => LossModel::Jump,
         5 => LossModel::CORRECTED,
         6 => LossModel::LinearExact,
+        7 => LossModel::Calibrated,
         _ => return -1,
     };
     // SAFETY: single-threaded (see `Cell`); nothing else holds a reference to it.
