@@ -66,7 +66,7 @@ impl LossModel {
 
     /// The factor `kappa`, written in products of `1 - r` so that `r -> 1` keeps
     /// its digits. [`LossModel::Jump`] and [`LossModel::LinearExact`] depend on more than
-    /// `r` (on `b_e / sqrt(a)`).
+    /// `r` (on `b_e / sqrt(a)`), [`LossModel::Calibrated`] also on `c_e f_e^2 / a^(5/2)`.
     pub fn factor(self, params: &Params) -> f64 {
         let r = params.r();
         let loss = 1.0 - r;
