@@ -177,7 +177,7 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
                     let probs =
                         |h: &vibro_core::sim::Histogram<{ ensemble::MAX_BINS }>| -> Vec<f64> {
                             let t = h.total().max(1) as f64;
-                            h.counts().iter().map(|&c| c as f64 / t).collect()
+                            h.counts().map(|c| c as f64 / t).collect()
                         };
                     (
                         Some(distances(&run.histograms.energy, &probs(&f.histograms.energy)).l1),

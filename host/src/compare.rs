@@ -65,8 +65,8 @@ pub fn distances<const N: usize>(hist: &Histogram<N>, theory: &[f64]) -> Distanc
     let th_out = (1.0 - th_in).max(0.0);
     let mut l1 = (mc_out - th_out).abs();
     let mut affinity = (mc_out * th_out).sqrt();
-    for (count, &p) in hist.counts().iter().zip(theory) {
-        let q = *count as f64 / total;
+    for (count, &p) in hist.counts().zip(theory) {
+        let q = count as f64 / total;
         l1 += (q - p).abs();
         affinity += (q * p.max(0.0)).sqrt();
     }

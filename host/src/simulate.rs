@@ -97,7 +97,7 @@ fn histogram_json<const N: usize>(h: &Histogram<N>) -> Value {
     let edges: Vec<f64> = (0..=h.bins()).map(|i| h.edge(i)).collect();
     let density: Vec<f64> = (0..h.bins()).map(|i| h.density(i)).collect();
     let (below, above) = h.outside();
-    json!({ "edges": edges, "density": density, "counts": h.counts(), "below": below, "above": above })
+    json!({ "edges": edges, "density": density, "counts": h.counts().collect::<Vec<u64>>(), "below": below, "above": above })
 }
 
 /// The JSON of a run: the public contract of issue 3 plus what `merge` needs.

@@ -176,11 +176,7 @@ fn mc_cell(coarse: &Ensemble, fine: &Ensemble) -> McCell {
     let (n_c, n_f) = (coarse.impact_rate(), fine.impact_rate());
     let floor = |pick: fn(&Ensemble) -> &Histogram<{ ensemble::MAX_BINS }>| {
         let total = pick(coarse).total().max(1) as f64;
-        let probabilities: Vec<f64> = pick(coarse)
-            .counts()
-            .iter()
-            .map(|&c| c as f64 / total)
-            .collect();
+        let probabilities: Vec<f64> = pick(coarse).counts().map(|c| c as f64 / total).collect();
         distances(pick(fine), &probabilities).l1
     };
     McCell {
