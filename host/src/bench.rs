@@ -7,7 +7,7 @@
 //! splitting scheme at the two smallest steps, Richardson-extrapolated to `h = 0`).
 
 use crate::cli::BenchArgs;
-use crate::compare::{bin_probabilities, distances};
+use crate::compare::{bin_probabilities, bin_shares, distances};
 use crate::ensemble::{self, Ensemble, EnsembleSpec, Ranges, SchemeKind};
 use crate::error::CliError;
 use crate::figure::write_atomic;
@@ -174,11 +174,7 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
                 .and_then(|x| x.run.as_ref());
             match finest {
                 Some(f) if f.spec.dt != g.dt || g.scheme != SchemeKind::Splitting => {
-                    let probs =
-                        |h: &vibro_core::sim::Histogram<{ ensemble::MAX_BINS }>| -> Vec<f64> {
-                            let t = h.total().max(1) as f64;
-                            h.counts().map(|c| c as f64 / t).collect()
-                        };
+                    let probs = bin_shares::<{ ensemble::MAX_BINS }>;
                     (
                         Some(distances(&run.histograms.energy, &probs(&f.histograms.energy)).l1),
                         Some(
@@ -380,8 +376,8 @@ fn parallel_scaling(spec: &EnsembleSpec, threads: usize) -> Result<Value, CliErr
         "ensemble_on_all_threads": many,
         "independent_copies_at_once": side_by_side,
         "efficiency": many / (threads as f64 * one),
-        "ceiling_efficiency": side_by_side / (threads as f64 * one),
-        "efficiency_against_ceiling": many / side_by_side,
+        "copies_efficiency": side_by_side / (threads as f64 * one),
+        "ensemble_against_copies": many / side_by_side,
     }))
 }
 
@@ -483,8 +479,8 @@ fn markdown(v: &Value) -> String {
         sc["threads"],
         sc["threads"],
         num("independent_copies_at_once"),
-        100.0 * num("ceiling_efficiency"),
-        100.0 * num("efficiency_against_ceiling"),
+        100.0 * num("copies_efficiency"),
+        100.0 * num("ensemble_against_copies"),
         sc["threads"],
     );
     let _ = writeln!(s, "## The ladder: relative bias of the mean energy and impact rate, with the standard error beside it\n\n| r | scheme | dt | E[H] bias | se | rate bias | se | L1 p(H) | L1 p_X1 | path-steps/s (all cores) |\n|---|---|---|---|---|---|---|---|---|---|");

@@ -22,6 +22,13 @@ pub struct Distances {
     pub theory_density: Vec<f64>,
 }
 
+/// Each bin's share of all the samples of `hist` (out-of-range ones included), so that
+/// one Monte Carlo histogram can serve as the reference of another in [`distances`].
+pub fn bin_shares<const N: usize>(hist: &Histogram<N>) -> Vec<f64> {
+    let total = hist.total().max(1) as f64;
+    hist.counts().map(|c| c as f64 / total).collect()
+}
+
 /// The theory's probability of each bin of `hist` (one G7K15 panel per bin, whose
 /// error estimate is checked) and of the rest of the line.
 pub fn bin_probabilities<const N: usize>(

@@ -11,7 +11,7 @@
 //! `2 nu(DT/2) - nu(DT)`, with the same difference shown.
 
 use crate::cli::ValidityArgs;
-use crate::compare::{compare_run, distances};
+use crate::compare::{bin_shares, compare_run, distances};
 use crate::ensemble::{self, Ensemble, EnsembleSpec, Ranges, SchemeKind};
 use crate::error::CliError;
 use crate::figure::{draw_tmp, write_atomic};
@@ -175,9 +175,7 @@ fn mc_cell(coarse: &Ensemble, fine: &Ensemble) -> McCell {
     let (e_c, e_f) = (coarse.mean_energy(), fine.mean_energy());
     let (n_c, n_f) = (coarse.impact_rate(), fine.impact_rate());
     let floor = |pick: fn(&Ensemble) -> &Histogram<{ ensemble::MAX_BINS }>| {
-        let total = pick(coarse).total().max(1) as f64;
-        let probabilities: Vec<f64> = pick(coarse).counts().map(|c| c as f64 / total).collect();
-        distances(pick(fine), &probabilities).l1
+        distances(pick(fine), &bin_shares(pick(coarse))).l1
     };
     McCell {
         mean_energy: e_f.value,

@@ -122,7 +122,7 @@ fn linear_table_q(d: f64, damping: f64) -> f64 {
 /// linear theory has the exact linear mean energy, `G` times the jump model's.
 fn linear_exact_factor(params: &Params) -> f64 {
     let r = params.r();
-    let damping = params.b_eff() / libm::sqrt(params.a());
+    let damping = scaled_damping(params);
     let beta = params.b_eff() * PI / libm::sqrt(params.a());
     // The linear mean energy is (f^2 / sqrt(a)) / (2 (damping + 2 kappa / pi))
     // (physics notes 3.2); the exact one is G times the jump model's.
@@ -132,6 +132,12 @@ fn linear_exact_factor(params: &Params) -> f64 {
     // Never negative: where G > 1 the impacts still remove energy (the table keeps
     // kappa > 0 on its nodes; the clamp guards interpolation only).
     (0.5 * PI * (jump_loss / ratio - damping)).max(0.0)
+}
+
+/// `b_e / sqrt(a)`: the damping in the time unit `1 / sqrt(a)` in which the linear
+/// problem behind both tables is universal.
+fn scaled_damping(params: &Params) -> f64 {
+    params.b_eff() / libm::sqrt(params.a())
 }
 
 /// Beyond this cubic strength `c_e f_e^2 / a^(5/2)`, ten times the larger of the two
@@ -152,7 +158,7 @@ fn calibrated_factor(params: &Params) -> f64 {
         return kappa;
     }
     let cubic = cubic.min(CUBIC_HOLD);
-    let (d, damping) = (1.0 - params.r(), params.b_eff() / libm::sqrt(a));
+    let (d, damping) = (1.0 - params.r(), scaled_damping(params));
     let n1 = interpolate(&D_NODES, &B_NODES, &N1, d, damping);
     // The fit has n2 >= 0 at its nodes; interpolation must not bring a pole.
     let n2 = interpolate(&D_NODES, &B_NODES, &N2, d, damping).max(0.0);
