@@ -15,20 +15,22 @@
 
 use std::arch::x86_64::*;
 use vibro_core::sim::{
-    run_lanes, IncrementLanes, LaneSteps, Observer, PathSummary, Schedule, Scheme, Splitting,
+    run_lanes, IncrementLanes, LaneTally, Observer, PathSummary, Schedule, Scheme, Splitting,
     SplittingConstants, State, Step, XoshiroLanes, Ziggurat,
 };
 use vibro_core::{Error, Params};
 
-/// Proof that this processor has AVX-512 F and DQ; only [`Avx512::detect`] makes one.
+/// Proof that this processor has AVX-512 F and DQ (and POPCNT); only [`Avx512::detect`] makes one.
 #[derive(Debug, Clone, Copy)]
 pub struct Avx512(());
 
 impl Avx512 {
     /// The token, if the processor has the instructions.
     pub fn detect() -> Option<Self> {
-        (is_x86_feature_detected!("avx512f") && is_x86_feature_detected!("avx512dq"))
-            .then_some(Avx512(()))
+        (is_x86_feature_detected!("avx512f")
+            && is_x86_feature_detected!("avx512dq")
+            && is_x86_feature_detected!("popcnt"))
+        .then_some(Avx512(()))
     }
 }
 
@@ -81,7 +83,7 @@ pub fn sum_normals<const L: usize>(
     unsafe { sum_normals_avx512(cpu, gauss, rngs, rounds) }
 }
 
-#[target_feature(enable = "avx512f,avx512dq")]
+#[target_feature(enable = "avx512f,avx512dq,popcnt")]
 fn sum_normals_avx512<const L: usize>(
     cpu: Avx512,
     gauss: &Ziggurat,
@@ -92,7 +94,7 @@ fn sum_normals_avx512<const L: usize>(
 }
 
 /// [`run_lanes`] compiled for AVX-512, so that the kernels below inline into it.
-#[target_feature(enable = "avx512f,avx512dq")]
+#[target_feature(enable = "avx512f,avx512dq,popcnt")]
 fn run_normals_avx512<S: Scheme, O: Observer, const L: usize>(
     cpu: Avx512,
     scheme: &S,
@@ -145,14 +147,14 @@ impl Scheme for FastSplitting<'_> {
         x: &mut [f64; L],
         v: &mut [f64; L],
         xi: &[f64; L],
-        out: &mut LaneSteps<L>,
-    ) -> u64 {
+        tally: &mut LaneTally<L>,
+    ) {
         if !L.is_multiple_of(WIDTH) || L > 64 {
-            return self.scheme.step_lanes(x, v, xi, out);
+            return self.scheme.step_lanes(x, v, xi, tally);
         }
         let _ = self.cpu;
         // SAFETY: `self.cpu` proves that the processor has AVX-512 F and DQ.
-        unsafe { splitting_lanes(&self.constants, x, v, xi, out) }
+        unsafe { splitting_lanes(&self.constants, x, v, xi, tally) }
     }
 }
 
@@ -226,7 +228,7 @@ fn next_words<const L: usize>(words: &mut [[u64; L]; 4], c: usize) -> __m512i {
 /// `XoshiroLanes::fill`: the ziggurat's fast path on all lanes (`u` is
 /// `((bits as i64) >> 11) 2^-52`, exact in both forms), the slow path lane by lane
 /// for the few that miss their rectangle, from their own streams.
-#[target_feature(enable = "avx512f,avx512dq")]
+#[target_feature(enable = "avx512f,avx512dq,popcnt")]
 #[inline]
 fn fill_normals<const L: usize>(lanes: &mut XoshiroLanes<L>, gauss: &Ziggurat, out: &mut [f64; L]) {
     if !L.is_multiple_of(WIDTH) || L > 64 {
@@ -261,82 +263,128 @@ fn fill_normals<const L: usize>(lanes: &mut XoshiroLanes<L>, gauss: &Ziggurat, o
 }
 
 /// `Splitting::step_lanes` on lanes in registers of eight: the same operations in
-/// the same order, the impact outcome chosen under masks.
-#[target_feature(enable = "avx512f,avx512dq")]
+/// the same order, the impact outcome chosen under masks, and the impacts tallied
+/// without a branch on which lanes were hit.
+#[target_feature(enable = "avx512f,avx512dq,popcnt")]
 #[inline]
+// Each stage indexes several per-chunk arrays (and the lane arrays) by chunk number.
+#[allow(clippy::needless_range_loop)]
 fn splitting_lanes<const L: usize>(
     k: &SplittingConstants,
     x: &mut [f64; L],
     v: &mut [f64; L],
     xi: &[f64; L],
-    out: &mut LaneSteps<L>,
-) -> u64 {
-    // Whole registers only (the caller checks); the mask has a bit per lane.
+    tally: &mut LaneTally<L>,
+) {
+    // Whole registers only (the caller checks).
     debug_assert!(L.is_multiple_of(WIDTH) && L <= 64);
     let half_dt = _mm512_set1_pd(k.half_dt);
     let a = _mm512_set1_pd(k.a);
     let c = _mm512_set1_pd(k.c);
-    let r = _mm512_set1_pd(k.r);
     let minus_r = _mm512_set1_pd(-k.r);
     let damping = _mm512_set1_pd(k.damping);
     let noise = _mm512_set1_pd(k.noise);
     let stick_speed = _mm512_set1_pd(k.stick_speed);
     let zero = _mm512_setzero_pd();
-    // B: v -= (h/2) x (a + c x x).
-    let kick = |x: __m512d, v: __m512d| {
+    let one = _mm512_set1_epi64(1);
+    // B's decrement (h/2) x (a + c x x).
+    let kick = |x: __m512d| {
         let force = _mm512_add_pd(a, _mm512_mul_pd(_mm512_mul_pd(c, x), x));
-        _mm512_sub_pd(v, _mm512_mul_pd(_mm512_mul_pd(half_dt, x), force))
+        _mm512_mul_pd(_mm512_mul_pd(half_dt, x), force)
     };
     // A: free flight, or the exact flight through the stop (x -> -r x, v -> -r v), or
-    // rest at the stop; returns the crossing and resting masks and the speeds.
+    // rest at the stop; returns the crossing and resting masks. Where it crosses,
+    // v < 0 (x >= 0 before), so -r v is the scalar step's r |v| exactly.
     let drift = |x: &mut __m512d, v: &mut __m512d| {
         let flown = _mm512_add_pd(*x, _mm512_mul_pd(half_dt, *v));
         // !(flown >= 0), true for NaN, as the scalar test.
         let crossed = _mm512_cmp_pd_mask::<_CMP_NGE_UQ>(flown, zero);
-        let speed = _mm512_abs_pd(*v);
-        let outgoing = _mm512_mul_pd(r, speed);
-        let rests = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(outgoing, stick_speed);
-        let bounced_x = _mm512_mask_blend_pd(rests, _mm512_mul_pd(minus_r, flown), zero);
-        let bounced_v = _mm512_mask_blend_pd(rests, outgoing, zero);
-        *x = _mm512_mask_blend_pd(crossed, flown, bounced_x);
-        *v = _mm512_mask_blend_pd(crossed, *v, bounced_v);
-        (crossed, crossed & rests, speed)
+        let bounced_x = _mm512_mask_mul_pd(flown, crossed, minus_r, flown);
+        let bounced_v = _mm512_mask_mul_pd(*v, crossed, minus_r, *v);
+        let rests = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(crossed, bounced_v, stick_speed);
+        *x = _mm512_mask_mov_pd(bounced_x, rests, zero);
+        *v = _mm512_mask_mov_pd(bounced_v, rests, zero);
+        (crossed, rests)
     };
-    let mut hit = 0;
-    for chunk_index in 0..L / WIDTH {
-        let mut xs = load_pd(chunk(x, chunk_index));
-        let mut vs = load_pd(chunk(v, chunk_index));
-        let z = load_pd(chunk(xi, chunk_index));
-        vs = kick(xs, vs);
-        let (hit0, stuck0, speed0) = drift(&mut xs, &mut vs);
-        // O: the exact Ornstein-Uhlenbeck step.
-        vs = _mm512_add_pd(_mm512_mul_pd(damping, vs), _mm512_mul_pd(noise, z));
-        let (hit1, stuck1, speed1) = drift(&mut xs, &mut vs);
-        vs = kick(xs, vs);
-        store_pd(chunk_mut(x, chunk_index), xs);
-        store_pd(chunk_mut(v, chunk_index), vs);
-        // The caller reads the events only of the lanes it is told were hit.
-        if hit0 | hit1 != 0 {
-            store_u64(
-                chunk_mut(&mut out.hit[0], chunk_index),
-                _mm512_movm_epi64(hit0),
-            );
-            store_u64(
-                chunk_mut(&mut out.hit[1], chunk_index),
-                _mm512_movm_epi64(hit1),
-            );
-            store_u64(
-                chunk_mut(&mut out.stuck[0], chunk_index),
-                _mm512_movm_epi64(stuck0),
-            );
-            store_u64(
-                chunk_mut(&mut out.stuck[1], chunk_index),
-                _mm512_movm_epi64(stuck1),
-            );
-            store_pd(chunk_mut(&mut out.speeds[0], chunk_index), speed0);
-            store_pd(chunk_mut(&mut out.speeds[1], chunk_index), speed1);
-        }
-        hit |= u64::from(hit0 | hit1) << (WIDTH * chunk_index);
+    // All chunks stage by stage in one block without branches, so that their
+    // independent chains interleave in the instruction stream.
+    const MAX: usize = 64 / WIDTH;
+    let n = L / WIDTH;
+    let mut xs = [zero; MAX];
+    let mut vs = [zero; MAX];
+    let mut cached = true;
+    for i in 0..n {
+        xs[i] = load_pd(chunk(x, i));
+        vs[i] = load_pd(chunk(v, i));
+        let at = load_u64(chunk(&tally.kick_at, i));
+        cached &= _mm512_cmpeq_epi64_mask(_mm512_castpd_si512(xs[i]), at) == 0xff;
     }
-    hit
+    // The opening kick is the last step's closing one where x is unchanged.
+    for i in 0..n {
+        let opening = if cached {
+            load_pd(chunk(&tally.kick, i))
+        } else {
+            kick(xs[i])
+        };
+        vs[i] = _mm512_sub_pd(vs[i], opening);
+    }
+    let mut incoming = [[zero; MAX]; 2];
+    let mut hit = [[0u8; MAX]; 2];
+    let mut stuck = [[0u8; MAX]; 2];
+    for i in 0..n {
+        incoming[0][i] = vs[i];
+        (hit[0][i], stuck[0][i]) = drift(&mut xs[i], &mut vs[i]);
+    }
+    for i in 0..n {
+        // O: the exact Ornstein-Uhlenbeck step.
+        let z = load_pd(chunk(xi, i));
+        vs[i] = _mm512_add_pd(_mm512_mul_pd(damping, vs[i]), _mm512_mul_pd(noise, z));
+    }
+    for i in 0..n {
+        incoming[1][i] = vs[i];
+        (hit[1][i], stuck[1][i]) = drift(&mut xs[i], &mut vs[i]);
+    }
+    let mut any_stuck = 0u8;
+    for i in 0..n {
+        let closing = kick(xs[i]);
+        vs[i] = _mm512_sub_pd(vs[i], closing);
+        store_pd(chunk_mut(x, i), xs[i]);
+        store_pd(chunk_mut(v, i), vs[i]);
+        store_pd(chunk_mut(&mut tally.kick, i), closing);
+        store_u64(chunk_mut(&mut tally.kick_at, i), _mm512_castpd_si512(xs[i]));
+        let counts = chunk_mut(&mut tally.impacts, i);
+        let mut count = load_u64(counts);
+        count = _mm512_mask_add_epi64(count, hit[0][i], count, one);
+        count = _mm512_mask_add_epi64(count, hit[1][i], count, one);
+        store_u64(counts, count);
+        any_stuck |= stuck[0][i] | stuck[1][i];
+    }
+    // The incoming velocities of the lanes hit, packed onto the end of the buffer
+    // (a full register each; the slack past the fill takes what is beyond it).
+    // The fill is kept in a register: through memory, each append would wait for the
+    // last one's store (a chain of eight per step).
+    let (speeds, len) = tally.speeds_mut();
+    let mut fill = *len;
+    for slot in 0..2 {
+        for i in 0..n {
+            let packed = _mm512_maskz_compress_pd(hit[slot][i], incoming[slot][i]);
+            if let Some(window) = speeds.get_mut(fill..fill + WIDTH) {
+                if let Ok(window) = <&mut [f64; WIDTH]>::try_from(window) {
+                    store_pd(window, packed);
+                }
+            }
+            fill += hit[slot][i].count_ones() as usize;
+        }
+    }
+    *len = fill;
+    // Resting at the stop is rare (and predictable) except at small r.
+    if any_stuck != 0 {
+        for i in 0..n {
+            let counts = chunk_mut(&mut tally.sticks, i);
+            let mut count = load_u64(counts);
+            count = _mm512_mask_add_epi64(count, stuck[0][i], count, one);
+            count = _mm512_mask_add_epi64(count, stuck[1][i], count, one);
+            store_u64(counts, count);
+        }
+    }
 }

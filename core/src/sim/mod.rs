@@ -10,7 +10,10 @@ mod stats;
 
 pub use gauss::Ziggurat;
 pub use lanes::{three_point, IncrementLanes, Lane, ThreePointLanes, XoshiroLanes};
-pub use scheme::{Chatter, Euler, LaneSteps, Scheme, Splitting, SplittingConstants, State, Step};
+pub use scheme::{
+    Chatter, Euler, LaneTally, Scheme, Splitting, SplittingConstants, State, Step, TALLY_SLACK,
+    TALLY_SPEEDS,
+};
 pub use stats::{CompensatedLanes, CompensatedSum, Histogram, Histogram2};
 
 use crate::error::Error;
@@ -272,17 +275,22 @@ where
         Ok(())
     };
 
-    let mut events = LaneSteps::default();
+    let mut tally = LaneTally::default();
     let mut done = 0;
     while done < schedule.burn_steps {
         let n = CHECK_EVERY.min(schedule.burn_steps - done);
         for _ in 0..n {
             rngs.fill(gauss, &mut xi);
-            scheme.step_lanes(&mut x, &mut v, &xi, &mut events);
+            // Burn-in impacts are not counted.
+            if tally.needs_drain() {
+                tally.reset();
+            }
+            scheme.step_lanes(&mut x, &mut v, &xi, &mut tally);
         }
         done += n;
         check(&x, &v, done)?;
     }
+    tally.reset();
 
     let mut energy_sums = CompensatedLanes::<L>::default();
     let mut x_sums = CompensatedLanes::<L>::default();
@@ -294,18 +302,12 @@ where
         let n = CHECK_EVERY.min(schedule.sample_steps - sampled);
         for _ in 0..n {
             rngs.fill(gauss, &mut xi);
-            let mut hit = scheme.step_lanes(&mut x, &mut v, &xi, &mut events);
-            while hit != 0 {
-                let k = hit.trailing_zeros() as usize;
-                hit &= hit - 1;
-                for slot in 0..2 {
-                    if events.hit[slot][k] != 0 {
-                        observer.impact(events.speeds[slot][k]);
-                    }
-                }
-                summaries[k].impacts += events.impacts(k);
-                summaries[k].sticks += events.sticks(k);
+            // The speeds buffered in the tally go to the observer now and then, not
+            // lane by lane as they happen.
+            if tally.needs_drain() {
+                tally.drain(|speed| observer.impact(speed));
             }
+            scheme.step_lanes(&mut x, &mut v, &xi, &mut tally);
             since_sample += 1;
             if since_sample == schedule.sample_every {
                 since_sample = 0;
@@ -319,12 +321,15 @@ where
         sampled += n;
         check(&x, &v, done + sampled)?;
     }
+    tally.drain(|speed| observer.impact(speed));
     let samples = schedule.sample_steps / schedule.sample_every;
     for (k, summary) in summaries.iter_mut().enumerate() {
         summary.energy_sum = energy_sums.value(k);
         summary.x_sum = x_sums.value(k);
         summary.v2_sum = v2_sums.value(k);
         summary.samples = samples;
+        summary.impacts = tally.impacts[k];
+        summary.sticks = tally.sticks[k];
         summary.steps = done + sampled;
         summary.sampled_time = sampled as f64 * dt;
     }

@@ -59,41 +59,91 @@ impl Default for Chatter {
     }
 }
 
-/// What one step did on each of `L` lanes, in two impact slots (one per free-flight
-/// sub-step of the splitting scheme). Flags are lane masks, all ones or zero, so that
-/// the step can set them without branches. Only the lanes that
-/// [`Scheme::step_lanes`] reports as hit are read.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LaneSteps<const L: usize> {
-    /// `hit[j][k]`: lane `k` had an impact in slot `j`.
-    pub hit: [[u64; L]; 2],
-    /// `stuck[j][k]`: that impact left the lane at rest (the [`Chatter`] rule).
-    pub stuck: [[u64; L]; 2],
-    /// `speeds[j][k]`: the incoming speed of that impact (meaningless where not hit).
-    pub speeds: [[f64; L]; 2],
+/// Room for the incoming speeds of a [`LaneTally`]: enough for the `2 L <= 128` impacts
+/// one step of 64 lanes can add above the drain threshold, and for an explicit-SIMD
+/// step's full-register stores past the last speed.
+pub const TALLY_SPEEDS: usize = 256;
+/// The slack past the buffered speeds that an explicit-SIMD step may write into
+/// (one register of eight).
+pub const TALLY_SLACK: usize = 8;
+
+/// The impacts of `L` lanes, kept by [`Scheme::step_lanes`] without branches on the
+/// lanes hit: counts per lane and a buffer of incoming speeds (of all lanes, in no
+/// particular order) that the caller empties into its observer every so often
+/// ([`LaneTally::needs_drain`]). A branch per hit lane, taken at random, would throw
+/// away the work the processor has in flight on the other lanes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LaneTally<const L: usize> {
+    /// Impacts of each lane since the counts were last reset.
+    pub impacts: [u64; L],
+    /// Of those, impacts that left the lane at rest (the [`Chatter`] rule).
+    pub sticks: [u64; L],
+    speeds: [f64; TALLY_SPEEDS],
+    len: usize,
+    /// The splitting scheme's last kick `(h/2) x (a + c x^2)` of each lane: a step's
+    /// closing kick is the next step's opening one, so a step that finds `x`
+    /// unchanged (its bits equal to `kick_at`) reuses it, bit for bit the value it
+    /// would compute.
+    pub kick: [f64; L],
+    /// The bits of the `x` at which `kick` holds (all ones, a NaN, before any step).
+    pub kick_at: [u64; L],
 }
 
-impl<const L: usize> Default for LaneSteps<L> {
+impl<const L: usize> Default for LaneTally<L> {
     fn default() -> Self {
-        LaneSteps {
-            hit: [[0; L]; 2],
-            stuck: [[0; L]; 2],
-            speeds: [[0.0; L]; 2],
+        LaneTally {
+            impacts: [0; L],
+            sticks: [0; L],
+            speeds: [0.0; TALLY_SPEEDS],
+            len: 0,
+            kick: [f64::NAN; L],
+            kick_at: [u64::MAX; L],
         }
     }
 }
 
-impl<const L: usize> LaneSteps<L> {
-    /// Impacts of lane `k` in this step.
+impl<const L: usize> LaneTally<L> {
+    /// Records an impact of lane `k` with incoming speed `speed`.
     #[inline]
-    pub fn impacts(&self, k: usize) -> u64 {
-        (self.hit[0][k] & 1) + (self.hit[1][k] & 1)
+    pub fn record(&mut self, k: usize, speed: f64, stuck: bool) {
+        self.impacts[k % L] += 1;
+        self.sticks[k % L] += u64::from(stuck);
+        // The caller drains before the buffer can fill; a full one keeps the count
+        // and drops the speed rather than panic.
+        if let Some(slot) = self.speeds.get_mut(self.len) {
+            *slot = speed;
+            self.len += 1;
+        }
     }
 
-    /// Impacts of lane `k` that left it at rest.
-    #[inline]
-    pub fn sticks(&self, k: usize) -> u64 {
-        (self.stuck[0][k] & 1) + (self.stuck[1][k] & 1)
+    /// True when the next step might not find room for its speeds: drain first.
+    #[inline(always)]
+    pub fn needs_drain(&self) -> bool {
+        self.len + 2 * L + TALLY_SLACK > TALLY_SPEEDS
+    }
+
+    /// Hands every buffered speed to `f` and empties the buffer.
+    pub fn drain(&mut self, mut f: impl FnMut(f64)) {
+        // Explicit-SIMD steps buffer the incoming velocities (negative); |v| is the speed.
+        self.speeds[..self.len.min(TALLY_SPEEDS)]
+            .iter()
+            .for_each(|&s| f(libm::fabs(s)));
+        self.len = 0;
+    }
+
+    /// Forgets every impact (counts and speeds), keeping the kick: for the end of
+    /// the burn-in.
+    pub fn reset(&mut self) {
+        self.impacts = [0; L];
+        self.sticks = [0; L];
+        self.len = 0;
+    }
+
+    /// The speed buffer and its fill, for explicit-SIMD steps that append to it
+    /// incoming speeds or velocities (the sign is dropped on draining), and may write
+    /// up to [`TALLY_SLACK`] values past the fill, which the next append overwrites.
+    pub fn speeds_mut(&mut self) -> (&mut [f64; TALLY_SPEEDS], &mut usize) {
+        (&mut self.speeds, &mut self.len)
     }
 }
 
@@ -119,30 +169,25 @@ pub trait Scheme {
     fn dt(&self) -> f64;
 
     /// Advances `L <= 64` independent paths (positions `x`, velocities `v`) by one step
-    /// each, exactly as [`Scheme::step`] would one by one; returns the lanes that had
-    /// an impact (bit `k` for lane `k`), so that a caller visits only those. Schemes
-    /// override it with a form the compiler can vectorise.
+    /// each, exactly as [`Scheme::step`] would one by one, and adds their impacts to
+    /// `tally`, which must have room for them ([`LaneTally::needs_drain`] false).
+    /// Schemes override it with a form the compiler can vectorise.
     #[inline(always)]
     fn step_lanes<const L: usize>(
         &self,
         x: &mut [f64; L],
         v: &mut [f64; L],
         xi: &[f64; L],
-        out: &mut LaneSteps<L>,
-    ) -> u64 {
-        let mut hit = 0;
+        tally: &mut LaneTally<L>,
+    ) {
         for k in 0..L {
             let mut s = State { x: x[k], v: v[k] };
             let step = self.step(&mut s, xi[k]);
             (x[k], v[k]) = (s.x, s.v);
-            for j in 0..2 {
-                out.hit[j][k] = mask(j < usize::from(step.impacts));
-                out.stuck[j][k] = mask(j < usize::from(step.sticks));
-                out.speeds[j][k] = step.speeds[j];
+            for j in 0..usize::from(step.impacts.min(2)) {
+                tally.record(k, step.speeds[j], j < usize::from(step.sticks));
             }
-            hit |= u64::from(step.impacts > 0) << k;
         }
-        hit
     }
 }
 
@@ -225,7 +270,7 @@ impl Splitting {
 
     #[inline]
     fn kick(&self, s: &mut State) {
-        s.v -= self.half_dt * s.x * (self.a + self.c * s.x * s.x);
+        s.v -= self.kick_of(s.x);
     }
 
     #[inline]
@@ -319,40 +364,60 @@ impl Scheme for Splitting {
         x: &mut [f64; L],
         v: &mut [f64; L],
         xi: &[f64; L],
-        out: &mut LaneSteps<L>,
-    ) -> u64 {
-        self.kick_lanes(x, v);
-        self.drift_lanes(x, v, 0, out);
+        tally: &mut LaneTally<L>,
+    ) {
+        // The opening kick is the last step's closing one where x is unchanged.
+        for k in 0..L {
+            let kick = if x[k].to_bits() == tally.kick_at[k] {
+                tally.kick[k]
+            } else {
+                self.kick_of(x[k])
+            };
+            v[k] -= kick;
+        }
+        let mut hit = [[0u64; L]; 2];
+        let mut stuck = [[0u64; L]; 2];
+        let mut speeds = [[0.0; L]; 2];
+        self.drift_lanes(x, v, &mut hit[0], &mut stuck[0], &mut speeds[0]);
         for k in 0..L {
             v[k] = self.damping * v[k] + self.noise * xi[k];
         }
-        self.drift_lanes(x, v, 1, out);
-        self.kick_lanes(x, v);
-        let mut hit = 0;
+        self.drift_lanes(x, v, &mut hit[1], &mut stuck[1], &mut speeds[1]);
         for k in 0..L {
-            hit |= ((out.hit[0][k] | out.hit[1][k]) & 1) << k;
+            tally.kick[k] = self.kick_of(x[k]);
+            tally.kick_at[k] = x[k].to_bits();
+            v[k] -= tally.kick[k];
         }
-        hit
+        for slot in 0..2 {
+            let lanes_hit = hit[slot].iter().enumerate();
+            let mut lanes = lanes_hit.fold(0u64, |m, (k, &h)| m | ((h & 1) << k));
+            while lanes != 0 {
+                let k = lanes.trailing_zeros() as usize;
+                lanes &= lanes - 1;
+                tally.record(k, speeds[slot][k], stuck[slot][k] != 0);
+            }
+        }
     }
 }
 
 impl Splitting {
+    /// B's velocity decrement `(h/2) x (a + c x^2)`.
     #[inline(always)]
-    fn kick_lanes<const L: usize>(&self, x: &[f64; L], v: &mut [f64; L]) {
-        for k in 0..L {
-            v[k] -= self.half_dt * x[k] * (self.a + self.c * x[k] * x[k]);
-        }
+    fn kick_of(&self, x: f64) -> f64 {
+        self.half_dt * x * (self.a + self.c * x * x)
     }
 
-    /// The A sub-step on every lane, recording impacts in slot `slot`: both outcomes
-    /// computed and selected by masks (as [`impact`] does with branches, bit for bit).
+    /// The A sub-step on every lane, recording which lanes crossed the stop: both
+    /// outcomes computed and selected by masks (as [`impact`] does with branches, bit
+    /// for bit).
     #[inline(always)]
     fn drift_lanes<const L: usize>(
         &self,
         x: &mut [f64; L],
         v: &mut [f64; L],
-        slot: usize,
-        out: &mut LaneSteps<L>,
+        hit: &mut [u64; L],
+        stuck: &mut [u64; L],
+        speeds: &mut [f64; L],
     ) {
         for k in 0..L {
             let flown = x[k] + self.half_dt * v[k];
@@ -364,9 +429,9 @@ impl Splitting {
             let rests = mask(outgoing < self.stick_speed);
             x[k] = select(crossed, select(rests, 0.0, -self.r * flown), flown);
             v[k] = select(crossed, select(rests, 0.0, outgoing), v[k]);
-            out.hit[slot][k] = crossed;
-            out.stuck[slot][k] = crossed & rests;
-            out.speeds[slot][k] = speed;
+            hit[k] = crossed;
+            stuck[k] = crossed & rests;
+            speeds[k] = speed;
         }
     }
 }
@@ -446,5 +511,92 @@ impl Scheme for Euler {
 
     fn dt(&self) -> f64 {
         self.dt
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{LaneTally, Scheme, Splitting, State, TALLY_SLACK, TALLY_SPEEDS};
+    use crate::model::Params;
+    use crate::sim::Chatter;
+
+    #[test]
+    fn tally_counts_drains_and_never_overflows() {
+        let mut tally = LaneTally::<32>::default();
+        assert!(!tally.needs_drain());
+        tally.record(3, -1.5, false);
+        tally.record(3, 0.25, true);
+        tally.record(31, 2.0, false);
+        assert_eq!(
+            (tally.impacts[3], tally.sticks[3], tally.impacts[31]),
+            (2, 1, 1)
+        );
+        let mut seen = [0.0; 3];
+        let mut n = 0;
+        tally.drain(|s| {
+            seen[n] = s;
+            n += 1;
+        });
+        // Drained as speeds (the sign of a buffered velocity dropped), in order.
+        assert_eq!((n, seen), (3, [1.5, 0.25, 2.0]));
+        tally.drain(|_| panic!("drained twice"));
+        // The drain threshold leaves room for a whole step of 32 lanes and the slack:
+        // a step may start with up to `room` speeds buffered.
+        let room = TALLY_SPEEDS - 2 * 32 - TALLY_SLACK + 1;
+        for k in 0..room {
+            assert!(!tally.needs_drain(), "at {k}");
+            tally.record(k, 1.0, false);
+        }
+        assert!(tally.needs_drain());
+        // Recording past the buffer keeps counting and drops speeds, without a panic.
+        for k in 0..2 * TALLY_SPEEDS {
+            tally.record(k, 1.0, false);
+        }
+        let mut drained = 0;
+        tally.drain(|_| drained += 1);
+        assert_eq!(drained, TALLY_SPEEDS);
+        assert_eq!(
+            tally.impacts.iter().sum::<u64>(),
+            (3 + room + 2 * TALLY_SPEEDS) as u64
+        );
+        tally.reset();
+        assert_eq!(tally.impacts, [0; 32]);
+        assert!(!tally.needs_drain());
+    }
+
+    #[test]
+    fn lockstep_splitting_tallies_the_impacts_of_single_steps() {
+        // A lane near the stop moving fast towards it impacts in the first sub-step;
+        // the kick cache must not change any lane's numbers, whatever it holds.
+        let p = Params::new(1.0, 0.5, 1.0, 1.0, 0.7, 1.0).unwrap();
+        let scheme = Splitting::new(&p, 0.05, Chatter::default()).unwrap();
+        let mut x = [0.0, 0.01, 0.5, 1.0, 0.001, 0.3, 0.0, 2.0];
+        let mut v = [-1.0, -0.5, 0.2, -3.0, -0.001, 0.0, 0.0, -40.0];
+        let xi = [0.3, -1.2, 0.0, 2.5, -0.4, 1.0, -3.0, 0.1];
+        let mut tally = LaneTally::default();
+        let mut impacts = [0u64; 8];
+        for step in 0..3 {
+            let before = (x, v);
+            scheme.step_lanes(&mut x, &mut v, &xi, &mut tally);
+            for k in 0..8 {
+                let mut s = State {
+                    x: before.0[k],
+                    v: before.1[k],
+                };
+                let one = scheme.step(&mut s, xi[k]);
+                assert_eq!(
+                    (s.x.to_bits(), s.v.to_bits()),
+                    (x[k].to_bits(), v[k].to_bits()),
+                    "step {step} lane {k}"
+                );
+                impacts[k] += u64::from(one.impacts);
+            }
+            if step == 1 {
+                // Another caller's x: the cache no longer matches and must not be used.
+                x[2] = 0.75;
+            }
+        }
+        assert_eq!(tally.impacts, impacts);
+        assert!(impacts.iter().sum::<u64>() >= 3);
     }
 }
