@@ -590,3 +590,77 @@ fn tabulated_loss_kernel_matches_its_quadrature() {
         }
     }
 }
+
+#[test]
+fn tolerance_studies_reproduce_the_defaults_and_count_their_cost() {
+    // The `_to` variants of `vibro bench` at the defaults' tolerances are the
+    // defaults, bit for bit; looser tolerances cost fewer integrand evaluations and
+    // stay within what they ask of mpmath's values (tests/reference/averaged.txt).
+    let m = model(1.0, 0.01, 0.01, 0.1, 0.9, LossModel::Paper);
+    let mut n = 0;
+    let (t4, r) = m.orbit_by_quadrature(0.3).unwrap();
+    let (t4_to, r_to) = m.orbit_by_quadrature_to(0.3, 2e-14, &mut n).unwrap();
+    assert_eq!(
+        (t4.value.to_bits(), r.value.to_bits()),
+        (t4_to.value.to_bits(), r_to.value.to_bits())
+    );
+    assert!(
+        n >= 30 && n % 15 == 0,
+        "{n} evaluations of two G7K15 integrals"
+    );
+    // A stiff model, whose inner integral takes several panels at the default.
+    let stiff = model(1.0, 0.1, 10.0, 0.5, 0.7, LossModel::Paper);
+    let h = 0.3;
+    let (mut tight, mut loose) = (0, 0);
+    let lambda = stiff.lambda_by_quadrature(h).unwrap();
+    let same = stiff.lambda_by_quadrature_to(h, 2e-14, &mut tight).unwrap();
+    assert_eq!(lambda.to_bits(), same.to_bits());
+    let rough = stiff.lambda_by_quadrature_to(h, 1e-2, &mut loose).unwrap();
+    assert!(loose > 0 && loose < tight, "{loose} < {tight}");
+    assert!(
+        (rough - lambda).abs() <= 1e-2 * lambda.abs(),
+        "{rough} vs {lambda}"
+    );
+    assert!(
+        (rough - lambda).abs() > 0.0,
+        "a looser tolerance is used at all"
+    );
+    let mut evals = 0;
+    let x = 0.36827580359187095;
+    let exact = m.pdf_displacement(x).unwrap();
+    assert_eq!(
+        exact.to_bits(),
+        m.pdf_displacement_to(x, 1e-11, &mut evals)
+            .unwrap()
+            .to_bits()
+    );
+    assert!(evals >= 21);
+    // The `default` model's displacement density at this x, from the reference file.
+    let want: f64 = AVERAGED
+        .lines()
+        .map(|l| l.split_whitespace().collect::<Vec<_>>())
+        .find(|f| {
+            f.len() == 10 && f[0] == "default" && f[7] == "displacement" && f[8].parse() == Ok(x)
+        })
+        .map(|f| f[9].parse().unwrap())
+        .expect("the reference file has p_X1 at this x");
+    assert_rel(
+        "p_X1 at tolerance 1e-4",
+        m.pdf_displacement_to(x, 1e-4, &mut 0).unwrap(),
+        want,
+        1e-9,
+    );
+    for bad in [0.0, 1e-16, 0.5, f64::INFINITY] {
+        let expected = if bad.is_finite() {
+            Error::OutOfRange {
+                param: "rel_tol",
+                allowed: "[1e-15, 0.1]",
+            }
+        } else {
+            Error::NonFinite { param: "rel_tol" }
+        };
+        assert_eq!(m.pdf_displacement_to(x, bad, &mut 0), Err(expected));
+        assert_eq!(m.lambda_by_quadrature_to(h, bad, &mut 0), Err(expected));
+        assert!(m.orbit_by_quadrature_to(h, bad, &mut 0).is_err());
+    }
+}

@@ -1,6 +1,8 @@
 //! K and E from one AGM against mpmath (tests/reference/elliptic.txt, dps 50).
 
-use vibro_core::special::{complete_elliptic, integrate, Tolerance, GK15, GK21};
+use vibro_core::special::{
+    complete_elliptic, complete_elliptic_steps, integrate, Tolerance, GK15, GK21,
+};
 use vibro_core::Error;
 use vibro_suite::{read_table, ulp_distance};
 
@@ -27,6 +29,54 @@ fn k_and_e_within_budget_of_mpmath() {
         "worst ulp: K, E on [0, 0.9]: {:?}; beyond: {:?}",
         &worst[..2],
         &worst[2..]
+    );
+}
+
+#[test]
+fn each_agm_step_buys_what_quadratic_convergence_promises() {
+    // The AGM's error squares with each step: on [0, 0.9] K is off by over 1e-3 after
+    // one step, by about 1e-6 after two, within 1e-12 of mpmath after three and within
+    // a few ulp from four on. m = 0 is exact.
+    let rows = read_table(TABLE);
+    let mut worst_k = [0.0f64; 7];
+    for row in rows.iter().filter(|r| r[0] <= 0.9) {
+        let (m, m1, k_ref, e_ref) = (row[0], row[1], row[2], row[3]);
+        let mut last = f64::INFINITY;
+        for (steps, worst) in worst_k.iter_mut().enumerate().skip(1) {
+            let got = complete_elliptic_steps(m, m1, steps).unwrap();
+            let err = ((got.k - k_ref) / k_ref).abs();
+            // Never worse with one more step (to within round-off).
+            assert!(
+                err <= last.max(4e-16),
+                "K({m}) step {steps}: {err:e} after {last:e}"
+            );
+            last = err;
+            *worst = worst.max(err);
+            if steps == 6 {
+                assert!(ulp_distance(got.k, k_ref) <= 8, "K({m}) after 6 steps");
+                assert!(ulp_distance(got.e, e_ref) <= 8, "E({m}) after 6 steps");
+            }
+        }
+    }
+    let [_, one, two, three, four, ..] = worst_k;
+    assert!(one > 1e-3 && (1e-7..1e-5).contains(&two), "{worst_k:?}");
+    assert!(three < 1e-12 && four < 1e-15, "{worst_k:?}");
+    assert_eq!(
+        complete_elliptic_steps(0.0, 1.0, 1).unwrap().k,
+        core::f64::consts::FRAC_PI_2
+    );
+    for bad in [0, 17] {
+        assert_eq!(
+            complete_elliptic_steps(0.3, 0.7, bad),
+            Err(Error::OutOfRange {
+                param: "steps",
+                allowed: "[1, 16]"
+            })
+        );
+    }
+    assert_eq!(
+        complete_elliptic_steps(f64::NAN, 1.0, 4),
+        Err(Error::NonFinite { param: "m" })
     );
 }
 

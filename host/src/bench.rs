@@ -18,7 +18,7 @@ use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::time::Instant;
 use vibro_core::sim::{Chatter, XoshiroLanes, Ziggurat};
-use vibro_core::special::complete_elliptic;
+use vibro_core::special::{complete_elliptic, complete_elliptic_steps};
 use vibro_core::{Averaged, LossModel, Params};
 
 /// The schemes of the ladder: both of `vibro simulate`'s and the three-point variant.
@@ -252,6 +252,7 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
 
     // 5. The analytic path.
     let analytic = analytic_costs()?;
+    let accuracy = analytic_accuracy()?;
 
     let value = json!({
         "machine": format!("{} threads ({} cores available)", threads, threads),
@@ -264,6 +265,7 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
         "weak_orders": orders,
         "time_to_error": reach,
         "analytic": analytic,
+        "analytic_accuracy": accuracy,
         "total_wall_seconds": started.elapsed().as_secs_f64(),
         "version": env!("CARGO_PKG_VERSION"),
     });
@@ -418,6 +420,343 @@ fn analytic_costs() -> Result<Value, CliError> {
         "pdf_displacement_us": 1e6 * time_per_call(|| m.pdf_displacement(0.2).unwrap_or(0.0)),
         "model_construction_us": 1e6 * time_per_call(|| Averaged::new(Params::paper_default(), LossModel::Paper).map_or(0.0, |a| a.ln_normalisation())),
     }))
+}
+
+/// The mpmath references the tests use (tests/reference, made by gen_references.py).
+const ELLIPTIC_REFERENCE: &str = include_str!("../../tests/reference/elliptic.txt");
+const ORBIT_REFERENCE: &str = include_str!("../../tests/reference/orbit.txt");
+const AVERAGED_REFERENCE: &str = include_str!("../../tests/reference/averaged.txt");
+
+/// The numeric columns of a reference file's lines (comments skipped) whose leading
+/// words are `prefix`.
+fn reference_rows(text: &str, prefix: &[&str]) -> Vec<Vec<f64>> {
+    text.lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .filter_map(|l| {
+            let words: Vec<&str> = l.split_whitespace().collect();
+            let (head, rest) = words.split_at(prefix.len().min(words.len()));
+            (head == prefix).then(|| rest.iter().filter_map(|w| w.parse().ok()).collect())
+        })
+        .collect()
+}
+
+/// Largest relative error of `got` against `want` over the pairs (0 for none).
+fn worst(pairs: impl Iterator<Item = (f64, f64)>) -> f64 {
+    pairs.fold(0.0, |w, (got, want)| {
+        let e = if want == 0.0 {
+            got.abs()
+        } else {
+            ((got - want) / want).abs()
+        };
+        if e.is_nan() {
+            f64::INFINITY
+        } else {
+            w.max(e)
+        }
+    })
+}
+
+/// How many of the values failed (NaN: the kernel returned an error).
+fn failures(pairs: &[(f64, f64)]) -> usize {
+    pairs.iter().filter(|p| p.0.is_nan()).count()
+}
+
+/// The tolerances swept for the adaptive quadratures.
+const TOLERANCES: [f64; 7] = [1e-2, 1e-4, 1e-6, 1e-8, 1e-10, 1e-12, 1e-14];
+
+/// Accuracy against cost of each analytic kernel against the mpmath references of the
+/// tests: AGM steps for K and E, and the quadrature tolerance (with the integrand
+/// evaluations it took) for T4 and R, p(H) and p_X1; each table with the default beside.
+fn analytic_accuracy() -> Result<Value, CliError> {
+    // K and E: 157 parameters m on [0, 1 - 1e-15].
+    let elliptic = reference_rows(ELLIPTIC_REFERENCE, &[]);
+    let agm_row = |steps: Option<usize>| -> Value {
+        let run = |m: f64, m1: f64| match steps {
+            Some(n) => complete_elliptic_steps(m, m1, n),
+            None => complete_elliptic(m, m1),
+        };
+        let mut k_pairs = Vec::new();
+        let mut e_pairs = Vec::new();
+        for row in &elliptic {
+            if let Ok(v) = run(row[0], row[1]) {
+                k_pairs.push((v.k, row[2]));
+                e_pairs.push((v.e, row[3]));
+            } else {
+                k_pairs.push((f64::NAN, row[2]));
+            }
+        }
+        let ns =
+            1e9 * time_per_call(|| {
+                elliptic
+                    .iter()
+                    .map(|r| run(r[0], r[1]).map_or(0.0, |v| v.k + v.e))
+                    .sum()
+            }) / elliptic.len() as f64;
+        json!({
+            "steps": steps.map_or(json!("default"), |n| json!(n)),
+            "k_error": worst(k_pairs.into_iter()),
+            "e_error": worst(e_pairs.into_iter()),
+            "ns": ns,
+        })
+    };
+    let mut agm: Vec<Value> = (1..=6).map(|n| agm_row(Some(n))).collect();
+    agm.push(agm_row(None));
+
+    // T4 and R: 136 energies on four models, from 1e-8 to far beyond the linear range.
+    let orbit = reference_rows(ORBIT_REFERENCE, &[]);
+    let mut models = Vec::new();
+    for row in &orbit {
+        models.push(Averaged::new(
+            Params::new(row[0], 0.01, row[1], 0.1, 0.9, 1.0)?,
+            LossModel::Paper,
+        )?);
+    }
+    let orbit_row = |tol: Option<f64>| -> Value {
+        let mut evaluations = 0u64;
+        let mut t_pairs = Vec::new();
+        let mut r_pairs = Vec::new();
+        let eval = |m: &Averaged, h: f64, count: &mut u64| -> Option<(f64, f64)> {
+            match tol {
+                Some(t) => m
+                    .orbit_by_quadrature_to(h, t, count)
+                    .ok()
+                    .map(|(a, b)| (a.value, b.value)),
+                None => Some((m.quarter_period(h).ok()?, m.quarter_area(h).ok()?)),
+            }
+        };
+        for (m, row) in models.iter().zip(&orbit) {
+            let (t4, r) = eval(m, row[2], &mut evaluations).unwrap_or((f64::NAN, f64::NAN));
+            t_pairs.push((t4, row[3]));
+            r_pairs.push((r, row[4]));
+        }
+        let ns =
+            1e9 * time_per_call(|| {
+                models
+                    .iter()
+                    .zip(&orbit)
+                    .map(|(m, row)| eval(m, row[2], &mut 0).map_or(0.0, |(a, b)| a + b))
+                    .sum()
+            }) / orbit.len() as f64;
+        json!({
+            "tolerance": tol.map_or(json!("closed forms (default)"), |t| json!(t)),
+            "failed": failures(&t_pairs).max(failures(&r_pairs)),
+            "evaluations": evaluations as f64 / orbit.len() as f64,
+            "t4_error": worst(t_pairs.into_iter()),
+            "r_error": worst(r_pairs.into_iter()),
+            "ns": ns,
+        })
+    };
+    let mut orbit_rows: Vec<Value> = TOLERANCES.iter().map(|&t| orbit_row(Some(t))).collect();
+    orbit_rows.push(orbit_row(None));
+
+    // p(H) and p_X1: the four models of tests/averaged.rs with the paper's loss.
+    let mut densities = Vec::new();
+    for name in ["default", "fig4", "impact_only", "stiff"] {
+        let energy = reference_rows(AVERAGED_REFERENCE, &[name]);
+        let Some(first) = energy.first() else {
+            continue;
+        };
+        let model = Averaged::new(
+            Params::new(first[0], first[1], first[2], first[3], first[4], 1.0)?,
+            LossModel::Paper,
+        )?;
+        let points = |kind: &str| {
+            AVERAGED_REFERENCE
+                .lines()
+                .filter(|l| {
+                    let w: Vec<&str> = l.split_whitespace().collect();
+                    w.first() == Some(&name) && w.get(7) == Some(&kind)
+                })
+                .filter_map(|l| {
+                    let w: Vec<f64> = l
+                        .split_whitespace()
+                        .skip(8)
+                        .filter_map(|x| x.parse().ok())
+                        .collect();
+                    (w.len() == 2).then(|| (w[0], w[1]))
+                })
+                .collect::<Vec<(f64, f64)>>()
+        };
+        densities.push((model, points("energy"), points("displacement")));
+    }
+    let energy_row = |tol: Option<f64>| -> Value {
+        let mut evaluations = 0u64;
+        let mut count = 0usize;
+        let mut pairs = Vec::new();
+        let p_h = |m: &Averaged, h: f64, evaluations: &mut u64| -> f64 {
+            match tol {
+                Some(t) => m
+                    .lambda_by_quadrature_to(h, t, evaluations)
+                    .map_or(f64::NAN, |l| (-m.ln_normalisation() - l).exp()),
+                None => m.pdf_energy(h).unwrap_or(f64::NAN),
+            }
+        };
+        for (m, energy, _) in &densities {
+            for &(h, want) in energy {
+                pairs.push((p_h(m, h, &mut evaluations), want));
+                count += 1;
+            }
+        }
+        let ns =
+            1e9 * time_per_call(|| {
+                densities
+                    .iter()
+                    .flat_map(|(m, e, _)| e.iter().map(move |&(h, _)| (m, h)))
+                    .map(|(m, h)| p_h(m, h, &mut 0))
+                    .sum()
+            }) / count.max(1) as f64;
+        json!({
+            "tolerance": tol.map_or(json!("Chebyshev table (default)"), |t| json!(t)),
+            "failed": failures(&pairs),
+            "evaluations": evaluations as f64 / count.max(1) as f64,
+            "error": worst(pairs.into_iter()),
+            "ns": ns,
+        })
+    };
+    let mut energy_rows: Vec<Value> = TOLERANCES.iter().map(|&t| energy_row(Some(t))).collect();
+    energy_rows.push(energy_row(None));
+    let displacement_row = |tol: f64| -> Value {
+        let mut evaluations = 0u64;
+        let mut count = 0usize;
+        let mut pairs = Vec::new();
+        for (m, _, disp) in &densities {
+            for &(x, want) in disp {
+                pairs.push((
+                    m.pdf_displacement_to(x, tol, &mut evaluations)
+                        .unwrap_or(f64::NAN),
+                    want,
+                ));
+                count += 1;
+            }
+        }
+        let ns =
+            1e9 * time_per_call(|| {
+                densities
+                    .iter()
+                    .flat_map(|(m, _, d)| d.iter().map(move |&(x, _)| (m, x)))
+                    .map(|(m, x)| m.pdf_displacement_to(x, tol, &mut 0).unwrap_or(0.0))
+                    .sum()
+            }) / count.max(1) as f64;
+        json!({
+            "tolerance": tol,
+            "failed": failures(&pairs),
+            "default": tol == DEFAULT_MARGINAL_TOLERANCE,
+            "evaluations": evaluations as f64 / count.max(1) as f64,
+            "error": worst(pairs.into_iter()),
+            "ns": ns,
+        })
+    };
+    let mut tolerances = TOLERANCES.to_vec();
+    tolerances.push(DEFAULT_MARGINAL_TOLERANCE);
+    tolerances.sort_by(|a, b| b.total_cmp(a));
+    let displacement_rows: Vec<Value> = tolerances.iter().map(|&t| displacement_row(t)).collect();
+    Ok(json!({
+        "k_and_e": agm,
+        "t4_and_r": orbit_rows,
+        "pdf_energy": energy_rows,
+        "pdf_displacement": displacement_rows,
+    }))
+}
+
+/// The tolerance `Averaged::pdf_displacement` uses (the core's `TOL_MARGINAL`).
+const DEFAULT_MARGINAL_TOLERANCE: f64 = 1e-11;
+
+/// The markdown of [`analytic_accuracy`]'s tables.
+fn accuracy_tables(s: &mut String, acc: &Value) {
+    let rows = |key: &str| acc[key].as_array().cloned().unwrap_or_default();
+    // Mean integrand evaluations per value.
+    let evaluations = |r: &Value| match r["evaluations"].as_f64() {
+        Some(0.0) => "0".to_string(),
+        Some(n) => format!("{n:.1}"),
+        None => "-".into(),
+    };
+    // An error over values of which some failed: say how many.
+    let error = |r: &Value, key: &str| match r["failed"].as_u64() {
+        Some(n) if n > 0 => format!("{n} not converged"),
+        _ => fmt(&r[key]),
+    };
+    let setting = |v: &Value| match v.as_str() {
+        Some(text) => text.to_string(),
+        None => fmt(v),
+    };
+    let _ = writeln!(
+        s,
+        "\n## The analytic path: accuracy against cost\n\n\
+         Largest relative error against the mpmath references of the tests \
+         (tests/reference, `gen_references.py`), and the time per value.\n\n\
+         K and E, 157 parameters `m` on `[0, 1 - 1e-15]`:\n\n\
+         | AGM steps | K error | E error | ns per (K, E) |\n|---|---|---|---|"
+    );
+    for r in rows("k_and_e") {
+        let steps = match r["steps"].as_u64() {
+            Some(n) => n.to_string(),
+            None => "default: to `(a - b)/2 < 1e-4 a`, then a series".into(),
+        };
+        let _ = writeln!(
+            s,
+            "| {steps} | {} | {} | {} |",
+            fmt(&r["k_error"]),
+            fmt(&r["e_error"]),
+            fmt(&r["ns"])
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nT4 and R, 136 energies on four models (`c_e/a` from `1e-6` to 100, `H` from \
+         `1e-8` to far past the linear range), adaptive G7K15:\n\n\
+         | tolerance | evaluations | T4 error | R error | ns per (T4, R) |\n|---|---|---|---|---|"
+    );
+    for r in rows("t4_and_r") {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} |",
+            setting(&r["tolerance"]),
+            evaluations(&r),
+            error(&r, "t4_error"),
+            error(&r, "r_error"),
+            fmt(&r["ns"])
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\np(H), 24 energies on the four models of tests/averaged.rs, the inner integral of \
+         lambda by adaptive G10K21:\n\n\
+         | tolerance | evaluations | error | ns per value |\n|---|---|---|---|"
+    );
+    for r in rows("pdf_energy") {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} |",
+            setting(&r["tolerance"]),
+            evaluations(&r),
+            error(&r, "error"),
+            fmt(&r["ns"])
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\np_X1, 20 displacements on the same models, adaptive G10K21 (each evaluation \
+         one lambda from the table):\n\n\
+         | tolerance | evaluations | error | us per value |\n|---|---|---|---|"
+    );
+    for r in rows("pdf_displacement") {
+        let tol = if r["default"].as_bool() == Some(true) {
+            format!("{} (default)", fmt(&r["tolerance"]))
+        } else {
+            fmt(&r["tolerance"])
+        };
+        let us = r["ns"]
+            .as_f64()
+            .map(|ns| json!(ns / 1e3))
+            .unwrap_or(Value::Null);
+        let _ = writeln!(
+            s,
+            "| {tol} | {} | {} | {} |",
+            evaluations(&r),
+            error(&r, "error"),
+            fmt(&us)
+        );
+    }
 }
 
 fn fmt(v: &Value) -> String {
@@ -584,6 +923,7 @@ fn markdown(v: &Value) -> String {
         "| Averaged::new | {} us | - |",
         fmt(&a["model_construction_us"])
     );
+    accuracy_tables(&mut s, &v["analytic_accuracy"]);
     let _ = writeln!(
         s,
         "\nTotal: {:.1} s.",

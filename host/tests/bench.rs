@@ -47,5 +47,46 @@ fn quick_bench_writes_the_report() {
     }
     let ratio = get("ensemble_on_all_threads") / (threads * get("one_thread"));
     assert!((get("efficiency") - ratio).abs() < 1e-12);
+    // The analytic accuracy tables, against the tests' mpmath references: the AGM's
+    // error falls with each step and the default reaches a few ulp; the defaults of
+    // T4 and R, p(H) and p_X1 are within the tests' budgets; a tolerance under the
+    // panels' round-off floor is reported as not converged, never as a number.
+    let acc = &v["analytic_accuracy"];
+    let agm = acc["k_and_e"].as_array().unwrap();
+    let k_errors: Vec<f64> = agm.iter().map(|r| r["k_error"].as_f64().unwrap()).collect();
+    assert_eq!(agm.len(), 7);
+    assert!(
+        k_errors[..6].windows(2).all(|w| w[1] < w[0]),
+        "{k_errors:?}"
+    );
+    assert!(k_errors[6] < 2e-15 && agm[6]["steps"] == "default");
+    let default_row = |key: &str| {
+        let rows = acc[key].as_array().unwrap();
+        rows.iter()
+            .find(|r| {
+                r["default"] == true
+                    || r["tolerance"]
+                        .as_str()
+                        .is_some_and(|t| t.contains("default"))
+            })
+            .unwrap()
+            .clone()
+    };
+    let orbit = default_row("t4_and_r");
+    assert!(
+        orbit["t4_error"].as_f64().unwrap() < 2e-15 && orbit["r_error"].as_f64().unwrap() < 2e-15
+    );
+    assert!(default_row("pdf_energy")["error"].as_f64().unwrap() < 1e-12);
+    assert!(default_row("pdf_displacement")["error"].as_f64().unwrap() < 1e-10);
+    let floor = acc["pdf_displacement"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["tolerance"] == 1e-14)
+        .unwrap();
+    assert!(
+        floor["failed"].as_u64().unwrap() > 0 && floor["error"].is_null(),
+        "{floor}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -42,6 +42,19 @@ const TOL_LOSS: f64 = 2e-14;
 const TOL_MOMENT: f64 = 1e-13;
 /// Relative tolerance of the marginal densities.
 const TOL_MARGINAL: f64 = 1e-11;
+/// A relative tolerance a caller asks of the analytic path's quadratures: between the
+/// panels' round-off floor and a tenth.
+fn check_tolerance(rel_tol: f64) -> Result<Tolerance, Error> {
+    finite("rel_tol", rel_tol)?;
+    if !(1e-15..=0.1).contains(&rel_tol) {
+        return Err(Error::OutOfRange {
+            param: "rel_tol",
+            allowed: "[1e-15, 0.1]",
+        });
+    }
+    Ok(Tolerance::relative(rel_tol))
+}
+
 /// `ln` of the smallest positive binary64: below it a density is 0.
 const LN_UNDERFLOW: f64 = -745.2;
 
@@ -262,7 +275,24 @@ impl Averaged {
     /// # Errors
     /// As [`Averaged::amplitude`], and [`Error::QuadratureNotConverged`].
     pub fn orbit_by_quadrature(&self, h: f64) -> Result<(Estimate, Estimate), Error> {
+        self.orbit_by_quadrature_to(h, 2e-14, &mut 0)
+    }
+
+    /// [`Averaged::orbit_by_quadrature`] to the relative tolerance `rel_tol`, adding
+    /// the integrand evaluations it took to `evaluations`: for studies of error
+    /// against cost (`vibro bench`).
+    ///
+    /// # Errors
+    /// As [`Averaged::orbit_by_quadrature`]; [`Error::OutOfRange`] for a tolerance
+    /// outside `[1e-15, 0.1]`.
+    pub fn orbit_by_quadrature_to(
+        &self,
+        h: f64,
+        rel_tol: f64,
+        evaluations: &mut u64,
+    ) -> Result<(Estimate, Estimate), Error> {
         let h = Self::check_energy(h)?;
+        let tol = check_tolerance(rel_tol)?;
         let a = self.params.a();
         let amp_sq = self.params.amplitude_sq(h);
         let half_c_a2 = 0.5 * self.params.c_eff() * amp_sq;
@@ -270,11 +300,21 @@ impl Averaged {
             let s = libm::sin(theta);
             libm::sqrt(a + half_c_a2 * (1.0 + s * s))
         };
-        let tol = Tolerance::relative(2e-14);
-        let t4 = integrate(&GK15, |t| Ok(1.0 / root(t)), 0.0, FRAC_PI_2, tol, "T4")?;
+        let t4 = integrate(
+            &GK15,
+            |t| {
+                *evaluations += 1;
+                Ok(1.0 / root(t))
+            },
+            0.0,
+            FRAC_PI_2,
+            tol,
+            "T4",
+        )?;
         let area = integrate(
             &GK15,
             |t| {
+                *evaluations += 1;
                 let c = libm::cos(t);
                 Ok(amp_sq * c * c * root(t))
             },
@@ -319,16 +359,31 @@ impl Averaged {
     /// [`Self::loss_integral`] by adaptive quadrature instead of the table: the
     /// reference for the table, and the fallback beyond it.
     fn loss_integral_by_quadrature(&self, h: f64, orbit: &Shape) -> Result<f64, Error> {
+        self.loss_integral_to(h, orbit, Tolerance::relative(TOL_LOSS), &mut 0)
+    }
+
+    /// [`Self::loss_integral_by_quadrature`] to the tolerance `tol`, counting the
+    /// integrand's evaluations.
+    fn loss_integral_to(
+        &self,
+        h: f64,
+        orbit: &Shape,
+        tol: Tolerance,
+        evaluations: &mut u64,
+    ) -> Result<f64, Error> {
         let a = self.params.a();
         let c = self.params.c_eff();
         if c == 0.0 || orbit.m == 0.0 {
             return Ok(2.0 * libm::sqrt(a) * h / PI);
         }
         let a52 = a * a * libm::sqrt(a);
-        let tol = Tolerance::relative(TOL_LOSS);
         if orbit.m <= 0.25 {
             let m_h = orbit.m;
-            let est = integrate(&GK21, |t| Ok(kernel_m(m_h * t)), 0.0, 1.0, tol, "int S/R")?;
+            let integrand = |t: f64| {
+                *evaluations += 1;
+                Ok(kernel_m(m_h * t))
+            };
+            let est = integrate(&GK21, integrand, 0.0, 1.0, tol, "int S/R")?;
             Ok(a52 * orbit.amp_sq / (4.0 * orbit.stiffness) * est.value)
         } else {
             let w = orbit.w;
@@ -338,7 +393,11 @@ impl Averaged {
                 return Ok(f64::INFINITY);
             }
             let y_quarter = 4.0 * SQRT_2;
-            let est = integrate(&GK21, |y| Ok(kernel_y(y)), y_quarter, y_h, tol, "int S/R")?;
+            let integrand = |y: f64| {
+                *evaluations += 1;
+                Ok(kernel_y(y))
+            };
+            let est = integrate(&GK21, integrand, y_quarter, y_h, tol, "int S/R")?;
             Ok(a52 / (2.0 * c) * (self.kernel.quarter() + 0.4 * est.value))
         }
     }
@@ -349,9 +408,26 @@ impl Averaged {
     /// # Errors
     /// As [`Averaged::lambda_at`].
     pub fn lambda_by_quadrature(&self, h: f64) -> Result<f64, Error> {
+        self.lambda_by_quadrature_to(h, TOL_LOSS, &mut 0)
+    }
+
+    /// [`Averaged::lambda_by_quadrature`] with the inner integral to the relative
+    /// tolerance `rel_tol`, adding its integrand evaluations to `evaluations` (none
+    /// where the integral has a closed form): for studies of error against cost.
+    ///
+    /// # Errors
+    /// As [`Averaged::lambda_at`]; [`Error::OutOfRange`] for a tolerance outside
+    /// `[1e-15, 0.1]`.
+    pub fn lambda_by_quadrature_to(
+        &self,
+        h: f64,
+        rel_tol: f64,
+        evaluations: &mut u64,
+    ) -> Result<f64, Error> {
         let h = Self::check_energy(h)?;
+        let tol = check_tolerance(rel_tol)?;
         let orbit = Orbit::new(&self.params, h);
-        let integral = self.loss_integral_by_quadrature(h, &orbit.shape)?;
+        let integral = self.loss_integral_to(h, &orbit.shape, tol, evaluations)?;
         let log_period = libm::log(orbit.quarter_period() / self.quarter_period_zero);
         Ok(self.two_over_f2 * (self.params.b_eff() * h + self.kappa * integral) - log_period)
     }
@@ -441,7 +517,35 @@ impl Averaged {
     /// As [`Averaged::pdf_joint`].
     pub fn pdf_displacement(&self, x1: f64) -> Result<f64, Error> {
         check_displacement(x1)?;
-        self.marginal(Marginal::Displacement, self.params.potential(x1))
+        self.marginal(
+            Marginal::Displacement,
+            self.params.potential(x1),
+            TOL_MARGINAL,
+            &mut 0,
+        )
+    }
+
+    /// [`Averaged::pdf_displacement`] with its integral to the relative tolerance
+    /// `rel_tol`, adding the integrand evaluations to `evaluations`: for studies of
+    /// error against cost (`vibro bench`).
+    ///
+    /// # Errors
+    /// As [`Averaged::pdf_displacement`]; [`Error::OutOfRange`] for a tolerance
+    /// outside `[1e-15, 0.1]`.
+    pub fn pdf_displacement_to(
+        &self,
+        x1: f64,
+        rel_tol: f64,
+        evaluations: &mut u64,
+    ) -> Result<f64, Error> {
+        check_displacement(x1)?;
+        let rel_tol = check_tolerance(rel_tol)?.rel;
+        self.marginal(
+            Marginal::Displacement,
+            self.params.potential(x1),
+            rel_tol,
+            evaluations,
+        )
     }
 
     /// The velocity density `p_X2(x2) = int_0^inf pbar(s, x2) ds` (eq. 34).
@@ -450,14 +554,20 @@ impl Averaged {
     /// [`Error::NonFinite`] for a non-finite `x2`.
     pub fn pdf_velocity(&self, x2: f64) -> Result<f64, Error> {
         finite("x2", x2)?;
-        self.marginal(Marginal::Velocity, 0.5 * x2 * x2)
+        self.marginal(Marginal::Velocity, 0.5 * x2 * x2, TOL_MARGINAL, &mut 0)
     }
 
     /// A marginal as `weight * int_0^end p(H(s)) / T4(H(s)) ds` along the line
     /// `H(s) = h0 + rise(s)` of the other variable. `p / T4` is `exp(-exponent)` up to
     /// constants, and the integrand is scaled by its value at `h0` so that far tails
     /// keep their digits and then underflow cleanly to 0.
-    fn marginal(&self, kind: Marginal, h0: f64) -> Result<f64, Error> {
+    fn marginal(
+        &self,
+        kind: Marginal,
+        h0: f64,
+        rel_tol: f64,
+        evaluations: &mut u64,
+    ) -> Result<f64, Error> {
         if !h0.is_finite() {
             return Ok(0.0);
         }
@@ -480,6 +590,7 @@ impl Averaged {
         let est = integrate_split(
             &GK21,
             |s| {
+                *evaluations += 1;
                 let rise = match kind {
                     Marginal::Displacement => s * s,
                     Marginal::Velocity => self.params.potential(s),
@@ -489,7 +600,7 @@ impl Averaged {
                 Ok(libm::exp(exponent0 - exponent))
             },
             &split,
-            Tolerance::relative(TOL_MARGINAL),
+            Tolerance::relative(rel_tol),
             "a marginal density",
         )?;
         if est.value <= 0.0 {

@@ -53,6 +53,13 @@ const MAX_STEPS: usize = 16;
 /// The AGM kernel. Requires `0 <= m < 1`, `m1 = 1 - m > 0` (not checked: crate-internal).
 #[inline]
 pub(crate) fn agm(m: f64, m1: f64) -> Agm {
+    agm_run(m, m1, MAX_STEPS, true)
+}
+
+/// The AGM with at most `1 + iterations` steps, finished by the series (the default)
+/// or, when `by_series` is false, after exactly that many steps by `pi / (a + b)`.
+#[inline(always)]
+fn agm_run(m: f64, m1: f64, iterations: usize, by_series: bool) -> Agm {
     let b0 = libm::sqrt(m1);
     let one_plus_b0 = 1.0 + b0;
     // n = 1, formed without cancellation: c1 = (1 - b0)/2 = m / (2 (1 + b0)).
@@ -64,7 +71,7 @@ pub(crate) fn agm(m: f64, m1: f64) -> Agm {
     let mut s = m / (4.0 * one_plus_b0 * one_plus_b0);
     let mut tail_over_m = s;
     let mut weight = 1.0;
-    for _ in 0..MAX_STEPS {
+    for _ in 0..iterations {
         // delta = c_{n+1} = (a_n - b_n)/2 = c_n^2 / (2 (a_n + b_n)), without cancellation.
         let inv_sum = 1.0 / (a + b);
         let delta = 0.5 * c2 * inv_sum;
@@ -72,7 +79,7 @@ pub(crate) fn agm(m: f64, m1: f64) -> Agm {
         s *= 0.25 * c2 * inv_sum * inv_sum;
         weight *= 2.0;
         tail_over_m += weight * s;
-        if delta <= FINISH * a {
+        if by_series && delta <= FINISH * a {
             let x = delta / a;
             let mean = a - delta * (1.0 + 0.25 * x * (1.0 + x));
             return Agm {
@@ -108,6 +115,28 @@ impl Agm {
 /// [`Error::NonFinite`] for NaN or infinite input; [`Error::OutOfRange`] when `m < 0`,
 /// `m1 <= 0`, or `m + m1` differs from 1 by more than `4e-16`.
 pub fn complete_elliptic(m: f64, m1: f64) -> Result<CompleteElliptic, Error> {
+    check_parameter(m, m1)?;
+    Ok(assemble(m, m1, MAX_STEPS, true))
+}
+
+/// `K` and `E` from the AGM runs of `m` (and of `m1` where `m > 1/2`).
+#[inline(always)]
+fn assemble(m: f64, m1: f64, iterations: usize, by_series: bool) -> CompleteElliptic {
+    let run = agm_run(m, m1, iterations, by_series);
+    let e = if m <= 0.5 {
+        run.e(m, m1)
+    } else {
+        // Near m = 1 the sum form subtracts numbers close to 1/2. Legendre's relation
+        // E K' + E' K - K K' = pi/2 with K' - E' = K' m1 (1/2 + T') from the
+        // complementary AGM gives E = pi / (2 K') + K m1 (1/2 + T'): positive terms only.
+        let complement = agm_run(m1, m, iterations, by_series);
+        PI / (2.0 * complement.k) + run.k * m1 * (0.5 + complement.tail_over_m)
+    };
+    CompleteElliptic { k: run.k, e }
+}
+
+/// The checks of [`complete_elliptic`] on `m` and `m1`.
+fn check_parameter(m: f64, m1: f64) -> Result<(), Error> {
     finite("m", m)?;
     finite("m1", m1)?;
     if !(0.0..1.0).contains(&m) {
@@ -122,17 +151,24 @@ pub fn complete_elliptic(m: f64, m1: f64) -> Result<CompleteElliptic, Error> {
             allowed: "(0, 1] with m + m1 = 1",
         });
     }
-    let run = agm(m, m1);
-    let e = if m <= 0.5 {
-        run.e(m, m1)
-    } else {
-        // Near m = 1 the sum form subtracts numbers close to 1/2. Legendre's relation
-        // E K' + E' K - K K' = pi/2 with K' - E' = K' m1 (1/2 + T') from the
-        // complementary AGM gives E = pi / (2 K') + K m1 (1/2 + T'): positive terms only.
-        let complement = agm(m1, m);
-        PI / (2.0 * complement.k) + run.k * m1 * (0.5 + complement.tail_over_m)
-    };
-    Ok(CompleteElliptic { k: run.k, e })
+    Ok(())
+}
+
+/// [`complete_elliptic`] with exactly `steps` AGM steps and no finishing series: what
+/// each step buys, for the table of error against cost in `vibro bench` (the default
+/// needs three to five steps and the series).
+///
+/// # Errors
+/// As [`complete_elliptic`]; [`Error::OutOfRange`] for `steps` outside `[1, 16]`.
+pub fn complete_elliptic_steps(m: f64, m1: f64, steps: usize) -> Result<CompleteElliptic, Error> {
+    if !(1..=MAX_STEPS).contains(&steps) {
+        return Err(Error::OutOfRange {
+            param: "steps",
+            allowed: "[1, 16]",
+        });
+    }
+    check_parameter(m, m1)?;
+    Ok(assemble(m, m1, steps - 1, false))
 }
 
 /// `J(m) = int_0^{pi/2} sin^2 t sqrt(1 - m sin^2 t) dt` for `0 <= m <= 1/2`, given
