@@ -200,6 +200,7 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
     }
 
     // 4. Weak orders, times to 1 % and 0.1 %.
+    let finest_step = ladder.iter().copied().fold(f64::INFINITY, f64::min);
     let mut orders = Vec::new();
     let mut reach = Vec::new();
     for &r in &[1.0, 0.9, 0.5] {
@@ -245,7 +246,48 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
                         (h, needed / h / speed)
                     })
                     .min_by(|a, b| a.1.total_cmp(&b.1));
-                reach.push(json!({ "scheme": scheme.name(), "r": r, "target": target, "dt": best.map(|b| b.0), "wall_seconds": best.map(|b| b.1) }));
+                // Not reached on the ladder: project from the fitted order, |bias| =
+                // C h^p through the finest resolved point, to the step whose bias is
+                // half the target, at the finest rung's throughput and standard error.
+                // Only with a plausible order, and not more than a hundredfold below
+                // the ladder's finest step.
+                let projected = match (best, order) {
+                    (None, Some(p)) if (0.5..=4.0).contains(&p) && fit.len() >= 2 => {
+                        let resolved = pts.iter().filter(|(h, b, se, _)| {
+                            b.abs() > 2.0 * se && (independent || (*h != h1 && *h != h2))
+                        });
+                        let finest = resolved.min_by(|a, b| a.0.total_cmp(&b.0));
+                        let last = pts
+                            .iter()
+                            .filter(|q| q.3.is_finite())
+                            .min_by(|a, b| a.0.total_cmp(&b.0));
+                        match (finest, last) {
+                            (Some(&(h, b, _, _)), Some(&(_, _, se, speed))) => {
+                                let step = (h * (0.5 * target / b.abs()).powf(1.0 / p)).min(h);
+                                let needed = path_time * (se / (0.25 * target)).powi(2);
+                                (step >= 0.01 * finest_step).then(|| (step, needed / step / speed))
+                            }
+                            _ => None,
+                        }
+                    }
+                    _ => None,
+                };
+                let finer = |step: f64| {
+                    if step * 1.5 <= finest_step {
+                        format!(
+                            "projected, {:.0}x below the finest rung",
+                            finest_step / step
+                        )
+                    } else {
+                        "projected".to_string()
+                    }
+                };
+                let (dt, wall, how) = match (best, projected) {
+                    (Some(b), _) => (Some(b.0), Some(b.1), "measured".to_string()),
+                    (None, Some(q)) => (Some(q.0), Some(q.1), finer(q.0)),
+                    (None, None) => (None, None, "not reached".to_string()),
+                };
+                reach.push(json!({ "scheme": scheme.name(), "r": r, "target": target, "dt": dt, "wall_seconds": wall, "how": how }));
             }
         }
     }
@@ -861,18 +903,27 @@ fn markdown(v: &Value) -> String {
             o["points"]
         );
     }
-    let _ = writeln!(s, "\n## Wall time to reach a relative error of the mean energy (all cores)\n\n| r | scheme | target | step | wall time |\n|---|---|---|---|---|");
+    let _ = writeln!(
+        s,
+        "\n## Wall time to reach a relative error of the mean energy (all cores)\n\n\
+         Measured: the largest rung whose bias (or 3 se where unresolved) is under half the \
+         target, run long enough for 2 se to be a quarter of it. Projected, where no rung \
+         resolves that: the step from the fitted order through the finest resolved bias, \
+         at the finest rung's speed and standard error.\n\n\
+         | r | scheme | target | step | wall time | how |\n|---|---|---|---|---|---|"
+    );
     for t in v["time_to_error"].as_array().into_iter().flatten() {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} |",
             t["r"],
             t["scheme"].as_str().unwrap_or(""),
             t["target"],
             fmt(&t["dt"]),
             t["wall_seconds"]
                 .as_f64()
-                .map_or("not reached on this ladder".into(), |w| format!("{w:.3} s"))
+                .map_or("-".into(), |w| format!("{w:.3} s")),
+            t["how"].as_str().unwrap_or("not reached")
         );
     }
     let a = &v["analytic"];

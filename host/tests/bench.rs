@@ -47,6 +47,28 @@ fn quick_bench_writes_the_report() {
     }
     let ratio = get("ensemble_on_all_threads") / (threads * get("one_thread"));
     assert!((get("efficiency") - ratio).abs() < 1e-12);
+    // Times to 1 % and 0.1 %: measured, projected from the fitted order, or not reached;
+    // a time is given exactly when a step is.
+    let reach = v["time_to_error"].as_array().unwrap();
+    assert_eq!(reach.len(), 3 * 3 * 2);
+    for t in reach {
+        let how = t["how"].as_str().unwrap();
+        assert!(
+            how == "measured" || how.starts_with("projected") || how == "not reached",
+            "{t}"
+        );
+        assert_eq!(how == "not reached", t["wall_seconds"].is_null(), "{t}");
+        assert_eq!(t["dt"].is_null(), t["wall_seconds"].is_null(), "{t}");
+        if let Some(w) = t["wall_seconds"].as_f64() {
+            assert!(
+                w > 0.0 && w.is_finite() && t["dt"].as_f64().unwrap() > 0.0,
+                "{t}"
+            );
+        }
+    }
+    assert!(reach
+        .iter()
+        .any(|t| t["how"].as_str().unwrap().starts_with("projected")));
     // The analytic accuracy tables, against the tests' mpmath references: the AGM's
     // error falls with each step and the default reaches a few ulp; the defaults of
     // T4 and R, p(H) and p_X1 are within the tests' budgets; a tolerance under the
