@@ -469,15 +469,39 @@ const ELLIPTIC_REFERENCE: &str = include_str!("../../tests/reference/elliptic.tx
 const ORBIT_REFERENCE: &str = include_str!("../../tests/reference/orbit.txt");
 const AVERAGED_REFERENCE: &str = include_str!("../../tests/reference/averaged.txt");
 
-/// The numeric columns of a reference file's lines (comments skipped) whose leading
-/// words are `prefix`.
-fn reference_rows(text: &str, prefix: &[&str]) -> Vec<Vec<f64>> {
+/// The numeric rows of a reference file (comments and blank lines skipped).
+fn reference_rows(text: &str) -> Vec<Vec<f64>> {
     text.lines()
         .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .map(|l| {
+            l.split_whitespace()
+                .filter_map(|w| w.parse().ok())
+                .collect()
+        })
+        .collect()
+}
+
+/// One line of tests/reference/averaged.txt: `name a b_e c_e f_e r loss kind values...`.
+struct AveragedLine {
+    name: &'static str,
+    params: Vec<f64>,
+    kind: &'static str,
+    values: Vec<f64>,
+}
+
+fn averaged_lines() -> Vec<AveragedLine> {
+    AVERAGED_REFERENCE
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
         .filter_map(|l| {
-            let words: Vec<&str> = l.split_whitespace().collect();
-            let (head, rest) = words.split_at(prefix.len().min(words.len()));
-            (head == prefix).then(|| rest.iter().filter_map(|w| w.parse().ok()).collect())
+            let w: Vec<&'static str> = l.split_whitespace().collect();
+            let number = |t: &&str| t.parse::<f64>().ok();
+            (w.len() >= 9).then(|| AveragedLine {
+                name: w[0],
+                params: w[1..6].iter().filter_map(number).collect(),
+                kind: w[7],
+                values: w[8..].iter().filter_map(number).collect(),
+            })
         })
         .collect()
 }
@@ -511,7 +535,7 @@ const TOLERANCES: [f64; 7] = [1e-2, 1e-4, 1e-6, 1e-8, 1e-10, 1e-12, 1e-14];
 /// evaluations it took) for T4 and R, p(H) and p_X1; each table with the default beside.
 fn analytic_accuracy() -> Result<Value, CliError> {
     // K and E: 157 parameters m on [0, 1 - 1e-15].
-    let elliptic = reference_rows(ELLIPTIC_REFERENCE, &[]);
+    let elliptic = reference_rows(ELLIPTIC_REFERENCE);
     let agm_row = |steps: Option<usize>| -> Value {
         let run = |m: f64, m1: f64| match steps {
             Some(n) => complete_elliptic_steps(m, m1, n),
@@ -545,7 +569,7 @@ fn analytic_accuracy() -> Result<Value, CliError> {
     agm.push(agm_row(None));
 
     // T4 and R: 136 energies on four models, from 1e-8 to far beyond the linear range.
-    let orbit = reference_rows(ORBIT_REFERENCE, &[]);
+    let orbit = reference_rows(ORBIT_REFERENCE);
     let mut models = Vec::new();
     for row in &orbit {
         models.push(Averaged::new(
@@ -592,32 +616,23 @@ fn analytic_accuracy() -> Result<Value, CliError> {
     orbit_rows.push(orbit_row(None));
 
     // p(H) and p_X1: the four models of tests/averaged.rs with the paper's loss.
+    let lines = averaged_lines();
     let mut densities = Vec::new();
     for name in ["default", "fig4", "impact_only", "stiff"] {
-        let energy = reference_rows(AVERAGED_REFERENCE, &[name]);
-        let Some(first) = energy.first() else {
+        let Some(first) = lines.iter().find(|l| l.name == name && l.params.len() == 5) else {
             continue;
         };
+        let p = &first.params;
         let model = Averaged::new(
-            Params::new(first[0], first[1], first[2], first[3], first[4], 1.0)?,
+            Params::new(p[0], p[1], p[2], p[3], p[4], 1.0)?,
             LossModel::Paper,
         )?;
-        let points = |kind: &str| {
-            AVERAGED_REFERENCE
-                .lines()
-                .filter(|l| {
-                    let w: Vec<&str> = l.split_whitespace().collect();
-                    w.first() == Some(&name) && w.get(7) == Some(&kind)
-                })
-                .filter_map(|l| {
-                    let w: Vec<f64> = l
-                        .split_whitespace()
-                        .skip(8)
-                        .filter_map(|x| x.parse().ok())
-                        .collect();
-                    (w.len() == 2).then(|| (w[0], w[1]))
-                })
-                .collect::<Vec<(f64, f64)>>()
+        let points = |kind: &str| -> Vec<(f64, f64)> {
+            lines
+                .iter()
+                .filter(|l| l.name == name && l.kind == kind && l.values.len() == 2)
+                .map(|l| (l.values[0], l.values[1]))
+                .collect()
         };
         densities.push((model, points("energy"), points("displacement")));
     }
