@@ -117,6 +117,16 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
         Ok(run.path_steps as f64 / run.wall_seconds)
     };
     let single = single_core(SchemeKind::Splitting)?;
+    // The same run sampled as `vibro simulate` samples by default.
+    let default_spec = {
+        let mut sp = spec(0.9, SchemeKind::Splitting, 0.05, path_time / 8.0)?;
+        sp.sample_every = ensemble::auto_sample_every(&sp.params, sp.dt, sp.time);
+        sp
+    };
+    let single_default = {
+        let run = ensemble::run(&default_spec, 1)?;
+        run.path_steps as f64 / run.wall_seconds
+    };
     let single_euler = single_core(SchemeKind::Euler)?;
     let single_three_point = single_core(SchemeKind::SplittingThreePoint)?;
     let scaling = parallel_scaling(&simulate_defaults(args.quick)?, threads)?;
@@ -301,7 +311,13 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
         "quick": args.quick,
         "setting": "a = 1, b_e = 0.25, c_e = 0.5, f_e = 0.6 (eps = 1); r = 1 exact, r = 0.9 and 0.5 against a Richardson reference",
         "gaussian_floor": { "one_core": floor_1, "all_cores": floor_all },
-        "single_core": { "splitting": single, "euler": single_euler, "splitting-3pt": single_three_point },
+        "single_core": {
+            "splitting": single,
+            "splitting_default_sampling": single_default,
+            "default_sample_every": default_spec.sample_every,
+            "euler": single_euler,
+            "splitting-3pt": single_three_point,
+        },
         "parallel_scaling": scaling,
         "ladder": rows,
         "weak_orders": orders,
@@ -375,7 +391,7 @@ fn simulate_defaults(quick: bool) -> Result<EnsembleSpec, CliError> {
         chatter: Chatter::default(),
         burn: 0.0,
         time: if quick { 500.0 } else { 5000.0 },
-        sample_every: 4,
+        sample_every: ensemble::auto_sample_every(&p, 0.01, if quick { 500.0 } else { 5000.0 }),
         paths: 256,
         path_range: (0, 256),
         seed: 1,
@@ -855,7 +871,17 @@ fn markdown(v: &Value) -> String {
             .as_f64()
             .unwrap_or(f64::NAN)
     );
-    let _ = writeln!(s, "| splitting path-steps (all histograms on) | {:.3e}/s ({:.0} % of the floor) | see ladder |", split1, 100.0 * split1 / floor1);
+    let _ = writeln!(s, "| splitting path-steps (all histograms on, a sample every 4th step as on the ladder) | {:.3e}/s ({:.0} % of the floor) | see ladder |", split1, 100.0 * split1 / floor1);
+    let split_default = v["single_core"]["splitting_default_sampling"]
+        .as_f64()
+        .unwrap_or(f64::NAN);
+    let _ = writeln!(
+        s,
+        "| splitting path-steps (all histograms on, a sample every {} steps as `vibro simulate` samples by default) | {:.3e}/s ({:.0} % of the floor) | |",
+        v["single_core"]["default_sample_every"],
+        split_default,
+        100.0 * split_default / floor1
+    );
     let _ = writeln!(s, "| splitting-3pt path-steps (three-point increments) | {:.3e}/s ({:.0} % of the floor) | see ladder |", three1, 100.0 * three1 / floor1);
     let _ = writeln!(
         s,

@@ -293,6 +293,28 @@ pub enum SimFormat {
     Text,
 }
 
+/// How often a run samples its state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SampleEvery {
+    /// Eight samples per impact cycle ([`crate::ensemble::auto_sample_every`]).
+    Auto,
+    /// Every this many steps (at least 1).
+    Steps(u64),
+}
+
+/// `auto` or a positive step count.
+fn parse_sample_every(text: &str) -> Result<SampleEvery, String> {
+    if text == "auto" {
+        return Ok(SampleEvery::Auto);
+    }
+    match text.parse::<u64>() {
+        Ok(n) if n >= 1 => Ok(SampleEvery::Steps(n)),
+        _ => Err(format!(
+            "expected `auto` or a whole number of steps >= 1, got `{text}`"
+        )),
+    }
+}
+
 /// The Monte Carlo flags shared by `simulate` and `compare`.
 #[derive(Debug, Clone, Args)]
 pub struct SimArgs {
@@ -328,9 +350,12 @@ pub struct SimArgs {
     /// Run only paths START..END of the study (for batch systems; see `vibro merge`).
     #[arg(long)]
     pub path_range: Option<String>,
-    /// Sample the state every N steps (impacts are counted at every step).
-    #[arg(long, default_value_t = 4)]
-    pub sample_every: u64,
+    /// Sample the state every N steps, or `auto`: about eight samples per impact cycle,
+    /// every pi/(8 omega) in time with omega the frequency at the energy scale (denser
+    /// sampling leaves every standard error as it is and costs up to a third of the
+    /// run). Impacts are counted at every step either way.
+    #[arg(long, default_value = "auto", value_parser = parse_sample_every)]
+    pub sample_every: SampleEvery,
     /// Chatter rule: an impact leaving slower than STICK * f_e * sqrt(dt) rests at the stop.
     #[arg(long, default_value_t = 0.1, allow_hyphen_values = true)]
     pub stick: f64,

@@ -1,7 +1,9 @@
 //! `vibro simulate` and `vibro merge`: ensembles as JSON or CSV, and slices merged
 //! back into the whole run.
 
-use crate::cli::{parse_range, MergeArgs, SchemeArg, SimArgs, SimFormat, SimulateArgs};
+use crate::cli::{
+    parse_range, MergeArgs, SampleEvery, SchemeArg, SimArgs, SimFormat, SimulateArgs,
+};
 use crate::ensemble::{
     self, Ensemble, EnsembleSpec, Histograms, PathTable, Ranges, SchemeKind, WithError, MAX_BINS,
     MAX_JOINT_BINS,
@@ -49,7 +51,10 @@ pub fn spec(args: &SimArgs) -> Result<EnsembleSpec, CliError> {
         chatter: Chatter { factor: args.stick },
         burn: args.burn,
         time: args.time,
-        sample_every: args.sample_every,
+        sample_every: match args.sample_every {
+            SampleEvery::Steps(n) => n,
+            SampleEvery::Auto => crate::ensemble::auto_sample_every(&params, args.dt, args.time),
+        },
         paths: args.paths,
         path_range,
         seed: args.seed,

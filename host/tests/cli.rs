@@ -139,6 +139,7 @@ fn bad_input_exits_2_with_one_line_naming_the_flag() {
     rejects(&["simulate", "--joint-bins", "1000"], "--joint-bins");
     rejects(&["simulate", "--stick", "nan"], "--stick");
     rejects(&["simulate", "--sample-every", "0"], "--sample-every");
+    rejects(&["simulate", "--sample-every=often"], "--sample-every");
     rejects(&["figure", "fig9"], "fig9");
     rejects(
         &["figure", "fig1", "--out", "/proc/vibro-cannot-write-here"],

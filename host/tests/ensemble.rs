@@ -189,3 +189,47 @@ fn every_simd_level_prints_the_same_numbers() {
         assert_eq!(runs[0], runs[2], "{scheme} r = {r}: avx512 against none");
     }
 }
+
+#[test]
+fn default_sampling_is_eight_samples_per_impact_cycle() {
+    // `--sample-every auto` (the default) samples every pi / (8 omega) in time, omega the
+    // Duffing frequency sqrt(a + (3/4) c_e A^2) at the amplitude A of the energy scale
+    // h = f_e^2 / (2 b_e + 4 sqrt(a) (1 - r) / pi), U(A) = a A^2/2 + c_e A^4/4 = h.
+    let sample_every = |extra: &[&str]| -> u64 {
+        let mut args = vec!["simulate", "--paths", "2", "--burn", "0"];
+        args.extend_from_slice(extra);
+        if !extra.contains(&"--time") {
+            args.extend_from_slice(&["--time", "10"]);
+        }
+        args.extend_from_slice(&["--format", "json"]);
+        let (code, out, err) = vibro(&args);
+        assert_eq!(code, Some(0), "{args:?}: {err}");
+        let v: Value = serde_json::from_str(&out).unwrap();
+        v["sim"]["sample_every"].as_u64().unwrap()
+    };
+    let expected = |a: f64, b: f64, c: f64, f: f64, r: f64, dt: f64| -> u64 {
+        let h = f * f / (2.0 * b + 4.0 * a.sqrt() * (1.0 - r) / std::f64::consts::PI);
+        let amp_sq = if c == 0.0 {
+            2.0 * h / a
+        } else {
+            ((a * a + 4.0 * c * h).sqrt() - a) / c
+        };
+        let omega = (a + 0.75 * c * amp_sq).sqrt();
+        (std::f64::consts::PI / (8.0 * omega * dt)).floor() as u64
+    };
+    // The defaults (eps = 0.01: b_e = c_e = 0.01, f_e = 0.1): 39 steps of 0.01.
+    assert_eq!(expected(1.0, 0.01, 0.01, 0.1, 0.9, 0.01), 39);
+    assert_eq!(sample_every(&[]), 39);
+    assert_eq!(sample_every(&["--sample-every", "auto"]), 39);
+    assert_eq!(sample_every(&["--sample-every=4"]), 4);
+    // A stiff model samples more often, a coarse step fewer steps apart.
+    let stiff = ["--eps", "1", "--c", "100"];
+    assert_eq!(
+        sample_every(&stiff),
+        expected(1.0, 1.0, 100.0, 1.0, 0.9, 0.01)
+    );
+    assert_eq!(sample_every(&stiff), 12);
+    assert_eq!(sample_every(&["--dt", "0.1"]), 3);
+    // A run shorter than the interval samples at its last step.
+    assert_eq!(sample_every(&["--time", "0.05"]), 5);
+}
