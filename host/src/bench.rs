@@ -652,75 +652,37 @@ fn analytic_accuracy() -> Result<Value, CliError> {
         };
         densities.push((model, points("energy"), points("displacement")));
     }
+    let energy_points: Vec<(&Averaged, f64, f64)> = densities
+        .iter()
+        .flat_map(|(m, e, _)| e.iter().map(move |&(h, want)| (m, h, want)))
+        .collect();
+    let displacement_points: Vec<(&Averaged, f64, f64)> = densities
+        .iter()
+        .flat_map(|(m, _, d)| d.iter().map(move |&(x, want)| (m, x, want)))
+        .collect();
     let energy_row = |tol: Option<f64>| -> Value {
-        let mut evaluations = 0u64;
-        let mut count = 0usize;
-        let mut pairs = Vec::new();
-        let p_h = |m: &Averaged, h: f64, evaluations: &mut u64| -> f64 {
-            match tol {
-                Some(t) => m
-                    .lambda_by_quadrature_to(h, t, evaluations)
-                    .map_or(f64::NAN, |l| (-m.ln_normalisation() - l).exp()),
-                None => m.pdf_energy(h).unwrap_or(f64::NAN),
-            }
-        };
-        for (m, energy, _) in &densities {
-            for &(h, want) in energy {
-                pairs.push((p_h(m, h, &mut evaluations), want));
-                count += 1;
-            }
-        }
-        let ns =
-            1e9 * time_per_call(|| {
-                densities
-                    .iter()
-                    .flat_map(|(m, e, _)| e.iter().map(move |&(h, _)| (m, h)))
-                    .map(|(m, h)| p_h(m, h, &mut 0))
-                    .sum()
-            }) / count.max(1) as f64;
-        json!({
-            "tolerance": tol.map_or(json!("Chebyshev table (default)"), |t| json!(t)),
-            "failed": failures(&pairs),
-            "evaluations": evaluations as f64 / count.max(1) as f64,
-            "error": worst(pairs.into_iter()),
-            "ns": ns,
-        })
+        let mut row = sweep(&energy_points, |m, h, evaluations| match tol {
+            Some(t) => m
+                .lambda_by_quadrature_to(h, t, evaluations)
+                .map_or(f64::NAN, |l| (-m.ln_normalisation() - l).exp()),
+            None => m.pdf_energy(h).unwrap_or(f64::NAN),
+        });
+        row["tolerance"] = tol.map_or(json!("Chebyshev table (default)"), |t| json!(t));
+        row
     };
     let mut energy_rows: Vec<Value> = TOLERANCES.iter().map(|&t| energy_row(Some(t))).collect();
     energy_rows.push(energy_row(None));
     let displacement_row = |tol: f64| -> Value {
-        let mut evaluations = 0u64;
-        let mut count = 0usize;
-        let mut pairs = Vec::new();
-        for (m, _, disp) in &densities {
-            for &(x, want) in disp {
-                pairs.push((
-                    m.pdf_displacement_to(x, tol, &mut evaluations)
-                        .unwrap_or(f64::NAN),
-                    want,
-                ));
-                count += 1;
-            }
-        }
-        let ns =
-            1e9 * time_per_call(|| {
-                densities
-                    .iter()
-                    .flat_map(|(m, _, d)| d.iter().map(move |&(x, _)| (m, x)))
-                    .map(|(m, x)| m.pdf_displacement_to(x, tol, &mut 0).unwrap_or(0.0))
-                    .sum()
-            }) / count.max(1) as f64;
-        json!({
-            "tolerance": tol,
-            "failed": failures(&pairs),
-            "default": tol == DEFAULT_MARGINAL_TOLERANCE,
-            "evaluations": evaluations as f64 / count.max(1) as f64,
-            "error": worst(pairs.into_iter()),
-            "ns": ns,
-        })
+        let mut row = sweep(&displacement_points, |m, x, evaluations| {
+            m.pdf_displacement_to(x, tol, evaluations)
+                .unwrap_or(f64::NAN)
+        });
+        row["tolerance"] = json!(tol);
+        row["default"] = json!(tol == Averaged::MARGINAL_TOLERANCE);
+        row
     };
     let mut tolerances = TOLERANCES.to_vec();
-    tolerances.push(DEFAULT_MARGINAL_TOLERANCE);
+    tolerances.push(Averaged::MARGINAL_TOLERANCE);
     tolerances.sort_by(|a, b| b.total_cmp(a));
     let displacement_rows: Vec<Value> = tolerances.iter().map(|&t| displacement_row(t)).collect();
     Ok(json!({
@@ -731,8 +693,27 @@ fn analytic_accuracy() -> Result<Value, CliError> {
     }))
 }
 
-/// The tolerance `Averaged::pdf_displacement` uses (the core's `TOL_MARGINAL`).
-const DEFAULT_MARGINAL_TOLERANCE: f64 = 1e-11;
+/// `kernel` (model, argument, evaluation counter) at every `(model, argument, mpmath
+/// value)` of `points`: the largest relative error, the failures, the integrand
+/// evaluations and the time per value.
+fn sweep(
+    points: &[(&Averaged, f64, f64)],
+    kernel: impl Fn(&Averaged, f64, &mut u64) -> f64,
+) -> Value {
+    let mut evaluations = 0u64;
+    let pairs: Vec<(f64, f64)> = points
+        .iter()
+        .map(|&(m, x, want)| (kernel(m, x, &mut evaluations), want))
+        .collect();
+    let per_value = points.len().max(1) as f64;
+    let seconds = time_per_call(|| points.iter().map(|&(m, x, _)| kernel(m, x, &mut 0)).sum());
+    json!({
+        "failed": failures(&pairs),
+        "evaluations": evaluations as f64 / per_value,
+        "error": worst(pairs.into_iter()),
+        "ns": 1e9 * seconds / per_value,
+    })
+}
 
 /// The markdown of [`analytic_accuracy`]'s tables.
 fn accuracy_tables(s: &mut String, acc: &Value) {

@@ -262,6 +262,18 @@ fn fill_normals<const L: usize>(lanes: &mut XoshiroLanes<L>, gauss: &Ziggurat, o
     }
 }
 
+/// Adds one to `counts[k]` for each mask of `masks` with bit `k` set.
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn count_lanes(counts: &mut [u64; WIDTH], masks: [u8; 2]) {
+    let one = _mm512_set1_epi64(1);
+    let mut count = load_u64(counts);
+    for mask in masks {
+        count = _mm512_mask_add_epi64(count, mask, count, one);
+    }
+    store_u64(counts, count);
+}
+
 /// `Splitting::step_lanes` on lanes in registers of eight: the same operations in
 /// the same order, the impact outcome chosen under masks, and the impacts tallied
 /// without a branch on which lanes were hit.
@@ -286,7 +298,6 @@ fn splitting_lanes<const L: usize>(
     let noise = _mm512_set1_pd(k.noise);
     let stick_speed = _mm512_set1_pd(k.stick_speed);
     let zero = _mm512_setzero_pd();
-    let one = _mm512_set1_epi64(1);
     // B's decrement (h/2) x (a + c x x).
     let kick = |x: __m512d| {
         let force = _mm512_add_pd(a, _mm512_mul_pd(_mm512_mul_pd(c, x), x));
@@ -352,11 +363,7 @@ fn splitting_lanes<const L: usize>(
         store_pd(chunk_mut(v, i), vs[i]);
         store_pd(chunk_mut(&mut tally.kick, i), closing);
         store_u64(chunk_mut(&mut tally.kick_at, i), _mm512_castpd_si512(xs[i]));
-        let counts = chunk_mut(&mut tally.impacts, i);
-        let mut count = load_u64(counts);
-        count = _mm512_mask_add_epi64(count, hit[0][i], count, one);
-        count = _mm512_mask_add_epi64(count, hit[1][i], count, one);
-        store_u64(counts, count);
+        count_lanes(chunk_mut(&mut tally.impacts, i), [hit[0][i], hit[1][i]]);
         any_stuck |= stuck[0][i] | stuck[1][i];
     }
     // The incoming velocities of the lanes hit, packed onto the end of the buffer
@@ -368,10 +375,9 @@ fn splitting_lanes<const L: usize>(
     for slot in 0..2 {
         for i in 0..n {
             let packed = _mm512_maskz_compress_pd(hit[slot][i], incoming[slot][i]);
-            if let Some(window) = speeds.get_mut(fill..fill + WIDTH) {
-                if let Ok(window) = <&mut [f64; WIDTH]>::try_from(window) {
-                    store_pd(window, packed);
-                }
+            let window = speeds.get_mut(fill..fill + WIDTH);
+            if let Some(window) = window.and_then(|w| <&mut [f64; WIDTH]>::try_from(w).ok()) {
+                store_pd(window, packed);
             }
             fill += hit[slot][i].count_ones() as usize;
         }
@@ -380,11 +386,7 @@ fn splitting_lanes<const L: usize>(
     // Resting at the stop is rare (and predictable) except at small r.
     if any_stuck != 0 {
         for i in 0..n {
-            let counts = chunk_mut(&mut tally.sticks, i);
-            let mut count = load_u64(counts);
-            count = _mm512_mask_add_epi64(count, stuck[0][i], count, one);
-            count = _mm512_mask_add_epi64(count, stuck[1][i], count, one);
-            store_u64(counts, count);
+            count_lanes(chunk_mut(&mut tally.sticks, i), [stuck[0][i], stuck[1][i]]);
         }
     }
 }

@@ -41,7 +41,7 @@ const TOL_LOSS: f64 = 2e-14;
 /// Relative tolerance of the normalisation and the moments.
 const TOL_MOMENT: f64 = 1e-13;
 /// Relative tolerance of the marginal densities.
-const TOL_MARGINAL: f64 = 1e-11;
+const TOL_MARGINAL: f64 = Averaged::MARGINAL_TOLERANCE;
 /// A relative tolerance a caller asks of the analytic path's quadratures: between the
 /// panels' round-off floor and a tenth.
 fn check_tolerance(rel_tol: f64) -> Result<Tolerance, Error> {
@@ -172,6 +172,10 @@ pub struct Averaged {
 }
 
 impl Averaged {
+    /// The relative tolerance of [`Averaged::pdf_displacement`] and
+    /// [`Averaged::pdf_velocity`] (what [`Averaged::pdf_displacement_to`] reproduces).
+    pub const MARGINAL_TOLERANCE: f64 = 1e-11;
+
     /// Builds the averaged model and its normalisation.
     ///
     /// # Errors
