@@ -83,8 +83,7 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
     let path_time = if args.quick { 1e6 } else { 1e7 };
     let started = Instant::now();
 
-    // 1. The Gaussian-only floor and single-core throughput.
-    let floor_1 = gaussian_floor(1, 2e8 as u64 / if args.quick { 10 } else { 1 });
+    // 1. The Gaussian-only floor (single-core figures below, beside the schemes').
     let floor_all = gaussian_floor(threads, 4e8 as u64 / if args.quick { 10 } else { 1 });
 
     // 2. The ladder.
@@ -112,23 +111,45 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
             }
         }
     }
-    let single_core = |scheme| -> Result<f64, CliError> {
-        let run = ensemble::run(&spec(0.9, scheme, 0.05, path_time / 8.0)?, 1)?;
-        Ok(run.path_steps as f64 / run.wall_seconds)
-    };
-    let single = single_core(SchemeKind::Splitting)?;
-    // The same run sampled as `vibro simulate` samples by default.
+    // Single-core throughput: the floor, each scheme, and splitting with its variates
+    // replayed from a table (the step and its bookkeeping alone), alternated and best
+    // of five, since this machine's speed drifts between runs.
+    let single_spec = |scheme| spec(0.9, scheme, 0.05, path_time / 8.0);
+    // The splitting run sampled as `vibro simulate` samples by default.
     let default_spec = {
-        let mut sp = spec(0.9, SchemeKind::Splitting, 0.05, path_time / 8.0)?;
+        let mut sp = single_spec(SchemeKind::Splitting)?;
         sp.sample_every = ensemble::auto_sample_every(&sp.params, sp.dt, sp.time);
         sp
     };
-    let single_default = {
-        let run = ensemble::run(&default_spec, 1)?;
-        run.path_steps as f64 / run.wall_seconds
+    // And sampled once at the end only: the step and the impact tally alone.
+    let unsampled_spec = {
+        let mut sp = default_spec.clone();
+        sp.sample_every = (sp.time / sp.dt).round() as u64;
+        sp
     };
-    let single_euler = single_core(SchemeKind::Euler)?;
-    let single_three_point = single_core(SchemeKind::SplittingThreePoint)?;
+    let rate = |sp: &EnsembleSpec| -> Result<f64, CliError> {
+        let run = ensemble::run(sp, 1)?;
+        Ok(run.path_steps as f64 / run.wall_seconds)
+    };
+    let (mut floor_1, mut single, mut single_default, mut single_euler) =
+        (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let (mut single_three_point, mut replayed_default, mut replayed_unsampled) =
+        (0.0f64, 0.0f64, 0.0f64);
+    for _ in 0..5 {
+        floor_1 = floor_1.max(gaussian_floor(
+            1,
+            4e7 as u64 / if args.quick { 10 } else { 1 },
+        ));
+        single = single.max(rate(&single_spec(SchemeKind::Splitting)?)?);
+        single_default = single_default.max(rate(&default_spec)?);
+        replayed_default =
+            replayed_default.max(ensemble::replayed_splitting_rate(&default_spec, 1)?);
+        replayed_unsampled =
+            replayed_unsampled.max(ensemble::replayed_splitting_rate(&unsampled_spec, 1)?);
+        single_euler = single_euler.max(rate(&single_spec(SchemeKind::Euler)?)?);
+        single_three_point =
+            single_three_point.max(rate(&single_spec(SchemeKind::SplittingThreePoint)?)?);
+    }
     let scaling = parallel_scaling(&simulate_defaults(args.quick)?, threads)?;
 
     // 3. References: exact at r = 1; Richardson (order 2) from splitting's two finest steps.
@@ -314,6 +335,8 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
         "single_core": {
             "splitting": single,
             "splitting_default_sampling": single_default,
+            "splitting_replayed_variates": replayed_default,
+            "splitting_replayed_variates_unsampled": replayed_unsampled,
             "default_sample_every": default_spec.sample_every,
             "euler": single_euler,
             "splitting-3pt": single_three_point,
@@ -863,12 +886,43 @@ fn markdown(v: &Value) -> String {
         split_default,
         100.0 * split_default / floor1
     );
+    let replayed = v["single_core"]["splitting_replayed_variates"]
+        .as_f64()
+        .unwrap_or(f64::NAN);
+    let _ = writeln!(
+        s,
+        "| splitting path-steps with the variates replayed from a table drawn in advance (the step, impact tally and sampling alone, sampled as the row above) | {:.3e}/s | |",
+        replayed
+    );
+    let unsampled = v["single_core"]["splitting_replayed_variates_unsampled"]
+        .as_f64()
+        .unwrap_or(f64::NAN);
+    let _ = writeln!(
+        s,
+        "| the same without sampling (the step and impact tally alone) | {:.3e}/s | |",
+        unsampled
+    );
     let _ = writeln!(s, "| splitting-3pt path-steps (three-point increments) | {:.3e}/s ({:.0} % of the floor) | see ladder |", three1, 100.0 * three1 / floor1);
     let _ = writeln!(
         s,
         "| euler path-steps | {:.3e}/s ({:.0} % of the floor) | see ladder |\n",
         euler1,
         100.0 * euler1 / floor1
+    );
+    // Where a path-step's time goes: 70 % of the floor leaves 1/0.7 - 1 = 0.43 of a
+    // variate's time for everything but the variate.
+    let ns = |rate: f64| 1e9 / rate;
+    let _ = writeln!(
+        s,
+        "Single-core figures are the best of five alternated runs. Per path-step, sampled as `vibro simulate` samples: its variate takes {:.2} ns; the step and impact tally {:.2} ns ({:.2} of a variate) and the sampling {:.2} ns more ({:.2}), measured alone; all in one loop {:.2} ns. Splitting at 70 % of the floor would leave {:.2} ns ({:.2} of a variate) for everything but the variate.\n",
+        ns(floor1),
+        ns(unsampled),
+        floor1 / unsampled,
+        ns(replayed) - ns(unsampled),
+        (ns(replayed) - ns(unsampled)) / ns(floor1),
+        ns(split_default),
+        ns(floor1) * (1.0 / 0.7 - 1.0),
+        1.0 / 0.7 - 1.0
     );
     let sc = &v["parallel_scaling"];
     let num = |k: &str| sc[k].as_f64().unwrap_or(f64::NAN);

@@ -390,6 +390,70 @@ impl SourceKind for ThreePoint {
     }
 }
 
+/// Steps of variates a [`ReplayedLanes`] holds before it starts over: 51 time units
+/// at the bench's `dt = 0.05`, over ten relaxation times of its model, so the cycled
+/// forcing drives the paths much as fresh noise would: at the bench's single-core
+/// setting, 0.366 impacts per unit time against 0.367 with fresh variates, mean
+/// energy 0.515 +- 0.019 against 0.511 +- 0.004.
+const REPLAY_STEPS: usize = 1024;
+
+/// Normal variates drawn in advance from the paths' own streams and then replayed
+/// in a cycle: the increments of a timing-only run that measures what a path-step
+/// costs beyond drawing its variate (`vibro bench`). Its statistics are not those of
+/// the model and are never printed.
+pub struct ReplayedLanes<const L: usize> {
+    table: Vec<[f64; L]>,
+    next: usize,
+}
+
+impl<const L: usize> ReplayedLanes<L> {
+    /// [`REPLAY_STEPS`] steps of the variates of paths `first .. first + L`.
+    fn new(seed: u64, first: u64) -> Self {
+        let gauss = Ziggurat::new();
+        let mut rngs = XoshiroLanes::<L>::new(seed, first);
+        let table = (0..REPLAY_STEPS)
+            .map(|_| {
+                let mut row = [0.0; L];
+                rngs.fill(&gauss, &mut row);
+                row
+            })
+            .collect();
+        ReplayedLanes { table, next: 0 }
+    }
+}
+
+impl<const L: usize> IncrementLanes<L> for ReplayedLanes<L> {
+    #[inline(always)]
+    fn fill(&mut self, _gauss: &Ziggurat, out: &mut [f64; L]) {
+        // A copy from a table the size of the L2 cache's share, read in order.
+        *out = self.table[self.next];
+        self.next = (self.next + 1) % REPLAY_STEPS;
+    }
+}
+
+/// Replayed variates (timing only).
+struct Replayed;
+
+impl SourceKind for Replayed {
+    type Lanes<const L: usize> = ReplayedLanes<L>;
+    fn group<const L: usize>(seed: u64, first: u64) -> ReplayedLanes<L> {
+        ReplayedLanes::new(seed, first)
+    }
+}
+
+/// Splitting path-steps per second of `spec` with its variates replayed from a
+/// table drawn in advance ([`ReplayedLanes`]): the step, the impact tally and the
+/// sampling alone, in the same kernels as [`run`]. Timing only: the run's statistics
+/// are not printed.
+///
+/// # Errors
+/// As [`run`].
+pub fn replayed_splitting_rate(spec: &EnsembleSpec, threads: usize) -> Result<f64, CliError> {
+    let scheme = Splitting::new(&spec.params, spec.dt, spec.chatter)?;
+    let run = run_with::<_, Replayed>(spec, &scheme, threads)?;
+    Ok(run.path_steps as f64 / run.wall_seconds)
+}
+
 /// How `start..end` is cut into lockstep groups: as many groups of LANES as fit,
 /// then of SHORT_LANES, then single paths. Returns `(first path, size)` pairs.
 fn groups(start: u64, end: u64) -> Vec<(u64, u64)> {
@@ -568,6 +632,13 @@ fn run_block<S: Scheme + 'static, R: IncrementLanes<L> + 'static, const L: usize
         if let (Some(cpu), true) = (avx512(), L.is_multiple_of(SHORT_LANES as usize)) {
             // The kernels are written for these concrete types and whole registers;
             // other sources (the three-point law) take the AVX2 build below.
+            let splitting = (scheme as &dyn Any).downcast_ref::<Splitting>();
+            let replayed = (rngs as &mut dyn Any).downcast_mut::<ReplayedLanes<L>>();
+            if let (Some(splitting), Some(replayed)) = (splitting, replayed) {
+                return crate::simd::run_splitting_from(
+                    cpu, splitting, params, gauss, replayed, schedule, hist,
+                );
+            }
             let normals = (rngs as &mut dyn Any).downcast_mut::<XoshiroLanes<L>>();
             if let Some(normals) = normals {
                 let splitting = (scheme as &dyn Any).downcast_ref::<Splitting>();
@@ -686,5 +757,33 @@ impl Progress {
 
     fn finish(&self) {
         self.bar.finish_and_clear();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{ReplayedLanes, REPLAY_STEPS};
+    use vibro_core::sim::{IncrementLanes, XoshiroLanes, Ziggurat};
+
+    #[test]
+    fn replayed_variates_are_the_streams_own_in_a_cycle() {
+        let gauss = Ziggurat::new();
+        let mut fresh = XoshiroLanes::<8>::new(7, 40);
+        let mut replayed = ReplayedLanes::<8>::new(7, 40);
+        let (mut a, mut b) = ([0.0; 8], [0.0; 8]);
+        let mut first = [0.0; 8];
+        for step in 0..REPLAY_STEPS {
+            fresh.fill(&gauss, &mut a);
+            replayed.fill(&gauss, &mut b);
+            assert_eq!(a, b, "step {step}");
+            if step == 0 {
+                first = b;
+            }
+        }
+        // Then it starts over, where fresh draws go on.
+        replayed.fill(&gauss, &mut b);
+        fresh.fill(&gauss, &mut a);
+        assert_eq!(b, first);
+        assert_ne!(a, first);
     }
 }

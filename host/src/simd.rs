@@ -48,8 +48,9 @@ pub fn run_with_normals<S: Scheme, O: Observer, const L: usize>(
     schedule: &Schedule,
     observer: &mut O,
 ) -> Result<[PathSummary; L], Error> {
+    let mut normals = Normals { lanes: rngs, cpu };
     // SAFETY: the token proves that the processor has AVX-512 F and DQ.
-    unsafe { run_normals_avx512(cpu, scheme, params, gauss, rngs, schedule, observer) }
+    unsafe { run_lanes_avx512(cpu, scheme, params, gauss, &mut normals, schedule, observer) }
 }
 
 /// Runs a group of paths as [`run_lanes`] does with the splitting scheme and the
@@ -63,12 +64,43 @@ pub fn run_splitting<O: Observer, const L: usize>(
     schedule: &Schedule,
     observer: &mut O,
 ) -> Result<[PathSummary; L], Error> {
+    let mut normals = Normals { lanes: rngs, cpu };
+    run_splitting_from(cpu, scheme, params, gauss, &mut normals, schedule, observer)
+}
+
+/// Runs a group of paths as [`run_lanes`] does with the splitting scheme's step in
+/// AVX-512 registers and the increments of any `source` (the bench's replayed
+/// variates: the step's cost without the draws).
+pub fn run_splitting_from<R: IncrementLanes<L>, O: Observer, const L: usize>(
+    cpu: Avx512,
+    scheme: &Splitting,
+    params: &Params,
+    gauss: &Ziggurat,
+    source: &mut R,
+    schedule: &Schedule,
+    observer: &mut O,
+) -> Result<[PathSummary; L], Error> {
     let fast = FastSplitting {
         scheme,
         constants: scheme.constants(),
         cpu,
     };
-    run_with_normals(cpu, &fast, params, gauss, rngs, schedule, observer)
+    // SAFETY: the token proves that the processor has AVX-512 F and DQ.
+    unsafe { run_lanes_avx512(cpu, &fast, params, gauss, source, schedule, observer) }
+}
+
+/// [`run_lanes`] compiled for AVX-512, so that the kernels below inline into it.
+#[target_feature(enable = "avx512f,avx512dq,popcnt")]
+fn run_lanes_avx512<S: Scheme, R: IncrementLanes<L>, O: Observer, const L: usize>(
+    _cpu: Avx512,
+    scheme: &S,
+    params: &Params,
+    gauss: &Ziggurat,
+    source: &mut R,
+    schedule: &Schedule,
+    observer: &mut O,
+) -> Result<[PathSummary; L], Error> {
+    run_lanes(scheme, params, gauss, source, schedule, observer)
 }
 
 /// Fills `out` with the next variates of `rngs` `rounds` times and returns their sum
@@ -91,21 +123,6 @@ fn sum_normals_avx512<const L: usize>(
     rounds: u64,
 ) -> [f64; L] {
     crate::ensemble::sum_fills(gauss, &mut Normals { lanes: rngs, cpu }, rounds)
-}
-
-/// [`run_lanes`] compiled for AVX-512, so that the kernels below inline into it.
-#[target_feature(enable = "avx512f,avx512dq,popcnt")]
-fn run_normals_avx512<S: Scheme, O: Observer, const L: usize>(
-    cpu: Avx512,
-    scheme: &S,
-    params: &Params,
-    gauss: &Ziggurat,
-    rngs: &mut XoshiroLanes<L>,
-    schedule: &Schedule,
-    observer: &mut O,
-) -> Result<[PathSummary; L], Error> {
-    let mut normals = Normals { lanes: rngs, cpu };
-    run_lanes(scheme, params, gauss, &mut normals, schedule, observer)
 }
 
 /// The normal variates of an [`XoshiroLanes`], eight lanes per register.

@@ -32,6 +32,22 @@ fn quick_bench_writes_the_report() {
         assert!(se > 0.0 && bias.abs() < 0.02 + 4.0 * se, "{row}");
     }
     assert!(v["gaussian_floor"]["one_core"].as_f64().unwrap() > 1e6);
+    // Single-core rates, including the step measured alone on replayed variates:
+    // positive and finite (timings, so no bound on their values).
+    for k in [
+        "splitting",
+        "splitting_default_sampling",
+        "splitting_replayed_variates",
+        "splitting_replayed_variates_unsampled",
+        "euler",
+        "splitting-3pt",
+    ] {
+        let rate = v["single_core"][k].as_f64().unwrap();
+        assert!(rate.is_finite() && rate > 1e5, "{k}: {rate}");
+    }
+    let md = std::fs::read_to_string(dir.join("bench.md")).unwrap();
+    assert!(md.contains("the step and impact tally alone"), "{md}");
+    assert!(!md.contains("NaN") && !md.contains(" inf"), "{md}");
     // The scaling section: three positive rates and efficiencies that are their ratios
     // (no bound on the values themselves: they are timings).
     let sc = &v["parallel_scaling"];
