@@ -45,6 +45,8 @@ fn line(out: &mut impl Write, name: &str, value: f64) -> core::fmt::Result {
 ///
 /// # Errors
 /// [`ReportError`] should the core fail or the output refuse a line.
+// Never inlined, so that a caller measuring each path's stack measures only its own.
+#[inline(never)]
 pub fn analytic(out: &mut impl Write) -> Result<(), ReportError> {
     let params = params()?;
     let model = Averaged::new(params, LossModel::Paper)?;
@@ -69,6 +71,7 @@ pub fn analytic(out: &mut impl Write) -> Result<(), ReportError> {
 ///
 /// # Errors
 /// As [`analytic`].
+#[inline(never)]
 pub fn monte_carlo(out: &mut impl Write) -> Result<(), ReportError> {
     let params = params()?;
     let scheme = Splitting::new(&params, 0.01, Chatter::default())?;
