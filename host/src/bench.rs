@@ -1071,11 +1071,19 @@ fn plot(path: &std::path::Path, v: &Value) -> Result<(), CliError> {
         .margin(14)
         .x_label_area_size(48)
         .y_label_area_size(70)
-        .build_cartesian_2d((4.0..100.0f64).log_scale(), (1e-4..1.0f64).log_scale())
+        .build_cartesian_2d(
+            // Ticks at the ladder's rungs (1/h for h = 0.2 ... 0.0125), which the
+            // default log ticks crowded into overlapping labels at the right.
+            (4.0..100.0f64)
+                .log_scale()
+                .with_key_points(vec![5.0, 10.0, 20.0, 40.0, 80.0]),
+            (1e-4..1.0f64).log_scale(),
+        )
         .map_err(|e| err(&e))?;
     chart
         .configure_mesh()
         .x_desc("steps per unit model time (1/dt)")
+        .x_label_formatter(&|steps| format!("{steps:.0}"))
         .y_desc("|relative bias| of E[H], floored at 2 standard errors")
         .axis_desc_style(("sans-serif", 14))
         .label_style(("sans-serif", 12))
