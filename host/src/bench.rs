@@ -131,25 +131,24 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
         let run = ensemble::run(sp, 1)?;
         Ok(run.path_steps as f64 / run.wall_seconds)
     };
-    let (mut floor_1, mut single, mut single_default, mut single_euler) =
-        (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-    let (mut single_three_point, mut replayed_default, mut replayed_unsampled) =
-        (0.0f64, 0.0f64, 0.0f64);
+    let floor_draws = 4e7 as u64 / if args.quick { 10 } else { 1 };
+    let measures: [&dyn Fn() -> Result<f64, CliError>; 7] = [
+        &|| Ok(gaussian_floor(1, floor_draws)),
+        &|| rate(&single_spec(SchemeKind::Splitting)?),
+        &|| rate(&default_spec),
+        &|| ensemble::replayed_splitting_rate(&default_spec, 1),
+        &|| ensemble::replayed_splitting_rate(&unsampled_spec, 1),
+        &|| rate(&single_spec(SchemeKind::Euler)?),
+        &|| rate(&single_spec(SchemeKind::SplittingThreePoint)?),
+    ];
+    let mut best = [0.0f64; 7];
     for _ in 0..5 {
-        floor_1 = floor_1.max(gaussian_floor(
-            1,
-            4e7 as u64 / if args.quick { 10 } else { 1 },
-        ));
-        single = single.max(rate(&single_spec(SchemeKind::Splitting)?)?);
-        single_default = single_default.max(rate(&default_spec)?);
-        replayed_default =
-            replayed_default.max(ensemble::replayed_splitting_rate(&default_spec, 1)?);
-        replayed_unsampled =
-            replayed_unsampled.max(ensemble::replayed_splitting_rate(&unsampled_spec, 1)?);
-        single_euler = single_euler.max(rate(&single_spec(SchemeKind::Euler)?)?);
-        single_three_point =
-            single_three_point.max(rate(&single_spec(SchemeKind::SplittingThreePoint)?)?);
+        for (best, measure) in best.iter_mut().zip(measures) {
+            *best = best.max(measure()?);
+        }
     }
+    let [floor_1, single, single_default, replayed_default, replayed_unsampled, single_euler, single_three_point] =
+        best;
     let scaling = parallel_scaling(&simulate_defaults(args.quick)?, threads)?;
 
     // 3. References: exact at r = 1; Richardson (order 2) from splitting's two finest steps.
