@@ -401,7 +401,7 @@ const REPLAY_STEPS: usize = 1024;
 /// in a cycle: the increments of a timing-only run that measures what a path-step
 /// costs beyond drawing its variate (`vibro bench`). Its statistics are not those of
 /// the model and are never printed.
-pub struct ReplayedLanes<const L: usize> {
+pub(crate) struct ReplayedLanes<const L: usize> {
     table: Vec<[f64; L]>,
     next: usize,
 }
@@ -425,7 +425,7 @@ impl<const L: usize> ReplayedLanes<L> {
 impl<const L: usize> IncrementLanes<L> for ReplayedLanes<L> {
     #[inline(always)]
     fn fill(&mut self, _gauss: &Ziggurat, out: &mut [f64; L]) {
-        // A copy from a table the size of the L2 cache's share, read in order.
+        // A copy from the table (256 KiB at 32 lanes: in the L2 cache), read in order.
         *out = self.table[self.next];
         self.next = (self.next + 1) % REPLAY_STEPS;
     }
