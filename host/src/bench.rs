@@ -857,11 +857,10 @@ fn markdown(v: &Value) -> String {
         v["setting"].as_str().unwrap_or("")
     );
     let floor1 = v["gaussian_floor"]["one_core"].as_f64().unwrap_or(f64::NAN);
-    let split1 = v["single_core"]["splitting"].as_f64().unwrap_or(f64::NAN);
-    let euler1 = v["single_core"]["euler"].as_f64().unwrap_or(f64::NAN);
-    let three1 = v["single_core"]["splitting-3pt"]
-        .as_f64()
-        .unwrap_or(f64::NAN);
+    let single = |k: &str| v["single_core"][k].as_f64().unwrap_or(f64::NAN);
+    let split1 = single("splitting");
+    let euler1 = single("euler");
+    let three1 = single("splitting-3pt");
     let _ = writeln!(
         s,
         "## Throughput\n\n| | one core | all cores |\n|---|---|---|"
@@ -875,9 +874,7 @@ fn markdown(v: &Value) -> String {
             .unwrap_or(f64::NAN)
     );
     let _ = writeln!(s, "| splitting path-steps (all histograms on, a sample every 4th step as on the ladder) | {:.3e}/s ({:.0} % of the floor) | see ladder |", split1, 100.0 * split1 / floor1);
-    let split_default = v["single_core"]["splitting_default_sampling"]
-        .as_f64()
-        .unwrap_or(f64::NAN);
+    let split_default = single("splitting_default_sampling");
     let _ = writeln!(
         s,
         "| splitting path-steps (all histograms on, a sample every {} steps as `vibro simulate` samples by default) | {:.3e}/s ({:.0} % of the floor) | |",
@@ -885,17 +882,13 @@ fn markdown(v: &Value) -> String {
         split_default,
         100.0 * split_default / floor1
     );
-    let replayed = v["single_core"]["splitting_replayed_variates"]
-        .as_f64()
-        .unwrap_or(f64::NAN);
+    let replayed = single("splitting_replayed_variates");
     let _ = writeln!(
         s,
         "| splitting path-steps with the variates replayed from a table drawn in advance (the step, impact tally and sampling alone, sampled as the row above) | {:.3e}/s | |",
         replayed
     );
-    let unsampled = v["single_core"]["splitting_replayed_variates_unsampled"]
-        .as_f64()
-        .unwrap_or(f64::NAN);
+    let unsampled = single("splitting_replayed_variates_unsampled");
     let _ = writeln!(
         s,
         "| the same without sampling (the step and impact tally alone) | {:.3e}/s | |",
@@ -911,6 +904,7 @@ fn markdown(v: &Value) -> String {
     // Where a path-step's time goes: 70 % of the floor leaves 1/0.7 - 1 = 0.43 of a
     // variate's time for everything but the variate.
     let ns = |rate: f64| 1e9 / rate;
+    let budget = 1.0 / 0.7 - 1.0;
     let _ = writeln!(
         s,
         "Single-core figures are the best of five alternated runs. Per path-step, sampled as `vibro simulate` samples: its variate takes {:.2} ns; the step and impact tally {:.2} ns ({:.2} of a variate) and the sampling {:.2} ns more ({:.2}), measured alone; all in one loop {:.2} ns. Splitting at 70 % of the floor would leave {:.2} ns ({:.2} of a variate) for everything but the variate.\n",
@@ -920,8 +914,8 @@ fn markdown(v: &Value) -> String {
         ns(replayed) - ns(unsampled),
         (ns(replayed) - ns(unsampled)) / ns(floor1),
         ns(split_default),
-        ns(floor1) * (1.0 / 0.7 - 1.0),
-        1.0 / 0.7 - 1.0
+        ns(floor1) * budget,
+        budget
     );
     let sc = &v["parallel_scaling"];
     let num = |k: &str| sc[k].as_f64().unwrap_or(f64::NAN);

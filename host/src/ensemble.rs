@@ -641,7 +641,6 @@ fn run_block<S: Scheme + 'static, R: IncrementLanes<L> + 'static, const L: usize
             }
             let normals = (rngs as &mut dyn Any).downcast_mut::<XoshiroLanes<L>>();
             if let Some(normals) = normals {
-                let splitting = (scheme as &dyn Any).downcast_ref::<Splitting>();
                 return match splitting {
                     Some(splitting) => crate::simd::run_splitting(
                         cpu, splitting, params, gauss, normals, schedule, hist,
