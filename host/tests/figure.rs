@@ -1,13 +1,31 @@
-//! `vibro figure` renders a panel that a real SVG renderer turns into a non-blank image.
+//! `vibro figure` renders a panel that a real SVG renderer (resvg, with the bundled
+//! DejaVu Sans for the labels) turns into a non-blank image.
 
 mod common;
 
-use std::process::Command;
+use resvg::{tiny_skia, usvg};
+
+/// Rasterises an SVG as a browser would, with the font the figures embed in their metrics.
+fn render(svg: &str) -> tiny_skia::Pixmap {
+    let mut fonts = usvg::fontdb::Database::new();
+    fonts.load_font_data(include_bytes!("../assets/DejaVuSans.ttf").to_vec());
+    fonts.set_sans_serif_family("DejaVu Sans");
+    let options = usvg::Options {
+        fontdb: std::sync::Arc::new(fonts),
+        ..usvg::Options::default()
+    };
+    let tree = usvg::Tree::from_str(svg, &options).expect("the figure is valid SVG");
+    let size = tree.size().to_int_size();
+    let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height()).expect("non-empty");
+    pixmap.fill(tiny_skia::Color::WHITE);
+    resvg::render(&tree, tiny_skia::Transform::default(), &mut pixmap.as_mut());
+    pixmap
+}
 
 #[test]
 fn a_rendered_panel_is_not_blank() {
     let dir = common::run_into_temp_dir("figure", &["figure", "fig3b", "--quick"]);
-    let svg = dir.join("fig3b.svg");
+    let svg = std::fs::read_to_string(dir.join("fig3b.svg")).unwrap();
     let data: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("fig3b.json")).unwrap()).unwrap();
     let curves = data["curves"].as_array().unwrap();
@@ -20,31 +38,18 @@ fn a_rendered_panel_is_not_blank() {
             c["l1"]
         );
     }
-    // Render with librsvg (installed by .ci/run) and count the pixels that are not white.
-    let png = dir.join("fig3b.png");
-    let status = Command::new("rsvg-convert")
-        .arg(&svg)
-        .arg("-o")
-        .arg(&png)
-        .status();
-    let status =
-        status.expect("rsvg-convert is installed (Debian librsvg2-bin; .ci/run installs it)");
-    assert!(status.success());
-    let decoder = png::Decoder::new(std::fs::File::open(&png).unwrap());
-    let mut reader = decoder.read_info().unwrap();
-    let mut buf = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    let channels = info.color_type.samples();
-    let pixels = buf[..info.buffer_size()].chunks(channels);
+    let pixmap = render(&svg);
+    let pixels: Vec<&[u8]> = pixmap.data().chunks(4).collect();
     let total = pixels.len();
     let inked = pixels
+        .iter()
         .filter(|p| p.iter().take(3).any(|&c| c < 200))
         .count();
-    let coloured = buf[..info.buffer_size()]
-        .chunks(channels)
-        .filter(|p| p.len() >= 3 && (i32::from(p[0]) - i32::from(p[2])).abs() > 60)
+    let coloured = pixels
+        .iter()
+        .filter(|p| (i32::from(p[0]) - i32::from(p[2])).abs() > 60)
         .count();
-    assert!(info.width >= 600 && info.height >= 400);
+    assert!(pixmap.width() >= 600 && pixmap.height() >= 400);
     assert!(
         inked * 100 > total,
         "at least 1 % of the image is drawn ({inked} of {total})"
