@@ -1,10 +1,13 @@
-//! `vibro pdf` and `vibro stats`: the averaged theory at the points asked for.
+//! `vibro pdf` and `vibro stats`: an averaged theory or the exact law at the points
+//! asked for.
 
 use crate::cli::{
     parse_pairs, parse_points, PdfArgs, PdfKind, StatsArgs, StatsFormat, TableFormat,
 };
 use crate::error::CliError;
-use crate::output::{format_number, params_json};
+use crate::exact::{Exact, Moments};
+use crate::law::{exact_params_json, Law};
+use crate::output::format_number;
 use serde_json::{json, Value};
 use vibro_core::{Averaged, Params};
 
@@ -14,10 +17,14 @@ pub const DEFAULT_GRID: usize = 101;
 /// law of `c = 0` the density there is `exp(-10) ~ 5e-5` of its peak).
 const TAIL_FACTOR: f64 = 10.0;
 
-/// Builds the averaged model from the model flags.
+/// Builds the averaged model from the model flags (for the commands that do not take
+/// `--theory exact` yet).
 pub fn averaged(model: &crate::cli::ModelArgs) -> Result<Averaged, CliError> {
     let params = model.params()?;
-    Ok(Averaged::new(params, model.theory.into())?)
+    let loss = model.theory.loss_model().ok_or_else(|| {
+        CliError::usage("--theory exact is available in vibro pdf and vibro stats only, not yet in this command")
+    })?;
+    Ok(Averaged::new(params, loss)?)
 }
 
 /// The points of a one-variable density, from `--at` or the grid flags.
@@ -36,7 +43,7 @@ fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
         .collect()
 }
 
-fn points(args: &PdfArgs, model: &Averaged) -> Result<Points, CliError> {
+fn points(args: &PdfArgs, model: &Law) -> Result<Points, CliError> {
     if let Some(text) = &args.at {
         if args.kind == PdfKind::Joint {
             return Ok(Points::Plane(parse_pairs(text)?));
@@ -93,7 +100,7 @@ fn points(args: &PdfArgs, model: &Averaged) -> Result<Points, CliError> {
     })
 }
 
-fn default_max(kind: PdfKind, model: &Averaged) -> Result<f64, CliError> {
+fn default_max(kind: PdfKind, model: &Law) -> Result<f64, CliError> {
     let h_max = TAIL_FACTOR * model.mean_energy()?;
     let params: &Params = model.params();
     Ok(match kind {
@@ -106,7 +113,7 @@ fn default_max(kind: PdfKind, model: &Averaged) -> Result<f64, CliError> {
 
 /// Runs `vibro pdf` and returns what goes to stdout.
 pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
-    let model = averaged(&args.model)?;
+    let model = Law::new(&args.model, args.tol)?;
     let kind_name = format!("{:?}", args.kind).to_lowercase();
     match points(args, &model)? {
         Points::Line(xs) => {
@@ -117,7 +124,7 @@ pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
                     PdfKind::Displacement => model.pdf_displacement(x),
                     _ => model.pdf_velocity(x),
                 })
-                .collect::<Result<Vec<f64>, _>>()?;
+                .collect::<Result<Vec<f64>, CliError>>()?;
             check_finite(&pdf)?;
             Ok(match args.format {
                 TableFormat::Csv => {
@@ -128,7 +135,7 @@ pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
                     out
                 }
                 TableFormat::Json => json_line(json!({
-                    "params": params_json(&model, args.model.theory),
+                    "params": model.params_json(args.model.theory),
                     "kind": kind_name,
                     "x": xs,
                     "pdf": pdf,
@@ -139,7 +146,7 @@ pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
             let pdf = pairs
                 .iter()
                 .map(|&(x1, x2)| model.pdf_joint(x1, x2))
-                .collect::<Result<Vec<f64>, _>>()?;
+                .collect::<Result<Vec<f64>, CliError>>()?;
             check_finite(&pdf)?;
             Ok(match args.format {
                 TableFormat::Csv => {
@@ -157,7 +164,7 @@ pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
                 TableFormat::Json => {
                     let (x1, x2): (Vec<f64>, Vec<f64>) = pairs.into_iter().unzip();
                     json_line(json!({
-                        "params": params_json(&model, args.model.theory),
+                        "params": model.params_json(args.model.theory),
                         "kind": kind_name,
                         "x1": x1,
                         "x2": x2,
@@ -171,7 +178,10 @@ pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
 
 /// Runs `vibro stats` and returns what goes to stdout.
 pub fn stats(args: &StatsArgs) -> Result<String, CliError> {
-    let model = averaged(&args.model)?;
+    let model = match Law::new(&args.model, args.tol)? {
+        Law::Averaged(model) => *model,
+        Law::Exact(exact) => return exact_stats(args, &exact),
+    };
     let m = model.moments()?;
     let p = model.params();
     check_finite(&[
@@ -182,7 +192,7 @@ pub fn stats(args: &StatsArgs) -> Result<String, CliError> {
     ])?;
     Ok(match args.format {
         StatsFormat::Json => json_line(json!({
-            "params": params_json(&model, args.model.theory),
+            "params": crate::output::params_json(&model, args.model.theory),
             "mean_energy": m.mean_energy,
             "mean_displacement": m.mean_displacement,
             "velocity_variance": m.velocity_variance,
@@ -215,6 +225,73 @@ pub fn stats(args: &StatsArgs) -> Result<String, CliError> {
             }
             out
         }
+    })
+}
+
+/// `vibro stats --theory exact`: the five outputs, their error estimates and what the
+/// solver did.
+fn exact_stats(args: &StatsArgs, exact: &Exact) -> Result<String, CliError> {
+    let m = exact.moments();
+    check_finite(&m.values())?;
+    let estimate = exact.error_estimate();
+    let p = exact.params();
+    Ok(match args.format {
+        StatsFormat::Json => {
+            let mut value = json!({
+                "params": exact_params_json(exact, args.model.theory),
+                "b_eff": p.b_eff(),
+                "c_eff": p.c_eff(),
+                "f_eff": p.f_eff(),
+                "solver": solver_json(exact, args.tol),
+            });
+            let mut errors = json!({});
+            for (k, name) in Moments::NAMES.iter().enumerate() {
+                value[*name] = json!(m.values()[k]);
+                errors[*name] = json!(estimate[k]);
+            }
+            value["error_estimate"] = errors;
+            json_line(value)
+        }
+        StatsFormat::Text => {
+            let labels = [
+                "mean energy E[H]",
+                "mean displacement E[x1]",
+                "velocity variance E[x2^2]",
+                "impact rate (1/time)",
+                "mean impact speed",
+            ];
+            let mut out = format!(
+                "exact stationary law (Fokker-Planck, {} levels, finest {} cells, {:.2} s)\n",
+                exact.levels().len(),
+                exact.levels().last().map_or(0, |l| l.cells),
+                exact.levels().iter().map(|l| l.seconds).sum::<f64>()
+            );
+            for (k, label) in labels.iter().enumerate() {
+                out.push_str(&format!(
+                    "{label:<27} {}  (est. rel. error {:.1e})\n",
+                    format_number(m.values()[k]),
+                    estimate[k]
+                ));
+            }
+            out
+        }
+    })
+}
+
+/// The `solver` object of `vibro stats --theory exact`: every level's size and cost.
+fn solver_json(exact: &Exact, tol: Option<f64>) -> Value {
+    let levels: Vec<Value> = exact
+        .levels()
+        .iter()
+        .map(|l| json!({ "n_x": l.n, "n_v": 2 * l.n, "cells": l.cells, "seconds": l.seconds }))
+        .collect();
+    json!({
+        "method": "finite volumes on q = p exp(H), graded tensor grid, sparse LU (faer); outputs extrapolated over the levels",
+        "tol": tol.unwrap_or(crate::exact::DEFAULT_TOL),
+        "levels": levels,
+        "cells": exact.levels().last().map_or(0, |l| l.cells),
+        "seconds": exact.levels().iter().map(|l| l.seconds).sum::<f64>(),
+        "peak_memory_bytes": crate::output::peak_memory_bytes(),
     })
 }
 

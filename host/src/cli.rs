@@ -122,6 +122,9 @@ pub enum Theory {
     Calibrated,
     /// The best of these on the validity map (docs/fidelity.md): today `calibrated`.
     Corrected,
+    /// No averaging: the stationary Fokker-Planck equation of the impacting system
+    /// itself, solved on refined grids to --tol (docs/theory.md). pdf and stats only.
+    Exact,
 }
 
 impl Theory {
@@ -136,13 +139,13 @@ impl Theory {
             Theory::LinearExact => "linear-exact",
             Theory::Calibrated => "calibrated",
             Theory::Corrected => "corrected",
+            Theory::Exact => "exact",
         }
     }
-}
 
-impl From<Theory> for LossModel {
-    fn from(theory: Theory) -> Self {
-        match theory {
+    /// The loss model of an averaged theory; `None` for `exact`.
+    pub fn loss_model(self) -> Option<LossModel> {
+        Some(match self {
             Theory::Paper => LossModel::Paper,
             Theory::Ivanov => LossModel::Ivanov,
             Theory::Energy => LossModel::EnergyJump,
@@ -151,7 +154,8 @@ impl From<Theory> for LossModel {
             Theory::LinearExact => LossModel::LinearExact,
             Theory::Calibrated => LossModel::Calibrated,
             Theory::Corrected => LossModel::CORRECTED,
-        }
+            Theory::Exact => return None,
+        })
     }
 }
 
@@ -204,6 +208,9 @@ pub struct PdfArgs {
     /// Default: a range holding all but a negligible part of the mass.
     #[arg(long, allow_hyphen_values = true)]
     pub max: Option<f64>,
+    /// Target relative error of the exact solver (--theory exact only; default 1e-4).
+    #[arg(long)]
+    pub tol: Option<f64>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = TableFormat::Csv)]
     pub format: TableFormat,
@@ -214,6 +221,11 @@ pub struct PdfArgs {
 pub struct StatsArgs {
     #[command(flatten)]
     pub model: ModelArgs,
+    /// Target relative error of the five outputs of the exact solver (--theory exact
+    /// only; default 1e-4). It refines its grids until its estimate meets this, or
+    /// exits with status 2 naming the output that could not.
+    #[arg(long)]
+    pub tol: Option<f64>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = StatsFormat::Text)]
     pub format: StatsFormat,

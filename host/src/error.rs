@@ -65,3 +65,13 @@ impl From<vibro_core::Error> for CliError {
         Self::from_core(err)
     }
 }
+
+impl From<crate::exact::ExactError> for CliError {
+    fn from(err: crate::exact::ExactError) -> Self {
+        use crate::exact::ExactError as E;
+        match err {
+            E::Unsupported(_) | E::NotConverged { .. } => Self::usage(err.to_string()),
+            E::Solver(_) => Self::internal(format!("the exact solver failed: {err}")),
+        }
+    }
+}

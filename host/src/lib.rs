@@ -7,7 +7,9 @@ pub mod cli;
 pub mod compare;
 pub mod ensemble;
 pub mod error;
+pub mod exact;
 pub mod figure;
+pub mod law;
 pub mod output;
 #[cfg(target_arch = "x86_64")]
 pub mod simd;

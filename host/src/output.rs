@@ -26,6 +26,14 @@ pub fn params_json(model: &Averaged, theory: Theory) -> Value {
     v
 }
 
+/// The peak resident memory of this process so far (Linux `VmHWM`), if known.
+pub fn peak_memory_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
 /// The model parameters without a loss model (the Monte Carlo has none).
 pub fn params_json_of(p: &vibro_core::Params) -> Value {
     json!({

@@ -1,0 +1,187 @@
+//! The exact stationary law of the impacting system: its Fokker-Planck equation on
+//! `x >= 0` with the rebound as boundary condition, solved by finite volumes
+//! (docs/theory.md, "The exact stationary law"). No averaging: the judge of the
+//! averaged theories and of the Monte Carlo below their noise floor.
+//!
+//! ```no_run
+//! use vibro::exact::{Exact, Target};
+//! use vibro_core::Params;
+//! let params = Params::new(1.0, 1.0, 1.0, 1.0, 0.9, 0.01)?;
+//! let exact = Exact::solve(&params, &Target::default()).expect("converges");
+//! let m = exact.moments();
+//! println!("E[H] = {} +- {:?}", m.mean_energy, exact.error_estimate()[0]);
+//! println!("p_X2(0.1) = {}, p_X2(-0.1) = {}", exact.pdf_velocity(0.1), exact.pdf_velocity(-0.1));
+//! # Ok::<(), vibro_core::Error>(())
+//! ```
+
+mod assemble;
+mod density;
+mod grid;
+mod moments;
+mod refine;
+mod scaling;
+mod solve;
+mod weights;
+
+pub use moments::Moments;
+pub use refine::{Level, Target};
+
+use refine::Refined;
+use scaling::Scaling;
+use vibro_core::Params;
+
+/// The smallest restitution the solver accepts: below it the slow impacts of the
+/// corner dominate (`theta = 0.105` at `r = 0.2`) and toward `r_c = 0.163` the mass
+/// comes to rest at the stop, where the density problem no longer holds.
+pub const MIN_RESTITUTION: f64 = 0.2;
+
+/// The default tolerance: the relative error of the five outputs.
+pub const DEFAULT_TOL: f64 = 1e-4;
+
+/// The default cell budget of one level: about 1.5 GiB for the sparse LU.
+pub const DEFAULT_MAX_CELLS: usize = 420_000;
+
+impl Default for Target {
+    fn default() -> Self {
+        Target {
+            tol: DEFAULT_TOL,
+            required: [true; 5],
+            max_cells: DEFAULT_MAX_CELLS,
+        }
+    }
+}
+
+/// Why the exact solver gave no number.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ExactError {
+    /// The model lies outside what the solver handles (the message says why).
+    Unsupported(String),
+    /// The refinement ran out of its cell budget before an output met the tolerance.
+    NotConverged {
+        /// The output that missed it (a key of [`Moments::NAMES`]).
+        quantity: &'static str,
+        /// Its estimated relative error on the finest grid (`None`: no estimate, the
+        /// differences between grids did not shrink).
+        estimate: Option<f64>,
+        /// The tolerance asked for.
+        tol: f64,
+        /// Cells of the finest grid solved.
+        cells: usize,
+    },
+    /// The linear algebra failed.
+    Solver(String),
+}
+
+impl std::fmt::Display for ExactError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ExactError::Unsupported(m) | ExactError::Solver(m) => f.write_str(m),
+            ExactError::NotConverged {
+                quantity,
+                estimate,
+                tol,
+                cells,
+            } => {
+                let got = estimate.map_or(
+                    "no estimate (the grids disagree without converging)".into(),
+                    |e| format!("estimated relative error {e:.1e}"),
+                );
+                write!(
+                    f,
+                    "the exact solver did not reach --tol {tol:e} for {quantity}: {got} on the finest grid the cell budget allows ({cells} cells)"
+                )
+            }
+        }
+    }
+}
+
+impl std::error::Error for ExactError {}
+
+/// The exact stationary law of one model, refined to a tolerance.
+#[derive(Debug, Clone)]
+pub struct Exact {
+    params: Params,
+    scaling: Scaling,
+    refined: Refined,
+}
+
+impl Exact {
+    /// Solves the stationary Fokker-Planck equation of `params` on finer and finer
+    /// grids until the outputs `target` requires meet its tolerance.
+    ///
+    /// # Errors
+    /// [`ExactError::Unsupported`] for `r < 0.2`, or for `b = 0` with `r = 1` (no
+    /// stationary law); [`ExactError::NotConverged`] when the cell budget ends first;
+    /// [`ExactError::Solver`] when the linear algebra fails.
+    pub fn solve(params: &Params, target: &Target) -> Result<Self, ExactError> {
+        if params.r() < MIN_RESTITUTION {
+            return Err(ExactError::Unsupported(format!(
+                "--r {} is below {MIN_RESTITUTION}, where the exact solver stops: slow impacts dominate and below r_c = 0.163 the mass rests at the stop",
+                params.r()
+            )));
+        }
+        if params.b_eff() == 0.0 && params.r() == 1.0 {
+            return Err(ExactError::Unsupported(
+                "no stationary law with --b 0 and --r 1: nothing removes energy".into(),
+            ));
+        }
+        if !(target.tol > 0.0 && target.tol < 1.0) {
+            return Err(ExactError::Unsupported("--tol must lie in (0, 1)".into()));
+        }
+        let scaling = Scaling::new(params);
+        let refined = refine::refine(&scaling, target)?;
+        Ok(Exact {
+            params: *params,
+            scaling,
+            refined,
+        })
+    }
+
+    /// The model.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// The five outputs, extrapolated from the levels (docs/theory.md, "Error
+    /// estimate"), in the model's units. An output that was not required and has no
+    /// extrapolation is the finest grid's value, with an infinite error estimate.
+    pub fn moments(&self) -> Moments {
+        self.refined.moments
+    }
+
+    /// The estimated relative error of each output, in the order of [`Moments::NAMES`]
+    /// (infinite where there is no estimate).
+    pub fn error_estimate(&self) -> [f64; 5] {
+        self.refined.estimate
+    }
+
+    /// Every grid solved, coarsest first.
+    pub fn levels(&self) -> &[Level] {
+        &self.refined.levels
+    }
+
+    /// The joint density `pbar(x1, x2)` at `x1 >= 0`.
+    pub fn pdf_joint(&self, x1: f64, x2: f64) -> f64 {
+        let s = &self.scaling;
+        let speed = s.rate * s.length;
+        self.refined.finest.joint(s, x1 / s.length, x2 / speed) / (s.length * speed)
+    }
+
+    /// The displacement marginal `p_X1(x1)` at `x1 >= 0`.
+    pub fn pdf_displacement(&self, x1: f64) -> f64 {
+        let s = &self.scaling;
+        self.refined.finest.displacement(s, x1 / s.length) / s.length
+    }
+
+    /// The velocity marginal `p_X2(x2)` (not symmetric for `r < 1`).
+    pub fn pdf_velocity(&self, x2: f64) -> f64 {
+        let speed = self.scaling.rate * self.scaling.length;
+        self.refined.finest.velocity(x2 / speed) / speed
+    }
+
+    /// The energy density `p(H)` at `h >= 0`.
+    pub fn pdf_energy(&self, h: f64) -> f64 {
+        let s = &self.scaling;
+        self.refined.finest.energy(s, h / s.energy) / s.energy
+    }
+}

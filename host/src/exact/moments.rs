@@ -1,0 +1,97 @@
+//! The five numbers of `vibro stats` from one grid's density, in reduced units
+//! (converted by the facade): each a sum over cells of the cell average times the
+//! exact cell average of the observable, so the only error is the density's.
+
+use super::assemble::{at_wall, Mesh};
+use super::scaling::Scaling;
+use super::solve::Solution;
+
+/// Moments of the stationary law, and the impact statistics of the flux into the stop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Moments {
+    /// `E[H]`, `H = v^2 / 2 + a x^2 / 2 + c_e x^4 / 4`.
+    pub mean_energy: f64,
+    /// `E[x]`.
+    pub mean_displacement: f64,
+    /// `E[v^2]` (the mean velocity is zero in the stationary state).
+    pub velocity_variance: f64,
+    /// Impacts per unit time: the probability flux into the stop.
+    pub impact_rate: f64,
+    /// Mean incoming speed per impact.
+    pub mean_impact_speed: f64,
+}
+
+impl Moments {
+    /// The five values in the order of [`Moments::NAMES`].
+    pub fn values(&self) -> [f64; 5] {
+        [
+            self.mean_energy,
+            self.mean_displacement,
+            self.velocity_variance,
+            self.impact_rate,
+            self.mean_impact_speed,
+        ]
+    }
+
+    /// The output keys of the five values.
+    pub const NAMES: [&'static str; 5] = [
+        "mean_energy",
+        "mean_displacement",
+        "velocity_variance",
+        "impact_rate",
+        "mean_impact_speed",
+    ];
+
+    /// Builds the moments from values in the order of [`Moments::NAMES`].
+    pub fn from_values(v: [f64; 5]) -> Self {
+        Moments {
+            mean_energy: v[0],
+            mean_displacement: v[1],
+            velocity_variance: v[2],
+            impact_rate: v[3],
+            mean_impact_speed: v[4],
+        }
+    }
+}
+
+/// The moments of `solution` in reduced units.
+pub(crate) fn reduced(solution: &Solution) -> Moments {
+    let Mesh { grid, gx, gv } = &solution.mesh;
+    let (mut energy, mut displacement, mut speed_sq) = (0.0, 0.0, 0.0);
+    for i in 0..grid.x.len() {
+        for j in 0..grid.v.len() {
+            let q = solution.q[grid.cell(i, j)];
+            energy += q * (gx.potential[i] * gv.mass[j] + 0.5 * gx.mass[i] * gv.first[j]);
+            displacement += q * gx.first[i] * gv.mass[j];
+            speed_sq += q * gx.mass[i] * gv.first[j];
+        }
+    }
+    let (mut rate, mut speed_flux) = (0.0, 0.0);
+    for j in (0..grid.v.len()).filter(|&j| grid.v.centres[j] < 0.0) {
+        let q_wall: f64 = at_wall(&grid.x)
+            .iter()
+            .map(|&(i, w)| w * solution.q[grid.cell(i, j)])
+            .sum();
+        rate += -gv.flux[j] * gx.at_face[0] * q_wall;
+        speed_flux += gv.first[j] * gx.at_face[0] * q_wall;
+    }
+    Moments {
+        mean_energy: energy,
+        mean_displacement: displacement,
+        velocity_variance: speed_sq,
+        impact_rate: rate,
+        mean_impact_speed: speed_flux / rate,
+    }
+}
+
+/// The moments in the model's own units.
+pub(crate) fn to_model_units(m: &Moments, scaling: &Scaling) -> Moments {
+    let speed = scaling.rate * scaling.length;
+    Moments {
+        mean_energy: m.mean_energy * scaling.energy,
+        mean_displacement: m.mean_displacement * scaling.length,
+        velocity_variance: m.velocity_variance * speed * speed,
+        impact_rate: m.impact_rate * scaling.rate,
+        mean_impact_speed: m.mean_impact_speed * speed,
+    }
+}

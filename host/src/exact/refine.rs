@@ -1,0 +1,160 @@
+//! Grid refinement to a tolerance, with an error estimate from the sequence of grids
+//! (docs/theory.md, "Error estimate").
+//!
+//! Level `k` has `n_k = 40 * sqrt(2)^k` displacement cells and `2 n_k` velocity cells.
+//! For each output the differences `d_k = Q_k - Q_{k-1}` of successive levels shrink by
+//! a factor `rho` per level; the error left in `Q_k` is then about
+//! `|d_k| rho / (1 - rho)` (the tail of a geometric series). `rho` is measured from the
+//! last three levels and never taken below `1/2` (second order: what the scheme can
+//! promise), so an estimate needs three levels, and an output whose differences do not
+//! shrink (`rho >= 0.95`) has no estimate and does not converge.
+
+use super::grid::{Axis, Grid};
+use super::moments::{self, Moments};
+use super::scaling::{Scaling, ENERGY_SPAN};
+use super::solve::{solve, Solution};
+use super::ExactError;
+use std::time::Instant;
+
+/// Displacement cells of the first level.
+const FIRST_CELLS: f64 = 40.0;
+/// Grading exponents of the axes: faces at `L (i / n)^g`. The corner `(0, 0)` needs
+/// more cells in `X` (its boundary layer is thin: `X ~ |V|^3`) than in `V`.
+const GRADING_X: f64 = 3.0;
+const GRADING_V: f64 = 2.0;
+/// The error no grid removes, the domain's truncation at reduced energy
+/// [`ENERGY_SPAN`]: the share of `E[H]` beyond it under the Gibbs weight,
+/// `(1 + 22) exp(-22) = 6.4e-9` (relative). Every estimate is at least this.
+const TRUNCATION: f64 = (1.0 + ENERGY_SPAN) * 2.789_468_092_868_925e-10;
+/// The slowest convergence per level that still yields an estimate.
+const SLOWEST_RATIO: f64 = 0.95;
+
+/// What the refinement aims for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Target {
+    /// Relative tolerance of every required output.
+    pub tol: f64,
+    /// Which of the five outputs (in the order of [`Moments::NAMES`]) must meet it.
+    pub required: [bool; 5],
+    /// The most cells one level may have (the LU's memory grows with it).
+    pub max_cells: usize,
+}
+
+/// One solved level: its size, its cost and its outputs (model units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Level {
+    /// Displacement cells (the velocity axis has twice as many).
+    pub n: usize,
+    /// Unknowns.
+    pub cells: usize,
+    /// Wall time of assembly, factorisation and solve.
+    pub seconds: f64,
+    /// The five outputs on this grid.
+    pub moments: Moments,
+}
+
+/// The result of a refinement: every level, the finest solution, the five outputs
+/// extrapolated from the levels, and the estimated relative error of each.
+#[derive(Debug, Clone)]
+pub(crate) struct Refined {
+    pub levels: Vec<Level>,
+    pub finest: Solution,
+    pub moments: Moments,
+    pub estimate: [f64; 5],
+}
+
+fn grid(n: usize, scaling: &Scaling) -> Grid {
+    let (x_max, v_max) = scaling.domain();
+    Grid {
+        x: Axis::graded(n, x_max, GRADING_X),
+        v: Axis::graded_symmetric(n, v_max, GRADING_V),
+    }
+}
+
+fn cells_at(level: i32) -> usize {
+    (FIRST_CELLS * 2f64.powf(0.5 * f64::from(level))).round() as usize
+}
+
+/// Output `q` of the last level extrapolated along the geometric series of its
+/// differences, with the estimated relative error of that value; `None` without three
+/// levels whose differences shrink steadily.
+fn extrapolate(levels: &[Level], q: usize) -> Option<(f64, f64)> {
+    let value = |l: &Level| l.moments.values()[q];
+    let [a, b, c] = match levels {
+        [.., a, b, c] => [value(a), value(b), value(c)],
+        _ => return None,
+    };
+    let (d_old, d_new) = (b - a, c - b);
+    if d_new.abs() <= TRUNCATION * c.abs() {
+        // Converged to the domain's truncation: the differences are rounding.
+        return Some((c, TRUNCATION));
+    }
+    let rho = d_new / d_old;
+    if !(rho > 0.0 && rho < SLOWEST_RATIO) {
+        return None;
+    }
+    let tail = d_new * rho / (1.0 - rho);
+    let extrapolated = c + tail;
+    // The change from the previous level's extrapolation, where there is one; else
+    // the whole correction (the series has not yet shown that it is geometric).
+    let error = match extrapolate(&levels[..levels.len() - 1], q) {
+        Some((previous, _)) => (extrapolated - previous).abs(),
+        None => tail.abs(),
+    };
+    Some((extrapolated, (error / extrapolated.abs()).max(TRUNCATION)))
+}
+
+/// Solves on finer and finer grids until every required output meets the tolerance.
+///
+/// # Errors
+/// [`ExactError::NotConverged`] naming the first output that missed it when the next
+/// level would exceed the cell budget; [`ExactError::Solver`] from a solve.
+pub(crate) fn refine(scaling: &Scaling, target: &Target) -> Result<Refined, ExactError> {
+    let mut levels: Vec<Level> = Vec::new();
+    for n in (0..).map(cells_at) {
+        if 2 * n * n > target.max_cells {
+            return Err(not_converged(&levels, target));
+        }
+        let start = Instant::now();
+        let solution = solve(grid(n, scaling), scaling)?;
+        let reduced = moments::reduced(&solution);
+        levels.push(Level {
+            n,
+            cells: 2 * n * n,
+            seconds: start.elapsed().as_secs_f64(),
+            moments: moments::to_model_units(&reduced, scaling),
+        });
+        let results: [Option<(f64, f64)>; 5] = core::array::from_fn(|q| extrapolate(&levels, q));
+        let met = |q: usize| results[q].is_some_and(|(_, e)| e <= target.tol);
+        if (0..5).all(|q| !target.required[q] || met(q)) {
+            let fallback = solution_values(&levels);
+            return Ok(Refined {
+                levels,
+                finest: solution,
+                moments: Moments::from_values(core::array::from_fn(|q| {
+                    results[q].map_or(fallback[q], |r| r.0)
+                })),
+                estimate: core::array::from_fn(|q| results[q].map_or(f64::INFINITY, |r| r.1)),
+            });
+        }
+    }
+    unreachable!("the levels grow until the cell budget ends the loop")
+}
+
+fn solution_values(levels: &[Level]) -> [f64; 5] {
+    levels.last().map_or([f64::NAN; 5], |l| l.moments.values())
+}
+
+fn not_converged(levels: &[Level], target: &Target) -> ExactError {
+    let missed = (0..5)
+        .filter(|&q| target.required[q])
+        .map(|q| (q, extrapolate(levels, q).map(|r| r.1)))
+        .find(|&(_, e)| !e.is_some_and(|e| e <= target.tol));
+    let (quantity, estimate) = missed.map_or((0, None), |(q, e)| (q, e));
+    ExactError::NotConverged {
+        quantity: Moments::NAMES[quantity],
+        estimate,
+        tol: target.tol,
+        cells: levels.last().map_or(0, |l| l.cells),
+    }
+}

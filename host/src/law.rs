@@ -1,0 +1,112 @@
+//! The stationary law a command evaluates: one of the averaged theories of the core, or
+//! the exact solution of the impacting system's Fokker-Planck equation
+//! ([`crate::exact`]). `vibro pdf` and `vibro stats` take either through `--theory`.
+
+use crate::cli::{ModelArgs, Theory};
+use crate::error::CliError;
+use crate::exact::{Exact, Target, DEFAULT_TOL};
+use crate::output::{params_json, params_json_of};
+use serde_json::{json, Value};
+use vibro_core::{Averaged, Params};
+
+/// An averaged theory or the exact law, built from the model flags.
+#[derive(Debug, Clone)]
+pub enum Law {
+    /// The paper's averaged theory with one of its loss models.
+    Averaged(Box<Averaged>),
+    /// The exact stationary law, refined to a tolerance.
+    Exact(Box<Exact>),
+}
+
+impl Law {
+    /// Builds the law `model.theory` names; `tol` is the exact solver's tolerance.
+    ///
+    /// # Errors
+    /// A usage error for invalid parameters, for `--tol` with an averaged theory, and
+    /// when the exact solver does not support the model or does not converge.
+    pub fn new(model: &ModelArgs, tol: Option<f64>) -> Result<Self, CliError> {
+        let params = model.params()?;
+        match model.theory.loss_model() {
+            Some(loss) => {
+                if tol.is_some() {
+                    return Err(CliError::usage(format!(
+                        "--tol applies to --theory exact only (the averaged theory '{}' has no grid to refine)",
+                        model.theory.name()
+                    )));
+                }
+                Ok(Law::Averaged(Box::new(Averaged::new(params, loss)?)))
+            }
+            None => {
+                let target = Target {
+                    tol: tol.unwrap_or(DEFAULT_TOL),
+                    ..Target::default()
+                };
+                Ok(Law::Exact(Box::new(Exact::solve(&params, &target)?)))
+            }
+        }
+    }
+
+    /// The model parameters.
+    pub fn params(&self) -> &Params {
+        match self {
+            Law::Averaged(m) => m.params(),
+            Law::Exact(e) => e.params(),
+        }
+    }
+
+    /// `p(H)` at `h >= 0`.
+    pub fn pdf_energy(&self, h: f64) -> Result<f64, CliError> {
+        match self {
+            Law::Averaged(m) => Ok(m.pdf_energy(h)?),
+            Law::Exact(e) => Ok(e.pdf_energy(h)),
+        }
+    }
+
+    /// `p_X1(x1)` at `x1 >= 0`.
+    pub fn pdf_displacement(&self, x1: f64) -> Result<f64, CliError> {
+        match self {
+            Law::Averaged(m) => Ok(m.pdf_displacement(x1)?),
+            Law::Exact(e) => Ok(e.pdf_displacement(x1)),
+        }
+    }
+
+    /// `p_X2(x2)`.
+    pub fn pdf_velocity(&self, x2: f64) -> Result<f64, CliError> {
+        match self {
+            Law::Averaged(m) => Ok(m.pdf_velocity(x2)?),
+            Law::Exact(e) => Ok(e.pdf_velocity(x2)),
+        }
+    }
+
+    /// `pbar(x1, x2)` at `x1 >= 0`.
+    pub fn pdf_joint(&self, x1: f64, x2: f64) -> Result<f64, CliError> {
+        match self {
+            Law::Averaged(m) => Ok(m.pdf_joint(x1, x2)?),
+            Law::Exact(e) => Ok(e.pdf_joint(x1, x2)),
+        }
+    }
+
+    /// `E[H]`.
+    pub fn mean_energy(&self) -> Result<f64, CliError> {
+        match self {
+            Law::Averaged(m) => Ok(m.mean_energy()?),
+            Law::Exact(e) => Ok(e.moments().mean_energy),
+        }
+    }
+
+    /// The `params` object of the JSON outputs: the model, the theory and (averaged
+    /// theories) the loss model.
+    pub fn params_json(&self, theory: Theory) -> Value {
+        match self {
+            Law::Averaged(m) => params_json(m, theory),
+            Law::Exact(e) => exact_params_json(e, theory),
+        }
+    }
+}
+
+/// The `params` object of an exact law: the model and the theory's name.
+pub fn exact_params_json(exact: &Exact, theory: Theory) -> Value {
+    let mut v = params_json_of(exact.params());
+    v["theory"] = json!(theory.name());
+    v
+}
