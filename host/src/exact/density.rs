@@ -1,7 +1,8 @@
-//! The densities of one solution at arbitrary points, in reduced units: `q` linearly
-//! interpolated between cell centres (extrapolated beyond the first and last, as at
-//! the wall), times the exact Gibbs factor `exp(-H)`. Beyond the domain (reduced energy
-//! above 22) every density is taken as zero.
+//! The densities of one solution at arbitrary points, in reduced units: the scheme's own
+//! model of the density, `q` constant in each cell times the exact Gibbs factor
+//! `exp(-H)`. Every marginal then integrates to its cells' masses exactly, so the
+//! densities are normalised and agree with the moments. Beyond the domain (reduced
+//! energy above 22) every density is taken as zero.
 
 use super::assemble::Mesh;
 use super::grid::Axis;
@@ -9,17 +10,10 @@ use super::scaling::Scaling;
 use super::solve::Solution;
 use vibro_core::special::GK15;
 
-/// The two centres around `t` and their linear weights (extrapolating at the ends).
-fn bracket(axis: &Axis, t: f64) -> [(usize, f64); 2] {
-    let last = axis.len() - 1;
-    let hi = axis.centres.partition_point(|&c| c <= t).clamp(1, last);
-    let lo = hi - 1;
-    let w = (t - axis.centres[lo]) / (axis.centres[hi] - axis.centres[lo]);
-    [(lo, 1.0 - w), (hi, w)]
-}
-
-fn inside(axis: &Axis, t: f64) -> bool {
-    t >= axis.faces[0] && t <= axis.faces[axis.len()]
+/// The cell of `axis` holding `t`, or `None` outside the axis.
+fn cell_of(axis: &Axis, t: f64) -> Option<usize> {
+    let inside = t >= axis.faces[0] && t <= axis.faces[axis.len()];
+    inside.then(|| axis.faces.partition_point(|&f| f <= t).clamp(1, axis.len()) - 1)
 }
 
 impl Solution {
@@ -29,51 +23,29 @@ impl Solution {
 
     /// The joint density at `(x, v)`, `x >= 0`.
     pub fn joint(&self, scaling: &Scaling, x: f64, v: f64) -> f64 {
-        let Mesh { grid, .. } = &self.mesh;
-        if !inside(&grid.x, x) || !inside(&grid.v, v) {
-            return 0.0;
+        let grid = &self.mesh.grid;
+        match (cell_of(&grid.x, x), cell_of(&grid.v, v)) {
+            (Some(i), Some(j)) => self.q(i, j) * (-(scaling.potential(x) + 0.5 * v * v)).exp(),
+            _ => 0.0,
         }
-        let mut q = 0.0;
-        for (i, wi) in bracket(&grid.x, x) {
-            for (j, wj) in bracket(&grid.v, v) {
-                q += wi * wj * self.q(i, j);
-            }
-        }
-        (q * (-(scaling.potential(x) + 0.5 * v * v)).exp()).max(0.0)
     }
 
-    /// The displacement marginal at `x >= 0`: `sum_j q(x, j) int_j exp(-V^2/2) dV`.
+    /// The displacement marginal at `x >= 0`: `exp(-U(x)) sum_j q_ij int_j exp(-V^2/2) dV`.
     pub fn displacement(&self, scaling: &Scaling, x: f64) -> f64 {
         let Mesh { grid, gv, .. } = &self.mesh;
-        if !inside(&grid.x, x) {
-            return 0.0;
-        }
-        let sum: f64 = bracket(&grid.x, x)
-            .iter()
-            .map(|&(i, w)| {
-                w * (0..grid.v.len())
-                    .map(|j| self.q(i, j) * gv.mass[j])
-                    .sum::<f64>()
-            })
-            .sum();
-        (sum * (-scaling.potential(x)).exp()).max(0.0)
+        cell_of(&grid.x, x).map_or(0.0, |i| {
+            let sum: f64 = (0..grid.v.len()).map(|j| self.q(i, j) * gv.mass[j]).sum();
+            sum * (-scaling.potential(x)).exp()
+        })
     }
 
     /// The velocity marginal at `v` (not symmetric for `r < 1`).
     pub fn velocity(&self, v: f64) -> f64 {
         let Mesh { grid, gx, .. } = &self.mesh;
-        if !inside(&grid.v, v) {
-            return 0.0;
-        }
-        let sum: f64 = bracket(&grid.v, v)
-            .iter()
-            .map(|&(j, w)| {
-                w * (0..grid.x.len())
-                    .map(|i| self.q(i, j) * gx.mass[i])
-                    .sum::<f64>()
-            })
-            .sum();
-        (sum * (-0.5 * v * v).exp()).max(0.0)
+        cell_of(&grid.v, v).map_or(0.0, |j| {
+            let sum: f64 = (0..grid.x.len()).map(|i| self.q(i, j) * gx.mass[i]).sum();
+            sum * (-0.5 * v * v).exp()
+        })
     }
 
     /// The energy density at `h >= 0`: the joint density integrated over the level set
@@ -89,8 +61,8 @@ impl Solution {
             let (x, v) = (amplitude * s, amplitude * c * root);
             Ok((self.joint(scaling, x, v) + self.joint(scaling, x, -v)) / root)
         };
-        // As many panels as cells cross the orbit: the interpolated q has a kink at
-        // each centre, which one panel per cell integrates to the interpolation's order.
+        // As many panels as cells cross the orbit: q jumps at each face, which one
+        // panel per cell integrates to the scheme's own order.
         let panels = 2 * self.mesh.grid.x.len();
         let width = core::f64::consts::FRAC_PI_2 / panels as f64;
         (0..panels)
@@ -100,5 +72,41 @@ impl Solution {
                     .map_or(0.0, |e| e.value)
             })
             .sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::grid::Grid;
+    use super::super::solve::solve;
+    use super::*;
+
+    /// Undershoots of the unlimited second-order upwinding stay below 1e-7 of the peak
+    /// (measured: 5e-9 at r = 0.9, 1e-16 at r = 0.5, 1e-13 at r = 0.2 on this grid),
+    /// far below every tolerance the solver accepts, so clamping the printed densities
+    /// at zero changes nothing that matters.
+    #[test]
+    fn undershoots_are_negligible() {
+        for (r, b) in [(0.9, 0.01), (0.5, 0.3), (0.2, 0.3)] {
+            let params = vibro_core::Params::new(1.0, b, 1.0, 0.3, r, 1.0).unwrap();
+            let scaling = Scaling::new(&params);
+            let (x_max, v_max) = scaling.domain();
+            let grid = Grid {
+                x: Axis::graded(80, x_max, 3.0),
+                v: Axis::graded_symmetric(80, v_max, 2.0),
+            };
+            let solution = solve(grid, &scaling).unwrap();
+            let grid = &solution.mesh.grid;
+            let density = |i: usize, j: usize| {
+                solution.q(i, j)
+                    * (-(scaling.potential(grid.x.centres[i]) + 0.5 * grid.v.centres[j].powi(2)))
+                        .exp()
+            };
+            let cells = (0..grid.x.len()).flat_map(|i| (0..grid.v.len()).map(move |j| (i, j)));
+            let (low, peak) = cells.fold((0.0f64, 0.0f64), |(lo, hi), (i, j)| {
+                (lo.min(density(i, j)), hi.max(density(i, j)))
+            });
+            assert!(low >= -1e-7 * peak, "r = {r}: {low} against peak {peak}");
+        }
     }
 }

@@ -160,28 +160,32 @@ impl Exact {
         &self.refined.levels
     }
 
+    // The densities below are clamped at zero: second-order upwinding can undershoot by
+    // up to about 1e-8 of the peak in the tails (tested below 1e-7 in `density`), far
+    // below the solver's error.
+
     /// The joint density `pbar(x1, x2)` at `x1 >= 0`.
     pub fn pdf_joint(&self, x1: f64, x2: f64) -> f64 {
         let s = &self.scaling;
         let speed = s.rate * s.length;
-        self.refined.finest.joint(s, x1 / s.length, x2 / speed) / (s.length * speed)
+        (self.refined.finest.joint(s, x1 / s.length, x2 / speed) / (s.length * speed)).max(0.0)
     }
 
     /// The displacement marginal `p_X1(x1)` at `x1 >= 0`.
     pub fn pdf_displacement(&self, x1: f64) -> f64 {
         let s = &self.scaling;
-        self.refined.finest.displacement(s, x1 / s.length) / s.length
+        (self.refined.finest.displacement(s, x1 / s.length) / s.length).max(0.0)
     }
 
     /// The velocity marginal `p_X2(x2)` (not symmetric for `r < 1`).
     pub fn pdf_velocity(&self, x2: f64) -> f64 {
         let speed = self.scaling.rate * self.scaling.length;
-        self.refined.finest.velocity(x2 / speed) / speed
+        (self.refined.finest.velocity(x2 / speed) / speed).max(0.0)
     }
 
     /// The energy density `p(H)` at `h >= 0`.
     pub fn pdf_energy(&self, h: f64) -> f64 {
         let s = &self.scaling;
-        self.refined.finest.energy(s, h / s.energy) / s.energy
+        (self.refined.finest.energy(s, h / s.energy) / s.energy).max(0.0)
     }
 }

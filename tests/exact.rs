@@ -1,0 +1,284 @@
+//! The exact solver (vibro::exact) against exact results: the Gibbs law at r = 1
+//! (tests/reference/gibbs.txt, mpmath), the linear impact oscillator's finite-volume
+//! references (tests/reference/linear_fpk.txt), the model's exact scalings, and the
+//! properties every density has (docs/theory.md, "The exact stationary law").
+
+use vibro::exact::{Exact, Moments, Target};
+use vibro_core::special::GK15;
+use vibro_core::Params;
+use vibro_suite::{assert_rel, read_table, rel_error};
+
+const GIBBS: &str = include_str!("reference/gibbs.txt");
+const LINEAR_FPK: &str = include_str!("reference/linear_fpk.txt");
+
+fn params(a: f64, b: f64, c: f64, f: f64, r: f64, eps: f64) -> Params {
+    Params::new(a, b, c, f, r, eps).unwrap()
+}
+
+fn solve(p: &Params, tol: f64, required: [bool; 5]) -> Exact {
+    let target = Target {
+        tol,
+        required,
+        ..Target::default()
+    };
+    Exact::solve(p, &target).unwrap_or_else(|e| panic!("{p:?}: {e}"))
+}
+
+const ALL: [bool; 5] = [true; 5];
+const BULK: [bool; 5] = [true, true, true, false, false];
+
+/// Asserts every output within `tol` of the reference and the estimate honest (the
+/// actual error at most 3 times the estimate).
+fn assert_matches(what: &str, exact: &Exact, reference: [f64; 5], tol: f64) {
+    let got = exact.moments().values();
+    for k in 0..5 {
+        let name = Moments::NAMES[k];
+        assert_rel(&format!("{what} {name}"), got[k], reference[k], tol);
+        let (actual, estimate) = (rel_error(got[k], reference[k]), exact.error_estimate()[k]);
+        assert!(
+            actual <= 3.0 * estimate,
+            "{what} {name}: actual error {actual:e} > 3 x estimate {estimate:e}"
+        );
+    }
+}
+
+/// The Gibbs law at r = 1: mpmath's moments, and the mean incoming speed of the
+/// Gaussian velocity, `sqrt(pi T / 2)` with `T = f_e^2 / (2 b_e)`.
+fn gibbs_rows() -> Vec<(Params, [f64; 5])> {
+    read_table(GIBBS)
+        .into_iter()
+        .map(|row| {
+            let temperature = row[3] * row[3] / (2.0 * row[1]);
+            let speed = (core::f64::consts::PI * temperature / 2.0).sqrt();
+            let p = params(row[0], row[1], row[2], row[3], 1.0, 1.0);
+            (p, [row[5], row[6], row[7], row[8], speed])
+        })
+        .collect()
+}
+
+#[test]
+fn elastic_impacts_give_the_gibbs_law_at_the_default_and_at_1e_minus_6() {
+    let rows = gibbs_rows();
+    assert_eq!(rows.len(), 5);
+    for (p, reference) in &rows {
+        let what = format!("{p:?}");
+        assert_matches(&what, &solve(p, 1e-4, ALL), *reference, 2e-4);
+        assert_matches(&what, &solve(p, 1e-6, ALL), *reference, 2e-6);
+    }
+}
+
+#[test]
+fn the_linear_oscillator_matches_the_independent_finite_volume_references() {
+    // Each reference carries its own estimated error (about 1.5e-4 relative); the two
+    // solvers must agree within the sum of both estimates.
+    let rows = read_table(LINEAR_FPK);
+    assert_eq!(rows.len(), 6);
+    for row in rows {
+        let (r, b, g, g_err) = (row[0], row[1], row[2], row[3]);
+        let exact = solve(
+            &params(1.0, b, 0.0, 1.0, r, 1.0),
+            1e-4,
+            [true, false, false, false, false],
+        );
+        let ours = exact.moments().mean_energy;
+        let allowed = g_err + exact.error_estimate()[0] * g;
+        assert!(
+            (ours - g).abs() <= allowed,
+            "r = {r}, b = {b}: {ours} against {g} +- {g_err}"
+        );
+    }
+}
+
+/// `x -> s x` (f -> s f, c -> c / s^2) and `t -> t / w` (a -> w^2 a, b -> w b,
+/// c -> w^2 c, f -> w^(3/2) f) map solutions onto solutions: the reduced problem is the
+/// same, so the outputs follow the units to rounding.
+#[test]
+fn the_exact_scalings_hold_to_rounding() {
+    let base = solve(&params(1.0, 0.5, 1.0, 1.0, 0.7, 1.0), 1e-4, ALL).moments();
+    let s: f64 = 2.0;
+    let space = solve(&params(1.0, 0.5, 1.0 / (s * s), s, 0.7, 1.0), 1e-4, ALL).moments();
+    let w: f64 = 3.0;
+    let time = solve(
+        &params(w * w, w * 0.5, w * w, w.powf(1.5), 0.7, 1.0),
+        1e-4,
+        ALL,
+    )
+    .moments();
+    let checks = [
+        ("x: E[H]", space.mean_energy, s * s * base.mean_energy),
+        (
+            "x: E[x]",
+            space.mean_displacement,
+            s * base.mean_displacement,
+        ),
+        (
+            "x: E[v^2]",
+            space.velocity_variance,
+            s * s * base.velocity_variance,
+        ),
+        ("x: rate", space.impact_rate, base.impact_rate),
+        (
+            "x: speed",
+            space.mean_impact_speed,
+            s * base.mean_impact_speed,
+        ),
+        ("t: E[H]", time.mean_energy, w * w * base.mean_energy),
+        ("t: E[x]", time.mean_displacement, base.mean_displacement),
+        (
+            "t: E[v^2]",
+            time.velocity_variance,
+            w * w * base.velocity_variance,
+        ),
+        ("t: rate", time.impact_rate, w * base.impact_rate),
+        (
+            "t: speed",
+            time.mean_impact_speed,
+            w * base.mean_impact_speed,
+        ),
+    ];
+    for (what, got, want) in checks {
+        assert_rel(what, got, want, 1e-9);
+    }
+}
+
+/// `int f` over `[lo, hi]` by GK15 on `panels` equal panels (the densities are
+/// interpolated between cells: piecewise smooth, so no adaptive error estimate).
+fn integral(f: impl Fn(f64) -> f64, lo: f64, hi: f64, panels: usize) -> f64 {
+    let width = (hi - lo) / panels as f64;
+    (0..panels)
+        .map(|k| {
+            let a = lo + k as f64 * width;
+            GK15.panel(&mut |x| Ok(f(x)), a, a + width).unwrap().value
+        })
+        .sum()
+}
+
+#[test]
+fn densities_are_normalised_nonnegative_and_consistent_with_the_moments() {
+    for r in [0.9, 0.5] {
+        let p = params(1.0, 1.0, 1.0, 1.0, r, 0.01);
+        let exact = solve(&p, 1e-4, BULK);
+        let m = exact.moments();
+        let x_max = 12.0 * m.mean_displacement;
+        let v_max = 8.0 * m.velocity_variance.sqrt();
+        let h_max = 25.0 * m.mean_energy;
+        let what = format!("r = {r}");
+        let n = 2000;
+        assert_rel(
+            &format!("{what} int p_X1"),
+            integral(|x| exact.pdf_displacement(x), 0.0, x_max, n),
+            1.0,
+            1e-4,
+        );
+        assert_rel(
+            &format!("{what} int p_X2"),
+            integral(|v| exact.pdf_velocity(v), -v_max, v_max, n),
+            1.0,
+            1e-4,
+        );
+        assert_rel(
+            &format!("{what} int p(H)"),
+            integral(|h| exact.pdf_energy(h), 0.0, h_max, n),
+            1.0,
+            1e-3,
+        );
+        let first = integral(|x| x * exact.pdf_displacement(x), 0.0, x_max, n);
+        assert_rel(
+            &format!("{what} E[x] from p_X1"),
+            first,
+            m.mean_displacement,
+            1e-4,
+        );
+        let second = integral(|v| v * v * exact.pdf_velocity(v), -v_max, v_max, n);
+        assert_rel(
+            &format!("{what} E[v^2] from p_X2"),
+            second,
+            m.velocity_variance,
+            1e-4,
+        );
+        for i in 0..=40 {
+            for j in 0..=40 {
+                let (x, v) = (
+                    x_max * f64::from(i) / 40.0,
+                    v_max * (f64::from(j) / 20.0 - 1.0),
+                );
+                let density = exact.pdf_joint(x, v);
+                assert!(
+                    density >= 0.0 && density.is_finite(),
+                    "{what}: p({x}, {v}) = {density}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn the_velocity_density_is_symmetric_only_for_elastic_impacts() {
+    let asymmetry = |r: f64| {
+        let exact = solve(&params(1.0, 1.0, 1.0, 1.0, r, 0.01), 1e-4, BULK);
+        let v = 0.5 * exact.moments().velocity_variance.sqrt();
+        (exact.pdf_velocity(v) - exact.pdf_velocity(-v)) / exact.pdf_velocity(-v)
+    };
+    assert!(asymmetry(1.0).abs() < 1e-8, "r = 1: {}", asymmetry(1.0));
+    // Outgoing speeds are reduced by r: more slow positive velocities near the stop.
+    let a = asymmetry(0.5);
+    assert!(a > 0.01, "r = 0.5: p(v) / p(-v) - 1 = {a}");
+}
+
+#[test]
+fn refinement_converges_at_second_order() {
+    // The defaults to 1e-6: the differences of E[H] between successive levels
+    // (sqrt(2) apart in cells per axis) shrink by 1/2 per level at second order.
+    let exact = solve(
+        &params(1.0, 1.0, 1.0, 1.0, 0.9, 0.01),
+        1e-6,
+        [true, false, false, false, false],
+    );
+    let energies: Vec<f64> = exact
+        .levels()
+        .iter()
+        .map(|l| l.moments.mean_energy)
+        .collect();
+    let d: Vec<f64> = energies.windows(2).map(|w| w[1] - w[0]).collect();
+    let ratios: Vec<f64> = d.windows(2).map(|w| w[1] / w[0]).collect();
+    let last = &ratios[ratios.len() - 2..];
+    for &rho in last {
+        assert!((0.35..0.6).contains(&rho), "ratios {ratios:?}");
+    }
+}
+
+#[test]
+fn hard_cases_converge_and_tiny_or_huge_noise_only_rescales() {
+    // b = 0 (impacts alone remove energy), stiff (c_e = 100), r = 0.3 and 0.2 (bulk only:
+    // their impact counts are dominated by slow impacts, docs/theory.md).
+    for (p, tol) in [
+        (params(1.0, 0.0, 1.0, 1.0, 0.5, 1.0), 1e-4),
+        (params(1.0, 0.1, 100.0, 1.0, 0.5, 1.0), 1e-4),
+        (params(1.0, 0.3, 1.0, 1.0, 0.3, 1.0), 1e-4),
+        (params(1.0, 0.3, 1.0, 1.0, 0.2, 1.0), 3e-3),
+    ] {
+        let exact = solve(&p, tol, BULK);
+        let m = exact.moments();
+        assert!(
+            m.values().iter().all(|v| v.is_finite() && *v > 0.0),
+            "{p:?}: {m:?}"
+        );
+    }
+    // Linear: the reduced problem does not depend on f, so E[H] is proportional to f^2.
+    let unit = solve(&params(1.0, 0.2, 0.0, 1.0, 0.6, 1.0), 1e-4, ALL).moments();
+    for f in [1e-4, 1e3] {
+        let m = solve(&params(1.0, 0.2, 0.0, f, 0.6, 1.0), 1e-4, ALL).moments();
+        assert_rel(
+            &format!("f = {f}: E[H]"),
+            m.mean_energy,
+            f * f * unit.mean_energy,
+            1e-9,
+        );
+        assert_rel(
+            &format!("f = {f}: rate"),
+            m.impact_rate,
+            unit.impact_rate,
+            1e-9,
+        );
+    }
+}
