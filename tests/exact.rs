@@ -282,3 +282,18 @@ fn hard_cases_converge_and_tiny_or_huge_noise_only_rescales() {
         );
     }
 }
+
+#[test]
+fn a_budget_too_small_is_reported_not_hidden() {
+    let target = Target {
+        tol: 1e-4,
+        required: [true; 5],
+        max_cells: 20_000,
+    };
+    let err = Exact::solve(&params(1.0, 0.3, 1.0, 1.0, 0.2, 1.0), &target).unwrap_err();
+    let text = err.to_string();
+    assert!(
+        text.contains("did not reach --tol 1e-4") && text.contains("cells"),
+        "{text}"
+    );
+}

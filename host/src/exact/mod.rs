@@ -38,6 +38,9 @@ pub const MIN_RESTITUTION: f64 = 0.2;
 /// The default tolerance: the relative error of the five outputs.
 pub const DEFAULT_TOL: f64 = 1e-4;
 
+/// The smallest tolerance accepted: a little above the domain's truncation (6.4e-9).
+pub const MIN_TOL: f64 = 1e-8;
+
 /// The default cell budget of one level: about 1.5 GiB for the sparse LU.
 pub const DEFAULT_MAX_CELLS: usize = 420_000;
 
@@ -125,8 +128,10 @@ impl Exact {
                 "no stationary law with --b 0 and --r 1: nothing removes energy".into(),
             ));
         }
-        if !(target.tol > 0.0 && target.tol < 1.0) {
-            return Err(ExactError::Unsupported("--tol must lie in (0, 1)".into()));
+        if !(target.tol >= MIN_TOL && target.tol < 1.0) {
+            return Err(ExactError::Unsupported(format!(
+                "--tol must lie in [{MIN_TOL:e}, 1) (the domain ends where the Gibbs weight is exp(-22): no grid resolves less)"
+            )));
         }
         let scaling = Scaling::new(params);
         let refined = refine::refine(&scaling, target)?;

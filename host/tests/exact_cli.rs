@@ -1,0 +1,127 @@
+//! `--theory exact` on the command line: agreement with seeded Monte Carlo runs of the
+//! impacting system, and bad input refused with exit status 2 and nothing on stdout.
+
+use serde_json::Value;
+use std::process::Command;
+
+fn vibro(args: &[&str]) -> (Option<i32>, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_vibro"))
+        .args(args)
+        .output()
+        .expect("vibro runs");
+    (
+        out.status.code(),
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+    )
+}
+
+fn json(args: &[&str]) -> Value {
+    let (code, out, err) = vibro(args);
+    assert_eq!(code, Some(0), "vibro {args:?}: {err}");
+    serde_json::from_str(&out).expect("JSON")
+}
+
+/// Bulk moments of the exact law against the splitting Monte Carlo (seed 11, 400 paths
+/// of 1000 time units, a step whose bias is far below the standard error): each within
+/// 3.5 standard errors (the runs' standard errors are 0.1-0.3 % of the values).
+#[test]
+fn bulk_moments_agree_with_seeded_monte_carlo() {
+    let models: [[&str; 12]; 3] = [
+        // b = 0: impacts alone remove energy.
+        [
+            "--a", "1", "--b", "0", "--c", "1", "--f", "1", "--r", "0.5", "--eps", "1",
+        ],
+        // stiff: c_e = 100.
+        [
+            "--a", "1", "--b", "0.1", "--c", "100", "--f", "1", "--r", "0.5", "--eps", "1",
+        ],
+        // a user's own model.
+        [
+            "--a", "4", "--b", "0.3", "--c", "2", "--f", "0.8", "--r", "0.6", "--eps", "1",
+        ],
+    ];
+    for model in models {
+        let mut stats = vec!["stats", "--theory", "exact", "--format", "json"];
+        stats.extend(model);
+        let exact = json(&stats);
+        let mut sim = vec![
+            "simulate", "--paths", "400", "--time", "1000", "--burn", "50", "--dt", "0.002",
+            "--seed", "11", "--format", "json",
+        ];
+        sim.extend(model);
+        let mc = json(&sim);
+        for key in ["mean_energy", "mean_displacement", "velocity_variance"] {
+            let (value, se) = (
+                mc[key]["value"].as_f64().unwrap(),
+                mc[key]["stderr"].as_f64().unwrap(),
+            );
+            let theory = exact[key].as_f64().unwrap();
+            let z = (value - theory) / se;
+            assert!(
+                z.abs() < 3.5,
+                "{model:?} {key}: exact {theory}, Monte Carlo {value} +- {se} (z = {z:.2})"
+            );
+            assert!(se < 4e-3 * value, "{key}: the run resolves 0.4 %");
+        }
+    }
+}
+
+#[test]
+fn stats_json_carries_estimates_and_the_solver() {
+    let v = json(&["stats", "--theory", "exact", "--format", "json"]);
+    assert_eq!(v["params"]["theory"], "exact");
+    for key in [
+        "mean_energy",
+        "mean_displacement",
+        "velocity_variance",
+        "impact_rate",
+        "mean_impact_speed",
+    ] {
+        let value = v[key].as_f64().unwrap();
+        let estimate = v["error_estimate"][key].as_f64().unwrap();
+        assert!(
+            value > 0.0 && estimate > 0.0 && estimate <= 1e-4,
+            "{key}: {value} +- {estimate}"
+        );
+    }
+    let levels = v["solver"]["levels"].as_array().unwrap();
+    assert!(levels.len() >= 3);
+    assert_eq!(v["solver"]["cells"], levels.last().unwrap()["cells"]);
+}
+
+#[test]
+fn bad_input_exits_2_with_a_message_and_no_output() {
+    let cases: [(&[&str], &str); 6] = [
+        (
+            &["stats", "--theory", "exact", "--r", "0.1"],
+            "--r 0.1 is below 0.2",
+        ),
+        (
+            &["stats", "--theory", "exact", "--r", "1", "--b", "0"],
+            "no stationary law with --b 0 and --r 1",
+        ),
+        (
+            &["stats", "--theory", "exact", "--tol", "0"],
+            "--tol must lie in [1e-8, 1)",
+        ),
+        (
+            &["stats", "--theory", "exact", "--tol", "2"],
+            "--tol must lie in [1e-8, 1)",
+        ),
+        (
+            &["stats", "--theory", "paper", "--tol", "1e-3"],
+            "--tol applies to --theory exact only",
+        ),
+        (
+            &["stats", "--theory", "exact", "--tol", "1e-12"],
+            "--tol must lie in [1e-8, 1)",
+        ),
+    ];
+    for (args, message) in cases {
+        let (code, out, err) = vibro(args);
+        assert_eq!(code, Some(2), "{args:?}: {err}");
+        assert!(out.is_empty(), "{args:?} printed {out}");
+        assert!(err.contains(message), "{args:?}: {err}");
+    }
+}
