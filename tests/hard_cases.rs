@@ -12,7 +12,7 @@ fn model(a: f64, b: f64, c: f64, f: f64, r: f64, eps: f64) -> Averaged {
     Averaged::new(Params::new(a, b, c, f, r, eps).unwrap(), LossModel::Paper).unwrap()
 }
 
-/// The exact mean energy of the linear oscillator (physics notes 3.2).
+/// The exact mean energy of the linear oscillator (docs/theory.md, section 3.2).
 fn linear_mean_energy(p: &Params) -> f64 {
     let f2 = p.f_eff() * p.f_eff();
     f2 / (2.0 * p.b_eff() + 4.0 * p.a().sqrt() * (1.0 - p.r()) / std::f64::consts::PI)

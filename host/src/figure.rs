@@ -1,7 +1,7 @@
 //! `vibro figure`: the paper's Figures 1-4, theory as lines and Monte Carlo as markers
 //! with error bars, written as SVG (plotters) with a JSON data file per panel.
 //!
-//! Settings (physics notes, section 1): Figs 1-3 `a = b = c = 1`, `eps = 0.01`;
+//! Settings (docs/theory.md, section 1): Figs 1-3 `a = b = c = 1`, `eps = 0.01`;
 //! Fig. 4 `a = 1`, `eps = 0.1`, `b = c = 1`, `f = 0.5 / sqrt(0.1)` (so `b_e = c_e = 0.1`,
 //! `f_e = 0.5`). The paper does not list its curves' `r` and `f`; the values below
 //! show the trends its text describes, and every output records them.

@@ -61,7 +61,7 @@ def orbits():
 
 
 class Theory:
-    """The averaged theory of physics.md section 2, straight from its formulas.
+    """The averaged theory of docs/theory.md section 2, straight from its formulas.
 
     lambda(H) needs I(H) = int_0^H u/R(u) du. It is tabulated once at panel
     boundaries (geometric from 1e-8 * span to span, 24-point Gauss-Legendre on
@@ -222,7 +222,7 @@ def averaged():
 
 def gibbs():
     # r = 1: pbar = exp(-beta H) / (Zx sqrt(2 pi / beta)), beta = 2 b / f^2,
-    # Zx = (1/4) sqrt(2a/c) e^z K_{1/4}(z), z = beta a^2 / (8 c)   (physics.md 3.1)
+    # Zx = (1/4) sqrt(2a/c) e^z K_{1/4}(z), z = beta a^2 / (8 c)   (docs/theory.md, section 3.1)
     mp.mp.dps = 50
     rows = []
     for a, b, c, f in ((1.0, 0.01, 0.01, 0.1), (1.0, 0.1, 0.1, 0.5), (2.0, 0.05, 3.0, 0.2), (1.0, 0.02, 0.0, 0.1),

@@ -4,7 +4,7 @@ use crate::model::Params;
 use core::f64::consts::PI;
 
 /// Which factor multiplies `H` in `S(H)`. All agree to first order in `1 - r`
-/// (physics notes, section 4); which is closest to the real system is measured, not assumed.
+/// (docs/theory.md, section 4); which is closest to the real system is measured, not assumed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LossModel {
     /// The paper's eq. 20: `kappa = 1 - r`.
@@ -125,7 +125,7 @@ fn linear_exact_factor(params: &Params) -> f64 {
     let damping = scaled_damping(params);
     let beta = params.b_eff() * PI / libm::sqrt(params.a());
     // The linear mean energy is (f^2 / sqrt(a)) / (2 (damping + 2 kappa / pi))
-    // (physics notes 3.2); the exact one is G times the jump model's.
+    // (docs/theory.md, section 3.2); the exact one is G times the jump model's.
     let jump_loss = damping + 2.0 * jump_factor(r, beta) / PI;
     let loss = 1.0 - r;
     let ratio = 1.0 + loss * loss * linear_table_q(loss, damping);

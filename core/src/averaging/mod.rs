@@ -1,5 +1,5 @@
 //! The paper's averaged theory (eqs. 18-34), with the misprints of eqs. 29, 33 and 34
-//! fixed as in the physics notes, section 2.
+//! fixed as in docs/theory.md, section 2.
 //!
 //! After the Zhuravlev transformation `x = |y|` the energy `H` is a slow diffusion
 //! with averaged drift and diffusion (eqs. 18-19)

@@ -37,7 +37,7 @@ fn splitmix64(x: u64) -> u64 {
 }
 
 /// The energy scale of the run: the exact mean energy of the linear oscillator with
-/// the same `a, b, f, r` (physics notes 3.2), `f^2 / (2b + 4 sqrt(a)(1-r)/pi)`. Used for
+/// the same `a, b, f, r` (docs/theory.md, section 3.2), `f^2 / (2b + 4 sqrt(a)(1-r)/pi)`. Used for
 /// the initial state and the runaway limit, never as a result.
 ///
 /// # Errors

@@ -443,7 +443,7 @@ impl Splitting {
 /// mass flying freely from the stop for `(1 - theta) h`.
 ///
 /// Unstable for light damping: its step has determinant `1 - b h + omega^2 h^2`, so the
-/// energy grows once `h > b / omega^2` (physics notes, section 5).
+/// energy grows once `h > b / omega^2` (docs/theory.md, section 5).
 #[derive(Debug, Clone, Copy)]
 pub struct Euler {
     dt: f64,
