@@ -474,7 +474,7 @@ pub struct FigureArgs {
 /// `vibro bench`.
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// Output directory for bench.md, bench.json, bench.svg.
+    /// Output directory for bench.md, bench.json, bench.svg, exact.md, exact.json.
     #[arg(long, default_value = "bench")]
     pub out: std::path::PathBuf,
     /// A tenth of the budget and three steps per scheme (about 10 s).

@@ -3,6 +3,7 @@
 
 pub mod analytic;
 pub mod bench;
+mod bench_exact;
 pub mod cli;
 pub mod compare;
 pub mod ensemble;
