@@ -6,26 +6,16 @@ use crate::cli::{
 };
 use crate::error::CliError;
 use crate::exact::{Exact, Moments};
-use crate::law::{exact_params_json, Law};
+use crate::law::{exact_params_json, Law, Needs};
 use crate::output::format_number;
 use serde_json::{json, Value};
-use vibro_core::{Averaged, Params};
+use vibro_core::Params;
 
 /// Grid size when neither `--at` nor `--grid` is given.
 pub const DEFAULT_GRID: usize = 101;
 /// The automatic grid ends at the energy `TAIL_FACTOR * E[H]` (for the exponential
 /// law of `c = 0` the density there is `exp(-10) ~ 5e-5` of its peak).
 const TAIL_FACTOR: f64 = 10.0;
-
-/// Builds the averaged model from the model flags (for the commands that do not take
-/// `--theory exact` yet).
-pub fn averaged(model: &crate::cli::ModelArgs) -> Result<Averaged, CliError> {
-    let params = model.params()?;
-    let loss = model.theory.loss_model().ok_or_else(|| {
-        CliError::usage("--theory exact is available in vibro pdf and vibro stats only, not yet in this command")
-    })?;
-    Ok(Averaged::new(params, loss)?)
-}
 
 /// The points of a one-variable density, from `--at` or the grid flags.
 enum Points {
@@ -113,7 +103,7 @@ fn default_max(kind: PdfKind, model: &Law) -> Result<f64, CliError> {
 
 /// Runs `vibro pdf` and returns what goes to stdout.
 pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
-    let model = Law::new(&args.model, args.tol)?;
+    let model = Law::new(&args.model, args.tol, Needs::Bulk)?;
     let kind_name = format!("{:?}", args.kind).to_lowercase();
     match points(args, &model)? {
         Points::Line(xs) => {
@@ -178,7 +168,7 @@ pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
 
 /// Runs `vibro stats` and returns what goes to stdout.
 pub fn stats(args: &StatsArgs) -> Result<String, CliError> {
-    let model = match Law::new(&args.model, args.tol)? {
+    let model = match Law::new(&args.model, args.tol, Needs::All)? {
         Law::Averaged(model) => *model,
         Law::Exact(exact) => return exact_stats(args, &exact),
     };

@@ -36,7 +36,7 @@ pub enum Command {
         after_help = "Examples:\n  vibro simulate\n  vibro simulate --r 0.5 --paths 1000 --time 500 --seed 7\n  vibro simulate --scheme euler --dt 0.002 --format csv\n  vibro simulate --paths 1000 --path-range 0..500 > a.json   # then: vibro merge a.json b.json"
     )]
     Simulate(SimulateArgs),
-    /// Monte Carlo beside the averaged theory on the same bins: L1 and Hellinger distances.
+    /// Monte Carlo beside a theory (averaged, or --theory exact) on the same bins: L1 and Hellinger distances.
     #[command(
         after_help = "Examples:\n  vibro compare\n  vibro compare --r 0.7 --paths 400 --format json"
     )]
@@ -123,7 +123,7 @@ pub enum Theory {
     /// The best of these on the validity map (docs/fidelity.md): today `calibrated`.
     Corrected,
     /// No averaging: the stationary Fokker-Planck equation of the impacting system
-    /// itself, solved on refined grids to --tol (docs/theory.md). pdf and stats only.
+    /// itself, solved on refined grids to --tol (docs/theory.md). pdf, stats and compare.
     Exact,
 }
 

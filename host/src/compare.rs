@@ -1,15 +1,14 @@
-//! `vibro compare`: the Monte Carlo beside the averaged theory on the same bins.
+//! `vibro compare`: the Monte Carlo beside a theory (averaged or exact) on the same bins.
 
-use crate::analytic::averaged;
 use crate::cli::{CompareArgs, SimFormat};
 use crate::ensemble::{self, Ensemble, WithError};
 use crate::error::CliError;
+use crate::law::{Law, Needs};
 use crate::output::format_number;
 use crate::simulate::{spec, threads, to_json};
 use serde_json::json;
 use vibro_core::sim::Histogram;
 use vibro_core::special::GK15;
-use vibro_core::Averaged;
 
 /// How a histogram compares with the theory.
 #[derive(Debug, Clone, PartialEq)]
@@ -96,21 +95,53 @@ pub struct Comparison {
     pub theory_impact_rate: f64,
 }
 
-/// Compares a finished run with the averaged theory on its bins.
-pub fn compare_run(run: &Ensemble, theory: &Averaged) -> Result<Comparison, CliError> {
+/// Sub-panels per bin for the exact law's densities: piecewise smooth (the cell model
+/// jumps at cell faces), so a fixed composite rule, not an adaptive error estimate.
+const EXACT_PANELS_PER_BIN: usize = 8;
+
+/// The exact law's probability of each bin of `hist`, by a composite G7K15 rule.
+fn exact_bin_probabilities<const N: usize>(
+    hist: &Histogram<N>,
+    pdf: impl Fn(f64) -> f64,
+) -> Vec<f64> {
+    (0..hist.bins())
+        .map(|i| {
+            let (lo, hi) = (hist.edge(i), hist.edge(i + 1));
+            let width = (hi - lo) / EXACT_PANELS_PER_BIN as f64;
+            (0..EXACT_PANELS_PER_BIN)
+                .map(|k| {
+                    let a = lo + k as f64 * width;
+                    GK15.panel(&mut |x| Ok(pdf(x)), a, a + width)
+                        .map_or(0.0, |e| e.value)
+                })
+                .sum()
+        })
+        .collect()
+}
+
+/// Compares a finished run with the theory on its bins.
+pub fn compare_run(run: &Ensemble, theory: &Law) -> Result<Comparison, CliError> {
     let h = &run.histograms;
-    let energy = bin_probabilities(&h.energy, |x| theory.pdf_energy(x))?;
-    let disp = bin_probabilities(&h.displacement, |x| theory.pdf_displacement(x))?;
-    let vel = bin_probabilities(&h.velocity, |x| theory.pdf_velocity(x))?;
-    let m = theory.moments()?;
+    let (energy, disp, vel) = match theory {
+        Law::Averaged(m) => (
+            bin_probabilities(&h.energy, |x| m.pdf_energy(x))?,
+            bin_probabilities(&h.displacement, |x| m.pdf_displacement(x))?,
+            bin_probabilities(&h.velocity, |x| m.pdf_velocity(x))?,
+        ),
+        Law::Exact(e) => (
+            exact_bin_probabilities(&h.energy, |x| e.pdf_energy(x)),
+            exact_bin_probabilities(&h.displacement, |x| e.pdf_displacement(x)),
+            exact_bin_probabilities(&h.velocity, |x| e.pdf_velocity(x)),
+        ),
+    };
     Ok(Comparison {
         pdfs: [
             ("energy", distances(&h.energy, &energy)),
             ("displacement", distances(&h.displacement, &disp)),
             ("velocity", distances(&h.velocity, &vel)),
         ],
-        theory_mean_energy: m.mean_energy,
-        theory_impact_rate: m.impact_rate,
+        theory_mean_energy: theory.mean_energy()?,
+        theory_impact_rate: theory.impact_rate()?,
     })
 }
 
@@ -122,7 +153,9 @@ fn in_errors(mc: WithError, theory: f64) -> Option<f64> {
 
 /// Runs `vibro compare`.
 pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
-    let theory = averaged(&args.sim.model)?;
+    // The exact law at its default tolerance, its bulk moments converged (the impact
+    // rate is compared as the same grids give it).
+    let theory = Law::new(&args.sim.model, None, Needs::Bulk)?;
     let spec = spec(&args.sim)?;
     let n_threads = threads(&args.sim);
     let run = ensemble::run(&spec, n_threads)?;
@@ -137,7 +170,7 @@ pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
             }
             value["theory"] = json!({
                 "name": args.sim.model.theory.name(),
-                "loss": theory.loss_model().name(),
+                "loss": match &theory { Law::Averaged(m) => json!(m.loss_model().name()), Law::Exact(_) => json!(null) },
                 "mean_energy": cmp.theory_mean_energy,
                 "impact_rate": cmp.theory_impact_rate,
                 "pdfs": pdfs,
@@ -175,9 +208,8 @@ pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
                 in_errors(w, th).map_or("n/a".to_string(), |d| format!("{d:+.2}"))
             };
             let mut out = format!(
-                "averaged theory '{}' ('{}' loss) against Monte Carlo ({}, dt = {}, {} paths x {} time units, seed {})\n",
-                args.sim.model.theory.name(),
-                theory.loss_model().name(),
+                "{} against Monte Carlo ({}, dt = {}, {} paths x {} time units, seed {})\n",
+                theory.describe(args.sim.model.theory),
                 spec.scheme.name(),
                 spec.dt,
                 spec.path_range.1 - spec.path_range.0,

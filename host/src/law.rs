@@ -9,6 +9,24 @@ use crate::output::{params_json, params_json_of};
 use serde_json::{json, Value};
 use vibro_core::{Averaged, Params};
 
+/// Which outputs of the exact solver must meet the tolerance.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Needs {
+    /// The bulk moments (`E[H]`, `E[x]`, `E[v^2]`): what the densities rest on.
+    Bulk,
+    /// All five, the impact statistics too (`vibro stats`).
+    All,
+}
+
+impl Needs {
+    fn required(self) -> [bool; 5] {
+        match self {
+            Needs::Bulk => [true, true, true, false, false],
+            Needs::All => [true; 5],
+        }
+    }
+}
+
 /// An averaged theory or the exact law, built from the model flags.
 #[derive(Debug, Clone)]
 pub enum Law {
@@ -19,12 +37,13 @@ pub enum Law {
 }
 
 impl Law {
-    /// Builds the law `model.theory` names; `tol` is the exact solver's tolerance.
+    /// Builds the law `model.theory` names; `tol` is the exact solver's tolerance and
+    /// `needs` the outputs it must meet it for.
     ///
     /// # Errors
     /// A usage error for invalid parameters, for `--tol` with an averaged theory, and
     /// when the exact solver does not support the model or does not converge.
-    pub fn new(model: &ModelArgs, tol: Option<f64>) -> Result<Self, CliError> {
+    pub fn new(model: &ModelArgs, tol: Option<f64>, needs: Needs) -> Result<Self, CliError> {
         let params = model.params()?;
         match model.theory.loss_model() {
             Some(loss) => {
@@ -39,6 +58,7 @@ impl Law {
             None => {
                 let target = Target {
                     tol: tol.unwrap_or(DEFAULT_TOL),
+                    required: needs.required(),
                     ..Target::default()
                 };
                 Ok(Law::Exact(Box::new(Exact::solve(&params, &target)?)))
@@ -83,6 +103,31 @@ impl Law {
         match self {
             Law::Averaged(m) => Ok(m.pdf_joint(x1, x2)?),
             Law::Exact(e) => Ok(e.pdf_joint(x1, x2)),
+        }
+    }
+
+    /// The impact rate (averaged: the conservative orbit's crossing rate; exact: the
+    /// flux into the stop).
+    pub fn impact_rate(&self) -> Result<f64, CliError> {
+        match self {
+            Law::Averaged(m) => Ok(m.moments()?.impact_rate),
+            Law::Exact(e) => Ok(e.moments().impact_rate),
+        }
+    }
+
+    /// One line naming the law, for text outputs.
+    pub fn describe(&self, theory: Theory) -> String {
+        match self {
+            Law::Averaged(m) => format!(
+                "averaged theory '{}' ('{}' loss)",
+                theory.name(),
+                m.loss_model().name()
+            ),
+            Law::Exact(e) => format!(
+                "exact stationary law (Fokker-Planck, {} cells, est. rel. error of E[H] {:.0e})",
+                e.levels().last().map_or(0, |l| l.cells),
+                e.error_estimate()[0]
+            ),
         }
     }
 

@@ -15,6 +15,7 @@ use crate::compare::{bin_shares, compare_run, distances};
 use crate::ensemble::{self, Ensemble, EnsembleSpec, Ranges, SchemeKind};
 use crate::error::CliError;
 use crate::figure::{draw_tmp, write_atomic};
+use crate::law::Law;
 use crate::output::{format_number, prepare_out_dir, register_font};
 use crate::simulate::threads_default;
 use plotters::prelude::*;
@@ -120,10 +121,10 @@ struct Cell {
 
 fn run_cell(r: f64, eps: f64, quick: bool, threads: usize) -> Result<Cell, CliError> {
     let params = Params::new(1.0, 1.0, 1.0, 1.0, r, eps)?;
-    let theories: Vec<Averaged> = LossModel::ALL
+    let theories: Vec<Law> = LossModel::ALL
         .iter()
-        .map(|&m| Averaged::new(params, m))
-        .collect::<Result<_, _>>()?;
+        .map(|&m| Ok(Law::Averaged(Box::new(Averaged::new(params, m)?))))
+        .collect::<Result<_, CliError>>()?;
     let highest_mean = theories
         .iter()
         .map(|t| t.mean_energy())
@@ -199,7 +200,7 @@ fn mc_cell(coarse: &Ensemble, fine: &Ensemble) -> McCell {
     }
 }
 
-fn theory_cell(theory: &Averaged, fine: &Ensemble, mc: &McCell) -> Result<TheoryCell, CliError> {
+fn theory_cell(theory: &Law, fine: &Ensemble, mc: &McCell) -> Result<TheoryCell, CliError> {
     let cmp = compare_run(fine, theory)?;
     Ok(TheoryCell {
         values: [

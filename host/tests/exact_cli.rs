@@ -125,3 +125,28 @@ fn bad_input_exits_2_with_a_message_and_no_output() {
         assert!(err.contains(message), "{args:?}: {err}");
     }
 }
+
+/// On a model off the averaging's home ground (`b_e = 0.3`, `r = 0.5`), the exact law's
+/// densities sit at the Monte Carlo's own noise floor where the corrected averaged
+/// theory's do not (seed 1, 200 paths of 500 time units: L1 floor about 0.01).
+#[test]
+fn compare_with_the_exact_law_beats_the_averaged_densities() {
+    let run = |theory: &str| {
+        json(&[
+            "compare", "--theory", theory, "--r", "0.5", "--b", "0.3", "--eps", "1", "--paths",
+            "200", "--time", "500", "--dt", "0.005", "--format", "json",
+        ])
+    };
+    let (exact, averaged) = (run("exact"), run("corrected"));
+    assert!(exact["theory"]["loss"].is_null());
+    for pdf in ["energy", "displacement", "velocity"] {
+        let l1_exact = exact["theory"]["pdfs"][pdf]["l1"].as_f64().unwrap();
+        let l1_averaged = averaged["theory"]["pdfs"][pdf]["l1"].as_f64().unwrap();
+        assert!(
+            l1_exact < 0.02 && l1_averaged > 0.1,
+            "{pdf}: exact {l1_exact}, corrected {l1_averaged}"
+        );
+    }
+    let z = exact["mean_energy_diff_in_stderr"].as_f64().unwrap();
+    assert!(z.abs() < 3.0, "E[H] differs by {z} standard errors");
+}
