@@ -1,19 +1,10 @@
 //! Determinism of `vibro simulate` across thread counts and slices merged by `vibro merge`.
 
+mod common;
+
+use common::vibro;
 use serde_json::Value;
 use std::process::Command;
-
-fn vibro(args: &[&str]) -> (Option<i32>, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_vibro"))
-        .args(args)
-        .output()
-        .expect("vibro runs");
-    (
-        out.status.code(),
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-    )
-}
 
 /// The result without what may differ between equivalent runs.
 fn result(text: &str) -> Value {

@@ -1,20 +1,10 @@
 //! `--theory exact` on the command line: agreement with seeded Monte Carlo runs of the
 //! impacting system, and bad input refused with exit status 2 and nothing on stdout.
 
-use serde_json::Value;
-use std::process::Command;
+mod common;
 
-fn vibro(args: &[&str]) -> (Option<i32>, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_vibro"))
-        .args(args)
-        .output()
-        .expect("vibro runs");
-    (
-        out.status.code(),
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-    )
-}
+use common::vibro;
+use serde_json::Value;
 
 fn json(args: &[&str]) -> Value {
     let (code, out, err) = vibro(args);

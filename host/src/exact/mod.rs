@@ -117,6 +117,27 @@ impl Exact {
     /// stationary law); [`ExactError::NotConverged`] when the cell budget ends first;
     /// [`ExactError::Solver`] when the linear algebra fails.
     pub fn solve(params: &Params, target: &Target) -> Result<Self, ExactError> {
+        Self::check(params, target)?;
+        Self::refined_by(params, |scaling| refine::refine(scaling, target))
+    }
+
+    /// The law of `params` from a refinement of its reduced model.
+    fn refined_by(
+        params: &Params,
+        refine: impl FnOnce(&Scaling) -> Result<Refined, ExactError>,
+    ) -> Result<Self, ExactError> {
+        let scaling = Scaling::new(params);
+        let refined = refine(&scaling)?;
+        Ok(Exact {
+            params: *params,
+            scaling,
+            refined,
+        })
+    }
+
+    /// What the solver refuses: `r` below [`MIN_RESTITUTION`], no energy loss at all,
+    /// a tolerance outside `[MIN_TOL, 1)`.
+    fn check(params: &Params, target: &Target) -> Result<(), ExactError> {
         if params.r() < MIN_RESTITUTION {
             return Err(ExactError::Unsupported(format!(
                 "--r {} is below {MIN_RESTITUTION}, where the exact solver stops: slow impacts dominate and below r_c = 0.163 the mass rests at the stop",
@@ -133,12 +154,20 @@ impl Exact {
                 "--tol must lie in [{MIN_TOL:e}, 1) (the domain ends where the Gibbs weight is exp(-22): no grid resolves less)"
             )));
         }
-        let scaling = Scaling::new(params);
-        let refined = refine::refine(&scaling, target)?;
-        Ok(Exact {
-            params: *params,
-            scaling,
-            refined,
+        Ok(())
+    }
+
+    /// Solves every level that `max_cells` allows and returns the extrapolated outputs
+    /// with their estimates, met or not (for tables that record their own accuracy,
+    /// such as the `linear-exact` and `calibrated` loss models'). Read
+    /// [`Exact::error_estimate`] before trusting a value.
+    ///
+    /// # Errors
+    /// As [`Exact::solve`], except that it does not fail to converge.
+    pub fn solve_to_budget(params: &Params, max_cells: usize) -> Result<Self, ExactError> {
+        Self::check(params, &Target::default())?;
+        Self::refined_by(params, |scaling| {
+            refine::refine_to_budget(scaling, max_cells)
         })
     }
 
@@ -147,15 +176,16 @@ impl Exact {
         &self.params
     }
 
-    /// The five outputs, extrapolated from the levels (docs/theory.md, "Error
-    /// estimate"), in the model's units. An output that was not required and has no
-    /// extrapolation is the finest grid's value, with an infinite error estimate.
+    /// The five outputs, extrapolated from the levels (docs/theory.md, section 6,
+    /// "Error estimate"), in the model's units. An output that was not required and
+    /// cannot be extrapolated is the finest grid's value.
     pub fn moments(&self) -> Moments {
         self.refined.moments
     }
 
-    /// The estimated relative error of each output, in the order of [`Moments::NAMES`]
-    /// (infinite where there is no estimate).
+    /// The estimated relative error of each output, in the order of [`Moments::NAMES`]:
+    /// for an output that cannot be extrapolated, the larger of its last two differences
+    /// between levels (infinite with fewer than three levels).
     pub fn error_estimate(&self) -> [f64; 5] {
         self.refined.estimate
     }

@@ -1,13 +1,14 @@
 //! Grid refinement to a tolerance, with an error estimate from the sequence of grids
-//! (docs/theory.md, "Error estimate").
+//! (docs/theory.md, section 6, "Error estimate").
 //!
 //! Level `k` has `n_k = 40 * sqrt(2)^k` displacement cells and `2 n_k` velocity cells.
 //! For each output the differences `d_k = Q_k - Q_{k-1}` of successive levels shrink by
-//! a factor `rho` per level; the error left in `Q_k` is then about
-//! `|d_k| rho / (1 - rho)` (the tail of a geometric series). `rho` is measured from the
-//! last three levels and never taken below `1/2` (second order: what the scheme can
-//! promise), so an estimate needs three levels, and an output whose differences do not
-//! shrink (`rho >= 0.95`) has no estimate and does not converge.
+//! a ratio `rho` per level (measured from the last three levels; about 0.47, second
+//! order, at the paper's defaults). The output is extrapolated along that geometric
+//! series, `Q_k + d_k rho / (1 - rho)`, and its error estimate is the change of the
+//! extrapolation from the previous level (the whole correction while there is no
+//! previous one), never below the domain's truncation. An output whose differences do
+//! not shrink steadily (`rho` outside `(0, 0.95)`) has no estimate and does not converge.
 
 use super::grid::{Axis, Grid};
 use super::moments::{self, Moments};
@@ -110,11 +111,47 @@ fn extrapolate(levels: &[Level], q: usize) -> Option<(f64, f64)> {
 /// [`ExactError::NotConverged`] naming the first output that missed it when the next
 /// level would exceed the cell budget; [`ExactError::Solver`] from a solve.
 pub(crate) fn refine(scaling: &Scaling, target: &Target) -> Result<Refined, ExactError> {
-    let mut levels: Vec<Level> = Vec::new();
-    for n in (0..).map(cells_at) {
-        if 2 * n * n > target.max_cells {
-            return Err(not_converged(&levels, target));
+    let mut finest = None;
+    let levels = solve_levels(scaling, target.max_cells, |levels, solution| {
+        let met = (0..5).all(|q| {
+            !target.required[q] || extrapolate(levels, q).is_some_and(|(_, e)| e <= target.tol)
+        });
+        if met {
+            finest = Some(solution.clone());
         }
+        met
+    })?;
+    match finest {
+        Some(solution) => Ok(refined(levels, solution)),
+        None => Err(not_converged(&levels, target)),
+    }
+}
+
+/// Solves every level the cell budget allows and returns the extrapolated outputs with
+/// their estimates, whatever they are (for tables that record their own accuracy).
+///
+/// # Errors
+/// [`ExactError::Solver`] from a solve.
+pub(crate) fn refine_to_budget(scaling: &Scaling, max_cells: usize) -> Result<Refined, ExactError> {
+    let mut finest = None;
+    let levels = solve_levels(scaling, max_cells, |_, solution| {
+        finest = Some(solution.clone());
+        false
+    })?;
+    let solution =
+        finest.ok_or_else(|| ExactError::Solver("the cell budget allows no level".into()))?;
+    Ok(refined(levels, solution))
+}
+
+/// Solves level after level until `done(levels, finest solution)` says so or the next
+/// level would exceed `max_cells`; returns the levels solved.
+fn solve_levels(
+    scaling: &Scaling,
+    max_cells: usize,
+    mut done: impl FnMut(&[Level], &Solution) -> bool,
+) -> Result<Vec<Level>, ExactError> {
+    let mut levels: Vec<Level> = Vec::new();
+    for n in (0..).map(cells_at).take_while(|&n| 2 * n * n <= max_cells) {
         let start = Instant::now();
         let solution = solve(grid(n, scaling), scaling)?;
         let reduced = moments::reduced(&solution);
@@ -124,25 +161,38 @@ pub(crate) fn refine(scaling: &Scaling, target: &Target) -> Result<Refined, Exac
             seconds: start.elapsed().as_secs_f64(),
             moments: moments::to_model_units(&reduced, scaling),
         });
-        let results: [Option<(f64, f64)>; 5] = core::array::from_fn(|q| extrapolate(&levels, q));
-        let met = |q: usize| results[q].is_some_and(|(_, e)| e <= target.tol);
-        if (0..5).all(|q| !target.required[q] || met(q)) {
-            let fallback = solution_values(&levels);
-            return Ok(Refined {
-                levels,
-                finest: solution,
-                moments: Moments::from_values(core::array::from_fn(|q| {
-                    results[q].map_or(fallback[q], |r| r.0)
-                })),
-                estimate: core::array::from_fn(|q| results[q].map_or(f64::INFINITY, |r| r.1)),
-            });
+        if done(&levels, &solution) {
+            break;
         }
     }
-    unreachable!("the levels grow until the cell budget ends the loop")
+    Ok(levels)
 }
 
-fn solution_values(levels: &[Level]) -> [f64; 5] {
-    levels.last().map_or([f64::NAN; 5], |l| l.moments.values())
+/// The outputs of `levels` extrapolated, beside the finest solution. An output that
+/// cannot be extrapolated keeps the finest level's value, with the larger of its last
+/// two differences as the estimate (a sequence that does not shrink steadily is at
+/// least that far from its limit), or none with fewer than three levels.
+fn refined(levels: Vec<Level>, finest: Solution) -> Refined {
+    let results: [(f64, f64); 5] = core::array::from_fn(|q| {
+        extrapolate(&levels, q).unwrap_or_else(|| unextrapolated(&levels, q))
+    });
+    Refined {
+        moments: Moments::from_values(results.map(|r| r.0)),
+        estimate: results.map(|r| r.1),
+        levels,
+        finest,
+    }
+}
+
+fn unextrapolated(levels: &[Level], q: usize) -> (f64, f64) {
+    match levels {
+        [.., a, b, c] => {
+            let [a, b, c] = [a, b, c].map(|l| l.moments.values()[q]);
+            (c, (b - a).abs().max((c - b).abs()) / c.abs())
+        }
+        [.., last] => (last.moments.values()[q], f64::INFINITY),
+        [] => (f64::NAN, f64::INFINITY),
+    }
 }
 
 fn not_converged(levels: &[Level], target: &Target) -> ExactError {

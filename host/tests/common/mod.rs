@@ -5,6 +5,7 @@ use std::process::Command;
 
 /// Runs `vibro ARGS --out DIR` into a fresh temporary directory named after `tag`,
 /// asserts that it succeeded (printing its stderr if not), and returns the directory.
+#[allow(dead_code)] // not every test binary that includes this module calls it
 pub fn run_into_temp_dir(tag: &str, args: &[&str]) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("vibro-{tag}-{}", std::process::id()));
     let out = Command::new(env!("CARGO_BIN_EXE_vibro"))
@@ -19,4 +20,18 @@ pub fn run_into_temp_dir(tag: &str, args: &[&str]) -> PathBuf {
         String::from_utf8_lossy(&out.stderr)
     );
     dir
+}
+
+/// Runs `vibro ARGS` and returns its exit status, stdout and stderr.
+#[allow(dead_code)] // not every test binary that includes this module calls it
+pub fn vibro(args: &[&str]) -> (Option<i32>, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_vibro"))
+        .args(args)
+        .output()
+        .expect("vibro runs");
+    (
+        out.status.code(),
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+    )
 }
