@@ -31,15 +31,15 @@ pub enum LossModel {
     /// *linear* impact oscillator (`c = 0`) with the same `r` and `b_e / sqrt(a)`: the
     /// periodic-jump model corrected for the random return time to the stop, which a
     /// fixed half period misses. The exact linear mean energy comes from the stationary
-    /// Fokker-Planck equation on `(x, v)`, solved numerically by
-    /// `tests/reference/gen_linear_fpk.py` and tabulated as
+    /// Fokker-Planck equation on `(x, v)`, solved by the host's exact solver
+    /// (`cargo run --release -p vibro --example fpk_tables -- linear`) and tabulated as
     /// `G = 1 + (1 - r)^2 q(r, b_e / sqrt(a))`, the ratio to the jump model's
     /// (docs/fidelity.md, section 2). The nonlinear `p(H)` then uses the same factor.
     LinearExact,
     /// [`LossModel::LinearExact`] with a correction for the cubic stiffness: the factor
     /// moved so that the mean energy changes by `N`, the ratio of the exact mean energy of
-    /// the impact oscillator with its cubic term (the same Fokker-Planck solver,
-    /// `tests/reference/gen_cubic_fpk.py`) to the linear-exact theory's. `ln N` is fitted
+    /// the impact oscillator with its cubic term (the same exact solver, `fpk_tables --
+    /// cubic`) to the linear-exact theory's. `ln N` is fitted
     /// as `n1 c / (1 + n2 c)` in `c = c_e f_e^2 / a^(5/2)` through the solutions at
     /// `c = 0.01` and `0.1`, and held beyond `c = 1` (docs/fidelity.md, section 2).
     Calibrated,
