@@ -95,20 +95,25 @@ pub struct Comparison {
     pub theory_impact_rate: f64,
 }
 
-/// Sub-panels per bin for the exact law's densities: piecewise smooth (the cell model
-/// jumps at cell faces), so a fixed composite rule, not an adaptive error estimate.
-const EXACT_PANELS_PER_BIN: usize = 8;
+/// Sub-panels per bin for the exact law's marginals in `x` and `v`: piecewise smooth
+/// (the cell model jumps at cell faces), so a fixed composite rule, not an adaptive
+/// error estimate. `p(H)`, an integral over an orbit that crosses many cells, is smooth
+/// enough for one panel per bin (and each of its points costs an orbit integral).
+pub(crate) const EXACT_PANELS_MARGINAL: usize = 8;
+pub(crate) const EXACT_PANELS_ENERGY: usize = 1;
 
-/// The exact law's probability of each bin of `hist`, by a composite G7K15 rule.
-fn exact_bin_probabilities<const N: usize>(
+/// The exact law's probability of each bin of `hist`, by a composite G7K15 rule of
+/// `panels` panels per bin.
+pub(crate) fn exact_bin_probabilities<const N: usize>(
     hist: &Histogram<N>,
+    panels: usize,
     pdf: impl Fn(f64) -> f64,
 ) -> Vec<f64> {
     (0..hist.bins())
         .map(|i| {
             let (lo, hi) = (hist.edge(i), hist.edge(i + 1));
-            let width = (hi - lo) / EXACT_PANELS_PER_BIN as f64;
-            (0..EXACT_PANELS_PER_BIN)
+            let width = (hi - lo) / panels as f64;
+            (0..panels)
                 .map(|k| {
                     let a = lo + k as f64 * width;
                     GK15.panel(&mut |x| Ok(pdf(x)), a, a + width)
@@ -129,9 +134,11 @@ pub fn compare_run(run: &Ensemble, theory: &Law) -> Result<Comparison, CliError>
             bin_probabilities(&h.velocity, |x| m.pdf_velocity(x))?,
         ),
         Law::Exact(e) => (
-            exact_bin_probabilities(&h.energy, |x| e.pdf_energy(x)),
-            exact_bin_probabilities(&h.displacement, |x| e.pdf_displacement(x)),
-            exact_bin_probabilities(&h.velocity, |x| e.pdf_velocity(x)),
+            exact_bin_probabilities(&h.energy, EXACT_PANELS_ENERGY, |x| e.pdf_energy(x)),
+            exact_bin_probabilities(&h.displacement, EXACT_PANELS_MARGINAL, |x| {
+                e.pdf_displacement(x)
+            }),
+            exact_bin_probabilities(&h.velocity, EXACT_PANELS_MARGINAL, |x| e.pdf_velocity(x)),
         ),
     };
     Ok(Comparison {

@@ -7,9 +7,13 @@
 //! show the trends its text describes, and every output records them.
 
 use crate::cli::{FigureArgs, FigureName};
-use crate::compare::{bin_probabilities, distances};
+use crate::compare::{
+    bin_probabilities, distances, exact_bin_probabilities, EXACT_PANELS_ENERGY,
+    EXACT_PANELS_MARGINAL,
+};
 use crate::ensemble::{self, Ensemble, EnsembleSpec, Ranges, SchemeKind};
 use crate::error::CliError;
+use crate::exact::{Exact, Target};
 use crate::simulate::threads_default;
 use plotters::coord::ranged1d::ValueFormatter;
 use plotters::prelude::*;
@@ -29,6 +33,8 @@ pub const F_FAMILY: [f64; 3] = [0.5, 1.0, 2.0];
 pub const R_FIG4: [f64; 3] = [0.3, 0.5, 0.7];
 /// The `r` of the joint density in Fig. 4(b).
 pub const R_FIG4_JOINT: f64 = 0.5;
+/// Tolerance of the exact curves (relative, bulk moments).
+const FIGURE_TOL: f64 = 1e-3;
 /// Seed of every figure run.
 pub const SEED: u64 = 2024;
 /// Path groups whose spread gives each bin's standard error.
@@ -41,11 +47,13 @@ const JOINT_BINS: usize = 40;
 /// statistical error in the peak bins. `--quick` uses a tenth.
 const SAMPLES: f64 = 2e5;
 
-/// One parameter setting: a Monte Carlo run and its theory.
+/// One parameter setting: a Monte Carlo run, its averaged theory and its exact law.
 struct Setting {
     params: Params,
     label: String,
     theory: Averaged,
+    /// The exact stationary law (bulk moments to [`FIGURE_TOL`]), or why there is none.
+    exact: Result<Exact, String>,
     run: Ensemble,
     /// Per-bin standard errors of the energy, displacement and velocity densities.
     errors: [Vec<f64>; 3],
@@ -137,10 +145,19 @@ fn run_setting(
             })
             .collect()
     });
+    // 1e-3 in the bulk moments: ten times below what a figure can show (the Monte
+    // Carlo's L1 floor is about 2e-3 here) at a fraction of the default's cost.
+    let target = Target {
+        tol: FIGURE_TOL,
+        required: [true, true, true, false, false],
+        ..Target::default()
+    };
+    let exact = Exact::solve(&params, &target).map_err(|e| e.to_string());
     Ok(Setting {
         params,
         label,
         theory,
+        exact,
         run,
         errors,
         joint_errors,
@@ -188,6 +205,13 @@ impl Quantity {
             Quantity::Velocity => theory.pdf_velocity(x),
         }
     }
+    fn exact_pdf(self, exact: &Exact, x: f64) -> f64 {
+        match self {
+            Quantity::Energy => exact.pdf_energy(x),
+            Quantity::Displacement => exact.pdf_displacement(x),
+            Quantity::Velocity => exact.pdf_velocity(x),
+        }
+    }
 }
 
 /// One curve of a panel, with everything the data file and the summary need.
@@ -204,10 +228,38 @@ struct Curve {
     mean_energy_theory: f64,
     mean_energy_mc: f64,
     mean_energy_se: f64,
+    /// The exact law on the theory's points, its L1 distance to the Monte Carlo and its
+    /// mean energy; or why there is none.
+    exact: Result<ExactCurve, String>,
     scheme: &'static str,
     dt: f64,
     paths: u64,
     time: f64,
+}
+
+/// The exact law's part of a curve.
+struct ExactCurve {
+    y: Vec<f64>,
+    l1: f64,
+    mean_energy: f64,
+}
+
+fn exact_curve(
+    exact: &Exact,
+    q: Quantity,
+    hist: &Histogram<{ ensemble::MAX_BINS }>,
+    x: &[f64],
+) -> ExactCurve {
+    let panels = match q {
+        Quantity::Energy => EXACT_PANELS_ENERGY,
+        _ => EXACT_PANELS_MARGINAL,
+    };
+    let probs = exact_bin_probabilities(hist, panels, |t| q.exact_pdf(exact, t));
+    ExactCurve {
+        y: x.iter().map(|&t| q.exact_pdf(exact, t)).collect(),
+        l1: distances(hist, &probs).l1,
+        mean_energy: exact.moments().mean_energy,
+    }
 }
 
 fn curve(s: &Setting, q: Quantity, points: usize) -> Result<Curve, CliError> {
@@ -223,6 +275,11 @@ fn curve(s: &Setting, q: Quantity, points: usize) -> Result<Curve, CliError> {
     let probs = bin_probabilities(hist, |x| q.pdf(&s.theory, x))?;
     let d = distances(hist, &probs);
     let me = s.run.mean_energy();
+    let exact = s
+        .exact
+        .as_ref()
+        .map(|e| exact_curve(e, q, hist, &theory_x))
+        .map_err(Clone::clone);
     Ok(Curve {
         label: s.label.clone(),
         params: s.params,
@@ -238,6 +295,7 @@ fn curve(s: &Setting, q: Quantity, points: usize) -> Result<Curve, CliError> {
         mean_energy_theory: s.theory.mean_energy()?,
         mean_energy_mc: me.value,
         mean_energy_se: me.stderr.unwrap_or(f64::NAN),
+        exact,
         scheme: s.run.spec.scheme.name(),
         dt: s.run.spec.dt,
         paths: s.run.spec.paths,
@@ -345,8 +403,25 @@ where
             color.stroke_width(2),
         ))
         .map_err(plot_error)?
-        .label(format!("{} (theory: line, MC: markers)", c.label))
+        .label(format!(
+            "{} (paper: line, exact: dashes, MC: markers)",
+            c.label
+        ))
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(2)));
+    if let Ok(exact) = &c.exact {
+        chart
+            .draw_series(DashedLineSeries::new(
+                c.theory_x
+                    .iter()
+                    .zip(&exact.y)
+                    .filter(|(_, &y)| y > floor)
+                    .map(|(&x, &y)| (x, y)),
+                6,
+                4,
+                BLACK.mix(0.75).stroke_width(1),
+            ))
+            .map_err(plot_error)?;
+    }
     let keep = |&(_, &y): &(&f64, &f64)| y > floor;
     chart
         .draw_series(
@@ -493,6 +568,10 @@ fn curve_json(c: &Curve) -> Value {
         "l1": c.l1,
         "hellinger": c.hellinger,
         "mean_energy": { "theory": c.mean_energy_theory, "monte_carlo": c.mean_energy_mc, "stderr": c.mean_energy_se },
+        "exact": match &c.exact {
+            Ok(e) => json!({ "x": c.theory_x, "pdf": e.y, "l1": e.l1, "mean_energy": e.mean_energy }),
+            Err(reason) => json!({ "unavailable": reason }),
+        },
     })
 }
 
@@ -615,15 +694,16 @@ pub fn figure(args: &FigureArgs) -> Result<String, CliError> {
             &format!("{data}\n"),
         )?;
         for c in &curves {
-            summary_rows.push((
-                spec.name,
-                c.label.clone(),
-                c.l1,
-                c.hellinger,
-                c.mean_energy_theory,
-                c.mean_energy_mc,
-                c.mean_energy_se,
-            ));
+            summary_rows.push(SummaryRow {
+                panel: spec.name,
+                label: c.label.clone(),
+                l1: c.l1,
+                hellinger: c.hellinger,
+                theory: c.mean_energy_theory,
+                monte_carlo: c.mean_energy_mc,
+                stderr: c.mean_energy_se,
+                exact: c.exact.as_ref().ok().map(|e| (e.l1, e.mean_energy)),
+            });
         }
         let _ = writeln!(report, "wrote {}", svg.display());
     }
@@ -647,7 +727,20 @@ pub fn figure(args: &FigureArgs) -> Result<String, CliError> {
     Ok(report)
 }
 
-fn summary_md(rows: &[(&str, String, f64, f64, f64, f64, f64)], quick: bool) -> String {
+/// One curve's line of summary.md.
+struct SummaryRow {
+    panel: &'static str,
+    label: String,
+    l1: f64,
+    hellinger: f64,
+    theory: f64,
+    monte_carlo: f64,
+    stderr: f64,
+    /// The exact law's L1 distance to the Monte Carlo and its mean energy.
+    exact: Option<(f64, f64)>,
+}
+
+fn summary_md(rows: &[SummaryRow], quick: bool) -> String {
     let mut s = String::from("# Averaged theory against Monte Carlo, per curve\n\n");
     let _ = writeln!(
         s,
@@ -655,11 +748,22 @@ fn summary_md(rows: &[(&str, String, f64, f64, f64, f64, f64)], quick: bool) -> 
         if quick { " --quick" } else { "" },
         env!("CARGO_PKG_VERSION")
     );
-    s.push_str("| panel | curve | L1 | Hellinger | E[H] theory | E[H] Monte Carlo | diff/se | theory error |\n|---|---|---|---|---|---|---|---|\n");
-    for (panel, label, l1, hel, th, mc, se) in rows {
+    s.push_str("The exact columns: the exact stationary law (docs/theory.md, section 6) against the same Monte Carlo; its L1 distance is the Monte Carlo's own noise floor plus the exact solver's error.\n\n");
+    s.push_str("| panel | curve | L1 | Hellinger | E[H] theory | E[H] Monte Carlo | diff/se | theory error | L1 exact | E[H] exact | exact diff/se |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for row in rows {
+        let (th, mc, se) = (row.theory, row.monte_carlo, row.stderr);
+        let exact = row
+            .exact
+            .map_or("| n/a | n/a | n/a".to_string(), |(l1, e)| {
+                format!("| {l1:.4} | {e:.5} | {:+.1}", (mc - e) / se)
+            });
         let _ = writeln!(
             s,
-            "| {panel} | {label} | {l1:.4} | {hel:.4} | {th:.5} | {mc:.5} +- {se:.5} | {:+.1} | {:+.1} % |",
+            "| {} | {} | {:.4} | {:.4} | {th:.5} | {mc:.5} +- {se:.5} | {:+.1} | {:+.1} % {exact} |",
+            row.panel,
+            row.label,
+            row.l1,
+            row.hellinger,
             (mc - th) / se,
             100.0 * (th - mc) / mc
         );

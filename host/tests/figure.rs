@@ -37,6 +37,17 @@ fn a_rendered_panel_is_not_blank() {
             "r = 0.99 agrees: {}",
             c["l1"]
         );
+        // The exact law is drawn beside it, on the theory's points, and agrees too.
+        let exact = &c["exact"];
+        assert_eq!(
+            exact["pdf"].as_array().map(Vec::len),
+            c["theory"]["x"].as_array().map(Vec::len)
+        );
+        assert!(
+            exact["l1"].as_f64().unwrap() < 0.05,
+            "exact: {}",
+            exact["l1"]
+        );
     }
     let pixmap = render(&svg);
     let pixels: Vec<&[u8]> = pixmap.data().chunks(4).collect();
