@@ -442,7 +442,7 @@ impl SourceKind for Replayed {
 }
 
 /// Splitting path-steps per second of `spec` with its variates replayed from a
-/// table drawn in advance ([`ReplayedLanes`]): the step, the impact tally and the
+/// table drawn in advance (`ReplayedLanes`): the step, the impact tally and the
 /// sampling alone, in the same kernels as [`run`]. Timing only: the run's statistics
 /// are not printed.
 ///

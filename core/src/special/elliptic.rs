@@ -18,7 +18,7 @@
 //! [`complete_elliptic`]), and every `c_n` is
 //! formed as `c_{n-1}^2 / (4 a_n)` instead of the difference `(a - b)/2`, which would
 //! lose all relative accuracy once `a` and `b` agree (and with it the tail sum that
-//! [`quarter_area_integral`] needs when `m` is tiny).
+//! `quarter_area_integral` needs when `m` is tiny).
 
 use crate::error::{finite, Error};
 use core::f64::consts::PI;
