@@ -61,6 +61,22 @@ pub enum Command {
         after_help = "Examples:\n  vibro validity --quick --out /tmp/map\n  vibro validity --out docs/fidelity --threads 2\n\nThe grid: r in {0.3, 0.5, 0.7, 0.8, 0.9, 0.95, 0.99}, eps in {0.001, 0.01, 0.1, 0.3},\na = b = c = f = 1 (the setting of Figs 1-3). Writes map.md, map.json and one SVG heat map\nper quantity (mean energy, impact rate, L1 of p(H), p_X1, p_X2) into --out.\nThe full map takes several minutes on two cores; --quick about a hundredth of that."
     )]
     Validity(ValidityArgs),
+    /// Shell completions for bash, zsh, fish, elvish or PowerShell, on stdout.
+    #[command(
+        after_help = "Examples:\n  vibro completions bash > ~/.local/share/bash-completion/completions/vibro\n  vibro completions zsh > ~/.zfunc/_vibro"
+    )]
+    Completions(CompletionsArgs),
+    /// The manual page (roff), on stdout.
+    #[command(after_help = "Examples:\n  vibro man > vibro.1 && man ./vibro.1")]
+    Man,
+}
+
+/// Flags of `vibro completions`.
+#[derive(Debug, Clone, Args)]
+pub struct CompletionsArgs {
+    /// The shell to complete for.
+    #[arg(value_enum)]
+    pub shell: clap_complete::Shell,
 }
 
 /// The model flags shared by every command. Defaults: the paper's Figs 2(a)/3(a).

@@ -35,5 +35,28 @@ pub fn run(cli: &Cli) -> Result<String, CliError> {
         Command::Figure(args) => figure::figure(args),
         Command::Bench(args) => bench::bench(args),
         Command::Validity(args) => validity::validity(args),
+        Command::Completions(args) => Ok(completions(args.shell)),
+        Command::Man => man(),
     }
+}
+
+/// The shell completion script for `shell`, from the clap definitions.
+fn completions(shell: clap_complete::Shell) -> String {
+    let mut out = Vec::new();
+    clap_complete::generate(
+        shell,
+        &mut <Cli as clap::CommandFactory>::command(),
+        "vibro",
+        &mut out,
+    );
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+/// The roff manual page, from the clap definitions.
+fn man() -> Result<String, CliError> {
+    let mut out = Vec::new();
+    clap_mangen::Man::new(<Cli as clap::CommandFactory>::command())
+        .render(&mut out)
+        .map_err(|e| CliError::internal(format!("cannot render the manual page: {e}")))?;
+    Ok(String::from_utf8_lossy(&out).into_owned())
 }

@@ -201,3 +201,29 @@ fn no_partial_files_on_failure() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn completions_and_the_man_page_come_from_the_clap_definitions() {
+    for (shell, marker) in [
+        ("bash", "_vibro()"),
+        ("zsh", "#compdef vibro"),
+        ("fish", "complete -c vibro"),
+    ] {
+        let out = vibro(&["completions", shell]);
+        assert!(out.status.success());
+        let text = String::from_utf8(out.stdout).unwrap();
+        assert!(text.contains(marker), "{shell}: no {marker}");
+        for command in ["simulate", "compare", "validity", "completions"] {
+            assert!(text.contains(command), "{shell} completes {command}");
+        }
+    }
+    let out = vibro(&["man"]);
+    assert!(out.status.success());
+    let page = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        page.contains(".TH vibro 1") && page.contains("vibro\\-simulate"),
+        "{page}"
+    );
+    let out = vibro(&["completions", "tcsh"]);
+    assert_eq!(out.status.code(), Some(2));
+}
