@@ -392,14 +392,18 @@ where
     Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
     let color = PALETTE[k % PALETTE.len()];
+    // On a log axis a line stops where it falls below the axis.
+    let above_floor = |ys: &'_ [f64]| {
+        c.theory_x
+            .iter()
+            .zip(ys)
+            .filter(|(_, &y)| y > floor)
+            .map(|(&x, &y)| (x, y))
+            .collect::<Vec<_>>()
+    };
     chart
         .draw_series(LineSeries::new(
-            // On a log axis the theory stops where it falls below the axis.
-            c.theory_x
-                .iter()
-                .zip(&c.theory_y)
-                .filter(|(_, &y)| y > floor)
-                .map(|(&x, &y)| (x, y)),
+            above_floor(&c.theory_y),
             color.stroke_width(2),
         ))
         .map_err(plot_error)?
@@ -411,11 +415,7 @@ where
     if let Ok(exact) = &c.exact {
         chart
             .draw_series(DashedLineSeries::new(
-                c.theory_x
-                    .iter()
-                    .zip(&exact.y)
-                    .filter(|(_, &y)| y > floor)
-                    .map(|(&x, &y)| (x, y)),
+                above_floor(&exact.y),
                 6,
                 4,
                 BLACK.mix(0.75).stroke_width(1),
