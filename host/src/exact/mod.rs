@@ -92,7 +92,14 @@ impl std::fmt::Display for ExactError {
                 write!(
                     f,
                     "the exact solver did not reach --tol {tol:e} for {quantity}: {got} on the finest grid the cell budget allows ({cells} cells)"
-                )
+                )?;
+                if quantity.starts_with("impact") || *quantity == "mean_impact_speed" {
+                    // The slow impacts of small r (docs/theory.md, section 7).
+                    f.write_str("; at small r slow impacts keep the impact statistics from converging: vibro pdf and vibro compare need only the bulk moments, or raise --tol")?;
+                } else {
+                    f.write_str("; raise --tol")?;
+                }
+                Ok(())
             }
         }
     }
