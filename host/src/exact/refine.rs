@@ -111,19 +111,15 @@ fn extrapolate(levels: &[Level], q: usize) -> Option<(f64, f64)> {
 /// [`ExactError::NotConverged`] naming the first output that missed it when the next
 /// level would exceed the cell budget; [`ExactError::Solver`] from a solve.
 pub(crate) fn refine(scaling: &Scaling, target: &Target) -> Result<Refined, ExactError> {
-    let mut finest = None;
-    let levels = solve_levels(scaling, target.max_cells, |levels, solution| {
-        let met = (0..5).all(|q| {
+    let met = |levels: &[Level]| {
+        (0..5).all(|q| {
             !target.required[q] || extrapolate(levels, q).is_some_and(|(_, e)| e <= target.tol)
-        });
-        if met {
-            finest = Some(solution.clone());
-        }
-        met
-    })?;
+        })
+    };
+    let (levels, finest) = solve_levels(scaling, target.max_cells, met)?;
     match finest {
-        Some(solution) => Ok(refined(levels, solution)),
-        None => Err(not_converged(&levels, target)),
+        Some(solution) if met(&levels) => Ok(refined(levels, solution)),
+        _ => Err(not_converged(&levels, target)),
     }
 }
 
@@ -133,24 +129,21 @@ pub(crate) fn refine(scaling: &Scaling, target: &Target) -> Result<Refined, Exac
 /// # Errors
 /// [`ExactError::Solver`] from a solve.
 pub(crate) fn refine_to_budget(scaling: &Scaling, max_cells: usize) -> Result<Refined, ExactError> {
-    let mut finest = None;
-    let levels = solve_levels(scaling, max_cells, |_, solution| {
-        finest = Some(solution.clone());
-        false
-    })?;
+    let (levels, finest) = solve_levels(scaling, max_cells, |_| false)?;
     let solution =
         finest.ok_or_else(|| ExactError::Solver("the cell budget allows no level".into()))?;
     Ok(refined(levels, solution))
 }
 
-/// Solves level after level until `done(levels, finest solution)` says so or the next
-/// level would exceed `max_cells`; returns the levels solved.
+/// Solves level after level until `done(levels)` says so or the next level would exceed
+/// `max_cells`; returns the levels solved and the finest solution.
 fn solve_levels(
     scaling: &Scaling,
     max_cells: usize,
-    mut done: impl FnMut(&[Level], &Solution) -> bool,
-) -> Result<Vec<Level>, ExactError> {
+    done: impl Fn(&[Level]) -> bool,
+) -> Result<(Vec<Level>, Option<Solution>), ExactError> {
     let mut levels: Vec<Level> = Vec::new();
+    let mut finest = None;
     for n in (0..).map(cells_at).take_while(|&n| 2 * n * n <= max_cells) {
         let start = Instant::now();
         let solution = solve(grid(n, scaling), scaling)?;
@@ -161,11 +154,12 @@ fn solve_levels(
             seconds: start.elapsed().as_secs_f64(),
             moments: moments::to_model_units(&reduced, scaling),
         });
-        if done(&levels, &solution) {
+        finest = Some(solution);
+        if done(&levels) {
             break;
         }
     }
-    Ok(levels)
+    Ok((levels, finest))
 }
 
 /// The outputs of `levels` extrapolated, beside the finest solution. An output that
