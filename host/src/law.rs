@@ -55,15 +55,21 @@ impl Law {
                 }
                 Ok(Law::Averaged(Box::new(Averaged::new(params, loss)?)))
             }
-            None => {
-                let target = Target {
-                    tol: tol.unwrap_or(DEFAULT_TOL),
-                    required: needs.required(),
-                    ..Target::default()
-                };
-                Ok(Law::Exact(Box::new(Exact::solve(&params, &target)?)))
-            }
+            None => Self::exact(&params, tol.unwrap_or(DEFAULT_TOL), needs),
         }
+    }
+
+    /// The exact law of `params` with the outputs `needs` names refined to `tol`.
+    ///
+    /// # Errors
+    /// When the exact solver does not support the model or does not converge.
+    pub fn exact(params: &Params, tol: f64, needs: Needs) -> Result<Self, CliError> {
+        let target = Target {
+            tol,
+            required: needs.required(),
+            ..Target::default()
+        };
+        Ok(Law::Exact(Box::new(Exact::solve(params, &target)?)))
     }
 
     /// The model parameters.

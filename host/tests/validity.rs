@@ -1,10 +1,17 @@
-//! `vibro validity --quick`: the whole grid runs, every file is written, and the map
-//! tells the theories apart where their errors are far above the quick run's noise.
+//! `vibro validity --quick`: the whole grid runs, every file is written, the exact law
+//! agrees with the Monte Carlo within its standard errors, and the theories' distances
+//! from the exact law obey what must hold.
 
 mod common;
 
+use serde_json::Value;
+
+fn number(v: &Value) -> f64 {
+    v.as_f64().expect("a number")
+}
+
 #[test]
-fn quick_map_covers_the_grid_and_separates_the_theories() {
+fn quick_map_covers_the_grid_and_judges_against_the_exact_law() {
     let dir = common::run_into_temp_dir("validity", &["validity", "--quick"]);
     for name in [
         "map.md",
@@ -19,60 +26,102 @@ fn quick_map_covers_the_grid_and_separates_the_theories() {
             .unwrap_or(0);
         assert!(len > 1000, "{name} written ({len} bytes)");
     }
-    let map: serde_json::Value =
+    let map: Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("map.json")).unwrap()).unwrap();
     assert_eq!(map["corrected"], "calibrated");
+    assert_eq!(map["reference"], "exact");
     let cells = map["cells"].as_array().unwrap();
     assert_eq!(cells.len(), 7 * 4, "r x eps grid");
-    let error = |r: f64, eps: f64, theory: &str| -> (f64, f64) {
-        let cell = cells
-            .iter()
-            .find(|c| c["r"].as_f64() == Some(r) && c["eps"].as_f64() == Some(eps))
-            .unwrap();
-        let mc = &cell["monte_carlo"]["mean_energy"];
-        let rel_se = mc["stderr"].as_f64().unwrap() / mc["value"].as_f64().unwrap();
-        let e = cell["theories"][theory]["mean_energy_rel_error"]
-            .as_f64()
-            .unwrap();
-        (e, rel_se)
-    };
     for cell in cells {
-        for theory in [
-            "paper",
-            "ivanov",
-            "energy",
-            "sawtooth",
-            "jump",
-            "linear-exact",
-            "calibrated",
-        ] {
-            let t = &cell["theories"][theory];
-            for key in [
-                "mean_energy_rel_error",
-                "impact_rate_rel_error",
-                "l1_energy",
-                "l1_displacement",
-                "l1_velocity",
-            ] {
-                assert!(
-                    t[key].as_f64().is_some_and(f64::is_finite),
-                    "{key} of {theory}"
-                );
-            }
-        }
+        check_monte_carlo_against_exact(cell);
+        check_theories_against_exact(cell);
     }
-    // r = 0.7, eps = 0.01: the full map (docs/fidelity.md) has the paper 11 % high, the
-    // jump theory 1.6 % low and the corrected (calibrated) one within 0.1 %. The quick run's standard error is about 1.5 %, so
-    // 4 se either side still separates them.
-    let (paper, se) = error(0.7, 0.01, "paper");
-    assert!(se > 0.005 && se < 0.03, "quick se {se}");
-    assert!(
-        (paper - 0.12).abs() < 0.01 + 4.0 * se,
-        "paper error {paper}"
-    );
-    let (jump, se) = error(0.7, 0.01, "jump");
-    assert!((jump + 0.016).abs() < 4.0 * se, "jump error {jump}");
-    let (corrected, se) = error(0.7, 0.01, "calibrated");
-    assert!(corrected.abs() < 4.0 * se, "corrected error {corrected}");
+    check_asymmetry_vanishes_as_r_goes_to_one(cells);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The quick run's standard errors are about 1 % (mean energy) and 0.03-2.5 % (impact
+/// rate, extrapolated to step 0); 4 of them either side. Every cell runs seed 2026, so
+/// the cells' errors are correlated, not independent draws.
+fn check_monte_carlo_against_exact(cell: &Value) {
+    let (r, mc) = (number(&cell["r"]), &cell["monte_carlo"]);
+    let z = number(&mc["against_exact"]["mean_energy_diff_in_stderr"]);
+    assert!(
+        z.abs() < 4.0,
+        "r = {r}, eps = {}: E[H] off by {z} se",
+        cell["eps"]
+    );
+    let rate = &mc["impact_rate"];
+    let exact_rate = number(&cell["exact"]["impact_rate"]["value"]);
+    let rate_z = (number(&rate["value"]) - exact_rate) / number(&rate["stderr"]);
+    if r >= 0.5 {
+        assert!(
+            rate_z.abs() < 4.0,
+            "r = {r}: impact rate off by {rate_z} se"
+        );
+    } else {
+        // r = 0.3: the slow impacts of the corner (docs/theory.md, section 7), which
+        // the solver counts and the Monte Carlo's step cannot resolve.
+        assert!(
+            rate_z < -5.0,
+            "r = {r}: the Monte Carlo misses slow impacts ({rate_z} se)"
+        );
+    }
+    for key in ["l1_energy", "l1_displacement", "l1_velocity"] {
+        let l1 = number(&mc["against_exact"][key]);
+        // The quick run's own floor (fine against coarse histogram) is at most 0.018.
+        assert!(l1 > 0.0 && l1 < 0.03, "{key} of the Monte Carlo: {l1}");
+    }
+}
+
+fn check_theories_against_exact(cell: &Value) {
+    let (r, eps) = (number(&cell["r"]), number(&cell["eps"]));
+    let asymmetry = number(&cell["exact"]["velocity_asymmetry_l1"]);
+    let theories = cell["theories"].as_object().unwrap();
+    assert_eq!(theories.len(), 7);
+    for (name, t) in theories {
+        for key in [
+            "mean_energy_rel_error",
+            "impact_rate_rel_error",
+            "l1_energy",
+            "l1_displacement",
+        ] {
+            assert!(number(&t[key]).is_finite(), "{key} of {name}");
+        }
+        // Every averaged velocity density is symmetric, so its L1 distance from the
+        // exact one is at least half the exact one's distance from its mirror image
+        // (slack: the exact law's tolerance and the quadrature).
+        let l1_velocity = number(&t["l1_velocity"]);
+        assert!(
+            l1_velocity >= 0.5 * asymmetry - 1e-3 && l1_velocity < 1.0,
+            "r = {r}, eps = {eps}, {name}: L1 of p_X2 {l1_velocity}, asymmetry {asymmetry}"
+        );
+    }
+    // The corrected theory's tables come from the exact solver (to 1e-4), so only the
+    // interpolation and the cubic correction separate them; the paper's loss factor is
+    // more than 1 % high wherever 0.5 <= r <= 0.9 and eps <= 0.1 (it is exact only as
+    // r -> 1 and the averaging's premise fails as eps grows).
+    let error = |name: &str| number(&theories[name]["mean_energy_rel_error"]);
+    assert!(
+        error("calibrated").abs() < 2e-3,
+        "corrected at r = {r}, eps = {eps}"
+    );
+    if (0.5..=0.9).contains(&r) && eps <= 0.1 {
+        assert!(error("paper") > 0.01, "paper at r = {r}, eps = {eps}");
+    }
+}
+
+/// The exact velocity density is symmetric at r = 1 only: its asymmetry falls with r at
+/// every eps, below 0.01 at r = 0.99.
+fn check_asymmetry_vanishes_as_r_goes_to_one(cells: &[Value]) {
+    for eps in [0.001, 0.01, 0.1, 0.3] {
+        let row: Vec<f64> = cells
+            .iter()
+            .filter(|c| number(&c["eps"]) == eps)
+            .map(|c| number(&c["exact"]["velocity_asymmetry_l1"]))
+            .collect();
+        assert_eq!(row.len(), 7);
+        assert!(row.windows(2).all(|w| w[1] < w[0]), "eps = {eps}: {row:?}");
+        assert!(row[6] < 0.01 && row[0] > 0.3, "eps = {eps}: {row:?}");
+    }
 }

@@ -197,6 +197,18 @@ impl Exact {
         self.refined.estimate
     }
 
+    /// Where the solution lives, in the model's units: `(x_max, v_max, h_max)`, the
+    /// states of energy up to `h_max` (the density is zero beyond them).
+    pub fn domain(&self) -> (f64, f64, f64) {
+        let s = &self.scaling;
+        let (x_max, v_max) = s.domain();
+        (
+            x_max * s.length,
+            v_max * s.rate * s.length,
+            scaling::ENERGY_SPAN * s.energy,
+        )
+    }
+
     /// Every grid solved, coarsest first.
     pub fn levels(&self) -> &[Level] {
         &self.refined.levels
