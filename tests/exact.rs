@@ -297,3 +297,26 @@ fn a_budget_too_small_is_reported_not_hidden() {
         "{text}"
     );
 }
+
+/// Above its tables' last restitution (r > 0.9) the corrected theory's cubic correction
+/// tapers to zero at r = 1, where averaging is exact (the Gibbs law). Against the exact
+/// law at the validity map's strongest cubic term (`eps = 0.3`: `c_e f_e^2 = 0.09`),
+/// where holding the r = 0.9 correction was 0.056 % (r = 0.95) and 0.087 % (r = 0.99)
+/// low, the taper leaves -1.1e-4 and -4e-5 (the paper's: +1.8e-3 and +1.2e-4).
+#[test]
+fn the_corrected_theory_tapers_to_the_gibbs_law_above_its_tables() {
+    for r in [0.95, 0.99] {
+        let p = params(1.0, 1.0, 1.0, 1.0, r, 0.3);
+        let exact = solve(&p, 1e-5, BULK).moments().mean_energy;
+        let corrected = vibro_core::Averaged::new(p, vibro_core::LossModel::Calibrated)
+            .unwrap()
+            .mean_energy()
+            .unwrap();
+        assert_rel(
+            &format!("corrected E[H] at r = {r}"),
+            corrected,
+            exact,
+            2e-4,
+        );
+    }
+}

@@ -41,7 +41,8 @@ pub enum LossModel {
     /// the impact oscillator with its cubic term (the same exact solver, `fpk_tables --
     /// cubic`) to the linear-exact theory's. `ln N` is fitted
     /// as `n1 c / (1 + n2 c)` in `c = c_e f_e^2 / a^(5/2)` through the solutions at
-    /// `c = 0.01` and `0.1`, and held beyond `c = 1` (docs/fidelity.md, section 2).
+    /// `c = 0.01` and `0.1`, held beyond `c = 1`, and tapered linearly to zero from
+    /// `r = 0.9` to `r = 1` (docs/fidelity.md, section 3).
     Calibrated,
 }
 
@@ -159,7 +160,11 @@ fn calibrated_factor(params: &Params) -> f64 {
     }
     let cubic = cubic.min(CUBIC_HOLD);
     let (d, damping) = (1.0 - params.r(), scaled_damping(params));
-    let n1 = interpolate(&D_NODES, &B_NODES, &N1, d, damping);
+    // Above the table's last r (d < 0.1) the correction falls linearly to zero at r = 1,
+    // where the averaged theory is exact for any cubic stiffness (the Gibbs law); held
+    // at its r = 0.9 value it cost -0.09 % at r = 0.99, eps = 0.3 (docs/fidelity.md).
+    let taper = (d / D_NODES[0]).min(1.0);
+    let n1 = taper * interpolate(&D_NODES, &B_NODES, &N1, d, damping);
     // The fit has n2 >= 0 at its nodes; interpolation must not bring a pole.
     let n2 = interpolate(&D_NODES, &B_NODES, &N2, d, damping).max(0.0);
     let log_ratio = n1 * cubic / (1.0 + n2 * cubic);
