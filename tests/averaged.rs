@@ -151,7 +151,7 @@ fn every_constant_loss_factor_gives_the_exponential_law_at_c_0() {
 }
 
 /// Mean energy of the periodic-jump model for the linear oscillator, straight from its
-/// definition (docs/fidelity.md section 2): between impacts `dH/dt = f^2/2 - b H` for
+/// definition (docs/fidelity.md section 3): between impacts `dH/dt = f^2/2 - b H` for
 /// the half period `pi / sqrt(a)`, then `H -> r^2 H`. The stationary cycle starts at
 /// `H_a = r^2 H_b`; the time average of `H_inf + (H_a - H_inf) e^{-b t}` over the cycle.
 fn periodic_jump_mean(a: f64, b: f64, f: f64, r: f64) -> f64 {

@@ -64,10 +64,18 @@ impl fmt::Display for Error {
                 dt,
                 reason,
                 time,
-            } => write!(
-                f,
-                "scheme {scheme} with step {dt} is unstable here: {reason} at t = {time:.6e}; use a smaller --dt or the splitting scheme"
-            ),
+            } => {
+                // The splitting schemes are the stable ones: only a smaller step helps them.
+                let advice = if scheme.starts_with("splitting") {
+                    "use a smaller --dt"
+                } else {
+                    "use a smaller --dt or the splitting scheme"
+                };
+                write!(
+                    f,
+                    "scheme {scheme} with step {dt} is unstable here: {reason} at t = {time:.6e}; {advice}"
+                )
+            }
             Error::QuadratureNotConverged { what } => {
                 write!(f, "quadrature of {what} did not converge")
             }
@@ -83,5 +91,31 @@ pub(crate) fn finite(param: &'static str, value: f64) -> Result<f64, Error> {
         Ok(value)
     } else {
         Err(Error::NonFinite { param })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    extern crate std;
+    use std::string::ToString;
+
+    /// The advice names the splitting scheme only to users of another scheme.
+    #[test]
+    fn unstable_advice_fits_the_scheme() {
+        let unstable = |scheme| Error::Unstable {
+            scheme,
+            dt: 1.0,
+            reason: "non-finite state",
+            time: 2.0,
+        };
+        assert!(unstable("euler")
+            .to_string()
+            .ends_with("; use a smaller --dt or the splitting scheme"));
+        for scheme in ["splitting", "splitting-3pt"] {
+            assert!(unstable(scheme)
+                .to_string()
+                .ends_with("; use a smaller --dt"));
+        }
     }
 }

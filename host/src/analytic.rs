@@ -103,7 +103,7 @@ fn default_max(kind: PdfKind, model: &Law) -> Result<f64, CliError> {
 
 /// Runs `vibro pdf` and returns what goes to stdout.
 pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
-    let model = Law::new(&args.model, args.tol, Needs::Bulk)?;
+    let model = Law::new(&args.model, args.law.theory, args.tol, Needs::Bulk)?;
     let kind_name = format!("{:?}", args.kind).to_lowercase();
     match points(args, &model)? {
         Points::Line(xs) => {
@@ -125,7 +125,7 @@ pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
                     out
                 }
                 TableFormat::Json => json_line(json!({
-                    "params": model.params_json(args.model.theory),
+                    "params": model.params_json(args.law.theory),
                     "kind": kind_name,
                     "x": xs,
                     "pdf": pdf,
@@ -154,7 +154,7 @@ pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
                 TableFormat::Json => {
                     let (x1, x2): (Vec<f64>, Vec<f64>) = pairs.into_iter().unzip();
                     json_line(json!({
-                        "params": model.params_json(args.model.theory),
+                        "params": model.params_json(args.law.theory),
                         "kind": kind_name,
                         "x1": x1,
                         "x2": x2,
@@ -168,7 +168,7 @@ pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
 
 /// Runs `vibro stats` and returns what goes to stdout.
 pub fn stats(args: &StatsArgs) -> Result<String, CliError> {
-    let model = match Law::new(&args.model, args.tol, Needs::All)? {
+    let model = match Law::new(&args.model, args.law.theory, args.tol, Needs::All)? {
         Law::Averaged(model) => *model,
         Law::Exact(exact) => return exact_stats(args, &exact),
     };
@@ -182,7 +182,7 @@ pub fn stats(args: &StatsArgs) -> Result<String, CliError> {
     ])?;
     Ok(match args.format {
         StatsFormat::Json => json_line(json!({
-            "params": crate::output::params_json(&model, args.model.theory),
+            "params": crate::output::params_json(&model, args.law.theory),
             "mean_energy": m.mean_energy,
             "mean_displacement": m.mean_displacement,
             "velocity_variance": m.velocity_variance,
@@ -207,7 +207,7 @@ pub fn stats(args: &StatsArgs) -> Result<String, CliError> {
             ];
             let mut out = format!(
                 "averaged theory '{}', loss model '{}'\n",
-                args.model.theory.name(),
+                args.law.theory.name(),
                 model.loss_model().name()
             );
             for (name, value) in rows {
@@ -228,7 +228,7 @@ fn exact_stats(args: &StatsArgs, exact: &Exact) -> Result<String, CliError> {
     Ok(match args.format {
         StatsFormat::Json => {
             let mut value = json!({
-                "params": exact_params_json(exact, args.model.theory),
+                "params": exact_params_json(exact, args.law.theory),
                 "b_eff": p.b_eff(),
                 "c_eff": p.c_eff(),
                 "f_eff": p.f_eff(),

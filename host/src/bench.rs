@@ -10,7 +10,7 @@ use crate::cli::BenchArgs;
 use crate::compare::{bin_probabilities, bin_shares, distances};
 use crate::ensemble::{self, Ensemble, EnsembleSpec, Ranges, SchemeKind};
 use crate::error::CliError;
-use crate::figure::write_atomic;
+use crate::output::write_atomic;
 use crate::simulate::threads_default;
 use plotters::prelude::*;
 use rayon::prelude::*;

@@ -8,7 +8,7 @@ use crate::cli::{Cli, Command};
 use crate::ensemble::{self, WithError};
 use crate::error::CliError;
 use crate::exact::{Exact, Level, Moments, Target};
-use crate::figure::write_atomic;
+use crate::output::write_atomic;
 use crate::simulate::{spec, threads_default};
 use serde::Serialize;
 use std::fmt::Write;

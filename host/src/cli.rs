@@ -9,6 +9,7 @@ use vibro_core::{LossModel, Params};
 #[command(
     name = "vibro",
     version,
+    arg_required_else_help = true,
     about = "Stationary response of the noisy vibro-impact Duffing oscillator: averaged theory (PDFs, moments) and Monte Carlo",
     after_help = "Examples:\n  vibro stats\n  vibro stats --r 0.7 --f 2 --format json\n  vibro stats --r 0.7 --theory corrected\n  vibro simulate --r 0.7 --paths 400\n  vibro compare --r 0.9\n  vibro validity --quick --out /tmp/map\n  vibro pdf energy --grid 200 --max 2\n  vibro pdf displacement --at 0,0.5,1.5 --format json\n  vibro pdf velocity --at -1.5,0,1.5\n  vibro pdf joint --at 0.5:-0.2,1:0.3\n\nThe model is x'' + a x + eps b x' + eps c x^3 = sqrt(eps) f xi(t) for x > 0,\nwith x' -> -r x' at the stop x = 0 (the seed paper's eqs. 1-4 and Section 4 scaling)."
 )]
@@ -21,12 +22,12 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Stationary densities of the averaged theory at points or on a grid.
+    /// Stationary densities of a theory (averaged, or --theory exact) at points or on a grid.
     #[command(
         after_help = "Examples:\n  vibro pdf energy --grid 200 --max 2\n  vibro pdf displacement --at 0,0.5,1.5 --format json\n  vibro pdf velocity --at -1.5,0,1.5 --r 0.7\n  vibro pdf joint --grid 50 --max 2 --format csv\n  vibro pdf joint --at 0.5:-0.2,1:0.3"
     )]
     Pdf(PdfArgs),
-    /// Moments of the averaged theory: mean energy, mean displacement, velocity variance, impact rate.
+    /// Moments of a theory: mean energy, mean displacement, velocity variance, impact rate.
     #[command(
         after_help = "Examples:\n  vibro stats\n  vibro stats --r 0.5 --theory corrected --format json\n  vibro pdf energy --theory ivanov --grid 50"
     )]
@@ -56,9 +57,9 @@ pub enum Command {
         after_help = "Examples:\n  vibro bench\n  vibro bench --quick --out /tmp/bench\n\nWrites bench.md, bench.json and bench.svg into --out."
     )]
     Bench(BenchArgs),
-    /// Where the averaged theory holds: every loss model against the Monte Carlo over r and eps, as heat maps.
+    /// Where the averaged theory holds: every loss model against the exact law over r and eps (the exact law checked against the Monte Carlo), as heat maps.
     #[command(
-        after_help = "Examples:\n  vibro validity --quick --out /tmp/map\n  vibro validity --out docs/fidelity --threads 2\n\nThe grid: r in {0.3, 0.5, 0.7, 0.8, 0.9, 0.95, 0.99}, eps in {0.001, 0.01, 0.1, 0.3},\na = b = c = f = 1 (the setting of Figs 1-3). Writes map.md, map.json and one SVG heat map\nper quantity (mean energy, impact rate, L1 of p(H), p_X1, p_X2) into --out.\nThe full map takes several minutes on two cores; --quick about a hundredth of that."
+        after_help = "Examples:\n  vibro validity --quick --out /tmp/map\n  vibro validity --out docs/fidelity --threads 2\n\nThe grid: r in {0.3, 0.5, 0.7, 0.8, 0.9, 0.95, 0.99}, eps in {0.001, 0.01, 0.1, 0.3},\na = b = c = f = 1 (the setting of Figs 1-3). Writes map.md, map.json and one SVG heat map\nper quantity (mean energy, impact rate, L1 of p(H), p_X1, p_X2) into --out.\nThe full map takes about 5 minutes on two cores; --quick about 1 minute (the exact\nlaw to 1e-3 and a hundredth of the Monte Carlo)."
     )]
     Validity(ValidityArgs),
     /// Shell completions for bash, zsh, fish, elvish or PowerShell, on stdout.
@@ -69,6 +70,20 @@ pub enum Command {
     /// The manual page (roff), on stdout.
     #[command(after_help = "Examples:\n  vibro man > vibro.1 && man ./vibro.1")]
     Man,
+}
+
+impl Command {
+    /// The file `--out` names for a command whose result would go to stdout.
+    pub fn out_file(&self) -> Option<&std::path::Path> {
+        match self {
+            Command::Pdf(a) => a.output.out.as_deref(),
+            Command::Stats(a) => a.output.out.as_deref(),
+            Command::Simulate(a) => a.output.out.as_deref(),
+            Command::Compare(a) => a.output.out.as_deref(),
+            Command::Merge(a) => a.output.out.as_deref(),
+            _ => None,
+        }
+    }
 }
 
 /// Flags of `vibro completions`.
@@ -100,11 +115,27 @@ pub struct ModelArgs {
     /// The paper's small-parameter scale eps (> 0).
     #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
     pub eps: f64,
-    /// Which averaged theory: the paper's (eq. 20 loss factor 1-r), another loss factor
-    /// kappa in S(H) = kappa H, or `corrected` (the one docs/fidelity.md finds closest to
-    /// the Monte Carlo: today `calibrated`). `--loss` is an alias.
-    #[arg(long, alias = "loss", value_enum, default_value_t = Theory::Paper)]
+}
+
+/// The theory flag of the commands that evaluate one (`pdf`, `stats`, `compare`).
+#[derive(Debug, Clone, Args)]
+pub struct LawArgs {
+    /// Which theory. Default `corrected`: the averaged theory closest to the exact law on
+    /// the validity map (mean energy within 0.01 % for r >= 0.7, eps <= 0.01, and within
+    /// 0.1 % on the whole map, r >= 0.3, eps <= 0.3; docs/fidelity.md). `paper`
+    /// reproduces the paper (eq. 20 loss factor 1 - r: up to 14 % high); `exact` solves
+    /// the impacting system's Fokker-Planck equation. `--loss` is an alias.
+    #[arg(long, alias = "loss", value_enum, default_value_t = Theory::Corrected)]
     pub theory: Theory,
+}
+
+/// Where a command's result goes.
+#[derive(Debug, Clone, Args)]
+pub struct OutArgs {
+    /// Write the result to FILE instead of stdout, through a temporary name: a failed or
+    /// interrupted run leaves an earlier FILE as it was.
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<std::path::PathBuf>,
 }
 
 impl ModelArgs {
@@ -214,11 +245,13 @@ pub struct PdfArgs {
     pub kind: PdfKind,
     #[command(flatten)]
     pub model: ModelArgs,
+    #[command(flatten)]
+    pub law: LawArgs,
     /// Comma-separated points (joint: x1:x2 pairs), e.g. --at -1.5,0,1.5.
     #[arg(long, allow_hyphen_values = true, conflicts_with_all = ["grid", "max"])]
     pub at: Option<String>,
     /// Number of grid points (joint: N by N). Default 101 when --at is not given.
-    #[arg(long)]
+    #[arg(long, value_parser = parse_count::<usize>)]
     pub grid: Option<usize>,
     /// Grid end: [0, X] for energy and displacement, [-X, X] for velocity, both for joint.
     /// Default: a range holding all but a negligible part of the mass.
@@ -227,6 +260,8 @@ pub struct PdfArgs {
     /// Target relative error of the exact solver (--theory exact only; default 1e-4).
     #[arg(long)]
     pub tol: Option<f64>,
+    #[command(flatten)]
+    pub output: OutArgs,
     /// Output format.
     #[arg(long, value_enum, default_value_t = TableFormat::Csv)]
     pub format: TableFormat,
@@ -237,11 +272,15 @@ pub struct PdfArgs {
 pub struct StatsArgs {
     #[command(flatten)]
     pub model: ModelArgs,
+    #[command(flatten)]
+    pub law: LawArgs,
     /// Target relative error of the five outputs of the exact solver (--theory exact
     /// only; default 1e-4). It refines its grids until its estimate meets this, or
     /// exits with status 2 naming the output that could not.
     #[arg(long)]
     pub tol: Option<f64>,
+    #[command(flatten)]
+    pub output: OutArgs,
     /// Output format.
     #[arg(long, value_enum, default_value_t = StatsFormat::Text)]
     pub format: StatsFormat,
@@ -317,7 +356,7 @@ pub enum SimFormat {
     Json,
     /// Long-format CSV: section,lo,hi,value,stderr.
     Csv,
-    /// A short table (compare only; simulate prints JSON instead).
+    /// A short table of the scalars with their standard errors.
     Text,
 }
 
@@ -330,12 +369,29 @@ pub enum SampleEvery {
     Steps(u64),
 }
 
+/// A count: a whole number, also in exponent form (`1e6`), as counts are often typed.
+fn parse_count<T: TryFrom<u64>>(text: &str) -> Result<T, String> {
+    let bad = || format!("expected a whole number such as 200 or 1e6, got `{text}`");
+    let n = match text.trim().parse::<u64>() {
+        Ok(n) => n,
+        Err(_) => {
+            let x: f64 = text.trim().parse().map_err(|_| bad())?;
+            // Up to 2^53, where every whole f64 is exact.
+            if !(x >= 0.0 && x.fract() == 0.0 && x <= 9_007_199_254_740_992.0) {
+                return Err(bad());
+            }
+            x as u64
+        }
+    };
+    T::try_from(n).map_err(|_| bad())
+}
+
 /// `auto` or a positive step count.
 fn parse_sample_every(text: &str) -> Result<SampleEvery, String> {
     if text == "auto" {
         return Ok(SampleEvery::Auto);
     }
-    match text.parse::<u64>() {
+    match parse_count::<u64>(text) {
         Ok(n) if n >= 1 => Ok(SampleEvery::Steps(n)),
         _ => Err(format!(
             "expected `auto` or a whole number of steps >= 1, got `{text}`"
@@ -355,7 +411,7 @@ pub struct SimArgs {
     #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
     pub dt: f64,
     /// Number of paths of the study.
-    #[arg(long, default_value_t = 200)]
+    #[arg(long, value_parser = parse_count::<u64>, default_value_t = 200)]
     pub paths: u64,
     /// Burn-in time of each path (model time units).
     #[arg(long, default_value_t = 300.0, allow_hyphen_values = true)]
@@ -364,16 +420,16 @@ pub struct SimArgs {
     #[arg(long, default_value_t = 2000.0, allow_hyphen_values = true)]
     pub time: f64,
     /// Seed of the study; path i draws from a stream derived from (seed, i) alone.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, value_parser = parse_count::<u64>, default_value_t = 1)]
     pub seed: u64,
     /// Worker threads (default: all cores). Results do not depend on it.
-    #[arg(long)]
+    #[arg(long, value_parser = parse_count::<usize>)]
     pub threads: Option<usize>,
     /// Bins of the energy, displacement, velocity and impact-speed histograms.
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, value_parser = parse_count::<usize>, default_value_t = 100)]
     pub bins: usize,
     /// Bins per axis of the joint (x, v) histogram; 0 leaves it out.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, value_parser = parse_count::<usize>, default_value_t = 0)]
     pub joint_bins: usize,
     /// Run only paths START..END of the study (for batch systems; see `vibro merge`).
     #[arg(long)]
@@ -387,6 +443,10 @@ pub struct SimArgs {
     /// Chatter rule: an impact leaving slower than STICK * f_e * sqrt(dt) rests at the stop.
     #[arg(long, default_value_t = 0.1, allow_hyphen_values = true)]
     pub stick: f64,
+    /// Progress on stderr: `auto` (a bar on a terminal, for runs over a second), `always`
+    /// (a bar on a terminal; in a log, a line every ten seconds), `never`.
+    #[arg(long, value_enum, default_value_t = crate::ensemble::ProgressMode::Auto)]
+    pub progress: crate::ensemble::ProgressMode,
     /// Histograms extend to this many energy scales f_e^2 / (2 b_e + 4 sqrt(a)(1-r)/pi).
     #[arg(long, default_value_t = 8.0, allow_hyphen_values = true)]
     pub range: f64,
@@ -397,6 +457,8 @@ pub struct SimArgs {
 pub struct SimulateArgs {
     #[command(flatten)]
     pub sim: SimArgs,
+    #[command(flatten)]
+    pub output: OutArgs,
     /// Output format.
     #[arg(long, value_enum, default_value_t = SimFormat::Json)]
     pub format: SimFormat,
@@ -407,6 +469,10 @@ pub struct SimulateArgs {
 pub struct CompareArgs {
     #[command(flatten)]
     pub sim: SimArgs,
+    #[command(flatten)]
+    pub law: LawArgs,
+    #[command(flatten)]
+    pub output: OutArgs,
     /// Output format.
     #[arg(long, value_enum, default_value_t = SimFormat::Text)]
     pub format: SimFormat,
@@ -418,6 +484,8 @@ pub struct MergeArgs {
     /// JSON outputs of `vibro simulate --format json --path-range ...`, any order.
     #[arg(required = true)]
     pub files: Vec<std::path::PathBuf>,
+    #[command(flatten)]
+    pub output: OutArgs,
 }
 
 /// Parses `START..END`.
@@ -504,10 +572,11 @@ pub struct ValidityArgs {
     /// Output directory for map.md, map.json and the heat maps.
     #[arg(long, default_value = "validity")]
     pub out: std::path::PathBuf,
-    /// Ten times the statistical error (a hundredth of the work): a smoke run.
+    /// A smoke run: the exact law to 1e-3 instead of 1e-4 and ten times the Monte Carlo's
+    /// statistical error (a hundredth of its work).
     #[arg(long)]
     pub quick: bool,
     /// Worker threads (default: all cores); results do not depend on it.
-    #[arg(long)]
+    #[arg(long, value_parser = parse_count::<usize>)]
     pub threads: Option<usize>,
 }

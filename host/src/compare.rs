@@ -5,7 +5,7 @@ use crate::ensemble::{self, Ensemble, WithError};
 use crate::error::CliError;
 use crate::law::{Law, Needs};
 use crate::output::format_number;
-use crate::simulate::{spec, threads, to_json};
+use crate::simulate::{describe_run, spec, threads, to_json};
 use serde_json::json;
 use vibro_core::sim::Histogram;
 use vibro_core::special::GK15;
@@ -152,6 +152,9 @@ pub fn compare_run(run: &Ensemble, theory: &Law) -> Result<Comparison, CliError>
     })
 }
 
+/// The sign conventions of every output of `vibro compare`.
+const SIGNS: &str = "diff/se = (Monte Carlo - theory) / stderr: positive when the Monte Carlo is higher; L1 = sum over bins of |P_mc - P_theory| (0 to 2), Hellinger = sqrt(1 - sum sqrt(P_mc P_theory)) (0 to 1)";
+
 fn in_errors(mc: WithError, theory: f64) -> Option<f64> {
     mc.stderr
         .filter(|se| *se > 0.0)
@@ -162,7 +165,8 @@ fn in_errors(mc: WithError, theory: f64) -> Option<f64> {
 pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
     // The exact law at its default tolerance, its bulk moments converged (the impact
     // rate is compared as the same grids give it).
-    let theory = Law::new(&args.sim.model, None, Needs::Bulk)?;
+    let theory = Law::new(&args.sim.model, args.law.theory, None, Needs::Bulk)?;
+    ensemble::set_progress(args.sim.progress);
     let spec = spec(&args.sim)?;
     let n_threads = threads(&args.sim);
     let run = ensemble::run(&spec, n_threads)?;
@@ -176,7 +180,7 @@ pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
                 pdfs[*name] = json!({ "l1": d.l1, "hellinger": d.hellinger, "theory_density": d.theory_density });
             }
             value["theory"] = json!({
-                "name": args.sim.model.theory.name(),
+                "name": args.law.theory.name(),
                 "loss": match &theory { Law::Averaged(m) => json!(m.loss_model().name()), Law::Exact(_) => json!(null) },
                 "mean_energy": cmp.theory_mean_energy,
                 "impact_rate": cmp.theory_impact_rate,
@@ -184,6 +188,7 @@ pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
             });
             value["mean_energy_diff_in_stderr"] = json!(in_errors(me, cmp.theory_mean_energy));
             value["impact_rate_diff_in_stderr"] = json!(in_errors(rate, cmp.theory_impact_rate));
+            value["conventions"] = json!(SIGNS);
             format!("{value}\n")
         }
         SimFormat::Csv => {
@@ -215,13 +220,9 @@ pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
                 in_errors(w, th).map_or("n/a".to_string(), |d| format!("{d:+.2}"))
             };
             let mut out = format!(
-                "{} against Monte Carlo ({}, dt = {}, {} paths x {} time units, seed {})\n",
-                theory.describe(args.sim.model.theory),
-                spec.scheme.name(),
-                spec.dt,
-                spec.path_range.1 - spec.path_range.0,
-                spec.time,
-                spec.seed
+                "{} against the {}\n",
+                theory.describe(args.law.theory),
+                describe_run(&spec)
             );
             out.push_str(&format!(
                 "{:<14} {:>14} {:>14} {:>10} {:>10}\n",
@@ -251,7 +252,7 @@ pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
                 ));
             }
             out.push_str(&format!(
-                "({} path-steps in {:.2} s)\n",
+                "({} path-steps in {:.2} s)\n{SIGNS}\n",
                 run.path_steps, run.wall_seconds
             ));
             out

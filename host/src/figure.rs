@@ -14,6 +14,7 @@ use crate::compare::{
 use crate::ensemble::{self, Ensemble, EnsembleSpec, Ranges, SchemeKind};
 use crate::error::CliError;
 use crate::exact::{Exact, Target};
+use crate::output::{draw_tmp, write_atomic};
 use crate::simulate::threads_default;
 use plotters::coord::ranged1d::ValueFormatter;
 use plotters::prelude::*;
@@ -21,7 +22,7 @@ use plotters::style::colors::colormaps::ViridisRGB;
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use vibro_core::sim::{Chatter, Histogram};
 use vibro_core::{Averaged, LossModel, Params};
 
@@ -769,37 +770,4 @@ fn summary_md(rows: &[SummaryRow], quick: bool) -> String {
         );
     }
     s
-}
-
-/// Draws into a temporary file and renames it, so that no half-written SVG is left.
-/// Draws into a temporary file and renames it into place, so no half-written file is left.
-pub fn draw_tmp(
-    path: &Path,
-    draw: impl FnOnce(&Path) -> Result<(), CliError>,
-) -> Result<(), CliError> {
-    let tmp = tmp_path(path);
-    let result = draw(&tmp);
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-        return result;
-    }
-    std::fs::rename(&tmp, path)
-        .map_err(|e| CliError::usage(format!("cannot write {}: {e}", path.display())))
-}
-
-fn tmp_path(path: &Path) -> PathBuf {
-    let mut name = path
-        .file_name()
-        .map(|n| n.to_os_string())
-        .unwrap_or_default();
-    name.push(".tmp");
-    path.with_file_name(name)
-}
-
-/// Writes a file through a temporary name.
-pub fn write_atomic(path: &Path, text: &str) -> Result<(), CliError> {
-    draw_tmp(path, |tmp| {
-        std::fs::write(tmp, text)
-            .map_err(|e| CliError::usage(format!("cannot write {}: {e}", tmp.display())))
-    })
 }

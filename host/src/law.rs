@@ -37,20 +37,25 @@ pub enum Law {
 }
 
 impl Law {
-    /// Builds the law `model.theory` names; `tol` is the exact solver's tolerance and
+    /// Builds the law `theory` names for `model`; `tol` is the exact solver's tolerance and
     /// `needs` the outputs it must meet it for.
     ///
     /// # Errors
     /// A usage error for invalid parameters, for `--tol` with an averaged theory, and
     /// when the exact solver does not support the model or does not converge.
-    pub fn new(model: &ModelArgs, tol: Option<f64>, needs: Needs) -> Result<Self, CliError> {
+    pub fn new(
+        model: &ModelArgs,
+        theory: Theory,
+        tol: Option<f64>,
+        needs: Needs,
+    ) -> Result<Self, CliError> {
         let params = model.params()?;
-        match model.theory.loss_model() {
+        match theory.loss_model() {
             Some(loss) => {
                 if tol.is_some() {
                     return Err(CliError::usage(format!(
                         "--tol applies to --theory exact only (the averaged theory '{}' has no grid to refine)",
-                        model.theory.name()
+                        theory.name()
                     )));
                 }
                 Ok(Law::Averaged(Box::new(Averaged::new(params, loss)?)))

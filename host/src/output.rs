@@ -1,7 +1,9 @@
 //! Writers shared by the commands.
 
 use crate::cli::Theory;
+use crate::error::CliError;
 use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
 use vibro_core::Averaged;
 
 /// A number as text that round-trips exactly and stays short: plain decimals for
@@ -127,4 +129,36 @@ fn utc_date() -> String {
     let month = if mp < 10 { mp + 3 } else { mp - 9 };
     let year = yoe + era * 400 + i64::from(month <= 2);
     format!("{year:04}-{month:02}-{day:02}")
+}
+
+/// Draws into a temporary file and renames it into place, so no half-written file is left.
+pub fn draw_tmp(
+    path: &Path,
+    draw: impl FnOnce(&Path) -> Result<(), CliError>,
+) -> Result<(), CliError> {
+    let tmp = tmp_path(path);
+    let result = draw(&tmp);
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+        return result;
+    }
+    std::fs::rename(&tmp, path)
+        .map_err(|e| CliError::usage(format!("cannot write {}: {e}", path.display())))
+}
+
+fn tmp_path(path: &Path) -> PathBuf {
+    let mut name = path
+        .file_name()
+        .map(|n| n.to_os_string())
+        .unwrap_or_default();
+    name.push(".tmp");
+    path.with_file_name(name)
+}
+
+/// Writes a file through a temporary name.
+pub fn write_atomic(path: &Path, text: &str) -> Result<(), CliError> {
+    draw_tmp(path, |tmp| {
+        std::fs::write(tmp, text)
+            .map_err(|e| CliError::usage(format!("cannot write {}: {e}", tmp.display())))
+    })
 }

@@ -80,6 +80,7 @@ pub fn threads_default() -> usize {
 
 /// Runs `vibro simulate`.
 pub fn simulate(args: &SimulateArgs) -> Result<String, CliError> {
+    ensemble::set_progress(args.sim.progress);
     let spec = spec(&args.sim)?;
     let run = ensemble::run(&spec, threads(&args.sim))?;
     render(&run, args.format, threads(&args.sim))
@@ -89,9 +90,46 @@ fn render(run: &Ensemble, format: SimFormat, threads: usize) -> Result<String, C
     let value = to_json(run, threads);
     check_finite(&value)?;
     Ok(match format {
-        SimFormat::Json | SimFormat::Text => format!("{value}\n"),
+        SimFormat::Json => format!("{value}\n"),
         SimFormat::Csv => to_csv(run),
+        SimFormat::Text => to_text(run),
     })
+}
+
+/// The run in one sentence, for text outputs.
+pub fn describe_run(spec: &EnsembleSpec) -> String {
+    format!(
+        "Monte Carlo ({}, dt = {}, {} paths x {} time units, seed {})",
+        spec.scheme.name(),
+        spec.dt,
+        spec.path_range.1 - spec.path_range.0,
+        spec.time,
+        spec.seed
+    )
+}
+
+/// The scalars of a run with their standard errors (the histograms are in JSON and CSV).
+fn to_text(run: &Ensemble) -> String {
+    let mut out = format!("{}\n", describe_run(&run.spec));
+    out.push_str(&format!(
+        "{:<18} {:>14} {:>10}\n",
+        "quantity", "value", "stderr"
+    ));
+    for (name, w) in [
+        ("mean energy", run.mean_energy()),
+        ("impact rate", run.impact_rate()),
+        ("mean displacement", run.mean_displacement()),
+        ("velocity variance", run.velocity_variance()),
+        ("stick rate", run.stick_rate()),
+    ] {
+        let se = w.stderr.map_or("n/a".to_string(), |s| format!("{s:.2e}"));
+        out.push_str(&format!("{name:<18} {:>14.6e} {se:>10}\n", w.value));
+    }
+    out.push_str(&format!(
+        "({} path-steps in {:.2} s; the histograms are in --format json or csv)\n",
+        run.path_steps, run.wall_seconds
+    ));
+    out
 }
 
 fn with_error(w: WithError) -> Value {
@@ -396,6 +434,36 @@ pub fn from_json(v: &Value, file: &str) -> Result<(Ensemble, u64), CliError> {
     ))
 }
 
+/// The flags whose values make two runs' specifications differ.
+fn differing_flags(a: &EnsembleSpec, b: &EnsembleSpec) -> Vec<&'static str> {
+    let (pa, pb) = (&a.params, &b.params);
+    let checks = [
+        ("--a", pa.a() != pb.a()),
+        ("--b", pa.b() != pb.b()),
+        ("--c", pa.c() != pb.c()),
+        ("--f", pa.f() != pb.f()),
+        ("--r", pa.r() != pb.r()),
+        ("--eps", pa.eps() != pb.eps()),
+        ("--scheme", a.scheme != b.scheme),
+        ("--dt", a.dt != b.dt),
+        ("--stick", a.chatter != b.chatter),
+        ("--burn", a.burn != b.burn),
+        ("--time", a.time != b.time),
+        ("--sample-every", a.sample_every != b.sample_every),
+        ("--paths", a.paths != b.paths),
+        ("--seed", a.seed != b.seed),
+        ("--bins", a.bins != b.bins),
+        ("--joint-bins", a.joint_bins != b.joint_bins),
+        ("--range", a.ranges != b.ranges),
+    ];
+    let differ: Vec<&str> = checks.iter().filter(|c| c.1).map(|c| c.0).collect();
+    if differ.is_empty() {
+        vec!["the run flags"]
+    } else {
+        differ
+    }
+}
+
 /// Runs `vibro merge`.
 pub fn merge(args: &MergeArgs) -> Result<String, CliError> {
     let mut runs = Vec::new();
@@ -413,7 +481,10 @@ pub fn merge(args: &MergeArgs) -> Result<String, CliError> {
     for (name, (run, _)) in runs {
         key.path_range = run.spec.path_range;
         if run.spec != key {
-            return Err(CliError::usage(format!("{name}: its model or run flags differ from {first_name}'s; only --path-range may differ")));
+            return Err(CliError::usage(format!(
+                "{name}: {} differ from {first_name}'s; only --path-range may differ",
+                differing_flags(&run.spec, &key).join(", ")
+            )));
         }
         merged
             .append(&run)

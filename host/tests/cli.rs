@@ -19,19 +19,124 @@ fn json(args: &[&str]) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).expect("stdout is one JSON object")
 }
 
-/// Exit status 2, one line on stderr naming `needle`, nothing on stdout.
+/// Exit status 2, nothing on stdout, and an error naming `needle`: one line for the
+/// tool's own errors, clap's whole message (problem, possible values, usage, help hint)
+/// for flags it cannot parse.
 fn rejects(args: &[&str], needle: &str) {
     let out = vibro(args);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
     assert!(out.stdout.is_empty(), "{args:?} printed to stdout");
-    assert_eq!(
-        err.trim_end().lines().count(),
-        1,
-        "{args:?}: one line, got {err:?}"
-    );
+    assert!(err.starts_with("error: "), "{args:?}: {err:?}");
+    if err.trim_end().lines().count() > 1 {
+        assert!(
+            err.contains("For more information, try '--help'."),
+            "{args:?}: several lines, not clap's: {err:?}"
+        );
+    }
     assert!(err.contains(needle), "{args:?}: {err:?} lacks {needle:?}");
     assert!(!err.contains("panicked"));
+}
+
+/// `vibro ARGS`: exit status 2, and stderr holding every one of `needles`.
+fn explains(args: &[&str], needles: &[&str]) {
+    let out = vibro(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    for needle in needles {
+        assert!(err.contains(needle), "{args:?}: {err:?} lacks {needle:?}");
+    }
+}
+
+#[test]
+fn parse_errors_say_what_clap_knows() {
+    explains(&[], &["Commands:", "simulate", "validity"]);
+    explains(
+        &["simualte"],
+        &[
+            "unrecognized subcommand 'simualte'",
+            "a similar subcommand exists: 'simulate'",
+        ],
+    );
+    explains(
+        &["pdf"],
+        &["required arguments were not provided", "<KIND>"],
+    );
+    explains(
+        &["merge"],
+        &["required arguments were not provided", "<FILES>..."],
+    );
+    explains(
+        &["figure"],
+        &["required arguments were not provided", "<NAME>"],
+    );
+    explains(
+        &["stats", "--theory", "correct"],
+        &[
+            "invalid value 'correct' for '--theory <THEORY>'",
+            "[possible values: paper, ivanov, energy, sawtooth, jump, linear-exact, calibrated, corrected, exact]",
+            "a similar value exists: 'corrected'",
+        ],
+    );
+    explains(
+        &["stats", "--theroy", "exact"],
+        &[
+            "unexpected argument '--theroy'",
+            "a similar argument exists: '--theory'",
+        ],
+    );
+    explains(
+        &["simulate", "--path", "3"],
+        &[
+            "unexpected argument '--path'",
+            "a similar argument exists: '--paths'",
+        ],
+    );
+    // simulate runs no theory: the flag is refused, not ignored.
+    explains(
+        &["simulate", "--theory", "jump"],
+        &["unexpected argument '--theory'"],
+    );
+    explains(
+        &["simulate", "--paths", "1.5"],
+        &["expected a whole number such as 200 or 1e6, got `1.5`"],
+    );
+}
+
+#[test]
+fn counts_accept_exponent_form() {
+    let v = json(&[
+        "simulate", "--paths", "1e1", "--time", "5e1", "--burn", "10", "--bins", "2e1", "--format",
+        "json",
+    ]);
+    assert_eq!(v["sim"]["paths"].as_u64(), Some(10));
+    assert_eq!(v["sim"]["bins"].as_u64(), Some(20));
+    let v = json(&["pdf", "energy", "--grid", "1e1", "--format", "json"]);
+    assert_eq!(v["x"].as_array().map(Vec::len), Some(10));
+}
+
+#[test]
+fn simulate_text_is_a_table_of_the_scalars() {
+    let out = vibro(&[
+        "simulate", "--paths", "8", "--time", "50", "--burn", "10", "--format", "text",
+    ]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(
+        lines[0],
+        "Monte Carlo (splitting, dt = 0.01, 8 paths x 50 time units, seed 1)"
+    );
+    assert!(lines[1].starts_with("quantity") && lines[1].ends_with("stderr"));
+    for (line, name) in lines[2..7].iter().zip([
+        "mean energy",
+        "impact rate",
+        "mean displacement",
+        "velocity variance",
+        "stick rate",
+    ]) {
+        assert!(line.starts_with(name), "{line}");
+    }
 }
 
 #[test]
@@ -226,4 +331,93 @@ fn completions_and_the_man_page_come_from_the_clap_definitions() {
     );
     let out = vibro(&["completions", "tcsh"]);
     assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn out_writes_the_result_atomically_and_a_failure_keeps_the_earlier_file() {
+    let dir = std::env::temp_dir().join(format!("vibro-out-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("stats.json");
+    let path = file.to_str().unwrap();
+    let out = vibro(&["stats", "--format", "json", "--out", path]);
+    assert!(out.status.success() && out.stdout.is_empty());
+    let written: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    assert_eq!(written, json(&["stats", "--format", "json"]));
+    // Bad input: exit 2, the earlier result untouched, no temporary file left.
+    let out = vibro(&["stats", "--r", "2", "--format", "json", "--out", path]);
+    assert_eq!(out.status.code(), Some(2));
+    let again: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    assert_eq!(again, written);
+    let names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names, vec![std::ffi::OsString::from("stats.json")]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Ctrl-C: exit 130, one line on stderr saying nothing was written, and `--out`'s earlier
+/// file as it was.
+#[cfg(unix)]
+#[test]
+fn an_interrupted_run_says_so_and_writes_nothing() {
+    let dir = std::env::temp_dir().join(format!("vibro-int-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("run.json");
+    std::fs::write(&file, "earlier\n").unwrap();
+    let child = Command::new(env!("CARGO_BIN_EXE_vibro"))
+        .args([
+            "simulate",
+            "--paths",
+            "1e6",
+            "--time",
+            "1e4",
+            "--threads",
+            "1",
+            "--out",
+        ])
+        .arg(&file)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("vibro runs");
+    std::thread::sleep(std::time::Duration::from_millis(1000));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(killed.success());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert_eq!(
+        err.trim_end(),
+        format!(
+            "vibro: interrupted; nothing was written; an earlier {} is unchanged",
+            file.display()
+        )
+    );
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "earlier\n");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn compare_states_its_sign_conventions() {
+    let out = vibro(&["compare", "--paths", "4", "--time", "50", "--burn", "10"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains(
+            "diff/se = (Monte Carlo - theory) / stderr: positive when the Monte Carlo is higher"
+        ),
+        "{text}"
+    );
+    let v = json(&[
+        "compare", "--paths", "4", "--time", "50", "--burn", "10", "--format", "json",
+    ]);
+    assert!(v["conventions"]
+        .as_str()
+        .unwrap()
+        .starts_with("diff/se = (Monte Carlo - theory)"));
 }

@@ -90,6 +90,21 @@ fn slices_merge_into_exactly_the_whole_run() {
     let (code, _, err) = vibro(&["merge", &files[0], &files[1]]);
     assert_eq!(code, Some(2));
     assert!(err.contains("do not continue"), "{err}");
+    // A slice of another study: the message names the flag that differs.
+    let mut args: Vec<&str> = RUN
+        .iter()
+        .map(|&a| if a == "42" { "99" } else { a })
+        .collect();
+    args.extend(["--path-range", "3..7"]);
+    let (_, other, _) = vibro(&args);
+    let other_file = dir.join("other.json");
+    std::fs::write(&other_file, other).unwrap();
+    let (code, _, err) = vibro(&["merge", &files[1], &other_file.display().to_string()]);
+    assert_eq!(code, Some(2));
+    assert!(
+        err.contains(": --seed differ from ") && err.contains("only --path-range may differ"),
+        "{err}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -111,8 +126,10 @@ fn simulate_rejects_bad_input_with_status_2() {
     ] {
         let (code, out, err) = vibro(&args);
         assert_eq!(code, Some(2), "{args:?}: {err}");
+        // One line, or clap's whole message for a value it cannot parse.
+        let clap = err.contains("For more information, try '--help'.");
         assert!(
-            out.is_empty() && err.trim_end().lines().count() == 1,
+            out.is_empty() && (clap || err.trim_end().lines().count() == 1),
             "{args:?}: {err}"
         );
         assert!(err.contains(needle), "{args:?}: {err}");

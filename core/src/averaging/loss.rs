@@ -18,7 +18,7 @@ pub enum LossModel {
     /// The periodic-jump model: the energy jumps `H -> r^2 H` at impacts one half period
     /// `2 T4(0)` apart and relaxes between them under damping and noise,
     /// `dH/dt = f^2/2 - b H`. `kappa` is the factor with which the averaged equation has
-    /// that model's exact mean energy (docs/fidelity.md, section 2):
+    /// that model's exact mean energy (docs/fidelity.md, section 3):
     ///
     /// ```text
     /// kappa = (1 - r^2) phi1(beta) / (2 [ (1 - r^2) phi2(beta) + r^2 phi1(beta) ]),
@@ -34,7 +34,7 @@ pub enum LossModel {
     /// Fokker-Planck equation on `(x, v)`, solved by the host's exact solver
     /// (`cargo run --release -p vibro --example fpk_tables -- linear`) and tabulated as
     /// `G = 1 + (1 - r)^2 q(r, b_e / sqrt(a))`, the ratio to the jump model's
-    /// (docs/fidelity.md, section 2). The nonlinear `p(H)` then uses the same factor.
+    /// (docs/fidelity.md, section 3). The nonlinear `p(H)` then uses the same factor.
     LinearExact,
     /// [`LossModel::LinearExact`] with a correction for the cubic stiffness: the factor
     /// moved so that the mean energy changes by `N`, the ratio of the exact mean energy of
@@ -48,8 +48,8 @@ pub enum LossModel {
 
 impl LossModel {
     /// The model `--theory corrected` selects: the one the validity map
-    /// (`vibro validity`, docs/fidelity.md) shows closest to the Monte Carlo of the
-    /// impacting system. It accounts for the energy jump `H -> r^2 H` at each impact,
+    /// (`vibro validity`, docs/fidelity.md) shows closest to the exact stationary law of
+    /// the impacting system. It accounts for the energy jump `H -> r^2 H` at each impact,
     /// the damping between jumps, and the random return time to the stop, exactly for
     /// the linear oscillator, and corrects the averaging of the cubic stiffness.
     pub const CORRECTED: LossModel = LossModel::Calibrated;
