@@ -6,6 +6,7 @@ use crate::cli::{
 };
 use crate::error::CliError;
 use crate::exact::{Exact, Moments};
+use crate::guards;
 use crate::law::{exact_params_json, Law, Needs};
 use crate::output::format_number;
 use serde_json::{json, Value};
@@ -104,6 +105,7 @@ fn default_max(kind: PdfKind, model: &Law) -> Result<f64, CliError> {
 /// Runs `vibro pdf` and returns what goes to stdout.
 pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
     let model = Law::new(&args.model, args.law.theory, args.tol, Needs::Bulk)?;
+    guards::emit(&guards::law_warnings(&model, false));
     let kind_name = format!("{:?}", args.kind).to_lowercase();
     match points(args, &model)? {
         Points::Line(xs) => {
@@ -168,7 +170,9 @@ pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
 
 /// Runs `vibro stats` and returns what goes to stdout.
 pub fn stats(args: &StatsArgs) -> Result<String, CliError> {
-    let model = match Law::new(&args.model, args.law.theory, args.tol, Needs::All)? {
+    let law = Law::new(&args.model, args.law.theory, args.tol, Needs::All)?;
+    guards::emit(&guards::law_warnings(&law, true));
+    let model = match law {
         Law::Averaged(model) => *model,
         Law::Exact(exact) => return exact_stats(args, &exact),
     };

@@ -3,6 +3,7 @@
 use crate::cli::{CompareArgs, SimFormat};
 use crate::ensemble::{self, Ensemble, WithError};
 use crate::error::CliError;
+use crate::guards;
 use crate::law::{Law, Needs};
 use crate::output::format_number;
 use crate::simulate::{describe_run, spec, threads, to_json};
@@ -170,6 +171,8 @@ pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
     let spec = spec(&args.sim)?;
     let n_threads = threads(&args.sim);
     let run = ensemble::run(&spec, n_threads)?;
+    guards::emit(&guards::law_warnings(&theory, true));
+    guards::emit(&guards::run_warnings(&run));
     let cmp = compare_run(&run, &theory)?;
     let (me, rate) = (run.mean_energy(), run.impact_rate());
     Ok(match args.format {

@@ -69,6 +69,13 @@ pub fn relaxation_time(p: &Params) -> f64 {
     1.0 / (p.b_eff() + 2.0 * (1.0 - p.r()) * p.a().sqrt() / std::f64::consts::PI)
 }
 
+/// `omega = sqrt(a + (3/4) c_e A^2)`, the Duffing frequency at the amplitude `A` of the
+/// energy scale: the rate a step must resolve.
+pub fn typical_frequency(params: &Params) -> f64 {
+    let amp_sq = energy_scale(params).map_or(0.0, |h| params.amplitude_sq(h));
+    (params.a() + 0.75 * params.c_eff() * amp_sq).sqrt()
+}
+
 /// The default sampling interval in steps: an eighth of the time between impacts,
 /// `pi / (8 omega)` with `omega^2 = a + (3/4) c_e A^2` the Duffing frequency at the
 /// amplitude `A` of the energy scale, and at most one sample per run's worth of steps.
@@ -76,8 +83,7 @@ pub fn relaxation_time(p: &Params) -> f64 {
 /// model (`h = 0.05`) every standard error stayed within 0.2 % of sampling at every step,
 /// and at the `vibro simulate` defaults within 0.3 % of every 4th step.
 pub fn auto_sample_every(params: &Params, dt: f64, time: f64) -> u64 {
-    let amp_sq = energy_scale(params).map_or(0.0, |h| params.amplitude_sq(h));
-    let omega = (params.a() + 0.75 * params.c_eff() * amp_sq).sqrt();
+    let omega = typical_frequency(params);
     let steps = (std::f64::consts::PI / (8.0 * omega * dt)).floor();
     let run_steps = (time / dt).ceil().max(1.0);
     if steps.is_finite() {

@@ -9,6 +9,7 @@ use crate::ensemble::{
     MAX_JOINT_BINS,
 };
 use crate::error::CliError;
+use crate::guards;
 use crate::output::{format_number, params_json_of};
 use serde_json::{json, Value};
 use vibro_core::sim::{Chatter, Histogram, Histogram2};
@@ -83,6 +84,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<String, CliError> {
     ensemble::set_progress(args.sim.progress);
     let spec = spec(&args.sim)?;
     let run = ensemble::run(&spec, threads(&args.sim))?;
+    guards::emit(&guards::run_warnings(&run));
     render(&run, args.format, threads(&args.sim))
 }
 
@@ -185,8 +187,18 @@ pub fn to_json(run: &Ensemble, threads: usize) -> Value {
             "ranges": { "energy_max": s.ranges.energy_max, "x_max": s.ranges.x_max, "v_max": s.ranges.v_max },
             "version": env!("CARGO_PKG_VERSION"),
         },
-        "mean_energy": with_error(run.mean_energy()),
-        "impact_rate": with_error(run.impact_rate()),
+        // The step's bias beside the standard error: expected for the splitting schemes
+        // (relative, times the value), not estimated (null) otherwise.
+        "mean_energy": {
+            "value": run.mean_energy().value,
+            "stderr": run.mean_energy().stderr,
+            "step_bias": guards::mean_energy_step_bias(run).map(|b| b * run.mean_energy().value),
+        },
+        "impact_rate": {
+            "value": run.impact_rate().value,
+            "stderr": run.impact_rate().stderr,
+            "step_bias": null,
+        },
         "mean_displacement": with_error(run.mean_displacement()),
         "velocity_variance": with_error(run.velocity_variance()),
         "stick_rate": with_error(run.stick_rate()),

@@ -421,3 +421,58 @@ fn compare_states_its_sign_conventions() {
         .unwrap()
         .starts_with("diff/se = (Monte Carlo - theory)"));
 }
+
+fn stderr_of(args: &[&str]) -> String {
+    let out = vibro(args);
+    assert!(out.status.success(), "{args:?}");
+    String::from_utf8(out.stderr).unwrap()
+}
+
+/// The guards of the user's study (a = 4, b = 0.3, c = 2, f = 0.8, r = 0.6, eps = 1): a
+/// step whose expected bias exceeds the standard error, a theory far from the corrected
+/// one, the averaged impact rate at small r, a model outside the measured range. Quiet
+/// where none applies.
+#[test]
+fn guards_warn_on_stderr_where_a_number_is_less_accurate_than_it_looks() {
+    let user = [
+        "--a", "4", "--b", "0.3", "--c", "2", "--f", "0.8", "--r", "0.6", "--eps", "1",
+    ];
+    let with = |head: &[&str], tail: &[&str]| -> Vec<String> {
+        head.iter()
+            .chain(&user)
+            .chain(tail)
+            .map(|s| s.to_string())
+            .collect()
+    };
+    let run = |args: Vec<String>| stderr_of(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    // omega = sqrt(4 + 0.75 c_e A^2) at the energy scale, so omega dt = 0.62 at dt 0.3:
+    // the measured bias there is -7.5 % (docs/theory.md, section 5); 0.2 (omega dt)^2 = 7.7 %.
+    let err = run(with(
+        &["simulate"],
+        &["--dt", "0.3", "--paths", "20", "--time", "100"],
+    ));
+    assert!(
+        err.contains(
+            "warning: at --dt 0.3 the splitting scheme's step bias of E[H] is expected near -7.7"
+        ),
+        "{err}"
+    );
+    assert!(
+        err.contains("warning: at r = 0.6 many impacts are very slow"),
+        "{err}"
+    );
+    let err = run(with(&["stats"], &["--theory", "paper"]));
+    assert!(
+        err.contains("warning: theory 'paper' differs from 'corrected' by +6.5 % in E[H] here"),
+        "{err}"
+    );
+    assert!(err.contains("warning: the averaged impact rate misses the slow impacts"));
+    assert!(stderr_of(&["pdf", "energy", "--r", "0.2", "--at", "0.1"])
+        .contains("warning: r = 0.2: outside the range where the corrected theory was measured"));
+    // The defaults: nothing to warn about.
+    assert_eq!(stderr_of(&["stats"]), "");
+    assert_eq!(
+        stderr_of(&["simulate", "--paths", "8", "--time", "100"]),
+        ""
+    );
+}
