@@ -354,7 +354,8 @@ pub enum SchemeArg {
 pub enum SimFormat {
     /// One JSON object.
     Json,
-    /// Long-format CSV: section,lo,hi,value,stderr.
+    /// CSV with each bin's standard error (simulate: section,lo,hi,value,stderr;
+    /// compare: quantity,theory,monte_carlo,stderr,diff_in_stderr,l1,hellinger,l1_floor,lo,hi).
     Csv,
     /// A short table of the scalars with their standard errors.
     Text,

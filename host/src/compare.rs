@@ -3,6 +3,7 @@
 use crate::cli::{CompareArgs, SimFormat};
 use crate::ensemble::{self, Ensemble, WithError};
 use crate::error::CliError;
+use crate::grouped::{run_grouped, Grouped, Pick, GROUPS};
 use crate::guards;
 use crate::law::{Law, Needs};
 use crate::output::format_number;
@@ -162,6 +163,78 @@ fn in_errors(mc: WithError, theory: f64) -> Option<f64> {
         .map(|se| (mc.value - theory) / se)
 }
 
+/// Per density (energy, displacement, velocity): the Monte Carlo's L1 floor and each
+/// bin's standard error of the density.
+type Noise = [(Option<f64>, Vec<f64>); 3];
+
+fn pdf_noise(grouped: &Grouped) -> Noise {
+    let of = |pick: Pick| (grouped.l1_floor(pick), grouped.bin_stderr(pick));
+    [
+        of(|e| &e.histograms.energy),
+        of(|e| &e.histograms.displacement),
+        of(|e| &e.histograms.velocity),
+    ]
+}
+
+/// `vibro compare --format csv`: the scalars, each density's distances, and one row per
+/// bin (theory and Monte Carlo densities, the latter's standard error, the difference in
+/// standard errors, the bin's edges).
+fn compare_csv(cmp: &Comparison, run: &Ensemble, noise: &Noise) -> String {
+    let mut out = String::from(
+        "quantity,theory,monte_carlo,stderr,diff_in_stderr,l1,hellinger,l1_floor,lo,hi\n",
+    );
+    let number = |x: Option<f64>| {
+        x.filter(|v| v.is_finite())
+            .map(format_number)
+            .unwrap_or_default()
+    };
+    let row = |name: &str, th: f64, mc: WithError| {
+        format!(
+            "{name},{},{},{},{},,,,,\n",
+            format_number(th),
+            format_number(mc.value),
+            number(mc.stderr),
+            number(in_errors(mc, th))
+        )
+    };
+    out.push_str(&row(
+        "mean_energy",
+        cmp.theory_mean_energy,
+        run.mean_energy(),
+    ));
+    out.push_str(&row(
+        "impact_rate",
+        cmp.theory_impact_rate,
+        run.impact_rate(),
+    ));
+    let h = &run.histograms;
+    let hists = [&h.energy, &h.displacement, &h.velocity];
+    for (((name, d), (floor, se)), hist) in cmp.pdfs.iter().zip(noise).zip(hists) {
+        out.push_str(&format!(
+            "{name}_pdf,,,,,{},{},{},,\n",
+            format_number(d.l1),
+            format_number(d.hellinger),
+            number(*floor)
+        ));
+        for (i, (&th, &se)) in d.theory_density.iter().zip(se).enumerate() {
+            let mc = WithError {
+                value: hist.density(i),
+                stderr: Some(se).filter(|s| s.is_finite()),
+            };
+            out.push_str(&format!(
+                "{name}_bin,{},{},{},{},,,,{},{}\n",
+                format_number(th),
+                format_number(mc.value),
+                number(mc.stderr),
+                number(in_errors(mc, th)),
+                format_number(hist.edge(i)),
+                format_number(hist.edge(i + 1))
+            ));
+        }
+    }
+    out
+}
+
 /// Runs `vibro compare`.
 pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
     // The exact law at its default tolerance, its bulk moments converged (the impact
@@ -170,17 +243,21 @@ pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
     ensemble::set_progress(args.sim.progress);
     let spec = spec(&args.sim)?;
     let n_threads = threads(&args.sim);
-    let run = ensemble::run(&spec, n_threads)?;
+    // In slices, merged exactly into the whole run, for each bin's standard error and
+    // the L1 distance that noise alone would give.
+    let grouped = run_grouped(&spec, GROUPS, n_threads)?;
+    let run = &grouped.run;
     guards::emit(&guards::law_warnings(&theory, true));
-    guards::emit(&guards::run_warnings(&run));
-    let cmp = compare_run(&run, &theory)?;
+    guards::emit(&guards::run_warnings(run));
+    let cmp = compare_run(run, &theory)?;
+    let noise = pdf_noise(&grouped);
     let (me, rate) = (run.mean_energy(), run.impact_rate());
     Ok(match args.format {
         SimFormat::Json => {
-            let mut value = to_json(&run, n_threads);
+            let mut value = to_json(run, n_threads);
             let mut pdfs = json!({});
-            for (name, d) in &cmp.pdfs {
-                pdfs[*name] = json!({ "l1": d.l1, "hellinger": d.hellinger, "theory_density": d.theory_density });
+            for ((name, d), (floor, se)) in cmp.pdfs.iter().zip(&noise) {
+                pdfs[*name] = json!({ "l1": d.l1, "l1_floor": floor, "hellinger": d.hellinger, "theory_density": d.theory_density, "monte_carlo_stderr": se });
             }
             value["theory"] = json!({
                 "name": args.law.theory.name(),
@@ -194,29 +271,7 @@ pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
             value["conventions"] = json!(SIGNS);
             format!("{value}\n")
         }
-        SimFormat::Csv => {
-            let mut out =
-                String::from("quantity,theory,monte_carlo,stderr,diff_in_stderr,l1,hellinger\n");
-            let row = |name: &str, th: f64, mc: WithError| {
-                format!(
-                    "{name},{},{},{},{},,\n",
-                    format_number(th),
-                    format_number(mc.value),
-                    mc.stderr.map(format_number).unwrap_or_default(),
-                    in_errors(mc, th).map(format_number).unwrap_or_default()
-                )
-            };
-            out.push_str(&row("mean_energy", cmp.theory_mean_energy, me));
-            out.push_str(&row("impact_rate", cmp.theory_impact_rate, rate));
-            for (name, d) in &cmp.pdfs {
-                out.push_str(&format!(
-                    "{name}_pdf,,,,,{},{}\n",
-                    format_number(d.l1),
-                    format_number(d.hellinger)
-                ));
-            }
-            out
-        }
+        SimFormat::Csv => compare_csv(&cmp, run, &noise),
         SimFormat::Text => {
             let se = |w: WithError| w.stderr.map_or("n/a".to_string(), |s| format!("{s:.2e}"));
             let diff = |w: WithError, th: f64| {
@@ -247,11 +302,15 @@ pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
                 se(rate),
                 diff(rate, cmp.theory_impact_rate)
             ));
-            out.push_str(&format!("{:<14} {:>14} {:>14}\n", "pdf", "L1", "Hellinger"));
-            for (name, d) in &cmp.pdfs {
+            out.push_str(&format!(
+                "{:<14} {:>14} {:>14} {:>14}\n",
+                "pdf", "L1", "MC L1 floor", "Hellinger"
+            ));
+            for ((name, d), (floor, _)) in cmp.pdfs.iter().zip(&noise) {
+                let floor = floor.map_or("n/a".to_string(), |f| format!("{f:.4e}"));
                 out.push_str(&format!(
-                    "{:<14} {:>14.4e} {:>14.4e}\n",
-                    name, d.l1, d.hellinger
+                    "{:<14} {:>14.4e} {:>14} {:>14.4e}\n",
+                    name, d.l1, floor, d.hellinger
                 ));
             }
             out.push_str(&format!(

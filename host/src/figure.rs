@@ -14,6 +14,7 @@ use crate::compare::{
 use crate::ensemble::{self, Ensemble, EnsembleSpec, Ranges, SchemeKind};
 use crate::error::CliError;
 use crate::exact::{Exact, Target};
+use crate::grouped::{run_grouped, share_stderr};
 use crate::output::{draw_tmp, write_atomic};
 use crate::simulate::threads_default;
 use plotters::coord::ranged1d::ValueFormatter;
@@ -107,45 +108,37 @@ fn run_setting(
         joint_bins: if joint { JOINT_BINS } else { 0 },
         ranges,
     };
-    // Run in GROUPS slices (merged below exactly as one run) to get per-bin errors.
-    let mut groups = Vec::new();
-    for g in 0..GROUPS {
-        let mut slice = spec.clone();
-        slice.path_range = (g * per_group, (g + 1) * per_group);
-        groups.push(ensemble::run(&slice, threads)?);
-    }
-    let mut run = groups[0].clone();
-    for g in &groups[1..] {
-        run.append(g)?;
-    }
-    let spread = |pick: &dyn Fn(&Ensemble) -> &Histogram<{ ensemble::MAX_BINS }>| -> Vec<f64> {
-        let bins = pick(&run).bins();
-        (0..bins)
-            .map(|i| std_error(groups.iter().map(|g| pick(g).density(i))))
-            .collect()
-    };
+    // Run in GROUPS slices (merged exactly as one run) to get per-bin errors.
+    let grouped = run_grouped(&spec, GROUPS, threads)?;
     let errors = [
-        spread(&|e: &Ensemble| &e.histograms.energy),
-        spread(&|e: &Ensemble| &e.histograms.displacement),
-        spread(&|e: &Ensemble| &e.histograms.velocity),
+        grouped.bin_stderr(|e: &Ensemble| &e.histograms.energy),
+        grouped.bin_stderr(|e: &Ensemble| &e.histograms.displacement),
+        grouped.bin_stderr(|e: &Ensemble| &e.histograms.velocity),
     ];
-    let joint_errors = run.histograms.joint.as_ref().map(|j| {
+    let joint_errors = grouped.run.histograms.joint.as_ref().map(|j| {
         let (bx, by) = j.shape();
+        let joints: Vec<_> = grouped
+            .slices
+            .iter()
+            .filter_map(|g| g.histograms.joint.as_ref())
+            .collect();
         (0..bx)
             .map(|i| {
                 (0..by)
                     .map(|k| {
-                        std_error(
-                            groups
-                                .iter()
-                                .filter_map(|g| g.histograms.joint.as_ref())
-                                .map(|h| h.density(i, k)),
-                        )
+                        let parts: Vec<(f64, f64)> = joints
+                            .iter()
+                            .map(|h| (h.count(i, k) as f64, h.total() as f64))
+                            .collect();
+                        let (x0, v0) = j.edges(i, k);
+                        let (x1, v1) = j.edges(i + 1, k + 1);
+                        share_stderr(&parts).map_or(f64::NAN, |se| se / ((x1 - x0) * (v1 - v0)))
                     })
                     .collect()
             })
             .collect()
     });
+    let run = grouped.run;
     // 1e-3 in the bulk moments: ten times below what a figure can show (the Monte
     // Carlo's L1 floor is about 2e-3 here) at a fraction of the default's cost.
     let target = Target {
@@ -163,14 +156,6 @@ fn run_setting(
         errors,
         joint_errors,
     })
-}
-
-/// Standard error of the mean of equally weighted group values.
-fn std_error(values: impl Iterator<Item = f64> + Clone) -> f64 {
-    let n = values.clone().count() as f64;
-    let mean = values.clone().sum::<f64>() / n;
-    let var = values.map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1.0);
-    (var / n).sqrt()
 }
 
 /// Which density a panel shows.

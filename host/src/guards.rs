@@ -1,7 +1,7 @@
 //! Warnings on stderr where a printed number is known to be less accurate than it looks:
 //! a step whose bias exceeds the printed standard error, an averaged theory far from the
 //! corrected one, a model outside the range where the corrected theory was measured, and
-//! the averaged impact rate at small `r`. Never silent, never fatal.
+//! the averaged impact rate below `r = 0.99` (where its bias reaches 0.02 %). Never silent, never fatal.
 
 use crate::ensemble::{self, Ensemble, SchemeKind};
 use crate::law::Law;
@@ -37,8 +37,9 @@ pub fn mean_energy_step_bias(run: &Ensemble) -> Option<f64> {
 pub fn run_warnings(run: &Ensemble) -> Vec<String> {
     let mut out = Vec::new();
     let energy = run.mean_energy();
-    let se = energy.stderr.unwrap_or(0.0) / energy.value.abs();
-    if let Some(bias) = mean_energy_step_bias(run) {
+    // Without a standard error (one path) there is nothing to compare the bias with.
+    let se = energy.stderr.map(|s| s / energy.value.abs());
+    if let (Some(bias), Some(se)) = (mean_energy_step_bias(run), se) {
         if bias.abs() > se {
             out.push(format!(
                 "at --dt {} the splitting scheme's step bias of E[H] is expected near {:+.2} % (-{STEP_BIAS} (omega dt)^2, omega dt = {:.3}), above its standard error {:.2} %; a smaller --dt removes it",
@@ -84,7 +85,7 @@ pub fn law_warnings(law: &Law, impacts: bool) -> Vec<String> {
             "{why}: outside the range where the corrected theory was measured against the exact law (r >= {MEASURED_R}, b_e/sqrt(a) <= {MEASURED_DAMPING}, c_e f_e^2/a^2.5 <= {MEASURED_CUBIC}); check with --theory exact"
         ));
     }
-    if impacts && p.r() < 0.9 {
+    if impacts && p.r() < 0.99 {
         out.push(format!(
             "the averaged impact rate misses the slow impacts of small r (on the validity map: 0.7 % low at r = 0.9, 6 % at 0.7, 20 % at 0.5, 51 % at 0.3); --theory exact gives the total (r = {})",
             p.r()

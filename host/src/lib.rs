@@ -10,6 +10,7 @@ pub mod ensemble;
 pub mod error;
 pub mod exact;
 pub mod figure;
+pub mod grouped;
 pub mod guards;
 pub mod law;
 pub mod output;

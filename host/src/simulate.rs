@@ -9,6 +9,7 @@ use crate::ensemble::{
     MAX_JOINT_BINS,
 };
 use crate::error::CliError;
+use crate::grouped::{run_grouped, Grouped, Pick, GROUPS};
 use crate::guards;
 use crate::output::{format_number, params_json_of};
 use serde_json::{json, Value};
@@ -83,9 +84,17 @@ pub fn threads_default() -> usize {
 pub fn simulate(args: &SimulateArgs) -> Result<String, CliError> {
     ensemble::set_progress(args.sim.progress);
     let spec = spec(&args.sim)?;
-    let run = ensemble::run(&spec, threads(&args.sim))?;
+    let n_threads = threads(&args.sim);
+    if args.format == SimFormat::Csv {
+        // In slices merged exactly into the whole run: the CSV's per-bin errors.
+        let grouped = run_grouped(&spec, GROUPS, n_threads)?;
+        guards::emit(&guards::run_warnings(&grouped.run));
+        check_finite(&to_json(&grouped.run, n_threads))?;
+        return Ok(to_csv(&grouped));
+    }
+    let run = ensemble::run(&spec, n_threads)?;
     guards::emit(&guards::run_warnings(&run));
-    render(&run, args.format, threads(&args.sim))
+    render(&run, args.format, n_threads)
 }
 
 fn render(run: &Ensemble, format: SimFormat, threads: usize) -> Result<String, CliError> {
@@ -93,7 +102,11 @@ fn render(run: &Ensemble, format: SimFormat, threads: usize) -> Result<String, C
     check_finite(&value)?;
     Ok(match format {
         SimFormat::Json => format!("{value}\n"),
-        SimFormat::Csv => to_csv(run),
+        // One slice: the bins' standard errors are left empty.
+        SimFormat::Csv => to_csv(&Grouped {
+            run: run.clone(),
+            slices: vec![run.clone()],
+        }),
         SimFormat::Text => to_text(run),
     })
 }
@@ -216,7 +229,10 @@ pub fn to_json(run: &Ensemble, threads: usize) -> Value {
     })
 }
 
-fn to_csv(run: &Ensemble) -> String {
+/// `vibro simulate --format csv`: the scalars, then each histogram bin with its density
+/// and the density's standard error from the spread of the run's slices.
+fn to_csv(grouped: &Grouped) -> String {
+    let run = &grouped.run;
     let mut out = String::from("section,lo,hi,value,stderr\n");
     let scalar = |name: &str, w: WithError| {
         let se = w.stderr.map(format_number).unwrap_or_default();
@@ -227,16 +243,22 @@ fn to_csv(run: &Ensemble) -> String {
     out.push_str(&scalar("mean_displacement", run.mean_displacement()));
     out.push_str(&scalar("velocity_variance", run.velocity_variance()));
     out.push_str(&scalar("stick_rate", run.stick_rate()));
-    let h = &run.histograms;
-    for (name, hist) in [
-        ("energy", &h.energy),
-        ("displacement", &h.displacement),
-        ("velocity", &h.velocity),
-        ("impact_speed", &h.impact_speed),
-    ] {
-        for i in 0..hist.bins() {
+    let sections: [(&str, Pick); 4] = [
+        ("energy", |e| &e.histograms.energy),
+        ("displacement", |e| &e.histograms.displacement),
+        ("velocity", |e| &e.histograms.velocity),
+        ("impact_speed", |e| &e.histograms.impact_speed),
+    ];
+    for (name, pick) in sections {
+        let hist = pick(run);
+        for (i, se) in grouped.bin_stderr(pick).into_iter().enumerate() {
+            let se = if se.is_finite() {
+                format_number(se)
+            } else {
+                String::new()
+            };
             out.push_str(&format!(
-                "{name},{},{},{},\n",
+                "{name},{},{},{},{se}\n",
                 format_number(hist.edge(i)),
                 format_number(hist.edge(i + 1)),
                 format_number(hist.density(i))

@@ -469,10 +469,84 @@ fn guards_warn_on_stderr_where_a_number_is_less_accurate_than_it_looks() {
     assert!(err.contains("warning: the averaged impact rate misses the slow impacts"));
     assert!(stderr_of(&["pdf", "energy", "--r", "0.2", "--at", "0.1"])
         .contains("warning: r = 0.2: outside the range where the corrected theory was measured"));
-    // The defaults: nothing to warn about.
-    assert_eq!(stderr_of(&["stats"]), "");
+    // The defaults: only the averaged impact rate (0.7 % low at r = 0.9, many standard
+    // errors of a default run).
+    let err = stderr_of(&["stats"]);
+    assert!(
+        err.starts_with("warning: the averaged impact rate misses") && err.lines().count() == 1,
+        "{err}"
+    );
+    assert_eq!(stderr_of(&["pdf", "energy", "--at", "0.1"]), "");
     assert_eq!(
         stderr_of(&["simulate", "--paths", "8", "--time", "100"]),
         ""
     );
+}
+
+/// `compare` puts each L1 distance beside the Monte Carlo's own floor (from 8 path
+/// slices merged exactly into the run). On the defaults (200 paths, seed 1, corrected)
+/// p(H) and p_X1 sit at the floor, while p_X2 is several floors away: the averaged
+/// velocity density is symmetric and the true one is not (docs/fidelity.md, section 2).
+#[test]
+fn compare_reports_the_monte_carlo_floor_and_per_bin_errors() {
+    let v = json(&["compare", "--format", "json"]);
+    let pdf = |name: &str| {
+        let p = &v["theory"]["pdfs"][name];
+        (p["l1"].as_f64().unwrap(), p["l1_floor"].as_f64().unwrap())
+    };
+    for name in ["energy", "displacement"] {
+        let (l1, floor) = pdf(name);
+        assert!(
+            floor > 0.0 && l1 < 2.0 * floor && l1 > 0.5 * floor,
+            "{name}: {l1} against {floor}"
+        );
+    }
+    let (l1, floor) = pdf("velocity");
+    assert!(l1 > 3.0 * floor, "velocity: {l1} against {floor}");
+    // The slices change no number: the run is the one `simulate` gives.
+    let sim = json(&["simulate", "--format", "json"]);
+    assert_eq!(v["mean_energy"], sim["mean_energy"]);
+    assert_eq!(v["histograms"], sim["histograms"]);
+    let csv = String::from_utf8(
+        vibro(&[
+            "compare", "--paths", "64", "--time", "1000", "--format", "csv",
+        ])
+        .stdout,
+    )
+    .unwrap();
+    let bins: Vec<&str> = csv
+        .lines()
+        .filter(|l| l.starts_with("energy_bin,"))
+        .collect();
+    assert_eq!(bins.len(), 100);
+    for line in bins {
+        let fields: Vec<&str> = line.split(',').collect();
+        assert_eq!(fields.len(), 10, "{line}");
+        let se: f64 = fields[3].parse().unwrap();
+        assert!(se > 0.0 || fields[2] == "0", "{line}");
+    }
+}
+
+/// `simulate --format csv`: every bin has its standard error, and the densities are the
+/// JSON run's, bit for bit.
+#[test]
+fn simulate_csv_carries_per_bin_standard_errors() {
+    let args = ["simulate", "--paths", "16", "--time", "200", "--bins", "10"];
+    let csv = String::from_utf8(vibro(&[&args[..], &["--format", "csv"]].concat()).stdout).unwrap();
+    let sim = json(&[&args[..], &["--format", "json"]].concat());
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .filter(|l| l.starts_with("energy,"))
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 10);
+    for (i, row) in rows.iter().enumerate() {
+        let density: f64 = row[3].parse().unwrap();
+        assert_eq!(
+            Some(density),
+            sim["histograms"]["energy"]["density"][i].as_f64()
+        );
+        let se: f64 = row[4].parse().unwrap();
+        assert!(se > 0.0 && se < density, "bin {i}: {density} +- {se}");
+    }
 }
