@@ -52,6 +52,12 @@ pub enum Command {
         after_help = "Examples:\n  vibro figure all\n  vibro figure fig2a --out figures\n  vibro figure all --quick --out /tmp/figs\n\nall also writes summary.md: per curve the L1 and Hellinger distances and the mean-energy difference in standard errors."
     )]
     Figure(FigureArgs),
+    /// The paper's kind of figure for any model: p(H), p_X1, p_X2 for several values of one
+    /// parameter, theory lines, exact dashes, Monte Carlo markers with error bars.
+    #[command(
+        after_help = "Examples:\n  vibro plot --vary r --values 0.5,0.7,0.9 --out /tmp/plot\n  vibro plot --a 4 --b 0.3 --c 2 --f 0.8 --eps 1 --vary r --values 0.4,0.6,0.8 --quick\n\nWrites energy.svg, displacement.svg, velocity.svg, a .json of each and summary.md into --out."
+    )]
+    Plot(PlotArgs),
     /// Speed against error: every scheme on a ladder of steps, the Gaussian floor, the analytic path.
     #[command(
         after_help = "Examples:\n  vibro bench\n  vibro bench --quick --out /tmp/bench\n\nWrites bench.md, bench.json and bench.svg into --out."
@@ -288,13 +294,18 @@ pub struct StatsArgs {
 
 /// Parses `--at` for one-variable densities.
 pub fn parse_points(text: &str) -> Result<Vec<f64>, CliError> {
-    let items = split_list(text)?;
-    items.iter().map(|item| parse_number(item)).collect()
+    parse_numbers("--at", text)
+}
+
+/// Parses a comma-separated list of finite numbers given to `flag`.
+pub fn parse_numbers(flag: &str, text: &str) -> Result<Vec<f64>, CliError> {
+    let items = split_list(flag, text)?;
+    items.iter().map(|item| parse_number(flag, item)).collect()
 }
 
 /// Parses `--at` for the joint density: `x1:x2` pairs.
 pub fn parse_pairs(text: &str) -> Result<Vec<(f64, f64)>, CliError> {
-    split_list(text)?
+    split_list("--at", text)?
         .iter()
         .map(|item| {
             let (x1, x2) = item.split_once(':').ok_or_else(|| {
@@ -302,35 +313,35 @@ pub fn parse_pairs(text: &str) -> Result<Vec<(f64, f64)>, CliError> {
                     "--at: '{item}' is not an x1:x2 pair (joint points look like 0.5:-0.2)"
                 ))
             })?;
-            Ok((parse_number(x1)?, parse_number(x2)?))
+            Ok((parse_number("--at", x1)?, parse_number("--at", x2)?))
         })
         .collect()
 }
 
-fn split_list(text: &str) -> Result<Vec<&str>, CliError> {
+fn split_list<'a>(flag: &str, text: &'a str) -> Result<Vec<&'a str>, CliError> {
     let items: Vec<&str> = text.split(',').map(str::trim).collect();
     if items.iter().all(|item| item.is_empty()) {
-        return Err(CliError::usage(
-            "--at: the list is empty; give comma-separated values such as --at 0,0.5,1",
-        ));
+        return Err(CliError::usage(format!(
+            "{flag}: the list is empty; give comma-separated values such as {flag} 0,0.5,1"
+        )));
     }
     if let Some(pos) = items.iter().position(|item| item.is_empty()) {
         return Err(CliError::usage(format!(
-            "--at: item {} of the list is empty",
+            "{flag}: item {} of the list is empty",
             pos + 1
         )));
     }
     Ok(items)
 }
 
-fn parse_number(item: &str) -> Result<f64, CliError> {
+fn parse_number(flag: &str, item: &str) -> Result<f64, CliError> {
     let value: f64 = item
         .trim()
         .parse()
-        .map_err(|_| CliError::usage(format!("--at: '{item}' is not a number")))?;
+        .map_err(|_| CliError::usage(format!("{flag}: '{item}' is not a number")))?;
     if !value.is_finite() {
         return Err(CliError::usage(format!(
-            "--at: '{item}' is not a finite number"
+            "{flag}: '{item}' is not a finite number"
         )));
     }
     Ok(value)
@@ -550,6 +561,72 @@ pub struct FigureArgs {
     pub name: FigureName,
     /// Output directory.
     #[arg(long, default_value = "figures")]
+    pub out: std::path::PathBuf,
+    /// A tenth of the Monte Carlo budget (about 3 % error in the peak bins instead of 1 %).
+    #[arg(long)]
+    pub quick: bool,
+}
+
+/// The model parameter a `vibro plot` varies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum VaryParam {
+    /// Linear stiffness a.
+    A,
+    /// Damping b.
+    B,
+    /// Cubic stiffness c.
+    C,
+    /// Noise intensity f.
+    F,
+    /// Restitution r.
+    R,
+    /// Small-parameter scale eps.
+    Eps,
+}
+
+impl VaryParam {
+    /// The flag's name without dashes.
+    pub fn name(self) -> &'static str {
+        match self {
+            VaryParam::A => "a",
+            VaryParam::B => "b",
+            VaryParam::C => "c",
+            VaryParam::F => "f",
+            VaryParam::R => "r",
+            VaryParam::Eps => "eps",
+        }
+    }
+
+    /// `model` with this parameter set to `value`.
+    pub fn set(self, model: &ModelArgs, value: f64) -> ModelArgs {
+        let mut m = model.clone();
+        match self {
+            VaryParam::A => m.a = value,
+            VaryParam::B => m.b = value,
+            VaryParam::C => m.c = value,
+            VaryParam::F => m.f = value,
+            VaryParam::R => m.r = value,
+            VaryParam::Eps => m.eps = value,
+        }
+        m
+    }
+}
+
+/// `vibro plot`.
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    #[command(flatten)]
+    pub law: LawArgs,
+    /// The parameter the curves vary.
+    #[arg(long, value_enum)]
+    pub vary: VaryParam,
+    /// Its values, comma-separated (at most six), e.g. --values 0.5,0.7,0.9.
+    #[arg(long, allow_hyphen_values = true)]
+    pub values: String,
+    /// Output directory for energy, displacement and velocity (.svg, .json) and summary.md.
+    #[arg(long, default_value = "plot")]
     pub out: std::path::PathBuf,
     /// A tenth of the Monte Carlo budget (about 3 % error in the peak bins instead of 1 %).
     #[arg(long)]

@@ -50,7 +50,7 @@ const JOINT_BINS: usize = 40;
 const SAMPLES: f64 = 2e5;
 
 /// One parameter setting: a Monte Carlo run, its averaged theory and its exact law.
-struct Setting {
+pub(crate) struct Setting {
     params: Params,
     label: String,
     theory: Averaged,
@@ -72,14 +72,15 @@ fn params_for(fig4: bool, r: f64, f: f64) -> Result<Params, CliError> {
 }
 
 /// Runs one setting: the budget is chosen from the statistical error wanted.
-fn run_setting(
+pub(crate) fn run_setting(
     params: Params,
     label: String,
+    loss: LossModel,
     quick: bool,
     joint: bool,
     threads: usize,
 ) -> Result<Setting, CliError> {
-    let theory = Averaged::new(params, LossModel::Paper)?;
+    let theory = Averaged::new(params, loss)?;
     let mean_h = theory.mean_energy()?;
     let h_max = 6.0 * mean_h;
     let ranges = Ranges {
@@ -160,7 +161,7 @@ fn run_setting(
 
 /// Which density a panel shows.
 #[derive(Clone, Copy, PartialEq)]
-enum Quantity {
+pub(crate) enum Quantity {
     Energy,
     Displacement,
     Velocity,
@@ -201,8 +202,10 @@ impl Quantity {
 }
 
 /// One curve of a panel, with everything the data file and the summary need.
-struct Curve {
+pub(crate) struct Curve {
     label: String,
+    /// The theory's loss model.
+    loss: &'static str,
     params: Params,
     theory_x: Vec<f64>,
     theory_y: Vec<f64>,
@@ -248,7 +251,7 @@ fn exact_curve(
     }
 }
 
-fn curve(s: &Setting, q: Quantity, points: usize) -> Result<Curve, CliError> {
+pub(crate) fn curve(s: &Setting, q: Quantity, points: usize) -> Result<Curve, CliError> {
     let hist = q.histogram(&s.run);
     let (lo, hi) = (hist.edge(0), hist.edge(hist.bins()));
     let theory_x: Vec<f64> = (0..points)
@@ -268,6 +271,7 @@ fn curve(s: &Setting, q: Quantity, points: usize) -> Result<Curve, CliError> {
         .map_err(Clone::clone);
     Ok(Curve {
         label: s.label.clone(),
+        loss: s.theory.loss_model().name(),
         params: s.params,
         theory_x,
         theory_y,
@@ -394,8 +398,8 @@ where
         ))
         .map_err(plot_error)?
         .label(format!(
-            "{} (paper: line, exact: dashes, MC: markers)",
-            c.label
+            "{} ({}: line, exact: dashes, MC: markers)",
+            c.label, c.loss
         ))
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(2)));
     if let Ok(exact) = &c.exact {
@@ -546,7 +550,7 @@ fn curve_json(c: &Curve) -> Value {
     json!({
         "label": c.label,
         "params": crate::output::params_json_of(&c.params),
-        "theory": { "x": c.theory_x, "pdf": c.theory_y, "loss": "paper" },
+        "theory": { "x": c.theory_x, "pdf": c.theory_y, "loss": c.loss },
         "monte_carlo": {
             "bin_centres": c.centers, "density": c.density, "stderr": c.stderr,
             "scheme": c.scheme, "dt": c.dt, "paths": c.paths, "time_per_path": c.time, "seed": SEED,
@@ -654,7 +658,14 @@ pub fn figure(args: &FigureArgs) -> Result<String, CliError> {
             let params = params_for(fig4, r, f)?;
             cache.insert(
                 key.clone(),
-                run_setting(params, label(fig4, r, f), args.quick, joint, threads)?,
+                run_setting(
+                    params,
+                    label(fig4, r, f),
+                    LossModel::Paper,
+                    args.quick,
+                    joint,
+                    threads,
+                )?,
             );
         }
         Ok(key)
@@ -665,33 +676,13 @@ pub fn figure(args: &FigureArgs) -> Result<String, CliError> {
             let key = ensure(&mut cache, fig4, r, f, fig4 && r == R_FIG4_JOINT)?;
             curves.push(curve(&cache[&key], spec.quantity, points)?);
         }
-        let svg = out.join(format!("{}.svg", spec.name));
-        draw_tmp(&svg, |tmp| {
-            draw_lines(tmp, spec.title, spec.quantity, &curves, spec.log_y)
-        })?;
-        let data = json!({
-            "panel": spec.name,
-            "title": spec.title,
-            "version": env!("CARGO_PKG_VERSION"),
-            "curves": curves.iter().map(curve_json).collect::<Vec<_>>(),
-        });
-        write_atomic(
-            &out.join(format!("{}.json", spec.name)),
-            &format!("{data}\n"),
-        )?;
-        for c in &curves {
-            summary_rows.push(SummaryRow {
-                panel: spec.name,
-                label: c.label.clone(),
-                l1: c.l1,
-                hellinger: c.hellinger,
-                theory: c.mean_energy_theory,
-                monte_carlo: c.mean_energy_mc,
-                stderr: c.mean_energy_se,
-                exact: c.exact.as_ref().ok().map(|e| (e.l1, e.mean_energy)),
-            });
-        }
-        let _ = writeln!(report, "wrote {}", svg.display());
+        let panel = Panel {
+            name: spec.name.to_string(),
+            title: spec.title.to_string(),
+            quantity: spec.quantity,
+            log_y: spec.log_y,
+        };
+        write_panel(&out, &panel, &curves, &mut summary_rows, &mut report)?;
     }
     if wanted.contains(&"fig4b") {
         let key = ensure(&mut cache, true, R_FIG4_JOINT, 0.0, true)?;
@@ -706,16 +697,68 @@ pub fn figure(args: &FigureArgs) -> Result<String, CliError> {
         let _ = writeln!(report, "wrote {}", svg.display());
     }
     if args.name == FigureName::All {
-        let summary = summary_md(&summary_rows, args.quick);
+        let generated = format!(
+            "Generated by `vibro figure all{}` (vibro {})",
+            if args.quick { " --quick" } else { "" },
+            env!("CARGO_PKG_VERSION")
+        );
+        let summary = summary_md(&summary_rows, &generated);
         write_atomic(&out.join("summary.md"), &summary)?;
         let _ = writeln!(report, "wrote {}", out.join("summary.md").display());
     }
     Ok(report)
 }
 
+/// A panel to draw: its file stem, title, density and axis.
+pub(crate) struct Panel {
+    pub name: String,
+    pub title: String,
+    pub quantity: Quantity,
+    pub log_y: bool,
+}
+
+/// Draws `curves` into `NAME.svg`, writes their data to `NAME.json`, and adds their rows
+/// to the summary.
+pub(crate) fn write_panel(
+    out: &Path,
+    panel: &Panel,
+    curves: &[Curve],
+    summary: &mut Vec<SummaryRow>,
+    report: &mut String,
+) -> Result<(), CliError> {
+    let svg = out.join(format!("{}.svg", panel.name));
+    draw_tmp(&svg, |tmp| {
+        draw_lines(tmp, &panel.title, panel.quantity, curves, panel.log_y)
+    })?;
+    let data = json!({
+        "panel": panel.name,
+        "title": panel.title,
+        "version": env!("CARGO_PKG_VERSION"),
+        "curves": curves.iter().map(curve_json).collect::<Vec<_>>(),
+    });
+    write_atomic(
+        &out.join(format!("{}.json", panel.name)),
+        &format!("{data}\n"),
+    )?;
+    for c in curves {
+        summary.push(SummaryRow {
+            panel: panel.name.clone(),
+            label: c.label.clone(),
+            l1: c.l1,
+            hellinger: c.hellinger,
+            theory: c.mean_energy_theory,
+            monte_carlo: c.mean_energy_mc,
+            stderr: c.mean_energy_se,
+            exact: c.exact.as_ref().ok().map(|e| (e.l1, e.mean_energy)),
+        });
+    }
+    let _ = writeln!(report, "wrote {}", svg.display());
+    Ok(())
+}
+
 /// One curve's line of summary.md.
-struct SummaryRow {
-    panel: &'static str,
+pub(crate) struct SummaryRow {
+    panel: String,
     label: String,
     l1: f64,
     hellinger: f64,
@@ -726,13 +769,11 @@ struct SummaryRow {
     exact: Option<(f64, f64)>,
 }
 
-fn summary_md(rows: &[SummaryRow], quick: bool) -> String {
+pub(crate) fn summary_md(rows: &[SummaryRow], generated: &str) -> String {
     let mut s = String::from("# Averaged theory against Monte Carlo, per curve\n\n");
     let _ = writeln!(
         s,
-        "Generated by `vibro figure all{}` (vibro {}), seed {SEED}, scheme splitting. L1 and Hellinger distances between the Monte Carlo histogram and the theory's bin probabilities (0 = identical; L1 at most 2, Hellinger at most 1). `diff/se`: Monte Carlo mean energy minus theory, in standard errors of the Monte Carlo.\n",
-        if quick { " --quick" } else { "" },
-        env!("CARGO_PKG_VERSION")
+        "{generated}, seed {SEED}, scheme splitting. L1 and Hellinger distances between the Monte Carlo histogram and the theory's bin probabilities (0 = identical; L1 at most 2, Hellinger at most 1). `diff/se`: Monte Carlo mean energy minus theory, in standard errors of the Monte Carlo.\n",
     );
     s.push_str("The exact columns: the exact stationary law (docs/theory.md, section 6) against the same Monte Carlo; its L1 distance is the Monte Carlo's own noise floor plus the exact solver's error.\n\n");
     s.push_str("| panel | curve | L1 | Hellinger | E[H] theory | E[H] Monte Carlo | diff/se | theory error | L1 exact | E[H] exact | exact diff/se |\n|---|---|---|---|---|---|---|---|---|---|---|\n");

@@ -14,6 +14,7 @@ pub mod grouped;
 pub mod guards;
 pub mod law;
 pub mod output;
+pub mod plot;
 #[cfg(target_arch = "x86_64")]
 pub mod simd;
 pub mod simulate;
@@ -35,6 +36,7 @@ pub fn run(cli: &Cli) -> Result<String, CliError> {
         Command::Compare(args) => compare::compare(args),
         Command::Merge(args) => simulate::merge(args),
         Command::Figure(args) => figure::figure(args),
+        Command::Plot(args) => plot::plot(args),
         Command::Bench(args) => bench::bench(args),
         Command::Validity(args) => validity::validity(args),
         Command::Completions(args) => Ok(completions(args.shell)),
