@@ -3,7 +3,7 @@
 use crate::cli::{CompareArgs, SimFormat};
 use crate::ensemble::{self, Ensemble, WithError};
 use crate::error::CliError;
-use crate::grouped::{run_grouped, Grouped, Pick, GROUPS};
+use crate::grouped::{l1_floor, run_grouped, Grouped, Pick, GROUPS};
 use crate::guards;
 use crate::law::{Law, Needs};
 use crate::output::format_number;
@@ -168,7 +168,10 @@ fn in_errors(mc: WithError, theory: f64) -> Option<f64> {
 type Noise = [(Option<f64>, Vec<f64>); 3];
 
 fn pdf_noise(grouped: &Grouped) -> Noise {
-    let of = |pick: Pick| (grouped.l1_floor(pick), grouped.bin_stderr(pick));
+    let of = |pick: Pick| {
+        let stderr = grouped.bin_stderr(pick);
+        (l1_floor(pick(&grouped.run), &stderr), stderr)
+    };
     [
         of(|e| &e.histograms.energy),
         of(|e| &e.histograms.displacement),

@@ -64,6 +64,14 @@ pub fn share_stderr(parts: &[(f64, f64)]) -> Option<f64> {
 }
 
 impl Grouped {
+    /// A run without slices: its bins have no standard errors.
+    pub fn whole(run: Ensemble) -> Self {
+        Grouped {
+            run,
+            slices: Vec::new(),
+        }
+    }
+
     /// The standard error of each bin's density of the histogram `pick` selects.
     pub fn bin_stderr(&self, pick: impl Fn(&Ensemble) -> &Histogram<MAX_BINS>) -> Vec<f64> {
         let whole = pick(&self.run);
@@ -79,22 +87,21 @@ impl Grouped {
             })
             .collect()
     }
+}
 
-    /// The L1 distance that noise alone puts between the histogram `pick` selects and
-    /// the law it samples: `sum_i sqrt(2 / pi) se_i`, the mean absolute value of each
-    /// bin's normal error (its share's standard error `se_i`). `None` with one slice.
-    pub fn l1_floor(&self, pick: impl Fn(&Ensemble) -> &Histogram<MAX_BINS>) -> Option<f64> {
-        let whole = pick(&self.run);
-        let mut floor = 0.0;
-        for (i, se) in self.bin_stderr(&pick).into_iter().enumerate() {
-            if !se.is_finite() {
-                return None;
-            }
-            floor +=
-                (2.0 / core::f64::consts::PI).sqrt() * se * (whole.edge(i + 1) - whole.edge(i));
+/// The L1 distance that noise alone puts between `hist` and the law it samples:
+/// `sum_i sqrt(2 / pi) se_i`, the mean absolute value of each bin's normal error (`se_i`:
+/// the standard error of its share, `stderr` times the bin width, from
+/// [`Grouped::bin_stderr`]). `None` where a bin has no standard error.
+pub fn l1_floor(hist: &Histogram<MAX_BINS>, stderr: &[f64]) -> Option<f64> {
+    let mut floor = 0.0;
+    for (i, &se) in stderr.iter().enumerate() {
+        if !se.is_finite() {
+            return None;
         }
-        Some(floor)
+        floor += (2.0 / core::f64::consts::PI).sqrt() * se * (hist.edge(i + 1) - hist.edge(i));
     }
+    Some(floor)
 }
 
 #[cfg(test)]

@@ -85,30 +85,25 @@ pub fn simulate(args: &SimulateArgs) -> Result<String, CliError> {
     ensemble::set_progress(args.sim.progress);
     let spec = spec(&args.sim)?;
     let n_threads = threads(&args.sim);
-    if args.format == SimFormat::Csv {
-        // In slices merged exactly into the whole run: the CSV's per-bin errors.
-        let grouped = run_grouped(&spec, GROUPS, n_threads)?;
-        guards::emit(&guards::run_warnings(&grouped.run));
-        check_finite(&to_json(&grouped.run, n_threads))?;
-        return Ok(to_csv(&grouped));
-    }
-    let run = ensemble::run(&spec, n_threads)?;
-    guards::emit(&guards::run_warnings(&run));
-    render(&run, args.format, n_threads)
+    // CSV runs in slices merged exactly into the whole run, for its per-bin errors.
+    let grouped = match args.format {
+        SimFormat::Csv => run_grouped(&spec, GROUPS, n_threads)?,
+        SimFormat::Json | SimFormat::Text => Grouped::whole(ensemble::run(&spec, n_threads)?),
+    };
+    guards::emit(&guards::run_warnings(&grouped.run));
+    let value = finite_json(&grouped.run, n_threads)?;
+    Ok(match args.format {
+        SimFormat::Json => format!("{value}\n"),
+        SimFormat::Csv => to_csv(&grouped),
+        SimFormat::Text => to_text(&grouped.run),
+    })
 }
 
-fn render(run: &Ensemble, format: SimFormat, threads: usize) -> Result<String, CliError> {
+/// The JSON of a run, refused if any number in it is not finite.
+fn finite_json(run: &Ensemble, threads: usize) -> Result<Value, CliError> {
     let value = to_json(run, threads);
     check_finite(&value)?;
-    Ok(match format {
-        SimFormat::Json => format!("{value}\n"),
-        // One slice: the bins' standard errors are left empty.
-        SimFormat::Csv => to_csv(&Grouped {
-            run: run.clone(),
-            slices: vec![run.clone()],
-        }),
-        SimFormat::Text => to_text(run),
-    })
+    Ok(value)
 }
 
 /// The run in one sentence, for text outputs.
@@ -161,6 +156,7 @@ fn histogram_json<const N: usize>(h: &Histogram<N>) -> Value {
 /// The JSON of a run: the public contract of issue 3 plus what `merge` needs.
 pub fn to_json(run: &Ensemble, threads: usize) -> Value {
     let s = &run.spec;
+    let energy = run.mean_energy();
     let h = &run.histograms;
     let mut histograms = json!({
         "energy": histogram_json(&h.energy),
@@ -203,9 +199,9 @@ pub fn to_json(run: &Ensemble, threads: usize) -> Value {
         // The step's bias beside the standard error: expected for the splitting schemes
         // (relative, times the value), not estimated (null) otherwise.
         "mean_energy": {
-            "value": run.mean_energy().value,
-            "stderr": run.mean_energy().stderr,
-            "step_bias": guards::mean_energy_step_bias(run).map(|b| b * run.mean_energy().value),
+            "value": energy.value,
+            "stderr": energy.stderr,
+            "step_bias": guards::mean_energy_step_bias(run).map(|b| b * energy.value),
         },
         "impact_rate": {
             "value": run.impact_rate().value,
@@ -524,5 +520,5 @@ pub fn merge(args: &MergeArgs) -> Result<String, CliError> {
             .append(&run)
             .map_err(|e| CliError::usage(format!("{name}: {}", e.message)))?;
     }
-    render(&merged, SimFormat::Json, threads as usize)
+    Ok(format!("{}\n", finite_json(&merged, threads as usize)?))
 }
