@@ -142,8 +142,10 @@ fn to_text(run: &Ensemble) -> String {
     out
 }
 
+/// A statistic with its standard error, and `step_bias: null`: the step's bias is not
+/// estimated for it (only the mean energy's is, in [`to_json`]).
 fn with_error(w: WithError) -> Value {
-    json!({ "value": w.value, "stderr": w.stderr })
+    json!({ "value": w.value, "stderr": w.stderr, "step_bias": null })
 }
 
 fn histogram_json<const N: usize>(h: &Histogram<N>) -> Value {
