@@ -182,6 +182,7 @@ fn spec(params: Params, dt: f64, paths: u64, time: f64) -> EnsembleSpec {
         bins: 20,
         joint_bins: 0,
         ranges: Ranges::automatic(&params, 8.0).unwrap(),
+        impact_speeds: vibro::impact_speeds::default_speeds(&params).unwrap(),
     }
 }
 

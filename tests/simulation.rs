@@ -82,6 +82,7 @@ fn spec(
         bins: 50,
         joint_bins: 0,
         ranges: Ranges::automatic(&params, 8.0).unwrap(),
+        impact_speeds: vibro::impact_speeds::default_speeds(&params).unwrap(),
     }
 }
 

@@ -25,6 +25,7 @@ fn spec(scheme: SchemeKind) -> EnsembleSpec {
         bins: 100,
         joint_bins: 50,
         ranges: Ranges::automatic(&params, 8.0).unwrap(),
+        impact_speeds: vibro::impact_speeds::default_speeds(&params).unwrap(),
     }
 }
 

@@ -7,7 +7,8 @@ use crate::cli::{
 use crate::error::CliError;
 use crate::exact::{Exact, Moments};
 use crate::guards;
-use crate::law::{exact_params_json, Law, Needs};
+use crate::impact_speeds;
+use crate::law::{exact_params_json, Law, Needs, RateAbove};
 use crate::output::format_number;
 use serde_json::{json, Value};
 use vibro_core::Params;
@@ -170,11 +171,20 @@ pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
 
 /// Runs `vibro stats` and returns what goes to stdout.
 pub fn stats(args: &StatsArgs) -> Result<String, CliError> {
-    let law = Law::new(&args.model, args.law.theory, args.tol, Needs::All)?;
+    let params = args.model.params()?;
+    let speeds = impact_speeds::from_flag(args.impact_speeds.as_deref(), &params)?;
+    let law = Law::new(
+        &args.model,
+        args.law.theory,
+        args.tol,
+        Needs::Impacts(&speeds),
+    )?;
     guards::emit(&guards::law_warnings(&law, true));
+    let rates = law.rates_above(&speeds)?;
+    let impacts = impacts_json(&law, &rates);
     let model = match law {
         Law::Averaged(model) => *model,
-        Law::Exact(exact) => return exact_stats(args, &exact),
+        Law::Exact(exact) => return exact_stats(args, &exact, &rates, impacts),
     };
     let m = model.moments()?;
     let p = model.params();
@@ -195,6 +205,7 @@ pub fn stats(args: &StatsArgs) -> Result<String, CliError> {
             "c_eff": p.c_eff(),
             "f_eff": p.f_eff(),
             "loss_factor": model.loss_factor(),
+            "impacts": impacts,
         })),
         StatsFormat::Text => {
             let rows = [
@@ -217,17 +228,66 @@ pub fn stats(args: &StatsArgs) -> Result<String, CliError> {
             for (name, value) in rows {
                 out.push_str(&format!("{name:<27} {}\n", format_number(value)));
             }
+            out.push_str(&impacts_text(&rates));
+            out.push_str("(impact rates: the averaged orbit's crossing rate, without the slow impacts of small r)\n");
             out
         }
     })
 }
 
+/// The `impacts` object of `vibro stats`: what the law counts, the rate above each
+/// speed, the density between successive speeds (impacts per unit time and speed).
+fn impacts_json(law: &Law, rates: &[RateAbove]) -> Value {
+    let shown = |r: &RateAbove| r.converged;
+    let above: Vec<Value> = rates
+        .iter()
+        .map(|r| json!({ "speed": r.speed, "value": shown(r), "error_estimate": r.estimate }))
+        .collect();
+    let density: Vec<Option<f64>> = rates
+        .windows(2)
+        .map(|w| Some((shown(&w[0])? - shown(&w[1])?) / (w[1].speed - w[0].speed)))
+        .collect();
+    json!({
+        "counts": law.impacts_counted(),
+        "rate_above": above,
+        "speed_density": {
+            "edges": rates.iter().map(|r| r.speed).collect::<Vec<_>>(),
+            "density": density,
+        },
+        "slow_impact_exponent": impact_speeds::slow_impact_exponent(law.params().r()),
+    })
+}
+
+/// The rates above each speed as text rows.
+fn impacts_text(rates: &[RateAbove]) -> String {
+    let mut out = String::new();
+    for r in rates {
+        let name = format!("rate above {}", format_number(r.speed));
+        let value = r
+            .converged
+            .map_or("not converged".to_string(), format_number);
+        let estimate = r
+            .estimate
+            .map_or(String::new(), |e| format!("  (est. rel. error {e:.1e})"));
+        out.push_str(&format!("{name:<27} {value}{estimate}\n"));
+    }
+    out
+}
+
 /// `vibro stats --theory exact`: the five outputs, their error estimates and what the
 /// solver did.
-fn exact_stats(args: &StatsArgs, exact: &Exact) -> Result<String, CliError> {
-    let m = exact.moments();
+fn exact_stats(
+    args: &StatsArgs,
+    exact: &Exact,
+    rates: &[RateAbove],
+    impacts: Value,
+) -> Result<String, CliError> {
+    let mut m = exact.moments();
+    let mut estimate = exact.error_estimate();
+    // The totals over all impacts, slow ones included: limits in depth.
+    (m.impact_rate, estimate[3]) = exact.total_impact_rate();
+    (m.mean_impact_speed, estimate[4]) = exact.total_mean_impact_speed();
     check_finite(&m.values())?;
-    let estimate = exact.error_estimate();
     let p = exact.params();
     Ok(match args.format {
         StatsFormat::Json => {
@@ -240,10 +300,11 @@ fn exact_stats(args: &StatsArgs, exact: &Exact) -> Result<String, CliError> {
             });
             let mut errors = json!({});
             for (k, name) in Moments::NAMES.iter().enumerate() {
-                value[*name] = json!(m.values()[k]);
+                value[*name] = json!(exact.converged((m.values()[k], estimate[k])));
                 errors[*name] = json!(estimate[k]);
             }
             value["error_estimate"] = errors;
+            value["impacts"] = impacts;
             json_line(value)
         }
         StatsFormat::Text => {
@@ -261,12 +322,14 @@ fn exact_stats(args: &StatsArgs, exact: &Exact) -> Result<String, CliError> {
                 exact.levels().iter().map(|l| l.seconds).sum::<f64>()
             );
             for (k, label) in labels.iter().enumerate() {
+                let value = (exact.converged((m.values()[k], estimate[k])))
+                    .map_or("not converged".to_string(), format_number);
                 out.push_str(&format!(
-                    "{label:<27} {}  (est. rel. error {:.1e})\n",
-                    format_number(m.values()[k]),
+                    "{label:<27} {value}  (est. rel. error {:.1e})\n",
                     estimate[k]
                 ));
             }
+            out.push_str(&impacts_text(rates));
             out
         }
     })

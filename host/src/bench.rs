@@ -10,6 +10,7 @@ use crate::cli::BenchArgs;
 use crate::compare::{bin_probabilities, bin_shares, distances};
 use crate::ensemble::{self, Ensemble, EnsembleSpec, Ranges, SchemeKind};
 use crate::error::CliError;
+use crate::impact_speeds::default_speeds;
 use crate::output::write_atomic;
 use crate::simulate::threads_default;
 use plotters::prelude::*;
@@ -60,6 +61,7 @@ fn spec(r: f64, scheme: SchemeKind, dt: f64, path_time: f64) -> Result<EnsembleS
         seed: 99,
         bins: 60,
         joint_bins: 0,
+        impact_speeds: default_speeds(&p)?,
         ranges: Ranges::automatic(&p, 8.0)?,
     })
 }
@@ -420,6 +422,7 @@ fn simulate_defaults(quick: bool) -> Result<EnsembleSpec, CliError> {
         seed: 1,
         bins: 100,
         joint_bins: 0,
+        impact_speeds: default_speeds(&p)?,
         ranges: Ranges::automatic(&p, 8.0)?,
     })
 }

@@ -282,9 +282,15 @@ pub struct StatsArgs {
     pub law: LawArgs,
     /// Target relative error of the five outputs of the exact solver (--theory exact
     /// only; default 1e-4). It refines its grids until its estimate meets this, or
-    /// exits with status 2 naming the output that could not.
+    /// exits with status 2 naming the output that could not; the impact statistics
+    /// that miss it are printed as not converged (null in JSON).
     #[arg(long)]
     pub tol: Option<f64>,
+    /// The rates of impacts faster than each of these speeds (model units, increasing,
+    /// at most 32). Default: 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1, 2 times the velocity
+    /// scale, the square root of f_e^2 / (2 b_e + 4 sqrt(a)(1-r)/pi).
+    #[arg(long, value_name = "LIST")]
+    pub impact_speeds: Option<String>,
     #[command(flatten)]
     pub output: OutArgs,
     /// Output format.
@@ -462,6 +468,12 @@ pub struct SimArgs {
     /// Histograms extend to this many energy scales f_e^2 / (2 b_e + 4 sqrt(a)(1-r)/pi).
     #[arg(long, default_value_t = 8.0, allow_hyphen_values = true)]
     pub range: f64,
+    /// Count the impacts faster than each of these speeds (model units, increasing, at
+    /// most 32): rates that converge as dt shrinks, unlike the total count at small r.
+    /// Default: 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1, 2 times the velocity scale, the
+    /// square root of the energy scale (see --range).
+    #[arg(long, value_name = "LIST")]
+    pub impact_speeds: Option<String>,
 }
 
 /// `vibro simulate`.

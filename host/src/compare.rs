@@ -1,10 +1,11 @@
 //! `vibro compare`: the Monte Carlo beside a theory (averaged or exact) on the same bins.
 
 use crate::cli::{CompareArgs, SimFormat};
-use crate::ensemble::{self, Ensemble, WithError};
+use crate::ensemble::{self, Ensemble, EnsembleSpec, WithError};
 use crate::error::CliError;
 use crate::grouped::{l1_floor, run_grouped, Grouped, Pick, GROUPS};
 use crate::guards;
+use crate::impact_speeds;
 use crate::law::{Law, Needs};
 use crate::output::format_number;
 use crate::simulate::{describe_run, spec, threads, to_json};
@@ -93,8 +94,11 @@ pub struct Comparison {
     pub pdfs: [(&'static str, Distances); 3],
     /// Theory's mean energy.
     pub theory_mean_energy: f64,
-    /// Theory's impact rate.
-    pub theory_impact_rate: f64,
+    /// Theory's impact rate (`None`: the exact limit missed the tolerance).
+    pub theory_impact_rate: Option<f64>,
+    /// Theory's rates of impacts faster than each speed of the run's ladder; an exact
+    /// rate whose estimate misses the solver's tolerance is `None`.
+    pub theory_rates_above: Vec<Option<f64>>,
 }
 
 /// Sub-panels per bin for the exact law's marginals in `x` and `v`: piecewise smooth
@@ -151,7 +155,23 @@ pub fn compare_run(run: &Ensemble, theory: &Law) -> Result<Comparison, CliError>
         ],
         theory_mean_energy: theory.mean_energy()?,
         theory_impact_rate: theory.impact_rate()?,
+        theory_rates_above: theory
+            .rates_above(&run.spec.impact_speeds)?
+            .iter()
+            .map(|r| r.converged)
+            .collect(),
     })
+}
+
+/// The label of the rate above `speed` in the text and CSV outputs, starred where the
+/// run's step does not resolve it ([`impact_speeds::is_resolved`]).
+fn rate_label(speed: f64, spec: &EnsembleSpec) -> String {
+    let star = if impact_speeds::is_resolved(speed, &spec.params, spec.dt) {
+        ""
+    } else {
+        "*"
+    };
+    format!("> {}{star}", format_number(speed))
 }
 
 /// The sign conventions of every output of `vibro compare`.
@@ -161,6 +181,30 @@ fn in_errors(mc: WithError, theory: f64) -> Option<f64> {
     mc.stderr
         .filter(|se| *se > 0.0)
         .map(|se| (mc.value - theory) / se)
+}
+
+/// One row of the text table: the theory's value (or "not converged"), the Monte
+/// Carlo's with its standard error, and their difference in standard errors.
+fn text_row(name: &str, theory: Option<f64>, mc: WithError) -> String {
+    let na = || "n/a".to_string();
+    let th = theory.map_or("not converged".to_string(), |t| format!("{t:.6e}"));
+    let se = mc.stderr.map_or_else(na, |s| format!("{s:.2e}"));
+    let diff = theory
+        .and_then(|t| in_errors(mc, t))
+        .map_or_else(na, |d| format!("{d:+.2}"));
+    format!(
+        "{name:<14} {th:>14} {:>14.6e} {se:>10} {diff:>10}\n",
+        mc.value
+    )
+}
+
+/// `(Monte Carlo - theory) / stderr` of each rate above a speed (`None` without a
+/// theory value or a standard error).
+fn rate_diffs(run: &Ensemble, cmp: &Comparison) -> Vec<Option<f64>> {
+    (run.rates_above().into_iter())
+        .zip(&cmp.theory_rates_above)
+        .map(|(mc, th)| th.and_then(|t| in_errors(mc, t)))
+        .collect()
 }
 
 /// Per density (energy, displacement, velocity): the Monte Carlo's L1 floor and each
@@ -191,25 +235,34 @@ fn compare_csv(cmp: &Comparison, run: &Ensemble, noise: &Noise) -> String {
             .map(format_number)
             .unwrap_or_default()
     };
-    let row = |name: &str, th: f64, mc: WithError| {
+    let row = |name: &str, th: Option<f64>, mc: WithError, speed: Option<f64>| {
         format!(
-            "{name},{},{},{},{},,,,,\n",
-            format_number(th),
+            "{name},{},{},{},{},,,,{},\n",
+            number(th),
             format_number(mc.value),
             number(mc.stderr),
-            number(in_errors(mc, th))
+            number(th.and_then(|t| in_errors(mc, t))),
+            number(speed)
         )
     };
     out.push_str(&row(
         "mean_energy",
-        cmp.theory_mean_energy,
+        Some(cmp.theory_mean_energy),
         run.mean_energy(),
+        None,
     ));
     out.push_str(&row(
         "impact_rate",
         cmp.theory_impact_rate,
         run.impact_rate(),
+        None,
     ));
+    for ((&u, mc), th) in (run.spec.impact_speeds.iter())
+        .zip(run.rates_above())
+        .zip(&cmp.theory_rates_above)
+    {
+        out.push_str(&row("impact_rate_above", *th, mc, Some(u)));
+    }
     let h = &run.histograms;
     let hists = [&h.energy, &h.displacement, &h.velocity];
     for (((name, d), (floor, se)), hist) in cmp.pdfs.iter().zip(noise).zip(hists) {
@@ -242,9 +295,10 @@ fn compare_csv(cmp: &Comparison, run: &Ensemble, noise: &Noise) -> String {
 pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
     // The exact law at its default tolerance, its bulk moments converged (the impact
     // rate is compared as the same grids give it).
-    let theory = Law::new(&args.sim.model, args.law.theory, None, Needs::Bulk)?;
-    ensemble::set_progress(args.sim.progress);
     let spec = spec(&args.sim)?;
+    let needs = Needs::Impacts(&spec.impact_speeds);
+    let theory = Law::new(&args.sim.model, args.law.theory, None, needs)?;
+    ensemble::set_progress(args.sim.progress);
     let n_threads = threads(&args.sim);
     // In slices, merged exactly into the whole run, for each bin's standard error and
     // the L1 distance that noise alone would give.
@@ -267,19 +321,19 @@ pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
                 "loss": match &theory { Law::Averaged(m) => json!(m.loss_model().name()), Law::Exact(_) => json!(null) },
                 "mean_energy": cmp.theory_mean_energy,
                 "impact_rate": cmp.theory_impact_rate,
+                "impacts_counted": theory.impacts_counted(),
+                "rates_above": cmp.theory_rates_above,
                 "pdfs": pdfs,
             });
             value["mean_energy_diff_in_stderr"] = json!(in_errors(me, cmp.theory_mean_energy));
-            value["impact_rate_diff_in_stderr"] = json!(in_errors(rate, cmp.theory_impact_rate));
+            value["impact_rate_diff_in_stderr"] =
+                json!(cmp.theory_impact_rate.and_then(|t| in_errors(rate, t)));
+            value["rates_above_diff_in_stderr"] = json!(rate_diffs(run, &cmp));
             value["conventions"] = json!(SIGNS);
             format!("{value}\n")
         }
         SimFormat::Csv => compare_csv(&cmp, run, &noise),
         SimFormat::Text => {
-            let se = |w: WithError| w.stderr.map_or("n/a".to_string(), |s| format!("{s:.2e}"));
-            let diff = |w: WithError, th: f64| {
-                in_errors(w, th).map_or("n/a".to_string(), |d| format!("{d:+.2}"))
-            };
             let mut out = format!(
                 "{} against the {}\n",
                 theory.describe(args.law.theory),
@@ -289,21 +343,18 @@ pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
                 "{:<14} {:>14} {:>14} {:>10} {:>10}\n",
                 "quantity", "theory", "monte carlo", "stderr", "diff/se"
             ));
+            out.push_str(&text_row("mean energy", Some(cmp.theory_mean_energy), me));
+            out.push_str(&text_row("impact rate", cmp.theory_impact_rate, rate));
+            for ((&u, mc), th) in (spec.impact_speeds.iter())
+                .zip(run.rates_above())
+                .zip(&cmp.theory_rates_above)
+            {
+                out.push_str(&text_row(&rate_label(u, &spec), *th, mc));
+            }
             out.push_str(&format!(
-                "{:<14} {:>14.6e} {:>14.6e} {:>10} {:>10}\n",
-                "mean energy",
-                cmp.theory_mean_energy,
-                me.value,
-                se(me),
-                diff(me, cmp.theory_mean_energy)
-            ));
-            out.push_str(&format!(
-                "{:<14} {:>14.6e} {:>14.6e} {:>10} {:>10}\n",
-                "impact rate",
-                cmp.theory_impact_rate,
-                rate.value,
-                se(rate),
-                diff(rate, cmp.theory_impact_rate)
+                "(> u: impacts per unit time faster than u; * where u < {} f_e sqrt(dt), too slow for this dt to resolve. The total impact rate: {})\n",
+                impact_speeds::RESOLVED_MULTIPLE,
+                theory.impacts_counted()
             ));
             out.push_str(&format!(
                 "{:<14} {:>14} {:>14} {:>14}\n",

@@ -4,6 +4,7 @@
 //! the thread count, and slices of paths merge into exactly the whole run.
 
 use crate::error::CliError;
+use crate::impact_speeds::SpeedLadder;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressState, ProgressStyle};
 use rayon::prelude::*;
 use std::io::IsTerminal;
@@ -146,6 +147,8 @@ pub struct EnsembleSpec {
     pub joint_bins: usize,
     /// Histogram ranges.
     pub ranges: Ranges,
+    /// The ladder of impact speeds whose exceedances each path counts (increasing).
+    pub impact_speeds: Vec<f64>,
 }
 
 /// The histograms a run fills.
@@ -161,6 +164,9 @@ pub struct Histograms {
     pub impact_speed: Histogram<MAX_BINS>,
     /// Joint `(x, v)`, when asked for.
     pub joint: Option<Box<Histogram2<MAX_JOINT_BINS, MAX_JOINT_BINS>>>,
+    /// Impacts faster than each speed of the ladder, per lane of the group running
+    /// (handed to its paths after each group, so never merged).
+    pub ladder: SpeedLadder,
 }
 
 impl Histograms {
@@ -180,6 +186,7 @@ impl Histograms {
             velocity: Histogram::new(-r.v_max, r.v_max, k)?,
             impact_speed: Histogram::new(0.0, r.v_max, k)?,
             joint,
+            ladder: SpeedLadder::new(&spec.impact_speeds),
         }))
     }
 
@@ -208,8 +215,9 @@ impl Observer for Histograms {
     }
 
     #[inline]
-    fn impact(&mut self, speed: f64) {
+    fn impact(&mut self, lane: usize, speed: f64) {
         self.impact_speed.push(speed);
+        self.ladder.count(lane, speed);
     }
 
     #[inline(always)]
@@ -249,6 +257,8 @@ pub struct PathTable {
     pub impacts: Vec<u64>,
     /// Sticking impacts of each path.
     pub sticks: Vec<u64>,
+    /// Impacts of each path faster than each speed of the ladder (`spec.impact_speeds`).
+    pub impacts_above: Vec<Vec<u64>>,
 }
 
 impl PathTable {
@@ -330,6 +340,7 @@ impl Ensemble {
         a.velocity_variance.extend(&b.velocity_variance);
         a.impacts.extend(&b.impacts);
         a.sticks.extend(&b.sticks);
+        a.impacts_above.extend(b.impacts_above.iter().cloned());
         self.path_steps += other.path_steps;
         self.wall_seconds += other.wall_seconds;
         self.spec.path_range.1 = other.spec.path_range.1;
@@ -349,8 +360,11 @@ impl Ensemble {
     }
 }
 
-/// What one worker has gathered: histograms and `(path index, summary)` rows.
-type Partial = (Box<Histograms>, Vec<(u64, PathSummary)>);
+/// One path's results: its index, its summary, its impacts above each ladder speed.
+type PathRow = (u64, PathSummary, Vec<u64>);
+
+/// What one worker has gathered: histograms and the rows of its paths.
+type Partial = (Box<Histograms>, Vec<PathRow>);
 
 /// Runs the paths of `spec.path_range` on `threads` threads.
 pub fn run(spec: &EnsembleSpec, threads: usize) -> Result<Ensemble, CliError> {
@@ -485,11 +499,17 @@ fn run_group<S: Scheme + 'static, K: SourceKind, const L: usize>(
     schedule: &Schedule,
     first: u64,
     hist: &mut Histograms,
-    rows: &mut Vec<(u64, PathSummary)>,
+    rows: &mut Vec<PathRow>,
 ) -> Result<(), vibro_core::Error> {
     let mut rngs = K::group::<L>(spec.seed, first);
     let summaries = run_block(scheme, &spec.params, gauss, &mut rngs, schedule, hist)?;
-    rows.extend((first..).zip(summaries));
+    let above = hist.ladder.take(L);
+    rows.extend(
+        (first..)
+            .zip(summaries)
+            .zip(above)
+            .map(|((i, s), a)| (i, s, a)),
+    );
     Ok(())
 }
 
@@ -542,19 +562,20 @@ fn run_with<S: Scheme + Sync + 'static, K: SourceKind>(
     });
     progress.finish();
     let (histograms, mut rows) = outcome?;
-    rows.sort_by_key(|(i, _)| *i);
+    rows.sort_by_key(|(i, _, _)| *i);
     let paths = PathTable {
         first: start,
-        mean_energy: rows.iter().map(|(_, s)| s.mean_energy()).collect(),
-        mean_displacement: rows.iter().map(|(_, s)| s.mean_displacement()).collect(),
-        velocity_variance: rows.iter().map(|(_, s)| s.velocity_variance()).collect(),
-        impacts: rows.iter().map(|(_, s)| s.impacts).collect(),
-        sticks: rows.iter().map(|(_, s)| s.sticks).collect(),
+        mean_energy: rows.iter().map(|(_, s, _)| s.mean_energy()).collect(),
+        mean_displacement: rows.iter().map(|(_, s, _)| s.mean_displacement()).collect(),
+        velocity_variance: rows.iter().map(|(_, s, _)| s.velocity_variance()).collect(),
+        impacts: rows.iter().map(|(_, s, _)| s.impacts).collect(),
+        sticks: rows.iter().map(|(_, s, _)| s.sticks).collect(),
+        impacts_above: rows.iter().map(|(_, _, a)| a.clone()).collect(),
     };
     Ok(Ensemble {
         spec: spec.clone(),
         histograms,
-        path_steps: rows.iter().map(|(_, s)| s.steps).sum(),
+        path_steps: rows.iter().map(|(_, s, _)| s.steps).sum(),
         paths,
         wall_seconds: began.elapsed().as_secs_f64(),
     })

@@ -108,6 +108,7 @@ pub(crate) fn run_setting(
         bins: BINS,
         joint_bins: if joint { JOINT_BINS } else { 0 },
         ranges,
+        impact_speeds: crate::impact_speeds::default_speeds(&params)?,
     };
     // Run in GROUPS slices (merged exactly as one run) to get per-bin errors.
     let grouped = run_grouped(&spec, GROUPS, threads)?;

@@ -10,21 +10,45 @@ use serde_json::{json, Value};
 use vibro_core::{Averaged, Params};
 
 /// Which outputs of the exact solver must meet the tolerance.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Needs {
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Needs<'a> {
     /// The bulk moments (`E[H]`, `E[x]`, `E[v^2]`): what the densities rest on.
     Bulk,
-    /// All five, the impact statistics too (`vibro stats`).
-    All,
+    /// The bulk and the impact statistics (`vibro stats`, `vibro compare`): the totals,
+    /// and the rates above these speeds as far as the cell budget allows.
+    Impacts(&'a [f64]),
 }
 
-impl Needs {
-    fn required(self) -> [bool; 5] {
+impl Needs<'_> {
+    /// The outputs the grids must converge for at restitution `r`. Below `r = 0.5`
+    /// (`theta < 1`) the total impact rate converges on the grids too slowly to ask
+    /// for; [`Exact::total_impact_rate`] takes it as a limit in depth instead.
+    fn required(self, r: f64) -> [bool; 5] {
+        let impacts = matches!(self, Needs::Impacts(_)) && r >= 0.5;
+        [true, true, true, impacts, impacts]
+    }
+
+    fn impact_speeds(self) -> Vec<f64> {
         match self {
-            Needs::Bulk => [true, true, true, false, false],
-            Needs::All => [true; 5],
+            Needs::Bulk => Vec::new(),
+            Needs::Impacts(speeds) => speeds.to_vec(),
         }
     }
+}
+
+/// Impacts per unit time faster than one speed, from a law.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RateAbove {
+    /// The speed (model units).
+    pub speed: f64,
+    /// The rate.
+    pub value: f64,
+    /// The exact solver's estimated relative error (`None` for an averaged theory,
+    /// whose value is exact for its own model).
+    pub estimate: Option<f64>,
+    /// The value where it is one: always for an averaged theory, where the estimate
+    /// meets the solver's tolerance for the exact law.
+    pub converged: Option<f64>,
 }
 
 /// An averaged theory or the exact law, built from the model flags.
@@ -71,7 +95,8 @@ impl Law {
     pub fn exact(params: &Params, tol: f64, needs: Needs) -> Result<Self, CliError> {
         let target = Target {
             tol,
-            required: needs.required(),
+            required: needs.required(params.r()),
+            impact_speeds: needs.impact_speeds(),
             ..Target::default()
         };
         Ok(Law::Exact(Box::new(Exact::solve(params, &target)?)))
@@ -118,11 +143,50 @@ impl Law {
     }
 
     /// The impact rate (averaged: the conservative orbit's crossing rate; exact: the
-    /// flux into the stop).
-    pub fn impact_rate(&self) -> Result<f64, CliError> {
+    /// whole flux into the stop, `None` where its limit misses the tolerance).
+    pub fn impact_rate(&self) -> Result<Option<f64>, CliError> {
         match self {
-            Law::Averaged(m) => Ok(m.moments()?.impact_rate),
-            Law::Exact(e) => Ok(e.moments().impact_rate),
+            Law::Averaged(m) => Ok(Some(m.moments()?.impact_rate)),
+            Law::Exact(e) => Ok(e.converged(e.total_impact_rate())),
+        }
+    }
+
+    /// Impacts per unit time faster than each of `speeds` (averaged: the crossing rate
+    /// of the orbits with `H > u^2 / 2`; exact: the flux into the stop over `v < -u`).
+    ///
+    /// # Errors
+    /// Should an averaged theory's quadrature fail.
+    pub fn rates_above(&self, speeds: &[f64]) -> Result<Vec<RateAbove>, CliError> {
+        match self {
+            Law::Averaged(m) => speeds
+                .iter()
+                .map(|&speed| {
+                    let value = m.impact_rate_above(speed)?;
+                    Ok(RateAbove {
+                        speed,
+                        value,
+                        estimate: None,
+                        converged: Some(value),
+                    })
+                })
+                .collect(),
+            Law::Exact(e) => Ok((speeds.iter())
+                .zip(e.rates_above(speeds))
+                .map(|(&speed, (value, estimate))| RateAbove {
+                    speed,
+                    value,
+                    estimate: Some(estimate),
+                    converged: e.converged((value, estimate)),
+                })
+                .collect()),
+        }
+    }
+
+    /// What this law's impact rates count, for the outputs that print them.
+    pub fn impacts_counted(&self) -> &'static str {
+        match self {
+            Law::Averaged(_) => "the averaged crossing rate of the conservative orbit: one impact per period at speed sqrt(2H), so no slow impacts; at small r the true total is far higher (docs/theory.md, section 7)",
+            Law::Exact(_) => "the probability flux into the stop over incoming speeds above each speed; the total is the limit as the speed goes to 0 (docs/theory.md, section 7)",
         }
     }
 

@@ -12,6 +12,7 @@ pub mod exact;
 pub mod figure;
 pub mod grouped;
 pub mod guards;
+pub mod impact_speeds;
 pub mod law;
 pub mod output;
 pub mod plot;

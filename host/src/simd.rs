@@ -387,14 +387,27 @@ fn splitting_lanes<const L: usize>(
     // (a full register each; the slack past the fill takes what is beyond it).
     // The fill is kept in a register: through memory, each append would wait for the
     // last one's store (a chain of eight per step).
-    let (speeds, len) = tally.speeds_mut();
+    // Each speed's lane goes beside it, packed by the same mask. A step with no hit
+    // at all (most steps: one branch, predicted) has nothing to pack, and no lane at
+    // rest (a rest is a hit).
+    if hit.iter().flatten().all(|&h| h == 0) {
+        return;
+    }
+    let (speeds, lanes, len) = tally.speeds_mut();
     let mut fill = *len;
+    let first_lanes = _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0);
     for slot in 0..2 {
         for i in 0..n {
             let packed = _mm512_maskz_compress_pd(hit[slot][i], incoming[slot][i]);
+            let ids = _mm512_add_epi64(first_lanes, _mm512_set1_epi64((WIDTH * i) as i64));
+            let packed_ids = _mm512_maskz_compress_epi64(hit[slot][i], ids);
             let window = speeds.get_mut(fill..fill + WIDTH);
             if let Some(window) = window.and_then(|w| <&mut [f64; WIDTH]>::try_from(w).ok()) {
                 store_pd(window, packed);
+            }
+            let window = lanes.get_mut(fill..fill + WIDTH);
+            if let Some(window) = window.and_then(|w| <&mut [u64; WIDTH]>::try_from(w).ok()) {
+                store_u64(window, packed_ids);
             }
             fill += hit[slot][i].count_ones() as usize;
         }

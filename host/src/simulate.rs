@@ -11,6 +11,7 @@ use crate::ensemble::{
 use crate::error::CliError;
 use crate::grouped::{run_grouped, Grouped, Pick, GROUPS};
 use crate::guards;
+use crate::impact_speeds;
 use crate::output::{format_number, params_json_of};
 use serde_json::{json, Value};
 use vibro_core::sim::{Chatter, Histogram, Histogram2};
@@ -63,6 +64,7 @@ pub fn spec(args: &SimArgs) -> Result<EnsembleSpec, CliError> {
         bins: args.bins,
         joint_bins: args.joint_bins,
         ranges: Ranges::automatic(&params, args.range)?,
+        impact_speeds: impact_speeds::from_flag(args.impact_speeds.as_deref(), &params)?,
     };
     // Validate the schedule and scheme now, before any thread starts.
     vibro_core::sim::Schedule::new(spec.dt, spec.burn, spec.time, spec.sample_every)?;
@@ -135,6 +137,16 @@ fn to_text(run: &Ensemble) -> String {
         let se = w.stderr.map_or("n/a".to_string(), |s| format!("{s:.2e}"));
         out.push_str(&format!("{name:<18} {:>14.6e} {se:>10}\n", w.value));
     }
+    for (&u, w) in run.spec.impact_speeds.iter().zip(run.rates_above()) {
+        let se = w.stderr.map_or("n/a".to_string(), |s| format!("{s:.2e}"));
+        let name = format!("rate above {}", format_number(u));
+        out.push_str(&format!("{name:<18} {:>14.6e} {se:>10}\n", w.value));
+    }
+    out.push_str(&format!(
+        "(impact rate: every impact resolved at dt = {}; slower than {:.2e} = f_e sqrt(dt) they are missed, so at small r it grows as dt shrinks, while the rates above a speed converge)\n",
+        run.spec.dt,
+        impact_speeds::resolved_speed(&run.spec.params, run.spec.dt)
+    ));
     out.push_str(&format!(
         "({} path-steps in {:.2} s; the histograms are in --format json or csv)\n",
         run.path_steps, run.wall_seconds
@@ -153,6 +165,33 @@ fn histogram_json<const N: usize>(h: &Histogram<N>) -> Value {
     let density: Vec<f64> = (0..h.bins()).map(|i| h.density(i)).collect();
     let (below, above) = h.outside();
     json!({ "edges": edges, "density": density, "counts": h.counts().collect::<Vec<u64>>(), "below": below, "above": above })
+}
+
+/// What the total impact count is, in every output that prints it.
+pub const TOTAL_COUNTS: &str = "every impact the scheme resolves: at small r most impacts are slower than resolved_speed = f_e sqrt(dt) and the count grows as dt or --stick shrinks; the rates above a speed converge";
+
+/// The impacts by speed: the rate above each speed of the ladder, the density between
+/// them (impacts per unit time and unit speed), each with its standard error over
+/// paths, and the exponent of the slow impacts.
+pub fn impacts_json(run: &Ensemble) -> Value {
+    let s = &run.spec;
+    let above: Vec<Value> = (s.impact_speeds.iter())
+        .zip(run.rates_above())
+        .map(|(&u, w)| {
+            let resolved = impact_speeds::is_resolved(u, &s.params, s.dt);
+            json!({ "speed": u, "value": w.value, "stderr": w.stderr, "step_bias": null, "resolved": resolved })
+        })
+        .collect();
+    let bins = run.speed_density();
+    json!({
+        "rate_above": above,
+        "speed_density": {
+            "edges": s.impact_speeds,
+            "density": bins.iter().map(|b| b.density.value).collect::<Vec<_>>(),
+            "stderr": bins.iter().map(|b| b.density.stderr).collect::<Vec<_>>(),
+        },
+        "slow_impact_exponent": impact_speeds::slow_impact_exponent(s.params.r()),
+    })
 }
 
 /// The JSON of a run: the public contract of issue 3 plus what `merge` needs.
@@ -196,6 +235,7 @@ pub fn to_json(run: &Ensemble, threads: usize) -> Value {
             "sample_every": s.sample_every,
             "stick": s.chatter.factor,
             "ranges": { "energy_max": s.ranges.energy_max, "x_max": s.ranges.x_max, "v_max": s.ranges.v_max },
+            "impact_speeds": s.impact_speeds,
             "version": env!("CARGO_PKG_VERSION"),
         },
         // The step's bias beside the standard error: expected for the splitting schemes
@@ -209,7 +249,10 @@ pub fn to_json(run: &Ensemble, threads: usize) -> Value {
             "value": run.impact_rate().value,
             "stderr": run.impact_rate().stderr,
             "step_bias": null,
+            "counts": TOTAL_COUNTS,
+            "resolved_speed": impact_speeds::resolved_speed(&s.params, s.dt),
         },
+        "impacts": impacts_json(run),
         "mean_displacement": with_error(run.mean_displacement()),
         "velocity_variance": with_error(run.velocity_variance()),
         "stick_rate": with_error(run.stick_rate()),
@@ -221,6 +264,7 @@ pub fn to_json(run: &Ensemble, threads: usize) -> Value {
             "velocity_variance": run.paths.velocity_variance,
             "impacts": run.paths.impacts,
             "sticks": run.paths.sticks,
+            "impacts_above": run.paths.impacts_above,
         },
         "path_steps": run.path_steps,
         "wall_seconds": run.wall_seconds,
@@ -241,6 +285,23 @@ fn to_csv(grouped: &Grouped) -> String {
     out.push_str(&scalar("mean_displacement", run.mean_displacement()));
     out.push_str(&scalar("velocity_variance", run.velocity_variance()));
     out.push_str(&scalar("stick_rate", run.stick_rate()));
+    for (&u, w) in run.spec.impact_speeds.iter().zip(run.rates_above()) {
+        let se = w.stderr.map(format_number).unwrap_or_default();
+        out.push_str(&format!(
+            "impact_rate_above,{},,{},{se}\n",
+            format_number(u),
+            format_number(w.value)
+        ));
+    }
+    for bin in run.speed_density() {
+        let se = bin.density.stderr.map(format_number).unwrap_or_default();
+        out.push_str(&format!(
+            "impact_speed_rate,{},{},{},{se}\n",
+            format_number(bin.lo),
+            format_number(bin.hi),
+            format_number(bin.density.value)
+        ));
+    }
     let sections: [(&str, Pick); 4] = [
         ("energy", |e| &e.histograms.energy),
         ("displacement", |e| &e.histograms.displacement),
@@ -375,7 +436,14 @@ pub fn from_json(v: &Value, file: &str) -> Result<(Ensemble, u64), CliError> {
             x_max: num(v, &["sim", "ranges", "x_max"], file)?,
             v_max: num(v, &["sim", "ranges", "v_max"], file)?,
         },
+        impact_speeds: floats(
+            field(v, &["sim", "impact_speeds"], file)?,
+            file,
+            "sim.impact_speeds",
+        )?,
     };
+    impact_speeds::check_speeds(&spec.impact_speeds)
+        .map_err(|e| CliError::usage(format!("{file}: sim.impact_speeds: {e}")))?;
     let hist = |name: &str, lo: f64, hi: f64| -> Result<Histogram<MAX_BINS>, CliError> {
         let h = field(v, &["histograms", name], file)?;
         let counts = ints(field(h, &["counts"], file)?, file, "counts")?;
@@ -416,6 +484,7 @@ pub fn from_json(v: &Value, file: &str) -> Result<(Ensemble, u64), CliError> {
         velocity: hist("velocity", -r.v_max, r.v_max)?,
         impact_speed: hist("impact_speed", 0.0, r.v_max)?,
         joint,
+        ladder: impact_speeds::SpeedLadder::new(&spec.impact_speeds),
     });
     let paths = PathTable {
         first: int(v, &["paths", "first"], file)?,
@@ -440,6 +509,12 @@ pub fn from_json(v: &Value, file: &str) -> Result<(Ensemble, u64), CliError> {
             "paths.impacts",
         )?,
         sticks: ints(field(v, &["paths", "sticks"], file)?, file, "paths.sticks")?,
+        impacts_above: field(v, &["paths", "impacts_above"], file)?
+            .as_array()
+            .ok_or_else(|| CliError::usage(format!("{file}: bad paths.impacts_above")))?
+            .iter()
+            .map(|row| ints(row, file, "paths.impacts_above"))
+            .collect::<Result<_, _>>()?,
     };
     let n = path_range.1.saturating_sub(path_range.0) as usize;
     if paths.mean_energy.len() != n
@@ -447,6 +522,8 @@ pub fn from_json(v: &Value, file: &str) -> Result<(Ensemble, u64), CliError> {
         || paths.velocity_variance.len() != n
         || paths.impacts.len() != n
         || paths.sticks.len() != n
+        || paths.impacts_above.len() != n
+        || (paths.impacts_above.iter()).any(|row| row.len() != spec.impact_speeds.len())
         || paths.first != path_range.0
     {
         return Err(CliError::usage(format!(
@@ -487,6 +564,7 @@ fn differing_flags(a: &EnsembleSpec, b: &EnsembleSpec) -> Vec<&'static str> {
         ("--bins", a.bins != b.bins),
         ("--joint-bins", a.joint_bins != b.joint_bins),
         ("--range", a.ranges != b.ranges),
+        ("--impact-speeds", a.impact_speeds != b.impact_speeds),
     ];
     let differ: Vec<&str> = checks.iter().filter(|c| c.1).map(|c| c.0).collect();
     if differ.is_empty() {

@@ -89,7 +89,9 @@ fn bad_input_exits_2_with_a_message_and_no_output() {
         ),
         (
             &["stats", "--theory", "exact", "--r", "1", "--b", "0"],
-            "no stationary law with --b 0 and --r 1",
+            // The default impact-speed ladder needs the energy scale, which refuses
+            // the model first.
+            "with b*eps = 0 and elastic impacts (r = 1) the energy grows without bound",
         ),
         (
             &["stats", "--theory", "exact", "--tol", "0"],

@@ -620,7 +620,19 @@ impl Averaged {
     where
         G: Fn(f64, &Orbit) -> f64,
     {
+        self.expectation_above(0.0, g, what)
+    }
+
+    /// `E_H[g(H) 1{H > h_min}]`, integrating from `h_min` (so that the cut is an end
+    /// of the range, not a step inside it).
+    fn expectation_above<G>(&self, h_min: f64, g: G, what: &'static str) -> Result<f64, Error>
+    where
+        G: Fn(f64, &Orbit) -> f64,
+    {
         let span = self.energy_span(0.0, 0.0);
+        if h_min >= span {
+            return Ok(0.0);
+        }
         let est = integrate(
             &GK21,
             |h| {
@@ -628,12 +640,40 @@ impl Averaged {
                 let ln_p = -self.ln_norm - self.lambda_on(h, &orbit)?;
                 Ok(libm::exp(ln_p) * g(h, &orbit))
             },
-            0.0,
+            h_min,
             span,
             Tolerance::relative(TOL_MOMENT),
             what,
         )?;
         Ok(est.value)
+    }
+
+    /// Impacts per unit time faster than `speed`: the orbits of energy `H` reach the
+    /// stop at speed `sqrt(2 H)` once per period, so this is the impact rate of
+    /// [`Averaged::moments`] restricted to `H > speed^2 / 2`. Like it, the averaged
+    /// crossing rate of the conservative orbit: it has no slow impacts at all
+    /// (docs/theory.md, section 7).
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] / [`Error::OutOfRange`] for a speed that is not finite and
+    /// non-negative; [`Error::QuadratureNotConverged`] should the quadrature fail.
+    pub fn impact_rate_above(&self, speed: f64) -> Result<f64, Error> {
+        if !speed.is_finite() {
+            return Err(Error::NonFinite {
+                param: "impact-speeds",
+            });
+        }
+        if speed < 0.0 {
+            return Err(Error::OutOfRange {
+                param: "impact-speeds",
+                allowed: "[0, inf)",
+            });
+        }
+        self.expectation_above(
+            0.5 * speed * speed,
+            |_, orbit| 0.5 / orbit.quarter_period(),
+            "the impact rate above a speed",
+        )
     }
 
     /// `E[H]` alone (one quadrature).
@@ -674,8 +714,7 @@ impl Averaged {
                 |_, orbit| orbit.quarter_area() / orbit.quarter_period(),
                 "the velocity variance",
             )?,
-            impact_rate: self
-                .expectation(|_, orbit| 0.5 / orbit.quarter_period(), "the impact rate")?,
+            impact_rate: self.impact_rate_above(0.0)?,
         })
     }
 }

@@ -125,8 +125,9 @@ impl Schedule {
 pub trait Observer {
     /// A sampled state with its energy.
     fn sample(&mut self, state: &State, energy: f64);
-    /// An impact during the sampled time, with its incoming speed.
-    fn impact(&mut self, speed: f64);
+    /// An impact of lane `lane` (0 for a single path) during the sampled time, with
+    /// its incoming speed.
+    fn impact(&mut self, lane: usize, speed: f64);
     /// Sampled states of `L` lanes at once: the same as [`Observer::sample`] on each
     /// lane; observers override it with a form that vectorises.
     #[inline(always)]
@@ -142,7 +143,7 @@ impl Observer for () {
     #[inline]
     fn sample(&mut self, _: &State, _: f64) {}
     #[inline]
-    fn impact(&mut self, _: f64) {}
+    fn impact(&mut self, _: usize, _: f64) {}
 }
 
 /// The scalar results of one path.
@@ -305,7 +306,7 @@ where
             // The speeds buffered in the tally go to the observer now and then, not
             // lane by lane as they happen.
             if tally.needs_drain() {
-                tally.drain(|speed| observer.impact(speed));
+                tally.drain(|lane, speed| observer.impact(lane, speed));
             }
             scheme.step_lanes(&mut x, &mut v, &xi, &mut tally);
             since_sample += 1;
@@ -321,7 +322,7 @@ where
         sampled += n;
         check(&x, &v, done + sampled)?;
     }
-    tally.drain(|speed| observer.impact(speed));
+    tally.drain(|lane, speed| observer.impact(lane, speed));
     let samples = schedule.sample_steps / schedule.sample_every;
     for (k, summary) in summaries.iter_mut().enumerate() {
         summary.energy_sum = energy_sums.value(k);

@@ -68,8 +68,9 @@ pub const TALLY_SPEEDS: usize = 256;
 pub const TALLY_SLACK: usize = 8;
 
 /// The impacts of `L` lanes, kept by [`Scheme::step_lanes`] without branches on the
-/// lanes hit: counts per lane and a buffer of incoming speeds (of all lanes, in no
-/// particular order) that the caller empties into its observer every so often
+/// lanes hit: counts per lane and a buffer of incoming speeds, each with its lane (of
+/// all lanes, in no particular order), that the caller empties into its observer
+/// every so often
 /// ([`LaneTally::needs_drain`]). A branch per hit lane, taken at random, would throw
 /// away the work the processor has in flight on the other lanes.
 #[derive(Debug, Clone, PartialEq)]
@@ -79,6 +80,8 @@ pub struct LaneTally<const L: usize> {
     /// Of those, impacts that left the lane at rest (the [`Chatter`] rule).
     pub sticks: [u64; L],
     speeds: [f64; TALLY_SPEEDS],
+    /// The lane of each buffered speed (per-path impact statistics need it).
+    lanes: [u64; TALLY_SPEEDS],
     len: usize,
     /// The splitting scheme's last kick `(h/2) x (a + c x^2)` of each lane: a step's
     /// closing kick is the next step's opening one, so a step that finds `x`
@@ -95,6 +98,7 @@ impl<const L: usize> Default for LaneTally<L> {
             impacts: [0; L],
             sticks: [0; L],
             speeds: [0.0; TALLY_SPEEDS],
+            lanes: [0; TALLY_SPEEDS],
             len: 0,
             kick: [f64::NAN; L],
             kick_at: [u64::MAX; L],
@@ -110,8 +114,11 @@ impl<const L: usize> LaneTally<L> {
         self.sticks[k % L] += u64::from(stuck);
         // The caller drains before the buffer can fill; a full one keeps the count
         // and drops the speed rather than panic.
-        if let Some(slot) = self.speeds.get_mut(self.len) {
+        if let (Some(slot), Some(lane)) =
+            (self.speeds.get_mut(self.len), self.lanes.get_mut(self.len))
+        {
             *slot = speed;
+            *lane = (k % L) as u64;
             self.len += 1;
         }
     }
@@ -122,12 +129,15 @@ impl<const L: usize> LaneTally<L> {
         self.len + 2 * L + TALLY_SLACK > TALLY_SPEEDS
     }
 
-    /// Hands every buffered speed to `f` and empties the buffer.
-    pub fn drain(&mut self, mut f: impl FnMut(f64)) {
+    /// Hands every buffered `(lane, speed)` to `f` and empties the buffer.
+    pub fn drain(&mut self, mut f: impl FnMut(usize, f64)) {
+        let len = self.len.min(TALLY_SPEEDS);
         // Explicit-SIMD steps buffer the incoming velocities (negative); |v| is the speed.
-        self.speeds[..self.len.min(TALLY_SPEEDS)]
-            .iter()
-            .for_each(|&s| f(libm::fabs(s)));
+        // A lane index out of range (never written by a correct step) is folded in
+        // rather than trusted.
+        for (&s, &lane) in self.speeds[..len].iter().zip(&self.lanes[..len]) {
+            f(lane as usize % L, libm::fabs(s));
+        }
         self.len = 0;
     }
 
@@ -139,11 +149,18 @@ impl<const L: usize> LaneTally<L> {
         self.len = 0;
     }
 
-    /// The speed buffer and its fill, for explicit-SIMD steps that append to it
-    /// incoming speeds or velocities (the sign is dropped on draining), and may write
-    /// up to [`TALLY_SLACK`] values past the fill, which the next append overwrites.
-    pub fn speeds_mut(&mut self) -> (&mut [f64; TALLY_SPEEDS], &mut usize) {
-        (&mut self.speeds, &mut self.len)
+    /// The speed buffer, the lane of each speed and the fill, for explicit-SIMD steps
+    /// that append to them incoming speeds or velocities (the sign is dropped on
+    /// draining) with their lanes, and may write up to [`TALLY_SLACK`] values past the
+    /// fill, which the next append overwrites.
+    pub fn speeds_mut(
+        &mut self,
+    ) -> (
+        &mut [f64; TALLY_SPEEDS],
+        &mut [u64; TALLY_SPEEDS],
+        &mut usize,
+    ) {
+        (&mut self.speeds, &mut self.lanes, &mut self.len)
     }
 }
 
@@ -531,15 +548,16 @@ mod tests {
             (tally.impacts[3], tally.sticks[3], tally.impacts[31]),
             (2, 1, 1)
         );
-        let mut seen = [0.0; 3];
+        let mut seen = [(0, 0.0); 3];
         let mut n = 0;
-        tally.drain(|s| {
-            seen[n] = s;
+        tally.drain(|lane, s| {
+            seen[n] = (lane, s);
             n += 1;
         });
-        // Drained as speeds (the sign of a buffered velocity dropped), in order.
-        assert_eq!((n, seen), (3, [1.5, 0.25, 2.0]));
-        tally.drain(|_| panic!("drained twice"));
+        // Drained as speeds (the sign of a buffered velocity dropped) with their
+        // lanes, in order.
+        assert_eq!((n, seen), (3, [(3, 1.5), (3, 0.25), (31, 2.0)]));
+        tally.drain(|_, _| panic!("drained twice"));
         // The drain threshold leaves room for a whole step of 32 lanes and the slack:
         // a step may start with up to `room` speeds buffered.
         let room = TALLY_SPEEDS - 2 * 32 - TALLY_SLACK + 1;
@@ -553,7 +571,7 @@ mod tests {
             tally.record(k, 1.0, false);
         }
         let mut drained = 0;
-        tally.drain(|_| drained += 1);
+        tally.drain(|_, _| drained += 1);
         assert_eq!(drained, TALLY_SPEEDS);
         assert_eq!(
             tally.impacts.iter().sum::<u64>(),

@@ -41,6 +41,10 @@ pub const DEFAULT_TOL: f64 = 1e-4;
 /// The smallest tolerance accepted: a little above the domain's truncation (6.4e-9).
 pub const MIN_TOL: f64 = 1e-8;
 
+/// Speeds halving from the velocity scale along which [`Exact::impact_rate_limit`]
+/// extrapolates: down to `2^-15` of it, below the finest grid's smallest velocity cell.
+const DEPTH_RUNGS: i32 = 16;
+
 /// The default cell budget of one level: about 1.5 GiB for the sparse LU.
 pub const DEFAULT_MAX_CELLS: usize = 420_000;
 
@@ -50,6 +54,7 @@ impl Default for Target {
             tol: DEFAULT_TOL,
             required: [true; 5],
             max_cells: DEFAULT_MAX_CELLS,
+            impact_speeds: Vec::new(),
         }
     }
 }
@@ -113,6 +118,7 @@ pub struct Exact {
     params: Params,
     scaling: Scaling,
     refined: Refined,
+    tol: f64,
 }
 
 impl Exact {
@@ -125,12 +131,15 @@ impl Exact {
     /// [`ExactError::Solver`] when the linear algebra fails.
     pub fn solve(params: &Params, target: &Target) -> Result<Self, ExactError> {
         Self::check(params, target)?;
-        Self::refined_by(params, |scaling| refine::refine(scaling, target))
+        Self::refined_by(params, target.tol, |scaling| {
+            refine::refine(scaling, target)
+        })
     }
 
     /// The law of `params` from a refinement of its reduced model.
     fn refined_by(
         params: &Params,
+        tol: f64,
         refine: impl FnOnce(&Scaling) -> Result<Refined, ExactError>,
     ) -> Result<Self, ExactError> {
         let scaling = Scaling::new(params);
@@ -139,7 +148,19 @@ impl Exact {
             params: *params,
             scaling,
             refined,
+            tol,
         })
+    }
+
+    /// The tolerance the law was refined to (for [`Exact::solve_to_budget`], the
+    /// default one): an output whose estimate exceeds it has not converged.
+    pub fn tol(&self) -> f64 {
+        self.tol
+    }
+
+    /// `value` where its estimated relative error meets [`Exact::tol`], else `None`.
+    pub fn converged(&self, (value, estimate): (f64, f64)) -> Option<f64> {
+        (estimate <= self.tol).then_some(value)
     }
 
     /// What the solver refuses: `r` below [`MIN_RESTITUTION`], no energy loss at all,
@@ -173,7 +194,7 @@ impl Exact {
     /// As [`Exact::solve`], except that it does not fail to converge.
     pub fn solve_to_budget(params: &Params, max_cells: usize) -> Result<Self, ExactError> {
         Self::check(params, &Target::default())?;
-        Self::refined_by(params, |scaling| {
+        Self::refined_by(params, DEFAULT_TOL, |scaling| {
             refine::refine_to_budget(scaling, max_cells)
         })
     }
@@ -209,6 +230,76 @@ impl Exact {
         )
     }
 
+    /// Impacts per unit time faster than each of `speeds` (model units), each
+    /// extrapolated over the levels as the moments are, with its estimated relative
+    /// error (docs/theory.md, section 7): unlike the total rate at small `r`, these
+    /// converge, since the grid resolves the speeds above a fixed one.
+    pub fn rates_above(&self, speeds: &[f64]) -> Vec<(f64, f64)> {
+        let s = &self.scaling;
+        let speed = s.rate * s.length;
+        speeds
+            .iter()
+            .map(|&u| {
+                let values: Vec<f64> = (self.refined.solutions.iter())
+                    .map(|sol| moments::rate_above(sol, u / speed) * s.rate)
+                    .collect();
+                refine::estimate_values(&values)
+            })
+            .collect()
+    }
+
+    /// The total impact rate as the limit of the rates above ever smaller speeds
+    /// (docs/theory.md, section 7): the rate slower than `u` vanishes like `u^theta`,
+    /// so along speeds halving from the velocity scale the differences `R_k - R_(k-1)`
+    /// shrink by `2^-theta` and `R_k + (R_k - R_(k-1)) / (2^theta - 1)` is the limit.
+    /// The asymptotic law holds only as `u -> 0`, where the grid resolves the rates
+    /// least well, so the extrapolations drift: each one's error is taken as its changes
+    /// from both neighbours plus its rates' own errors, and the one where that is least
+    /// is returned with it as its estimated relative error. `None` below `r_c` (no
+    /// exponent; then the finest grid's flux, [`Moments::impact_rate`], with its
+    /// estimate).
+    pub fn total_impact_rate(&self) -> (f64, f64) {
+        let grid = (self.refined.moments.impact_rate, self.refined.estimate[3]);
+        self.impact_rate_limit().unwrap_or(grid)
+    }
+
+    /// The mean incoming speed of all impacts, slow ones included: the speed flux into
+    /// the stop (which converges on the grid: its integrand vanishes at `v = 0`) over
+    /// [`Exact::total_impact_rate`], with the sum of their estimated relative errors.
+    pub fn total_mean_impact_speed(&self) -> (f64, f64) {
+        let m = &self.refined.moments;
+        let e = &self.refined.estimate;
+        let (rate, rate_error) = self.total_impact_rate();
+        let flux = m.mean_impact_speed * m.impact_rate;
+        // The flux is a product of two grid outputs; its error at most the sum.
+        (flux / rate, e[3] + e[4] + rate_error)
+    }
+
+    fn impact_rate_limit(&self) -> Option<(f64, f64)> {
+        let theta = crate::impact_speeds::slow_impact_exponent(self.params.r())?;
+        let scale = self.scaling.rate * self.scaling.length;
+        let speeds: Vec<f64> = (0..DEPTH_RUNGS).map(|k| scale * 0.5f64.powi(k)).collect();
+        let rates = self.rates_above(&speeds);
+        let gain = 1.0 / (2f64.powf(theta) - 1.0);
+        let limits: Vec<(f64, f64)> = rates
+            .windows(2)
+            .map(|w| {
+                let ((coarse, e_c), (fine, e_f)) = (w[0], w[1]);
+                let own = e_f * fine * (1.0 + gain) + e_c * coarse * gain;
+                (fine + (fine - coarse) * gain, own)
+            })
+            .collect();
+        limits
+            .windows(3)
+            .map(|w| {
+                let ((previous, _), (limit, own), (next, _)) = (w[0], w[1], w[2]);
+                let drift = (limit - previous).abs() + (next - limit).abs();
+                (limit, (drift + own) / limit.abs())
+            })
+            .filter(|(_, e)| e.is_finite())
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+    }
+
     /// Every grid solved, coarsest first.
     pub fn levels(&self) -> &[Level] {
         &self.refined.levels
@@ -222,24 +313,24 @@ impl Exact {
     pub fn pdf_joint(&self, x1: f64, x2: f64) -> f64 {
         let s = &self.scaling;
         let speed = s.rate * s.length;
-        (self.refined.finest.joint(s, x1 / s.length, x2 / speed) / (s.length * speed)).max(0.0)
+        (self.refined.finest().joint(s, x1 / s.length, x2 / speed) / (s.length * speed)).max(0.0)
     }
 
     /// The displacement marginal `p_X1(x1)` at `x1 >= 0`.
     pub fn pdf_displacement(&self, x1: f64) -> f64 {
         let s = &self.scaling;
-        (self.refined.finest.displacement(s, x1 / s.length) / s.length).max(0.0)
+        (self.refined.finest().displacement(s, x1 / s.length) / s.length).max(0.0)
     }
 
     /// The velocity marginal `p_X2(x2)` (not symmetric for `r < 1`).
     pub fn pdf_velocity(&self, x2: f64) -> f64 {
         let speed = self.scaling.rate * self.scaling.length;
-        (self.refined.finest.velocity(x2 / speed) / speed).max(0.0)
+        (self.refined.finest().velocity(x2 / speed) / speed).max(0.0)
     }
 
     /// The energy density `p(H)` at `h >= 0`.
     pub fn pdf_energy(&self, h: f64) -> f64 {
         let s = &self.scaling;
-        (self.refined.finest.energy(s, h / s.energy) / s.energy).max(0.0)
+        (self.refined.finest().energy(s, h / s.energy) / s.energy).max(0.0)
     }
 }

@@ -66,15 +66,11 @@ pub(crate) fn reduced(solution: &Solution) -> Moments {
             speed_sq += q * gx.mass[i] * gv.first[j];
         }
     }
-    let (mut rate, mut speed_flux) = (0.0, 0.0);
-    for j in (0..grid.v.len()).filter(|&j| grid.v.centres[j] < 0.0) {
-        let q_wall: f64 = at_wall(&grid.x)
-            .iter()
-            .map(|&(i, w)| w * solution.q[grid.cell(i, j)])
-            .sum();
-        rate += -gv.flux[j] * gx.at_face[0] * q_wall;
-        speed_flux += gv.first[j] * gx.at_face[0] * q_wall;
-    }
+    let rate = rate_above(solution, 0.0);
+    let speed_flux: f64 = (0..grid.v.len())
+        .filter(|&j| grid.v.centres[j] < 0.0)
+        .map(|j| gv.first[j] * gx.at_face[0] * wall_q(solution, j))
+        .sum();
     Moments {
         mean_energy: energy,
         mean_displacement: displacement,
@@ -82,6 +78,35 @@ pub(crate) fn reduced(solution: &Solution) -> Moments {
         impact_rate: rate,
         mean_impact_speed: speed_flux / rate,
     }
+}
+
+/// `q` at the stop `X = 0` in velocity cell `j`, extrapolated from the first two cells.
+fn wall_q(solution: &Solution, j: usize) -> f64 {
+    let grid = &solution.mesh.grid;
+    at_wall(&grid.x)
+        .iter()
+        .map(|&(i, w)| w * solution.q[grid.cell(i, j)])
+        .sum()
+}
+
+/// Impacts per unit time faster than the reduced speed `u >= 0`: the flux into the stop
+/// over incoming velocities `V < -u`, `int g_x(0) q(0, V) V exp(-V^2 / 2) dV`, with `q`
+/// constant in each cell (the scheme's own model) so that a cell cut by `-u` counts
+/// the exact integral of its part, `exp(-lo^2 / 2) - exp(-u^2 / 2)`.
+pub(crate) fn rate_above(solution: &Solution, u: f64) -> f64 {
+    let Mesh { grid, gx, gv } = &solution.mesh;
+    let faces = &grid.v.faces;
+    (0..grid.v.len())
+        .filter(|&j| faces[j] < -u)
+        .map(|j| {
+            let flux = if faces[j + 1] <= -u {
+                gv.flux[j]
+            } else {
+                (-0.5 * faces[j] * faces[j]).exp() - (-0.5 * u * u).exp()
+            };
+            -flux * gx.at_face[0] * wall_q(solution, j)
+        })
+        .sum()
 }
 
 /// The moments in the model's own units.

@@ -31,7 +31,7 @@ const TRUNCATION: f64 = (1.0 + ENERGY_SPAN) * 2.789_468_092_868_925e-10;
 const SLOWEST_RATIO: f64 = 0.95;
 
 /// What the refinement aims for.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Target {
     /// Relative tolerance of every required output.
     pub tol: f64,
@@ -39,6 +39,11 @@ pub struct Target {
     pub required: [bool; 5],
     /// The most cells one level may have (the LU's memory grows with it).
     pub max_cells: usize,
+    /// Speeds (model units) whose rates of faster impacts the refinement also aims
+    /// at: it goes on refining while one misses the tolerance and the budget allows,
+    /// but does not fail for them (slow speeds at small `r` may never converge; their
+    /// estimates say so).
+    pub impact_speeds: Vec<f64>,
 }
 
 /// One solved level: its size, its cost and its outputs (model units).
@@ -54,14 +59,24 @@ pub struct Level {
     pub moments: Moments,
 }
 
-/// The result of a refinement: every level, the finest solution, the five outputs
+/// The result of a refinement: every level and its solution (for outputs computed
+/// after the refinement, such as the rates above a speed), the five outputs
 /// extrapolated from the levels, and the estimated relative error of each.
 #[derive(Debug, Clone)]
 pub(crate) struct Refined {
     pub levels: Vec<Level>,
-    pub finest: Solution,
+    pub solutions: Vec<Solution>,
     pub moments: Moments,
     pub estimate: [f64; 5],
+}
+
+impl Refined {
+    /// The finest grid's solution.
+    pub fn finest(&self) -> &Solution {
+        self.solutions
+            .last()
+            .expect("a refinement solves at least one level")
+    }
 }
 
 fn grid(n: usize, scaling: &Scaling) -> Grid {
@@ -80,9 +95,15 @@ fn cells_at(level: i32) -> usize {
 /// differences, with the estimated relative error of that value; `None` without three
 /// levels whose differences shrink steadily.
 fn extrapolate(levels: &[Level], q: usize) -> Option<(f64, f64)> {
-    let value = |l: &Level| l.moments.values()[q];
-    let [a, b, c] = match levels {
-        [.., a, b, c] => [value(a), value(b), value(c)],
+    let values: Vec<f64> = levels.iter().map(|l| l.moments.values()[q]).collect();
+    extrapolate_values(&values)
+}
+
+/// A sequence of one output over the levels, coarsest first, extrapolated as in
+/// [`extrapolate`].
+pub(crate) fn extrapolate_values(values: &[f64]) -> Option<(f64, f64)> {
+    let [a, b, c] = match values {
+        [.., a, b, c] => [*a, *b, *c],
         _ => return None,
     };
     let (d_old, d_new) = (b - a, c - b);
@@ -98,7 +119,7 @@ fn extrapolate(levels: &[Level], q: usize) -> Option<(f64, f64)> {
     let extrapolated = c + tail;
     // The change from the previous level's extrapolation, where there is one; else
     // the whole correction (the series has not yet shown that it is geometric).
-    let error = match extrapolate(&levels[..levels.len() - 1], q) {
+    let error = match extrapolate_values(&values[..values.len() - 1]) {
         Some((previous, _)) => (extrapolated - previous).abs(),
         None => tail.abs(),
     };
@@ -116,11 +137,21 @@ pub(crate) fn refine(scaling: &Scaling, target: &Target) -> Result<Refined, Exac
             !target.required[q] || extrapolate(levels, q).is_some_and(|(_, e)| e <= target.tol)
         })
     };
-    let (levels, finest) = solve_levels(scaling, target.max_cells, met)?;
-    match finest {
-        Some(solution) if met(&levels) => Ok(refined(levels, solution)),
-        _ => Err(not_converged(&levels, target)),
+    let speed = scaling.rate * scaling.length;
+    let rates_met = |solutions: &[Solution]| {
+        target.impact_speeds.iter().all(|&u| {
+            let values: Vec<f64> = (solutions.iter())
+                .map(|s| moments::rate_above(s, u / speed))
+                .collect();
+            estimate_values(&values).1 <= target.tol
+        })
+    };
+    let done = |levels: &[Level], solutions: &[Solution]| met(levels) && rates_met(solutions);
+    let (levels, solutions) = solve_levels(scaling, target.max_cells, done)?;
+    if solutions.is_empty() || !met(&levels) {
+        return Err(not_converged(&levels, target));
     }
+    Ok(refined(levels, solutions))
 }
 
 /// Solves every level the cell budget allows and returns the extrapolated outputs with
@@ -129,21 +160,22 @@ pub(crate) fn refine(scaling: &Scaling, target: &Target) -> Result<Refined, Exac
 /// # Errors
 /// [`ExactError::Solver`] from a solve.
 pub(crate) fn refine_to_budget(scaling: &Scaling, max_cells: usize) -> Result<Refined, ExactError> {
-    let (levels, finest) = solve_levels(scaling, max_cells, |_| false)?;
-    let solution =
-        finest.ok_or_else(|| ExactError::Solver("the cell budget allows no level".into()))?;
-    Ok(refined(levels, solution))
+    let (levels, solutions) = solve_levels(scaling, max_cells, |_, _| false)?;
+    if solutions.is_empty() {
+        return Err(ExactError::Solver("the cell budget allows no level".into()));
+    }
+    Ok(refined(levels, solutions))
 }
 
 /// Solves level after level until `done(levels)` says so or the next level would exceed
-/// `max_cells`; returns the levels solved and the finest solution.
+/// `max_cells`; returns the levels solved and their solutions.
 fn solve_levels(
     scaling: &Scaling,
     max_cells: usize,
-    done: impl Fn(&[Level]) -> bool,
-) -> Result<(Vec<Level>, Option<Solution>), ExactError> {
+    done: impl Fn(&[Level], &[Solution]) -> bool,
+) -> Result<(Vec<Level>, Vec<Solution>), ExactError> {
     let mut levels: Vec<Level> = Vec::new();
-    let mut finest = None;
+    let mut solutions = Vec::new();
     for n in (0..).map(cells_at).take_while(|&n| 2 * n * n <= max_cells) {
         let start = Instant::now();
         let solution = solve(grid(n, scaling), scaling)?;
@@ -154,19 +186,19 @@ fn solve_levels(
             seconds: start.elapsed().as_secs_f64(),
             moments: moments::to_model_units(&reduced, scaling),
         });
-        finest = Some(solution);
-        if done(&levels) {
+        solutions.push(solution);
+        if done(&levels, &solutions) {
             break;
         }
     }
-    Ok((levels, finest))
+    Ok((levels, solutions))
 }
 
 /// The outputs of `levels` extrapolated, beside the finest solution. An output that
 /// cannot be extrapolated keeps the finest level's value, with the larger of its last
 /// two differences as the estimate (a sequence that does not shrink steadily is at
 /// least that far from its limit), or none with fewer than three levels.
-fn refined(levels: Vec<Level>, finest: Solution) -> Refined {
+fn refined(levels: Vec<Level>, solutions: Vec<Solution>) -> Refined {
     let results: [(f64, f64); 5] = core::array::from_fn(|q| {
         extrapolate(&levels, q).unwrap_or_else(|| unextrapolated(&levels, q))
     });
@@ -174,17 +206,27 @@ fn refined(levels: Vec<Level>, finest: Solution) -> Refined {
         moments: Moments::from_values(results.map(|r| r.0)),
         estimate: results.map(|r| r.1),
         levels,
-        finest,
+        solutions,
     }
 }
 
+/// A sequence over the levels extrapolated where it can be, else its last value with
+/// the [`unextrapolated_values`] estimate.
+pub(crate) fn estimate_values(values: &[f64]) -> (f64, f64) {
+    extrapolate_values(values).unwrap_or_else(|| unextrapolated_values(values))
+}
+
 fn unextrapolated(levels: &[Level], q: usize) -> (f64, f64) {
-    match levels {
-        [.., a, b, c] => {
-            let [a, b, c] = [a, b, c].map(|l| l.moments.values()[q]);
-            (c, (b - a).abs().max((c - b).abs()) / c.abs())
-        }
-        [.., last] => (last.moments.values()[q], f64::INFINITY),
+    let values: Vec<f64> = levels.iter().map(|l| l.moments.values()[q]).collect();
+    unextrapolated_values(&values)
+}
+
+/// The last value of a sequence that cannot be extrapolated, with the larger of its
+/// last two differences as the estimate (infinite with fewer than three values).
+pub(crate) fn unextrapolated_values(values: &[f64]) -> (f64, f64) {
+    match values {
+        [.., a, b, c] => (*c, (b - a).abs().max((c - b).abs()) / c.abs()),
+        [.., last] => (*last, f64::INFINITY),
         [] => (f64::NAN, f64::INFINITY),
     }
 }

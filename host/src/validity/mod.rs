@@ -169,15 +169,16 @@ fn run_cell(r: f64, eps: f64, quick: bool, threads: usize) -> Result<Cell, CliEr
     let reference = Reference::of(solved);
     let (coarse, fine) = monte_carlo(&params, &theories, scale * TARGET_SE, threads)?;
     let mc = mc_cell(&coarse, &fine, &exact)?;
+    let exact_cell = exact_cell(solved, &reference);
     let theories = theories
         .iter()
-        .map(|t| theory_cell(t, &exact, &reference))
+        .map(|t| theory_cell(t, &exact, exact_cell.impact_rate, &reference))
         .collect::<Result<_, _>>()?;
     Ok(Cell {
         params,
         r,
         eps,
-        exact: exact_cell(solved, &reference),
+        exact: exact_cell,
         mc,
         theories,
     })
@@ -202,6 +203,7 @@ fn monte_carlo(
     // Integrated autocorrelation of H ~ 1/tau and a coefficient of variation ~ 1 give
     // se^2 ~ 2 tau / T for T path-time units sampled in all.
     let total_time = 2.0 * tau / (se * se);
+    let impact_speeds = crate::impact_speeds::default_speeds(params)?;
     let spec = |dt: f64| EnsembleSpec {
         params: *params,
         scheme: SchemeKind::Splitting,
@@ -220,6 +222,7 @@ fn monte_carlo(
             x_max: params.amplitude_sq(h_max).sqrt(),
             v_max: (2.0 * h_max).sqrt(),
         },
+        impact_speeds: impact_speeds.clone(),
     };
     Ok((
         ensemble::run(&spec(DT), threads)?,
@@ -231,11 +234,13 @@ fn exact_cell(exact: &crate::exact::Exact, reference: &Reference) -> ExactCell {
     let index = |name: &str| Moments::NAMES.iter().position(|&n| n == name).unwrap_or(0);
     let estimate = exact.error_estimate();
     let m = exact.moments();
+    // The total over all impacts, slow ones included (a limit in depth).
+    let (impact_rate, impact_rate_estimate) = exact.total_impact_rate();
     ExactCell {
         mean_energy: m.mean_energy,
-        impact_rate: m.impact_rate,
+        impact_rate,
         mean_energy_estimate: estimate[index("mean_energy")],
-        impact_rate_estimate: estimate[index("impact_rate")],
+        impact_rate_estimate,
         velocity_asymmetry: reference.velocity_asymmetry(),
         cells: exact.levels().last().map_or(0, |l| l.cells),
         seconds: exact.levels().iter().map(|l| l.seconds).sum(),
@@ -275,6 +280,7 @@ fn mc_cell(coarse: &Ensemble, fine: &Ensemble, exact: &Law) -> Result<McCell, Cl
 fn theory_cell(
     theory: &Averaged,
     exact: &Law,
+    exact_impact_rate: f64,
     reference: &Reference,
 ) -> Result<TheoryCell, CliError> {
     let mean_energy = theory.mean_energy()?;
@@ -283,7 +289,7 @@ fn theory_cell(
     Ok(TheoryCell {
         values: [
             mean_energy / exact.mean_energy()? - 1.0,
-            impact_rate / exact.impact_rate()? - 1.0,
+            impact_rate / exact_impact_rate - 1.0,
             l1_energy,
             l1_displacement,
             l1_velocity,
