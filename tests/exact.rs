@@ -290,6 +290,7 @@ fn a_budget_too_small_is_reported_not_hidden() {
         required: [true; 5],
         max_cells: 20_000,
         impact_speeds: Vec::new(),
+        impact_totals: false,
     };
     let err = Exact::solve(&params(1.0, 0.3, 1.0, 1.0, 0.2, 1.0), &target).unwrap_err();
     let text = err.to_string();

@@ -20,12 +20,11 @@ pub enum Needs<'a> {
 }
 
 impl Needs<'_> {
-    /// The outputs the grids must converge for at restitution `r`. Below `r = 0.5`
-    /// (`theta < 1`) the total impact rate converges on the grids too slowly to ask
-    /// for; [`Exact::total_impact_rate`] takes it as a limit in depth instead.
-    fn required(self, r: f64) -> [bool; 5] {
-        let impacts = matches!(self, Needs::Impacts(_)) && r >= 0.5;
-        [true, true, true, impacts, impacts]
+    /// The grid outputs that must converge: the bulk moments. The impact statistics are
+    /// aimed at as far as the budget allows, and printed as not converged where they
+    /// miss: at small r the slow impacts may keep them from converging.
+    fn required(self) -> [bool; 5] {
+        [true, true, true, false, false]
     }
 
     fn impact_speeds(self) -> Vec<f64> {
@@ -95,8 +94,9 @@ impl Law {
     pub fn exact(params: &Params, tol: f64, needs: Needs) -> Result<Self, CliError> {
         let target = Target {
             tol,
-            required: needs.required(params.r()),
+            required: needs.required(),
             impact_speeds: needs.impact_speeds(),
+            impact_totals: matches!(needs, Needs::Impacts(_)),
             ..Target::default()
         };
         Ok(Law::Exact(Box::new(Exact::solve(params, &target)?)))

@@ -17,6 +17,7 @@
 mod assemble;
 mod density;
 mod grid;
+mod impacts;
 mod moments;
 mod refine;
 mod scaling;
@@ -41,10 +42,6 @@ pub const DEFAULT_TOL: f64 = 1e-4;
 /// The smallest tolerance accepted: a little above the domain's truncation (6.4e-9).
 pub const MIN_TOL: f64 = 1e-8;
 
-/// Speeds halving from the velocity scale along which [`Exact::impact_rate_limit`]
-/// extrapolates: down to `2^-15` of it, below the finest grid's smallest velocity cell.
-const DEPTH_RUNGS: i32 = 16;
-
 /// The default cell budget of one level: about 1.5 GiB for the sparse LU.
 pub const DEFAULT_MAX_CELLS: usize = 420_000;
 
@@ -55,6 +52,7 @@ impl Default for Target {
             required: [true; 5],
             max_cells: DEFAULT_MAX_CELLS,
             impact_speeds: Vec::new(),
+            impact_totals: false,
         }
     }
 }
@@ -237,67 +235,32 @@ impl Exact {
     pub fn rates_above(&self, speeds: &[f64]) -> Vec<(f64, f64)> {
         let s = &self.scaling;
         let speed = s.rate * s.length;
-        speeds
-            .iter()
-            .map(|&u| {
-                let values: Vec<f64> = (self.refined.solutions.iter())
-                    .map(|sol| moments::rate_above(sol, u / speed) * s.rate)
-                    .collect();
-                refine::estimate_values(&values)
-            })
+        (speeds.iter())
+            .map(|&u| impacts::rate_above_levels(&self.refined.solutions, u / speed))
+            .map(|(rate, estimate)| (rate * s.rate, estimate))
             .collect()
     }
 
-    /// The total impact rate as the limit of the rates above ever smaller speeds
-    /// (docs/theory.md, section 7): the rate slower than `u` vanishes like `u^theta`,
-    /// so along speeds halving from the velocity scale the differences `R_k - R_(k-1)`
-    /// shrink by `2^-theta` and `R_k + (R_k - R_(k-1)) / (2^theta - 1)` is the limit.
-    /// The asymptotic law holds only as `u -> 0`, where the grid resolves the rates
-    /// least well, so the extrapolations drift: each one's error is taken as its changes
-    /// from both neighbours plus its rates' own errors, and the one where that is least
-    /// is returned with it as its estimated relative error. `None` below `r_c` (no
-    /// exponent; then the finest grid's flux, [`Moments::impact_rate`], with its
-    /// estimate).
+    /// The total impact rate over all impacts, slow ones included: a limit in the depth
+    /// of velocity resolved (`impacts::total_rate`), with its estimated relative error;
+    /// at or below `r_c`, the finest grid's flux [`Moments::impact_rate`] and its
+    /// estimate.
     pub fn total_impact_rate(&self) -> (f64, f64) {
         let grid = (self.refined.moments.impact_rate, self.refined.estimate[3]);
-        self.impact_rate_limit().unwrap_or(grid)
+        impacts::total_rate(&self.refined.solutions, self.params.r())
+            .map_or(grid, |(rate, e)| (rate * self.scaling.rate, e))
     }
 
     /// The mean incoming speed of all impacts, slow ones included: the speed flux into
-    /// the stop (which converges on the grid: its integrand vanishes at `v = 0`) over
-    /// [`Exact::total_impact_rate`], with the sum of their estimated relative errors.
+    /// the stop (which converges on the grids) over [`Exact::total_impact_rate`].
     pub fn total_mean_impact_speed(&self) -> (f64, f64) {
-        let m = &self.refined.moments;
-        let e = &self.refined.estimate;
-        let (rate, rate_error) = self.total_impact_rate();
-        let flux = m.mean_impact_speed * m.impact_rate;
-        // The flux is a product of two grid outputs; its error at most the sum.
-        (flux / rate, e[3] + e[4] + rate_error)
-    }
-
-    fn impact_rate_limit(&self) -> Option<(f64, f64)> {
-        let theta = crate::impact_speeds::slow_impact_exponent(self.params.r())?;
-        let scale = self.scaling.rate * self.scaling.length;
-        let speeds: Vec<f64> = (0..DEPTH_RUNGS).map(|k| scale * 0.5f64.powi(k)).collect();
-        let rates = self.rates_above(&speeds);
-        let gain = 1.0 / (2f64.powf(theta) - 1.0);
-        let limits: Vec<(f64, f64)> = rates
-            .windows(2)
-            .map(|w| {
-                let ((coarse, e_c), (fine, e_f)) = (w[0], w[1]);
-                let own = e_f * fine * (1.0 + gain) + e_c * coarse * gain;
-                (fine + (fine - coarse) * gain, own)
-            })
-            .collect();
-        limits
-            .windows(3)
-            .map(|w| {
-                let ((previous, _), (limit, own), (next, _)) = (w[0], w[1], w[2]);
-                let drift = (limit - previous).abs() + (next - limit).abs();
-                (limit, (drift + own) / limit.abs())
-            })
-            .filter(|(_, e)| e.is_finite())
-            .min_by(|a, b| a.1.total_cmp(&b.1))
+        let grid = (
+            self.refined.moments.mean_impact_speed,
+            self.refined.estimate[4],
+        );
+        let speed = self.scaling.rate * self.scaling.length;
+        impacts::total_mean_speed(&self.refined.solutions, self.params.r())
+            .map_or(grid, |(v, e)| (v * speed, e))
     }
 
     /// Every grid solved, coarsest first.

@@ -67,10 +67,7 @@ pub(crate) fn reduced(solution: &Solution) -> Moments {
         }
     }
     let rate = rate_above(solution, 0.0);
-    let speed_flux: f64 = (0..grid.v.len())
-        .filter(|&j| grid.v.centres[j] < 0.0)
-        .map(|j| gv.first[j] * gx.at_face[0] * wall_q(solution, j))
-        .sum();
+    let speed_flux = speed_flux(solution);
     Moments {
         mean_energy: energy,
         mean_displacement: displacement,
@@ -86,6 +83,16 @@ fn wall_q(solution: &Solution, j: usize) -> f64 {
     at_wall(&grid.x)
         .iter()
         .map(|&(i, w)| w * solution.q[grid.cell(i, j)])
+        .sum()
+}
+
+/// The speed flux into the stop, `int V^2 g_x(0) q(0, V) exp(-V^2 / 2) dV` over
+/// incoming velocities: the impact rate times the mean incoming speed.
+pub(crate) fn speed_flux(solution: &Solution) -> f64 {
+    let Mesh { grid, gx, gv } = &solution.mesh;
+    (0..grid.v.len())
+        .filter(|&j| grid.v.centres[j] < 0.0)
+        .map(|j| gv.first[j] * gx.at_face[0] * wall_q(solution, j))
         .sum()
 }
 

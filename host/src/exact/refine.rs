@@ -11,6 +11,7 @@
 //! not shrink steadily (`rho` outside `(0, 0.95)`) has no estimate and does not converge.
 
 use super::grid::{Axis, Grid};
+use super::impacts;
 use super::moments::{self, Moments};
 use super::scaling::{Scaling, ENERGY_SPAN};
 use super::solve::{solve, Solution};
@@ -44,6 +45,9 @@ pub struct Target {
     /// but does not fail for them (slow speeds at small `r` may never converge; their
     /// estimates say so).
     pub impact_speeds: Vec<f64>,
+    /// Whether it also aims, in the same way, at the totals over all impacts (the
+    /// rate and the mean speed, limits in depth: [`super::Exact::total_impact_rate`]).
+    pub impact_totals: bool,
 }
 
 /// One solved level: its size, its cost and its outputs (model units).
@@ -134,19 +138,25 @@ pub(crate) fn extrapolate_values(values: &[f64]) -> Option<(f64, f64)> {
 pub(crate) fn refine(scaling: &Scaling, target: &Target) -> Result<Refined, ExactError> {
     let met = |levels: &[Level]| {
         (0..5).all(|q| {
-            !target.required[q] || extrapolate(levels, q).is_some_and(|(_, e)| e <= target.tol)
+            let values: Vec<f64> = levels.iter().map(|l| l.moments.values()[q]).collect();
+            !target.required[q] || meets(&values, target.tol)
         })
     };
     let speed = scaling.rate * scaling.length;
     let rates_met = |solutions: &[Solution]| {
-        target.impact_speeds.iter().all(|&u| {
-            let values: Vec<f64> = (solutions.iter())
-                .map(|s| moments::rate_above(s, u / speed))
-                .collect();
-            estimate_values(&values).1 <= target.tol
-        })
+        target
+            .impact_speeds
+            .iter()
+            .all(|&u| meets(&impacts::rate_levels(solutions, u / speed), target.tol))
     };
-    let done = |levels: &[Level], solutions: &[Solution]| met(levels) && rates_met(solutions);
+    let totals_met = |solutions: &[Solution]| {
+        !target.impact_totals
+            || (impacts::total_mean_speed(solutions, scaling.r))
+                .is_some_and(|(_, e)| e <= target.tol)
+    };
+    let done = |levels: &[Level], solutions: &[Solution]| {
+        met(levels) && rates_met(solutions) && totals_met(solutions)
+    };
     let (levels, solutions) = solve_levels(scaling, target.max_cells, done)?;
     if solutions.is_empty() || !met(&levels) {
         return Err(not_converged(&levels, target));
@@ -210,6 +220,17 @@ fn refined(levels: Vec<Level>, solutions: Vec<Solution>) -> Refined {
     }
 }
 
+/// Whether a sequence over the levels meets `tol`: extrapolated, its estimate within
+/// it; else (differences that change sign or stop shrinking, as near the domain's
+/// truncation or where slow impacts creep in) the larger of its last two differences
+/// within a tenth of it, the margin for having no rate of convergence.
+fn meets(values: &[f64], tol: f64) -> bool {
+    match extrapolate_values(values) {
+        Some((_, e)) => e <= tol,
+        None => values.len() >= 3 && unextrapolated_values(values).1 <= 0.1 * tol,
+    }
+}
+
 /// A sequence over the levels extrapolated where it can be, else its last value with
 /// the [`unextrapolated_values`] estimate.
 pub(crate) fn estimate_values(values: &[f64]) -> (f64, f64) {
@@ -232,10 +253,11 @@ pub(crate) fn unextrapolated_values(values: &[f64]) -> (f64, f64) {
 }
 
 fn not_converged(levels: &[Level], target: &Target) -> ExactError {
+    let values = |q: usize| -> Vec<f64> { levels.iter().map(|l| l.moments.values()[q]).collect() };
     let missed = (0..5)
-        .filter(|&q| target.required[q])
+        .filter(|&q| target.required[q] && !meets(&values(q), target.tol))
         .map(|q| (q, extrapolate(levels, q).map(|r| r.1)))
-        .find(|&(_, e)| !e.is_some_and(|e| e <= target.tol));
+        .next();
     let (quantity, estimate) = missed.map_or((0, None), |(q, e)| (q, e));
     ExactError::NotConverged {
         quantity: Moments::NAMES[quantity],
