@@ -166,11 +166,7 @@ pub fn compare_run(run: &Ensemble, theory: &Law) -> Result<Comparison, CliError>
 /// The label of the rate above `speed` in the text and CSV outputs, starred where the
 /// run's step does not resolve it ([`impact_speeds::is_resolved`]).
 fn rate_label(speed: f64, spec: &EnsembleSpec) -> String {
-    let star = if impact_speeds::is_resolved(speed, &spec.params, spec.dt) {
-        ""
-    } else {
-        "*"
-    };
+    let star = impact_speeds::unresolved_mark(speed, &spec.params, spec.dt);
     format!("> {}{star}", format_number(speed))
 }
 

@@ -1,9 +1,12 @@
 //! Warnings on stderr where a printed number is known to be less accurate than it looks:
 //! a step whose bias exceeds the printed standard error, an averaged theory far from the
 //! corrected one, a model outside the range where the corrected theory was measured, and
-//! the averaged impact rate below `r = 0.99` (where its bias reaches 0.02 %). Never silent, never fatal.
+//! the averaged impact rate below `r = 0.99` (where its bias reaches 0.02 %), and the
+//! Monte Carlo's total impact count below `r = 0.7` (slow impacts). Never silent, never
+//! fatal.
 
 use crate::ensemble::{self, Ensemble, SchemeKind};
+use crate::impact_speeds;
 use crate::law::Law;
 use vibro_core::{Averaged, LossModel, Params};
 
@@ -51,14 +54,20 @@ pub fn run_warnings(run: &Ensemble) -> Vec<String> {
         }
     }
     if run.spec.params.r() < 0.7 {
-        out.push(impact_rate_note(run.spec.params.r()));
+        out.push(impact_count_note(&run.spec.params, run.spec.dt));
     }
     out
 }
 
-fn impact_rate_note(r: f64) -> String {
+/// The total count below `r = 0.7`: what it misses and how slowly it converges.
+fn impact_count_note(p: &Params, dt: f64) -> String {
+    let theta = impact_speeds::slow_impact_exponent(p.r()).unwrap_or(0.0);
     format!(
-        "at r = {r} many impacts are very slow: the Monte Carlo's impact rate depends on --dt and --stick and misses them (1 % at r = 0.5, 16-18 % at r = 0.3 against the exact law; docs/theory.md, section 7)"
+        "at r = {} (slow-impact exponent theta = {theta:.2}) many impacts are very slow: the total impact rate misses those slower than about f_e sqrt(dt) = {:.2e}, converges only like dt^{:.2} and depends on --stick; the rates above a speed converge where it is at least {} f_e sqrt(dt) (resolved: true; docs/theory.md, section 7)",
+        p.r(),
+        impact_speeds::resolved_speed(p, dt),
+        0.5 * theta,
+        impact_speeds::RESOLVED_MULTIPLE
     )
 }
 

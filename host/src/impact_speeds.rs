@@ -37,6 +37,12 @@ pub fn default_speeds(params: &Params) -> Result<Vec<f64>, CliError> {
         .collect())
 }
 
+/// Half the velocity scale as it stands in the default ladder: the speed above which
+/// the validity map compares rates.
+pub fn half_scale_speed(params: &Params) -> Result<f64, CliError> {
+    Ok(round3(0.5 * velocity_scale(params)?))
+}
+
 fn round3(x: f64) -> f64 {
     let digits = 10f64.powi(2 - x.abs().log10().floor() as i32);
     (x * digits).round() / digits
@@ -89,6 +95,15 @@ pub const RESOLVED_MULTIPLE: f64 = 4.0;
 /// True when a run at step `dt` resolves the impacts faster than `speed`.
 pub fn is_resolved(speed: f64, params: &Params, dt: f64) -> bool {
     speed >= RESOLVED_MULTIPLE * resolved_speed(params, dt)
+}
+
+/// The mark of a speed the step does not resolve in the text outputs: `*`, else nothing.
+pub fn unresolved_mark(speed: f64, params: &Params, dt: f64) -> &'static str {
+    if is_resolved(speed, params, dt) {
+        ""
+    } else {
+        "*"
+    }
 }
 
 /// The exponent `theta` of the slow impacts: the root in `(0, 2]` of

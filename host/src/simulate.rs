@@ -137,15 +137,18 @@ fn to_text(run: &Ensemble) -> String {
         let se = w.stderr.map_or("n/a".to_string(), |s| format!("{s:.2e}"));
         out.push_str(&format!("{name:<18} {:>14.6e} {se:>10}\n", w.value));
     }
-    for (&u, w) in run.spec.impact_speeds.iter().zip(run.rates_above()) {
+    let s = &run.spec;
+    for (&u, w) in s.impact_speeds.iter().zip(run.rates_above()) {
         let se = w.stderr.map_or("n/a".to_string(), |s| format!("{s:.2e}"));
-        let name = format!("rate above {}", format_number(u));
+        let star = impact_speeds::unresolved_mark(u, &s.params, s.dt);
+        let name = format!("rate above {}{star}", format_number(u));
         out.push_str(&format!("{name:<18} {:>14.6e} {se:>10}\n", w.value));
     }
     out.push_str(&format!(
-        "(impact rate: every impact resolved at dt = {}; slower than {:.2e} = f_e sqrt(dt) they are missed, so at small r it grows as dt shrinks, while the rates above a speed converge)\n",
-        run.spec.dt,
-        impact_speeds::resolved_speed(&run.spec.params, run.spec.dt)
+        "(impact rate: every impact resolved at dt = {}; slower than about f_e sqrt(dt) = {:.2e} they are missed, so at small r it grows as dt shrinks; the rates above a speed converge, * where the speed is below {} f_e sqrt(dt))\n",
+        s.dt,
+        impact_speeds::resolved_speed(&s.params, s.dt),
+        impact_speeds::RESOLVED_MULTIPLE
     ));
     out.push_str(&format!(
         "({} path-steps in {:.2} s; the histograms are in --format json or csv)\n",

@@ -20,6 +20,7 @@ use crate::compare::{bin_shares, compare_run, distances};
 use crate::ensemble::{self, Ensemble, EnsembleSpec, Ranges, SchemeKind};
 use crate::error::CliError;
 use crate::exact::Moments;
+use crate::impact_speeds;
 use crate::law::{Law, Needs};
 use crate::output::{draw_tmp, write_atomic};
 use crate::output::{prepare_out_dir, register_font};
@@ -56,15 +57,19 @@ enum Quantity {
     L1Energy,
     L1Displacement,
     L1Velocity,
+    /// The rate of impacts faster than half the velocity scale: unlike the total, a
+    /// number the Monte Carlo resolves at every `r` (docs/theory.md, section 7).
+    RateAbove,
 }
 
 impl Quantity {
-    const ALL: [Quantity; 5] = [
+    const ALL: [Quantity; 6] = [
         Quantity::MeanEnergy,
         Quantity::ImpactRate,
         Quantity::L1Energy,
         Quantity::L1Displacement,
         Quantity::L1Velocity,
+        Quantity::RateAbove,
     ];
 
     fn key(self) -> &'static str {
@@ -74,6 +79,7 @@ impl Quantity {
             Quantity::L1Energy => "l1_energy",
             Quantity::L1Displacement => "l1_displacement",
             Quantity::L1Velocity => "l1_velocity",
+            Quantity::RateAbove => "rate_above_half_scale",
         }
     }
 
@@ -84,12 +90,18 @@ impl Quantity {
             Quantity::L1Energy => "L1 distance of p(H)",
             Quantity::L1Displacement => "L1 distance of p_X1",
             Quantity::L1Velocity => "L1 distance of p_X2",
+            Quantity::RateAbove => {
+                "relative error of the rate of impacts faster than half the velocity scale"
+            }
         }
     }
 
     /// Signed relative errors for the moments, distances for the densities.
     fn is_relative(self) -> bool {
-        matches!(self, Quantity::MeanEnergy | Quantity::ImpactRate)
+        matches!(
+            self,
+            Quantity::MeanEnergy | Quantity::ImpactRate | Quantity::RateAbove
+        )
     }
 }
 
@@ -100,6 +112,8 @@ struct ExactCell {
     /// Estimated relative errors of the two.
     mean_energy_estimate: f64,
     impact_rate_estimate: f64,
+    /// Impacts per unit time faster than half the velocity scale, and its estimate.
+    rate_above: (f64, f64),
     /// L1 distance between `p_X2` and its mirror image (see [`Reference`]).
     velocity_asymmetry: f64,
     cells: usize,
@@ -116,6 +130,8 @@ struct McCell {
     impact_rate_se: f64,
     /// Fine minus coarse impact rate.
     impact_rate_step: f64,
+    /// The fine run's rate above half the velocity scale, with its standard error.
+    rate_above: (f64, f64),
     /// L1 distance between the fine and the coarse histograms of `H`, `x`, `v`: the
     /// floor below which no law's L1 can be told apart (noise and step together).
     l1_floor: [f64; 3],
@@ -129,7 +145,7 @@ struct McCell {
 
 /// One theory in one cell, against the exact law.
 struct TheoryCell {
-    values: [f64; 5],
+    values: [f64; 6],
     mean_energy: f64,
     impact_rate: f64,
 }
@@ -153,6 +169,12 @@ impl Cell {
     fn impact_rate_gap(&self) -> f64 {
         self.mc.impact_rate / self.exact.impact_rate - 1.0
     }
+
+    /// The Monte Carlo's rate above half the velocity scale against the exact one,
+    /// relative.
+    fn rate_above_gap(&self) -> f64 {
+        self.mc.rate_above.0 / self.exact.rate_above.0 - 1.0
+    }
 }
 
 fn run_cell(r: f64, eps: f64, quick: bool, threads: usize) -> Result<Cell, CliError> {
@@ -169,10 +191,10 @@ fn run_cell(r: f64, eps: f64, quick: bool, threads: usize) -> Result<Cell, CliEr
     let reference = Reference::of(solved);
     let (coarse, fine) = monte_carlo(&params, &theories, scale * TARGET_SE, threads)?;
     let mc = mc_cell(&coarse, &fine, &exact)?;
-    let exact_cell = exact_cell(solved, &reference);
+    let exact_cell = exact_cell(solved, &reference)?;
     let theories = theories
         .iter()
-        .map(|t| theory_cell(t, &exact, exact_cell.impact_rate, &reference))
+        .map(|t| theory_cell(t, &exact, &exact_cell, &reference))
         .collect::<Result<_, _>>()?;
     Ok(Cell {
         params,
@@ -203,7 +225,7 @@ fn monte_carlo(
     // Integrated autocorrelation of H ~ 1/tau and a coefficient of variation ~ 1 give
     // se^2 ~ 2 tau / T for T path-time units sampled in all.
     let total_time = 2.0 * tau / (se * se);
-    let impact_speeds = crate::impact_speeds::default_speeds(params)?;
+    let ladder = impact_speeds::default_speeds(params)?;
     let spec = |dt: f64| EnsembleSpec {
         params: *params,
         scheme: SchemeKind::Splitting,
@@ -222,7 +244,7 @@ fn monte_carlo(
             x_max: params.amplitude_sq(h_max).sqrt(),
             v_max: (2.0 * h_max).sqrt(),
         },
-        impact_speeds: impact_speeds.clone(),
+        impact_speeds: ladder.clone(),
     };
     Ok((
         ensemble::run(&spec(DT), threads)?,
@@ -230,21 +252,23 @@ fn monte_carlo(
     ))
 }
 
-fn exact_cell(exact: &crate::exact::Exact, reference: &Reference) -> ExactCell {
+fn exact_cell(exact: &crate::exact::Exact, reference: &Reference) -> Result<ExactCell, CliError> {
     let index = |name: &str| Moments::NAMES.iter().position(|&n| n == name).unwrap_or(0);
     let estimate = exact.error_estimate();
     let m = exact.moments();
     // The total over all impacts, slow ones included (a limit in depth).
     let (impact_rate, impact_rate_estimate) = exact.total_impact_rate();
-    ExactCell {
+    let half_scale = impact_speeds::half_scale_speed(exact.params())?;
+    Ok(ExactCell {
         mean_energy: m.mean_energy,
         impact_rate,
         mean_energy_estimate: estimate[index("mean_energy")],
         impact_rate_estimate,
+        rate_above: exact.rates_above(&[half_scale])[0],
         velocity_asymmetry: reference.velocity_asymmetry(),
         cells: exact.levels().last().map_or(0, |l| l.cells),
         seconds: exact.levels().iter().map(|l| l.seconds).sum(),
-    }
+    })
 }
 
 fn mc_cell(coarse: &Ensemble, fine: &Ensemble, exact: &Law) -> Result<McCell, CliError> {
@@ -264,6 +288,7 @@ fn mc_cell(coarse: &Ensemble, fine: &Ensemble, exact: &Law) -> Result<McCell, Cl
             + n_c.stderr.unwrap_or(f64::NAN).powi(2))
         .sqrt(),
         impact_rate_step: n_f.value - n_c.value,
+        rate_above: rate_above_half_scale(fine)?,
         l1_floor: [
             floor(|e| &e.histograms.energy),
             floor(|e| &e.histograms.displacement),
@@ -277,10 +302,21 @@ fn mc_cell(coarse: &Ensemble, fine: &Ensemble, exact: &Law) -> Result<McCell, Cl
     })
 }
 
+/// A run's rate above half the velocity scale (a speed of its ladder), with its
+/// standard error.
+fn rate_above_half_scale(run: &Ensemble) -> Result<(f64, f64), CliError> {
+    let speed = impact_speeds::half_scale_speed(&run.spec.params)?;
+    let k = (run.spec.impact_speeds.iter())
+        .position(|&u| u == speed)
+        .ok_or_else(|| CliError::internal("half the velocity scale is not on the ladder"))?;
+    let w = run.rates_above()[k];
+    Ok((w.value, w.stderr.unwrap_or(f64::NAN)))
+}
+
 fn theory_cell(
     theory: &Averaged,
     exact: &Law,
-    exact_impact_rate: f64,
+    exact_cell: &ExactCell,
     reference: &Reference,
 ) -> Result<TheoryCell, CliError> {
     let mean_energy = theory.mean_energy()?;
@@ -289,10 +325,13 @@ fn theory_cell(
     Ok(TheoryCell {
         values: [
             mean_energy / exact.mean_energy()? - 1.0,
-            impact_rate / exact_impact_rate - 1.0,
+            impact_rate / exact_cell.impact_rate - 1.0,
             l1_energy,
             l1_displacement,
             l1_velocity,
+            theory.impact_rate_above(impact_speeds::half_scale_speed(theory.params())?)?
+                / exact_cell.rate_above.0
+                - 1.0,
         ],
         mean_energy,
         impact_rate,

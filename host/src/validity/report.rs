@@ -1,6 +1,7 @@
 //! The map's tables (`map.md`) and numbers (`map.json`).
 
 use super::{theory_label, Cell, Quantity, DT, EPS_GRID, EXACT_TOL, PATHS, R_GRID, SEED};
+use crate::impact_speeds;
 use crate::output::provenance;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
@@ -40,6 +41,7 @@ fn cell_json(c: &Cell) -> Value {
         "exact": {
             "mean_energy": { "value": e.mean_energy, "error_estimate": e.mean_energy_estimate },
             "impact_rate": { "value": e.impact_rate, "error_estimate": e.impact_rate_estimate },
+            "rate_above_half_scale": { "value": e.rate_above.0, "error_estimate": e.rate_above.1 },
             "velocity_asymmetry_l1": e.velocity_asymmetry,
             "cells": e.cells,
             "seconds": e.seconds,
@@ -47,10 +49,12 @@ fn cell_json(c: &Cell) -> Value {
         "monte_carlo": {
             "mean_energy": { "value": mc.mean_energy, "stderr": mc.mean_energy_se, "step_effect": mc.mean_energy_step },
             "impact_rate": { "value": mc.impact_rate, "stderr": mc.impact_rate_se, "step_effect": mc.impact_rate_step },
+            "rate_above_half_scale": { "value": mc.rate_above.0, "stderr": mc.rate_above.1 },
             "l1_floor": { "energy": mc.l1_floor[0], "displacement": mc.l1_floor[1], "velocity": mc.l1_floor[2] },
             "against_exact": {
                 "mean_energy_diff_in_stderr": c.mean_energy_z(),
                 "impact_rate_rel_diff": c.impact_rate_gap(),
+                "rate_above_half_scale_rel_diff": c.rate_above_gap(),
                 "l1_energy": mc.l1_exact[0],
                 "l1_displacement": mc.l1_exact[1],
                 "l1_velocity": mc.l1_exact[2],
@@ -153,7 +157,7 @@ pub(super) fn map_md(cells: &[Cell], quick: bool) -> String {
     };
     let _ = writeln!(
         t.md,
-        "# Validity map of the averaged theory\n\n{}\n\nSetting of Figs 1-3: a = b = c = 1, f = 1, so b_e = c_e = eps, f_e = sqrt(eps). Reference: the exact stationary law (Fokker-Planck, bulk moments to --tol {tol:e}). Relative errors are (theory - exact) / exact in %; L1 distances are between densities, with no histogram. Check of the reference: Monte Carlo, splitting scheme, {PATHS} paths, seed {SEED}, steps {DT} and {}; the finer run is the estimate, the impact rate is extrapolated to step 0 at first order.\n",
+        "# Validity map of the averaged theory\n\n{}\n\nSetting of Figs 1-3: a = b = c = 1, f = 1, so b_e = c_e = eps, f_e = sqrt(eps). Reference: the exact stationary law (Fokker-Planck, bulk moments to --tol {tol:e}). Relative errors are (theory - exact) / exact in %; L1 distances are between densities, with no histogram. Check of the reference: Monte Carlo, splitting scheme, {PATHS} paths, seed {SEED}, steps {DT} and {}; the finer run is the estimate, the impact rate is extrapolated to step 0 at first order. The exact impact rate is the total over all impacts, a limit in the depth of velocity resolved (docs/theory.md, section 7).\n",
         provenance(),
         0.5 * DT
     );
@@ -171,6 +175,16 @@ pub(super) fn map_md(cells: &[Cell], quick: bool) -> String {
             c.exact.impact_rate_estimate
         )
     });
+    t.grid(
+        "Exact law: rate of impacts faster than half the velocity scale (estimated relative error)",
+        &|c| {
+            format!(
+                "{} ({:.0e})",
+                sig4(c.exact.rate_above.0),
+                c.exact.rate_above.1
+            )
+        },
+    );
     t.grid(
         "Exact law: asymmetry of p_X2 (L1 distance to its mirror image; half of it bounds every symmetric theory's L1 of p_X2 from below)",
         &|c| format!("{:.4}", c.exact.velocity_asymmetry),
@@ -214,6 +228,17 @@ fn monte_carlo_tables(t: &mut Tables) {
     t.grid(
         "Monte Carlo against the exact law: impact rate, relative difference in % (the Monte Carlo misses slow impacts at small r; docs/theory.md, section 7)",
         &|c| percent(c.impact_rate_gap()),
+    );
+    t.grid(
+        "Monte Carlo against the exact law: rate of impacts faster than half the velocity scale, difference in standard errors (* where that speed is below 4 f_e sqrt(dt) of the finer step, not resolved: docs/theory.md, section 7)",
+        &|c| {
+            let speed = impact_speeds::half_scale_speed(&c.params).unwrap_or(f64::NAN);
+            format!(
+                "{:+.2}{}",
+                (c.mc.rate_above.0 - c.exact.rate_above.0) / c.mc.rate_above.1,
+                impact_speeds::unresolved_mark(speed, &c.params, c.mc.dt_fine)
+            )
+        },
     );
     t.grid(
         "Monte Carlo against the exact law: L1 on the histograms' bins, p(H) / p_X1 / p_X2 (floor: fine against coarse histogram)",
