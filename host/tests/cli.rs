@@ -458,7 +458,9 @@ fn guards_warn_on_stderr_where_a_number_is_less_accurate_than_it_looks() {
         "{err}"
     );
     assert!(
-        err.contains("warning: at r = 0.6 many impacts are very slow"),
+        err.contains("warning: at r = 0.6 (slow-impact exponent theta = ")
+            && err.contains("many impacts are very slow")
+            && err.contains("f_e sqrt(dt) = 4.38e-1"),
         "{err}"
     );
     let err = run(with(&["stats"], &["--theory", "paper"]));
