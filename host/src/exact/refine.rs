@@ -8,7 +8,10 @@
 //! series, `Q_k + d_k rho / (1 - rho)`, and its error estimate is the change of the
 //! extrapolation from the previous level (the whole correction while there is no
 //! previous one), never below the domain's truncation. An output whose differences do
-//! not shrink steadily (`rho` outside `(0, 0.95)`) has no estimate and does not converge.
+//! not shrink steadily (`rho` outside `(0, 0.95)`: they change sign near the truncation,
+//! or the slow impacts of small `r` creep in) is not extrapolated: its estimate is the
+//! larger of its last two differences, and it meets a tolerance only when that is within
+//! a tenth of it.
 
 use super::grid::{Axis, Grid};
 use super::impacts;
