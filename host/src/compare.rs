@@ -203,6 +203,26 @@ fn rate_diffs(run: &Ensemble, cmp: &Comparison) -> Vec<Option<f64>> {
         .collect()
 }
 
+/// The theory's impact-speed density between successive speeds of the ladder (impacts
+/// per unit time and unit speed), `None` where a rate did not converge.
+fn theory_speed_density(run: &Ensemble, cmp: &Comparison) -> Vec<Option<f64>> {
+    let speeds = &run.spec.impact_speeds;
+    (1..speeds.len())
+        .map(|k| {
+            let (lo, hi) = (cmp.theory_rates_above[k - 1]?, cmp.theory_rates_above[k]?);
+            Some((lo - hi) / (speeds[k] - speeds[k - 1]))
+        })
+        .collect()
+}
+
+/// `(Monte Carlo - theory) / stderr` of each bin of the impact-speed density.
+fn speed_density_diffs(run: &Ensemble, theory: &[Option<f64>]) -> Vec<Option<f64>> {
+    (run.speed_density().iter())
+        .zip(theory)
+        .map(|(bin, th)| th.and_then(|t| in_errors(bin.density, t)))
+        .collect()
+}
+
 /// Per density (energy, displacement, velocity): the Monte Carlo's L1 floor and each
 /// bin's standard error of the density.
 type Noise = [(Option<f64>, Vec<f64>); 3];
@@ -325,6 +345,9 @@ pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
             value["impact_rate_diff_in_stderr"] =
                 json!(cmp.theory_impact_rate.and_then(|t| in_errors(rate, t)));
             value["rates_above_diff_in_stderr"] = json!(rate_diffs(run, &cmp));
+            let density = theory_speed_density(run, &cmp);
+            value["speed_density_diff_in_stderr"] = json!(speed_density_diffs(run, &density));
+            value["theory"]["speed_density"] = json!(density);
             value["conventions"] = json!(SIGNS);
             format!("{value}\n")
         }
