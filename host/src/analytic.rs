@@ -238,20 +238,18 @@ pub fn stats(args: &StatsArgs) -> Result<String, CliError> {
 /// The `impacts` object of `vibro stats`: what the law counts, the rate above each
 /// speed, the density between successive speeds (impacts per unit time and speed).
 fn impacts_json(law: &Law, rates: &[RateAbove]) -> Value {
-    let shown = |r: &RateAbove| r.converged;
     let above: Vec<Value> = rates
         .iter()
-        .map(|r| json!({ "speed": r.speed, "value": shown(r), "error_estimate": r.estimate }))
+        .map(|r| json!({ "speed": r.speed, "value": r.converged, "error_estimate": r.estimate }))
         .collect();
-    let density: Vec<Option<f64>> = rates
-        .windows(2)
-        .map(|w| Some((shown(&w[0])? - shown(&w[1])?) / (w[1].speed - w[0].speed)))
-        .collect();
+    let speeds: Vec<f64> = rates.iter().map(|r| r.speed).collect();
+    let converged: Vec<Option<f64>> = rates.iter().map(|r| r.converged).collect();
+    let density = impact_speeds::density_between(&speeds, &converged);
     json!({
         "counts": law.impacts_counted(),
         "rate_above": above,
         "speed_density": {
-            "edges": rates.iter().map(|r| r.speed).collect::<Vec<_>>(),
+            "edges": speeds,
             "density": density,
         },
         "slow_impact_exponent": impact_speeds::slow_impact_exponent(law.params().r()),

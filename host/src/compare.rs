@@ -203,18 +203,6 @@ fn rate_diffs(run: &Ensemble, cmp: &Comparison) -> Vec<Option<f64>> {
         .collect()
 }
 
-/// The theory's impact-speed density between successive speeds of the ladder (impacts
-/// per unit time and unit speed), `None` where a rate did not converge.
-fn theory_speed_density(run: &Ensemble, cmp: &Comparison) -> Vec<Option<f64>> {
-    let speeds = &run.spec.impact_speeds;
-    (1..speeds.len())
-        .map(|k| {
-            let (lo, hi) = (cmp.theory_rates_above[k - 1]?, cmp.theory_rates_above[k]?);
-            Some((lo - hi) / (speeds[k] - speeds[k - 1]))
-        })
-        .collect()
-}
-
 /// `(Monte Carlo - theory) / stderr` of each bin of the impact-speed density.
 fn speed_density_diffs(run: &Ensemble, theory: &[Option<f64>]) -> Vec<Option<f64>> {
     (run.speed_density().iter())
@@ -345,7 +333,8 @@ pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
             value["impact_rate_diff_in_stderr"] =
                 json!(cmp.theory_impact_rate.and_then(|t| in_errors(rate, t)));
             value["rates_above_diff_in_stderr"] = json!(rate_diffs(run, &cmp));
-            let density = theory_speed_density(run, &cmp);
+            let density =
+                impact_speeds::density_between(&run.spec.impact_speeds, &cmp.theory_rates_above);
             value["speed_density_diff_in_stderr"] = json!(speed_density_diffs(run, &density));
             value["theory"]["speed_density"] = json!(density);
             value["conventions"] = json!(SIGNS);

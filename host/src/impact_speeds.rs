@@ -171,6 +171,15 @@ impl SpeedLadder {
     }
 }
 
+/// The impact-speed density between successive `speeds` (impacts per unit time and unit
+/// speed) from the rates above them; `None` where either rate is missing (an exact rate
+/// that did not converge).
+pub fn density_between(speeds: &[f64], rates: &[Option<f64>]) -> Vec<Option<f64>> {
+    (1..speeds.len().min(rates.len()))
+        .map(|k| Some((rates[k - 1]? - rates[k]?) / (speeds[k] - speeds[k - 1])))
+        .collect()
+}
+
 /// One bin of the impact-speed density: impacts per unit time and unit speed with
 /// incoming speeds in `[lo, hi)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -245,6 +254,16 @@ mod tests {
         ladder.count(2, 0.7);
         assert_eq!(ladder.take(3), vec![vec![1, 0], vec![0, 0], vec![1, 1]]);
         assert_eq!(ladder.take(1), vec![vec![0, 0]]);
+    }
+
+    /// Rates 1.0 above 0.1 and 0.75 above 0.2: 2.5 impacts per unit time and speed
+    /// between them; none beyond a missing rate.
+    #[test]
+    fn the_density_between_speeds_is_the_rate_difference_over_the_width() {
+        let d = density_between(&[0.1, 0.2, 0.4], &[Some(1.0), Some(0.75), None]);
+        assert_eq!(d.len(), 2);
+        assert!((d[0].unwrap() - 2.5).abs() < 1e-12, "{d:?}");
+        assert_eq!(d[1], None);
     }
 
     #[test]
