@@ -124,7 +124,7 @@ pub fn describe_run(spec: &EnsembleSpec) -> String {
 fn to_text(run: &Ensemble) -> String {
     let mut out = format!("{}\n", describe_run(&run.spec));
     out.push_str(&format!(
-        "{:<18} {:>14} {:>10}\n",
+        "{:<20} {:>14} {:>10}\n",
         "quantity", "value", "stderr"
     ));
     for (name, w) in [
@@ -135,14 +135,14 @@ fn to_text(run: &Ensemble) -> String {
         ("stick rate", run.stick_rate()),
     ] {
         let se = w.stderr.map_or("n/a".to_string(), |s| format!("{s:.2e}"));
-        out.push_str(&format!("{name:<18} {:>14.6e} {se:>10}\n", w.value));
+        out.push_str(&format!("{name:<20} {:>14.6e} {se:>10}\n", w.value));
     }
     let s = &run.spec;
     for (&u, w) in s.impact_speeds.iter().zip(run.rates_above()) {
         let se = w.stderr.map_or("n/a".to_string(), |s| format!("{s:.2e}"));
         let star = impact_speeds::unresolved_mark(u, &s.params, s.dt);
         let name = format!("rate above {}{star}", format_number(u));
-        out.push_str(&format!("{name:<18} {:>14.6e} {se:>10}\n", w.value));
+        out.push_str(&format!("{name:<20} {:>14.6e} {se:>10}\n", w.value));
     }
     out.push_str(&format!(
         "(impact rate: every impact resolved at dt = {}; slower than about f_e sqrt(dt) = {:.2e} they are missed, so at small r it grows as dt shrinks; the rates above a speed converge, * where the speed is below {} f_e sqrt(dt))\n",
