@@ -102,8 +102,12 @@ fn cells_at(level: i32) -> usize {
 /// differences, with the estimated relative error of that value; `None` without three
 /// levels whose differences shrink steadily.
 fn extrapolate(levels: &[Level], q: usize) -> Option<(f64, f64)> {
-    let values: Vec<f64> = levels.iter().map(|l| l.moments.values()[q]).collect();
-    extrapolate_values(&values)
+    extrapolate_values(&output(levels, q))
+}
+
+/// Output `q` of every level, coarsest first.
+fn output(levels: &[Level], q: usize) -> Vec<f64> {
+    levels.iter().map(|l| l.moments.values()[q]).collect()
 }
 
 /// A sequence of one output over the levels, coarsest first, extrapolated as in
@@ -140,10 +144,7 @@ pub(crate) fn extrapolate_values(values: &[f64]) -> Option<(f64, f64)> {
 /// level would exceed the cell budget; [`ExactError::Solver`] from a solve.
 pub(crate) fn refine(scaling: &Scaling, target: &Target) -> Result<Refined, ExactError> {
     let met = |levels: &[Level]| {
-        (0..5).all(|q| {
-            let values: Vec<f64> = levels.iter().map(|l| l.moments.values()[q]).collect();
-            !target.required[q] || meets(&values, target.tol)
-        })
+        (0..5).all(|q| !target.required[q] || meets(&output(levels, q), target.tol))
     };
     let speed = scaling.rate * scaling.length;
     let rates_met = |solutions: &[Solution]| {
@@ -241,8 +242,7 @@ pub(crate) fn estimate_values(values: &[f64]) -> (f64, f64) {
 }
 
 fn unextrapolated(levels: &[Level], q: usize) -> (f64, f64) {
-    let values: Vec<f64> = levels.iter().map(|l| l.moments.values()[q]).collect();
-    unextrapolated_values(&values)
+    unextrapolated_values(&output(levels, q))
 }
 
 /// The last value of a sequence that cannot be extrapolated, with the larger of its
@@ -256,9 +256,8 @@ pub(crate) fn unextrapolated_values(values: &[f64]) -> (f64, f64) {
 }
 
 fn not_converged(levels: &[Level], target: &Target) -> ExactError {
-    let values = |q: usize| -> Vec<f64> { levels.iter().map(|l| l.moments.values()[q]).collect() };
     let missed = (0..5)
-        .filter(|&q| target.required[q] && !meets(&values(q), target.tol))
+        .filter(|&q| target.required[q] && !meets(&output(levels, q), target.tol))
         .map(|q| (q, extrapolate(levels, q).map(|r| r.1)))
         .next();
     let (quantity, estimate) = missed.map_or((0, None), |(q, e)| (q, e));
