@@ -3,9 +3,9 @@
 
 pub mod analytic;
 pub mod bench;
-mod bench_exact;
 pub mod cli;
 pub mod compare;
+pub mod coupled;
 pub mod ensemble;
 pub mod error;
 pub mod exact;

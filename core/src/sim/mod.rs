@@ -3,11 +3,13 @@
 //! fixed-capacity streaming statistics. It never calls [`crate::averaging`]: the
 //! simulator stays an independent judge of the theory.
 
+mod coupled;
 mod gauss;
 mod lanes;
 mod scheme;
 mod stats;
 
+pub use coupled::{run_coupled, CoupledSummary, Coupling};
 pub use gauss::Ziggurat;
 pub use lanes::{three_point, IncrementLanes, Lane, ThreePointLanes, XoshiroLanes};
 pub use scheme::{
@@ -253,28 +255,8 @@ where
     let mut x = [0.0; L];
     rngs.fill(gauss, &mut xi);
     let mut v = xi.map(|z| libm::sqrt(2.0 * scale) * z);
-    let check = |x: &[f64; L], v: &[f64; L], step: u64| -> Result<(), Error> {
-        for (&x, &v) in x.iter().zip(v) {
-            let energy = params.energy(x, v);
-            let omega2 = params.a() + 3.0 * params.c_eff() * x * x;
-            let unstable = |reason| Error::Unstable {
-                scheme: S::NAME,
-                dt,
-                reason,
-                time: step as f64 * dt,
-            };
-            if !energy.is_finite() {
-                return Err(unstable("the state is no longer finite"));
-            }
-            if energy > limit {
-                return Err(unstable("the energy ran away (over 1e6 times its scale)"));
-            }
-            if omega2 * dt * dt >= 4.0 {
-                return Err(unstable("the local frequency omega gives omega*dt >= 2"));
-            }
-        }
-        Ok(())
-    };
+    let check =
+        |x: &[f64; L], v: &[f64; L], step: u64| check_lanes::<S, L>(params, dt, limit, x, v, step);
 
     let mut tally = LaneTally::default();
     let mut done = 0;
@@ -335,4 +317,36 @@ where
         summary.sampled_time = sampled as f64 * dt;
     }
     Ok(summaries)
+}
+
+/// [`Error::Unstable`] when a lane's state is non-finite, its energy is over `limit`, or
+/// its local frequency makes `omega h >= 2`; checked every [`CHECK_EVERY`] steps.
+fn check_lanes<S: Scheme, const L: usize>(
+    params: &Params,
+    dt: f64,
+    limit: f64,
+    x: &[f64; L],
+    v: &[f64; L],
+    step: u64,
+) -> Result<(), Error> {
+    for (&x, &v) in x.iter().zip(v) {
+        let energy = params.energy(x, v);
+        let omega2 = params.a() + 3.0 * params.c_eff() * x * x;
+        let unstable = |reason| Error::Unstable {
+            scheme: S::NAME,
+            dt,
+            reason,
+            time: step as f64 * dt,
+        };
+        if !energy.is_finite() {
+            return Err(unstable("the state is no longer finite"));
+        }
+        if energy > limit {
+            return Err(unstable("the energy ran away (over 1e6 times its scale)"));
+        }
+        if omega2 * dt * dt >= 4.0 {
+            return Err(unstable("the local frequency omega gives omega*dt >= 2"));
+        }
+    }
+    Ok(())
 }

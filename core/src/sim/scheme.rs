@@ -418,6 +418,30 @@ impl Scheme for Splitting {
 }
 
 impl Splitting {
+    /// [`Scheme::step`] with the increment `sign * xi`, where `sign` (`+1` or `-1`)
+    /// flips at every impact, before the O sub-step for an impact in the first free
+    /// flight: the step of the unfolded path (docs/theory.md, section 8). Each step's
+    /// sign depends only on the path's past, so `sign * xi` is a standard normal
+    /// independent of it and the path is exactly the scheme's.
+    pub fn step_unfolded(&self, s: &mut State, xi: f64, sign: &mut f64) -> Step {
+        let mut step = Step::default();
+        self.kick(s);
+        self.drift(s, &mut step);
+        if step.impacts == 1 {
+            *sign = -*sign;
+        }
+        s.v = self.damping * s.v + self.noise * (*sign * xi);
+        let before = step.impacts;
+        self.drift(s, &mut step);
+        if step.impacts > before {
+            *sign = -*sign;
+        }
+        self.kick(s);
+        step
+    }
+}
+
+impl Splitting {
     /// B's velocity decrement `(h/2) x (a + c x^2)`.
     #[inline(always)]
     fn kick_of(&self, x: f64) -> f64 {

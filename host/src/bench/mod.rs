@@ -6,6 +6,14 @@
 //! against the exact Gibbs law, and at `r = 0.9`, `0.5` against a reference (the
 //! splitting scheme at the two smallest steps, Richardson-extrapolated to `h = 0`).
 
+mod coupled_ladder;
+mod exact;
+mod work_precision;
+
+use crate::coupled::Quantity;
+use crate::ensemble::WithError;
+use coupled_ladder::{FittedOrder, Ladder};
+
 use crate::cli::BenchArgs;
 use crate::compare::{bin_probabilities, bin_shares, distances};
 use crate::ensemble::{self, Ensemble, EnsembleSpec, Ranges, SchemeKind};
@@ -13,7 +21,6 @@ use crate::error::CliError;
 use crate::impact_speeds::default_speeds;
 use crate::output::write_atomic;
 use crate::simulate::threads_default;
-use plotters::prelude::*;
 use rayon::prelude::*;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
@@ -21,6 +28,9 @@ use std::time::Instant;
 use vibro_core::sim::{Chatter, XoshiroLanes, Ziggurat};
 use vibro_core::special::{complete_elliptic, complete_elliptic_steps};
 use vibro_core::{Averaged, LossModel, Params};
+
+/// The restitutions of the bench.
+const RESTITUTIONS: [f64; 3] = [1.0, 0.9, 0.5];
 
 /// The schemes of the ladder: both of `vibro simulate`'s and the three-point variant.
 const SCHEMES: [SchemeKind; 3] = [
@@ -76,54 +86,101 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
     crate::output::register_font()?;
     crate::output::prepare_out_dir(&args.out)?;
     let threads = threads_default();
-    let ladder: Vec<f64> = if args.quick {
-        vec![0.2, 0.1, 0.05]
+    let steps: &[f64] = if args.quick {
+        &[0.2, 0.1, 0.05]
     } else {
-        vec![0.2, 0.1, 0.05, 0.025, 0.0125]
+        &[0.2, 0.1, 0.05, 0.025, 0.0125]
     };
-    // Path-time per rung: the same statistical error for every step size.
-    let path_time = if args.quick { 1e6 } else { 1e7 };
+    // Path-time per rung: the same statistical error for every step size (the splitting
+    // scheme's bias comes from the coupled ladder; these runs give the others' biases,
+    // the spread of the paths and the histograms).
+    let path_time = if args.quick { 1e6 } else { 5e6 };
     let started = Instant::now();
-
-    // 1. The Gaussian-only floor (single-core figures below, beside the schemes').
     let floor_all = gaussian_floor(threads, 4e8 as u64 / if args.quick { 10 } else { 1 });
+    let rungs = independent_runs(steps, path_time, threads)?;
+    let (single, default_sample_every) = single_core(path_time, args.quick)?;
+    let scaling = parallel_scaling(&simulate_defaults(args.quick)?, threads)?;
+    let ladders = coupled_ladders(args.quick, threads)?;
+    let bench = Bench {
+        rungs: &rungs,
+        ladders: &ladders,
+    };
+    let rows = bench.run_rows(steps[steps.len() - 1])?;
+    let orders = bench.weak_orders();
+    let (work, reach) = bench.speed_against_error(&single, args.quick)?;
+    let value = json!({
+        "machine": format!("{} threads ({} cores available)", threads, threads),
+        "quick": args.quick,
+        "setting": "a = 1, b_e = 0.25, c_e = 0.5, f_e = 0.6 (eps = 1); every bias against the exact stationary law (vibro stats --theory exact)",
+        "gaussian_floor": { "one_core": single[0], "all_cores": floor_all },
+        "single_core": {
+            "splitting": single[1],
+            "splitting_default_sampling": single[2],
+            "splitting_replayed_variates": single[3],
+            "splitting_replayed_variates_unsampled": single[4],
+            "default_sample_every": default_sample_every,
+            "euler": single[5],
+            "splitting-3pt": single[6],
+        },
+        "parallel_scaling": scaling,
+        "runs": rows,
+        "ladder": ladders.iter().flat_map(|l| l.rows.clone()).collect::<Vec<_>>(),
+        "ladders": ladders,
+        "weak_orders": orders,
+        "work_precision": work,
+        "time_to_error": reach,
+        "analytic": analytic_costs()?,
+        "analytic_accuracy": analytic_accuracy()?,
+        "total_wall_seconds": started.elapsed().as_secs_f64(),
+        "version": env!("CARGO_PKG_VERSION"),
+    });
+    write_atomic(&args.out.join("bench.json"), &format!("{value}\n"))?;
+    let sections = format!(
+        "{}{}{}{}",
+        coupled_ladder::markdown(&ladders),
+        bench.chain_checks(),
+        coupled_ladder::orders_markdown(&orders),
+        work_precision::reach_markdown(&reach),
+    );
+    let md = markdown(&value, &sections);
+    write_atomic(&args.out.join("bench.md"), &md)?;
+    work_precision::plot(&args.out.join("bench.svg"), &work)?;
+    let exact = exact::run(&args.out, args.quick)?;
+    Ok(format!("{md}\n{exact}"))
+}
 
-    // 2. The ladder.
+/// Every scheme at every step at each r, independently (an unstable one recorded).
+fn independent_runs(steps: &[f64], path_time: f64, threads: usize) -> Result<Vec<Rung>, CliError> {
     let mut rungs = Vec::new();
-    for &r in &[1.0, 0.9, 0.5] {
+    for &r in &RESTITUTIONS {
         for scheme in SCHEMES {
-            for &dt in &ladder {
-                let s = spec(r, scheme, dt, path_time)?;
-                match ensemble::run(&s, threads) {
-                    Ok(run) => rungs.push(Rung {
-                        scheme,
-                        r,
-                        dt,
-                        run: Some(run),
-                        error: None,
-                    }),
-                    Err(e) => rungs.push(Rung {
-                        scheme,
-                        r,
-                        dt,
-                        run: None,
-                        error: Some(e.message),
-                    }),
-                }
+            for &dt in steps {
+                let run = ensemble::run(&spec(r, scheme, dt, path_time)?, threads);
+                rungs.push(Rung {
+                    scheme,
+                    r,
+                    dt,
+                    error: run.as_ref().err().map(|e| e.message.clone()),
+                    run: run.ok(),
+                });
             }
         }
     }
-    // Single-core throughput: the floor, each scheme, and splitting with its variates
-    // replayed from a table (the step and its bookkeeping alone), alternated and best
-    // of five, since this machine's speed drifts between runs.
+    Ok(rungs)
+}
+
+/// Single-core throughput, alternated and best of five, since this machine's speed
+/// drifts between runs: the Gaussian floor, splitting (sampled as on the ladder and as
+/// `vibro simulate` samples by default), splitting with its variates replayed from a
+/// table (sampled so, and unsampled: the step and its bookkeeping alone), euler,
+/// splitting-3pt. Returns them with the default sampling interval.
+fn single_core(path_time: f64, quick: bool) -> Result<([f64; 7], u64), CliError> {
     let single_spec = |scheme| spec(0.9, scheme, 0.05, path_time / 8.0);
-    // The splitting run sampled as `vibro simulate` samples by default.
     let default_spec = {
         let mut sp = single_spec(SchemeKind::Splitting)?;
         sp.sample_every = ensemble::auto_sample_every(&sp.params, sp.dt, sp.time);
         sp
     };
-    // And sampled once at the end only: the step and the impact tally alone.
     let unsampled_spec = {
         let mut sp = default_spec.clone();
         sp.sample_every = (sp.time / sp.dt).round() as u64;
@@ -133,7 +190,7 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
         let run = ensemble::run(sp, 1)?;
         Ok(run.path_steps as f64 / run.wall_seconds)
     };
-    let floor_draws = 4e7 as u64 / if args.quick { 10 } else { 1 };
+    let floor_draws = 4e7 as u64 / if quick { 10 } else { 1 };
     let measures: [&dyn Fn() -> Result<f64, CliError>; 7] = [
         &|| Ok(gaussian_floor(1, floor_draws)),
         &|| rate(&single_spec(SchemeKind::Splitting)?),
@@ -149,228 +206,243 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
             *best = best.max(measure()?);
         }
     }
-    let [floor_1, single, single_default, replayed_default, replayed_unsampled, single_euler, single_three_point] =
-        best;
-    let scaling = parallel_scaling(&simulate_defaults(args.quick)?, threads)?;
-
-    // 3. References: exact at r = 1; Richardson (order 2) from splitting's two finest steps.
-    let exact = Averaged::new(params(1.0)?, LossModel::Paper)?;
-    let exact_m = exact.moments()?;
-    let (h1, h2) = (ladder[ladder.len() - 2], ladder[ladder.len() - 1]);
-    let reference = |r: f64, pick: &dyn Fn(&Ensemble) -> f64| -> Option<f64> {
-        let find = |h: f64| {
-            rungs
-                .iter()
-                .find(|g| g.r == r && g.scheme == SchemeKind::Splitting && g.dt == h)?
-                .run
-                .as_ref()
-                .map(pick)
-        };
-        let (a, b) = (find(h1)?, find(h2)?);
-        let ratio = (h1 / h2).powi(2);
-        Some((ratio * b - a) / (ratio - 1.0))
-    };
-
-    let mut rows = Vec::new();
-    for g in &rungs {
-        let Some(run) = &g.run else {
-            rows.push(
-                json!({ "scheme": g.scheme.name(), "r": g.r, "dt": g.dt, "unstable": g.error }),
-            );
-            continue;
-        };
-        let me = run.mean_energy();
-        let rate = run.impact_rate();
-        let (ref_e, ref_rate) = if g.r == 1.0 {
-            (exact_m.mean_energy, exact_m.impact_rate)
-        } else {
-            (
-                reference(g.r, &|e| e.mean_energy().value).unwrap_or(f64::NAN),
-                reference(g.r, &|e| e.impact_rate().value).unwrap_or(f64::NAN),
-            )
-        };
-        let (e_err, e_se) = rel(me.value, me.stderr.unwrap_or(0.0), ref_e);
-        let (r_err, r_se) = rel(rate.value, rate.stderr.unwrap_or(0.0), ref_rate);
-        let (l1_h, l1_x) = if g.r == 1.0 {
-            let ph = bin_probabilities(&run.histograms.energy, |x| exact.pdf_energy(x))?;
-            let px =
-                bin_probabilities(&run.histograms.displacement, |x| exact.pdf_displacement(x))?;
-            (
-                Some(distances(&run.histograms.energy, &ph).l1),
-                Some(distances(&run.histograms.displacement, &px).l1),
-            )
-        } else {
-            let finest = rungs
-                .iter()
-                .find(|x| x.r == g.r && x.scheme == SchemeKind::Splitting && x.dt == h2)
-                .and_then(|x| x.run.as_ref());
-            match finest {
-                Some(f) if f.spec.dt != g.dt || g.scheme != SchemeKind::Splitting => {
-                    let probs = bin_shares::<{ ensemble::MAX_BINS }>;
-                    (
-                        Some(distances(&run.histograms.energy, &probs(&f.histograms.energy)).l1),
-                        Some(
-                            distances(
-                                &run.histograms.displacement,
-                                &probs(&f.histograms.displacement),
-                            )
-                            .l1,
-                        ),
-                    )
-                }
-                _ => (None, None),
-            }
-        };
-        rows.push(json!({
-            "scheme": g.scheme.name(), "r": g.r, "dt": g.dt,
-            "path_steps": run.path_steps, "wall_seconds": run.wall_seconds,
-            "path_steps_per_second": run.path_steps as f64 / run.wall_seconds,
-            "mean_energy": { "value": me.value, "reference": ref_e, "bias": e_err, "stderr": e_se },
-            "impact_rate": { "value": rate.value, "reference": ref_rate, "bias": r_err, "stderr": r_se },
-            "l1_energy": l1_h, "l1_displacement": l1_x,
-        }));
-    }
-
-    // 4. Weak orders, times to 1 % and 0.1 %.
-    let finest_step = ladder.iter().copied().fold(f64::INFINITY, f64::min);
-    let mut orders = Vec::new();
-    let mut reach = Vec::new();
-    for &r in &[1.0, 0.9, 0.5] {
-        for scheme in SCHEMES {
-            // At r < 1 the reference is built from splitting's own two finest steps.
-            let independent = r == 1.0 || scheme != SchemeKind::Splitting;
-            let pts: Vec<(f64, f64, f64, f64)> = rows
-                .iter()
-                .filter(|v| {
-                    v["scheme"] == scheme.name() && v["r"] == r && v.get("mean_energy").is_some()
-                })
-                .map(|v| {
-                    (
-                        v["dt"].as_f64().unwrap_or(0.0),
-                        v["mean_energy"]["bias"].as_f64().unwrap_or(f64::NAN),
-                        v["mean_energy"]["stderr"].as_f64().unwrap_or(f64::NAN),
-                        v["path_steps_per_second"].as_f64().unwrap_or(f64::NAN),
-                    )
-                })
-                .collect();
-            // Resolved biases only (|bias| > 2 se), and not the reference's own steps at r < 1.
-            let fit: Vec<(f64, f64)> = pts
-                .iter()
-                .filter(|(h, b, se, _)| {
-                    b.abs() > 2.0 * se && (independent || (*h != h1 && *h != h2))
-                })
-                .map(|(h, b, _, _)| (h.ln(), b.abs().ln()))
-                .collect();
-            let order = slope(&fit);
-            orders.push(json!({ "scheme": scheme.name(), "r": r, "weak_order": order, "points": fit.len() }));
-            for target in [0.01, 0.001] {
-                // Largest step whose bias (or 3 se where unresolved) is below half the target,
-                // then the path-time for 2 se = target / 2 at that step's throughput.
-                let best = pts
-                    .iter()
-                    .filter(|(h, b, se, _)| {
-                        b.is_finite()
-                            && b.abs().max(3.0 * se) < 0.5 * target
-                            && (independent || *h != h2)
-                    })
-                    .map(|&(h, _, se, speed)| {
-                        let needed = path_time * (se / (0.25 * target)).powi(2);
-                        (h, needed / h / speed)
-                    })
-                    .min_by(|a, b| a.1.total_cmp(&b.1));
-                // Not reached on the ladder: project from the fitted order, |bias| =
-                // C h^p through the finest resolved point, to the step whose bias is
-                // half the target, at the finest rung's throughput and standard error.
-                // Only with a plausible order, and not more than a hundredfold below
-                // the ladder's finest step.
-                let projected = match (best, order) {
-                    (None, Some(p)) if (0.5..=4.0).contains(&p) && fit.len() >= 2 => {
-                        let resolved = pts.iter().filter(|(h, b, se, _)| {
-                            b.abs() > 2.0 * se && (independent || (*h != h1 && *h != h2))
-                        });
-                        let finest = resolved.min_by(|a, b| a.0.total_cmp(&b.0));
-                        let last = pts
-                            .iter()
-                            .filter(|q| q.3.is_finite())
-                            .min_by(|a, b| a.0.total_cmp(&b.0));
-                        match (finest, last) {
-                            (Some(&(h, b, _, _)), Some(&(_, _, se, speed))) => {
-                                let step = (h * (0.5 * target / b.abs()).powf(1.0 / p)).min(h);
-                                let needed = path_time * (se / (0.25 * target)).powi(2);
-                                (step >= 0.01 * finest_step).then(|| (step, needed / step / speed))
-                            }
-                            _ => None,
-                        }
-                    }
-                    _ => None,
-                };
-                let finer = |step: f64| {
-                    if step * 1.5 <= finest_step {
-                        format!(
-                            "projected, {:.0}x below the finest rung",
-                            finest_step / step
-                        )
-                    } else {
-                        "projected".to_string()
-                    }
-                };
-                let (dt, wall, how) = match (best, projected) {
-                    (Some(b), _) => (Some(b.0), Some(b.1), "measured".to_string()),
-                    (None, Some(q)) => (Some(q.0), Some(q.1), finer(q.0)),
-                    (None, None) => (None, None, "not reached".to_string()),
-                };
-                reach.push(json!({ "scheme": scheme.name(), "r": r, "target": target, "dt": dt, "wall_seconds": wall, "how": how }));
-            }
-        }
-    }
-
-    // 5. The analytic path.
-    let analytic = analytic_costs()?;
-    let accuracy = analytic_accuracy()?;
-
-    let value = json!({
-        "machine": format!("{} threads ({} cores available)", threads, threads),
-        "quick": args.quick,
-        "setting": "a = 1, b_e = 0.25, c_e = 0.5, f_e = 0.6 (eps = 1); r = 1 exact, r = 0.9 and 0.5 against a Richardson reference",
-        "gaussian_floor": { "one_core": floor_1, "all_cores": floor_all },
-        "single_core": {
-            "splitting": single,
-            "splitting_default_sampling": single_default,
-            "splitting_replayed_variates": replayed_default,
-            "splitting_replayed_variates_unsampled": replayed_unsampled,
-            "default_sample_every": default_spec.sample_every,
-            "euler": single_euler,
-            "splitting-3pt": single_three_point,
-        },
-        "parallel_scaling": scaling,
-        "ladder": rows,
-        "weak_orders": orders,
-        "time_to_error": reach,
-        "analytic": analytic,
-        "analytic_accuracy": accuracy,
-        "total_wall_seconds": started.elapsed().as_secs_f64(),
-        "version": env!("CARGO_PKG_VERSION"),
-    });
-    write_atomic(&args.out.join("bench.json"), &format!("{value}\n"))?;
-    let md = markdown(&value);
-    write_atomic(&args.out.join("bench.md"), &md)?;
-    plot(&args.out.join("bench.svg"), &value)?;
-    let exact = crate::bench_exact::run(&args.out, args.quick)?;
-    Ok(format!("{md}\n{exact}"))
+    Ok((best, default_spec.sample_every))
 }
 
-fn slope(points: &[(f64, f64)]) -> Option<f64> {
-    if points.len() < 2 {
-        return None;
+/// The coupled ladder of the splitting scheme at each r, with the exact law of its r.
+fn coupled_ladders(quick: bool, threads: usize) -> Result<Vec<Ladder>, CliError> {
+    let (pairs, pair_time) = if quick { (32, 2000.0) } else { (256, 16000.0) };
+    RESTITUTIONS
+        .iter()
+        .map(|&r| {
+            // r = 0.5 resolves its differences more slowly (grazing sequences, sticking).
+            let paths = if r == 0.5 { 2 * pairs } else { pairs };
+            coupled_ladder::ladder(r, paths, pair_time, threads)
+        })
+        .collect()
+}
+
+/// The independent runs and the coupled ladders, read together.
+struct Bench<'a> {
+    rungs: &'a [Rung],
+    ladders: &'a [Ladder],
+}
+
+impl Bench<'_> {
+    /// The exact E[H] and total impact rate at `r`.
+    fn reference(&self, r: f64) -> [f64; 2] {
+        (self.ladders.iter())
+            .find(|l| l.r == r)
+            .map_or([f64::NAN; 2], |l| l.exact)
     }
-    let n = points.len() as f64;
-    let (mx, my) = (
-        points.iter().map(|p| p.0).sum::<f64>() / n,
-        points.iter().map(|p| p.1).sum::<f64>() / n,
-    );
-    let sxy: f64 = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    let sxx: f64 = points.iter().map(|p| (p.0 - mx) * (p.0 - mx)).sum();
-    (sxx > 0.0).then(|| sxy / sxx)
+
+    fn run(&self, r: f64, scheme: SchemeKind, dt: f64) -> Option<&Ensemble> {
+        (self.rungs.iter())
+            .find(|g| g.r == r && g.scheme == scheme && g.dt == dt)?
+            .run
+            .as_ref()
+    }
+
+    /// The relative biases of `q` of one scheme's independent runs at `r` against the
+    /// exact law, by step.
+    fn plain(&self, r: f64, scheme: SchemeKind, q: Quantity) -> Vec<(f64, WithError)> {
+        let [ref_e, ref_rate] = self.reference(r);
+        (self.rungs.iter())
+            .filter(|g| g.r == r && g.scheme == scheme)
+            .filter_map(|g| {
+                let run = g.run.as_ref()?;
+                let (value, reference) = match q {
+                    Quantity::MeanEnergy => (run.mean_energy(), ref_e),
+                    Quantity::ImpactRate => (run.impact_rate(), ref_rate),
+                };
+                let (bias, se) = rel(value.value, value.stderr?, reference);
+                Some((
+                    g.dt,
+                    WithError {
+                        value: bias,
+                        stderr: Some(se),
+                    },
+                ))
+            })
+            .collect()
+    }
+
+    /// The independent runs' rows: biases against the exact law, L1 distances of the
+    /// histograms (against the exact Gibbs law at r = 1, the finest splitting run else).
+    fn run_rows(&self, finest: f64) -> Result<Vec<Value>, CliError> {
+        let rungs = self.rungs;
+        let h2 = finest;
+        let exact = Averaged::new(params(1.0)?, LossModel::Paper)?;
+        let mut rows = Vec::new();
+        for g in rungs {
+            let Some(run) = &g.run else {
+                rows.push(
+                    json!({ "scheme": g.scheme.name(), "r": g.r, "dt": g.dt, "unstable": g.error }),
+                );
+                continue;
+            };
+            let me = run.mean_energy();
+            let rate = run.impact_rate();
+            let [ref_e, ref_rate] = self.reference(g.r);
+            let (e_err, e_se) = rel(me.value, me.stderr.unwrap_or(0.0), ref_e);
+            let (r_err, r_se) = rel(rate.value, rate.stderr.unwrap_or(0.0), ref_rate);
+            let (l1_h, l1_x) = if g.r == 1.0 {
+                let ph = bin_probabilities(&run.histograms.energy, |x| exact.pdf_energy(x))?;
+                let px =
+                    bin_probabilities(&run.histograms.displacement, |x| exact.pdf_displacement(x))?;
+                (
+                    Some(distances(&run.histograms.energy, &ph).l1),
+                    Some(distances(&run.histograms.displacement, &px).l1),
+                )
+            } else {
+                let finest = rungs
+                    .iter()
+                    .find(|x| x.r == g.r && x.scheme == SchemeKind::Splitting && x.dt == h2)
+                    .and_then(|x| x.run.as_ref());
+                match finest {
+                    Some(f) if f.spec.dt != g.dt || g.scheme != SchemeKind::Splitting => {
+                        let probs = bin_shares::<{ ensemble::MAX_BINS }>;
+                        (
+                            Some(
+                                distances(&run.histograms.energy, &probs(&f.histograms.energy)).l1,
+                            ),
+                            Some(
+                                distances(
+                                    &run.histograms.displacement,
+                                    &probs(&f.histograms.displacement),
+                                )
+                                .l1,
+                            ),
+                        )
+                    }
+                    _ => (None, None),
+                }
+            };
+            rows.push(json!({
+                "scheme": g.scheme.name(), "r": g.r, "dt": g.dt,
+                "path_steps": run.path_steps, "wall_seconds": run.wall_seconds,
+                "path_steps_per_second": run.path_steps as f64 / run.wall_seconds,
+                "mean_energy": { "value": me.value, "reference": ref_e, "bias": e_err, "stderr": e_se },
+                "impact_rate": { "value": rate.value, "reference": ref_rate, "bias": r_err, "stderr": r_se },
+                "l1_energy": l1_h, "l1_displacement": l1_x,
+            }));
+        }
+        Ok(rows)
+    }
+
+    /// Weak orders: the splitting scheme's from its coupled differences, the others'
+    /// from their independent runs against the exact law (their biases are large).
+    fn weak_orders(&self) -> Vec<FittedOrder> {
+        let mut orders: Vec<FittedOrder> =
+            self.ladders.iter().flat_map(|l| l.orders.clone()).collect();
+        for r in RESTITUTIONS {
+            for scheme in [SchemeKind::SplittingThreePoint, SchemeKind::Euler] {
+                for q in coupled_ladder::QUANTITIES {
+                    let (steps, biases): (Vec<f64>, Vec<WithError>) =
+                        self.plain(r, scheme, q).into_iter().unzip();
+                    let (order, interval, points) = coupled_ladder::fit_order(&steps, &biases);
+                    orders.push(FittedOrder {
+                        scheme: scheme.name(),
+                        r,
+                        quantity: q.name(),
+                        order,
+                        interval,
+                        points,
+                    });
+                }
+            }
+        }
+        orders
+    }
+
+    /// One scheme at `r` as the work-precision diagram needs it, step by step: the
+    /// splitting scheme's bias from the coupled ladder, the others' from their runs.
+    fn measured(&self, l: &Ladder, scheme: SchemeKind, rate: f64) -> Vec<work_precision::Measured> {
+        (self.plain(l.r, scheme, Quantity::MeanEnergy).into_iter())
+            .filter_map(|(h, b)| {
+                let run = self.run(l.r, scheme, h)?;
+                let (bias, bias_se) = match scheme {
+                    SchemeKind::Splitting => (l.rows.iter())
+                        .find(|row| row.h == h && row.quantity == "mean_energy")
+                        .map(|row| (row.bias, row.bias_se))?,
+                    _ => (b.value, b.stderr?),
+                };
+                Some(work_precision::Measured {
+                    h,
+                    bias,
+                    bias_se,
+                    // The spread of the paths' means, scaled to one unit of sampled
+                    // path-time in all.
+                    unit_se: b.stderr?
+                        * (run.paths.mean_energy.len() as f64 * run.sampled_time()).sqrt(),
+                    path_steps_per_second: rate,
+                })
+            })
+            .collect()
+    }
+
+    /// Speed against error of E[H] on one core: every scheme at every step, the exact
+    /// solver over its tolerance, the averaged theories; and the least time to 1e-3
+    /// and 1e-4 for each.
+    fn speed_against_error(
+        &self,
+        single: &[f64; 7],
+        quick: bool,
+    ) -> Result<(Vec<work_precision::Point>, Vec<work_precision::Reach>), CliError> {
+        let one_core_rate = |scheme: SchemeKind| match scheme {
+            SchemeKind::Splitting => single[1],
+            SchemeKind::Euler => single[5],
+            SchemeKind::SplittingThreePoint => single[6],
+        };
+        let (mut work, mut reach) = (Vec::new(), Vec::new());
+        for l in self.ladders {
+            for scheme in SCHEMES {
+                let steps = self.measured(l, scheme, one_core_rate(scheme));
+                for m in &steps {
+                    work.extend(work_precision::curve(scheme.name(), l.r, m));
+                }
+                reach.extend(work_precision::reach(scheme.name(), l.r, &steps));
+            }
+            let p = params(l.r)?;
+            let tols: &[f64] = if quick {
+                &[1e-2, 1e-3]
+            } else {
+                &[1e-2, 1e-3, 1e-4]
+            };
+            let exact_points = work_precision::exact_points(&p, tols, l.exact[0])?;
+            reach.extend(work_precision::exact_reach(l.r, &exact_points));
+            work.extend(exact_points);
+            work.extend(work_precision::theory_points(&p, l.exact[0])?);
+        }
+        Ok((work, reach))
+    }
+
+    /// The chain checked against the independent splitting runs at the same steps.
+    fn chain_checks(&self) -> String {
+        let mut checks = String::from(
+            "The chain against the independent splitting runs at the same steps (their \
+             standard error only; the chain's is far smaller): E[H] bias, independent against \
+             chained, and z.\n\n| r | h | independent | se | chained | z |\n|---|---|---|---|---|---|\n",
+        );
+        for l in self.ladders {
+            for (h, b) in self.plain(l.r, SchemeKind::Splitting, Quantity::MeanEnergy) {
+                let chained = l
+                    .rows
+                    .iter()
+                    .find(|row| row.h == h && row.quantity == "mean_energy");
+                if let (Some(c), Some(se)) = (chained, b.stderr) {
+                    let z = (b.value - c.bias) / se.hypot(c.bias_se);
+                    let _ = writeln!(
+                        checks,
+                        "| {} | {} | {:+.3e} | {:.1e} | {:+.3e} | {:+.2} |",
+                        l.r, h, b.value, se, c.bias, z
+                    );
+                }
+            }
+        }
+        checks.push('\n');
+        checks
+    }
 }
 
 /// Gaussian variates per second from the same generator and ziggurat, on `threads`
@@ -507,9 +579,9 @@ fn analytic_costs() -> Result<Value, CliError> {
 }
 
 /// The mpmath references the tests use (tests/reference, made by gen_references.py).
-const ELLIPTIC_REFERENCE: &str = include_str!("../../tests/reference/elliptic.txt");
-const ORBIT_REFERENCE: &str = include_str!("../../tests/reference/orbit.txt");
-const AVERAGED_REFERENCE: &str = include_str!("../../tests/reference/averaged.txt");
+const ELLIPTIC_REFERENCE: &str = include_str!("../../../tests/reference/elliptic.txt");
+const ORBIT_REFERENCE: &str = include_str!("../../../tests/reference/orbit.txt");
+const AVERAGED_REFERENCE: &str = include_str!("../../../tests/reference/averaged.txt");
 
 /// The numeric rows of a reference file (comments and blank lines skipped).
 fn reference_rows(text: &str) -> Vec<Vec<f64>> {
@@ -847,7 +919,7 @@ fn fmt(v: &Value) -> String {
     }
 }
 
-fn markdown(v: &Value) -> String {
+fn markdown(v: &Value, sections: &str) -> String {
     let mut s = format!(
         "# vibro bench: speed against error\n\n{}\n\n",
         crate::output::provenance()
@@ -924,10 +996,24 @@ fn markdown(v: &Value) -> String {
         ns(floor1) * budget,
         budget
     );
+    parallel_markdown(&mut s, v);
+    s.push_str(sections);
+    analytic_markdown(&mut s, v);
+    accuracy_tables(&mut s, &v["analytic_accuracy"]);
+    let _ = writeln!(
+        s,
+        "\nTotal: {:.1} s.",
+        v["total_wall_seconds"].as_f64().unwrap_or(0.0)
+    );
+    s
+}
+
+/// The parallel scaling and the independent runs' table.
+fn parallel_markdown(s: &mut String, v: &Value) {
     let sc = &v["parallel_scaling"];
     let num = |k: &str| sc[k].as_f64().unwrap_or(f64::NAN);
     let _ = writeln!(
-        s,
+        *s,
         "## Parallel scaling (`vibro simulate` defaults: splitting, r = 0.9, eps = 0.01, dt = 0.01, 256 paths, histograms on; best of five)\n\n| | path-steps/s | efficiency |\n|---|---|---|\n| one thread | {:.3e} | |\n| one ensemble on {} threads | {:.3e} | {:.0} % |\n| {} independent one-thread ensembles at once (the machine's share for {} copies) | {:.3e} | {:.0} % |\n\nThe ensemble reaches {:.0} % of what {} independent copies of the loop get side by side on this machine.\n",
         num("one_thread"),
         sc["threads"],
@@ -940,11 +1026,11 @@ fn markdown(v: &Value) -> String {
         100.0 * num("ensemble_against_copies"),
         sc["threads"],
     );
-    let _ = writeln!(s, "## The ladder: relative bias of the mean energy and impact rate, with the standard error beside it\n\n| r | scheme | dt | E[H] bias | se | rate bias | se | L1 p(H) | L1 p_X1 | path-steps/s (all cores) |\n|---|---|---|---|---|---|---|---|---|---|");
-    for row in v["ladder"].as_array().into_iter().flatten() {
+    let _ = writeln!(*s, "## Independent runs: relative bias of the mean energy and impact rate, with the standard error beside it\n\n| r | scheme | dt | E[H] bias | se | rate bias | se | L1 p(H) | L1 p_X1 | path-steps/s (all cores) |\n|---|---|---|---|---|---|---|---|---|---|");
+    for row in v["runs"].as_array().into_iter().flatten() {
         if let Some(msg) = row.get("unstable") {
             let _ = writeln!(
-                s,
+                *s,
                 "| {} | {} | {} | unstable: {} | | | | | | |",
                 row["r"],
                 row["scheme"].as_str().unwrap_or(""),
@@ -968,174 +1054,57 @@ fn markdown(v: &Value) -> String {
             fmt(&row["path_steps_per_second"]),
         );
     }
-    let _ = writeln!(s, "\nAt r < 1 the reference is the splitting scheme itself, extrapolated from its two finest steps, so those two rows are not independent checks. L1 at r < 1 is against the finest splitting histogram (its statistical noise included).\n\n## Fitted weak order (mean energy, biases above 2 se only)\n\n| r | scheme | order | points |\n|---|---|---|---|");
-    for o in v["weak_orders"].as_array().into_iter().flatten() {
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} |",
-            o["r"],
-            o["scheme"].as_str().unwrap_or(""),
-            fmt(&o["weak_order"]),
-            o["points"]
-        );
-    }
-    let _ = writeln!(
-        s,
-        "\n## Wall time to reach a relative error of the mean energy (all cores)\n\n\
-         Measured: the largest rung whose bias (or 3 se where unresolved) is under half the \
-         target, run long enough for 2 se to be a quarter of it. Projected, where no rung \
-         resolves that: the step from the fitted order through the finest resolved bias, \
-         at the finest rung's speed and standard error.\n\n\
-         | r | scheme | target | step | wall time | how |\n|---|---|---|---|---|---|"
-    );
-    for t in v["time_to_error"].as_array().into_iter().flatten() {
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} | {} | {} |",
-            t["r"],
-            t["scheme"].as_str().unwrap_or(""),
-            t["target"],
-            fmt(&t["dt"]),
-            t["wall_seconds"]
-                .as_f64()
-                .map_or("-".into(), |w| format!("{w:.3} s")),
-            t["how"].as_str().unwrap_or("not reached")
-        );
-    }
+    let _ = writeln!(*s, "\nEvery bias is against the exact stationary law of the impacting system (`--theory exact`; E[H] to 1e-5, the total impact rate as its limit in depth). Independent runs resolve a bias only above about twice their standard error (about 1e-3 of E[H] here); the coupled ladder below resolves the splitting scheme's to 1e-5. L1 at r < 1 is against the finest splitting histogram (its statistical noise included).\n");
+}
+
+/// The analytic path's costs.
+fn analytic_markdown(s: &mut String, v: &Value) {
     let a = &v["analytic"];
     let _ = writeln!(
-        s,
+        *s,
         "\n## The analytic path (paper default)\n\n| quantity | cost | error |\n|---|---|---|"
     );
     let _ = writeln!(
-        s,
+        *s,
         "| K and E (one AGM) | {} ns | within 2 ulp of mpmath (tests) |",
         fmt(&a["k_and_e_ns"])
     );
     let _ = writeln!(
-        s,
+        *s,
         "| T4 closed form | {} ns | reference |",
         fmt(&a["t4_closed_form_ns"])
     );
     let _ = writeln!(
-        s,
+        *s,
         "| T4 and R by adaptive G7K15 | {} ns | {} and {} relative to the closed forms |",
         fmt(&a["t4_r_quadrature_ns"]),
         fmt(&a["t4_quadrature_rel_diff"]),
         fmt(&a["r_quadrature_rel_diff"])
     );
     let _ = writeln!(
-        s,
+        *s,
         "| lambda(H), Chebyshev table | {} ns | {} from the quadrature |",
         fmt(&a["lambda_table_ns"]),
         fmt(&a["lambda_table_vs_quadrature"])
     );
     let _ = writeln!(
-        s,
+        *s,
         "| lambda(H), adaptive quadrature | {} ns | reference |",
         fmt(&a["lambda_quadrature_ns"])
     );
     let _ = writeln!(
-        s,
+        *s,
         "| p(H) | {} ns | 1e-10 (tests, mpmath) |",
         fmt(&a["pdf_energy_ns"])
     );
     let _ = writeln!(
-        s,
+        *s,
         "| p_X1(x1) | {} us | 1e-10 (tests, mpmath) |",
         fmt(&a["pdf_displacement_us"])
     );
     let _ = writeln!(
-        s,
+        *s,
         "| Averaged::new | {} us | - |",
         fmt(&a["model_construction_us"])
     );
-    accuracy_tables(&mut s, &v["analytic_accuracy"]);
-    let _ = writeln!(
-        s,
-        "\nTotal: {:.1} s.",
-        v["total_wall_seconds"].as_f64().unwrap_or(0.0)
-    );
-    s
-}
-
-fn plot(path: &std::path::Path, v: &Value) -> Result<(), CliError> {
-    let err = |e: &dyn std::fmt::Display| CliError::internal(format!("cannot draw bench.svg: {e}"));
-    let root = SVGBackend::new(path, (820, 560)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            "Error of the mean energy against cost (path-steps per unit of path-time = 1/dt)",
-            ("sans-serif", 17),
-        )
-        .margin(14)
-        .x_label_area_size(48)
-        .y_label_area_size(70)
-        .build_cartesian_2d(
-            // Ticks at the ladder's rungs (1/h for h = 0.2 ... 0.0125), which the
-            // default log ticks crowded into overlapping labels at the right.
-            (4.0..100.0f64)
-                .log_scale()
-                .with_key_points(vec![5.0, 10.0, 20.0, 40.0, 80.0]),
-            (1e-4..1.0f64).log_scale(),
-        )
-        .map_err(|e| err(&e))?;
-    chart
-        .configure_mesh()
-        .x_desc("steps per unit model time (1/dt)")
-        .x_label_formatter(&|steps| format!("{steps:.0}"))
-        .y_desc("|relative bias| of E[H], floored at 2 standard errors")
-        .axis_desc_style(("sans-serif", 14))
-        .label_style(("sans-serif", 12))
-        .draw()
-        .map_err(|e| err(&e))?;
-    let colours = [
-        RGBColor(0, 114, 178),
-        RGBColor(0, 158, 115),
-        RGBColor(213, 94, 0),
-    ];
-    let marks = [1.0, 0.9, 0.5];
-    for (k, scheme) in SCHEMES.iter().map(|s| s.name()).enumerate() {
-        for (j, r) in marks.iter().enumerate() {
-            let pts: Vec<(f64, f64)> = v["ladder"]
-                .as_array()
-                .into_iter()
-                .flatten()
-                .filter(|row| {
-                    row["scheme"] == scheme && row["r"] == *r && row.get("mean_energy").is_some()
-                })
-                .map(|row| {
-                    let b = row["mean_energy"]["bias"]
-                        .as_f64()
-                        .unwrap_or(f64::NAN)
-                        .abs();
-                    let se = row["mean_energy"]["stderr"].as_f64().unwrap_or(f64::NAN);
-                    (
-                        1.0 / row["dt"].as_f64().unwrap_or(1.0),
-                        b.max(2.0 * se).clamp(1e-5, 1.0),
-                    )
-                })
-                .collect();
-            let colour = colours[k].mix(1.0 - 0.3 * j as f64);
-            chart
-                .draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))
-                .map_err(|e| err(&e))?
-                .label(format!("{scheme}, r = {r}"))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-                });
-            chart
-                .draw_series(pts.iter().map(|&p| Circle::new(p, 4, colour.filled())))
-                .map_err(|e| err(&e))?;
-        }
-    }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.4))
-        .label_font(("sans-serif", 13))
-        .draw()
-        .map_err(|e| err(&e))?;
-    root.present().map_err(|e| err(&e))
 }

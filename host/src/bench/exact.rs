@@ -15,7 +15,7 @@ use std::fmt::Write;
 use std::time::Instant;
 use vibro_core::Params;
 
-const GIBBS: &str = include_str!("../../tests/reference/gibbs.txt");
+const GIBBS: &str = include_str!("../../../tests/reference/gibbs.txt");
 
 /// The cost of one solve to one tolerance.
 #[derive(Debug, Serialize)]
@@ -97,6 +97,29 @@ fn solve(params: &Params, tol: f64, required: [bool; 5]) -> Result<Exact, CliErr
         ..Target::default()
     };
     Ok(Exact::solve(params, &target)?)
+}
+
+/// The reference of the coupled ladder: the exact E[H] (to 1e-5) and total impact rate
+/// of `params`, with their estimated relative errors.
+pub(super) fn reference(params: &Params) -> Result<([f64; 2], [f64; 2]), CliError> {
+    let target = Target {
+        tol: 1e-5,
+        required: [true, false, false, false, false],
+        impact_totals: true,
+        ..Target::default()
+    };
+    let exact = Exact::solve(params, &target)?;
+    let (rate, rate_error) = exact.total_impact_rate();
+    Ok((
+        [exact.moments().mean_energy, rate],
+        [exact.error_estimate()[0], rate_error],
+    ))
+}
+
+/// The exact E[H] of `params` to `tol`, the other outputs not required.
+pub(super) fn mean_energy(params: &Params, tol: f64) -> Result<f64, CliError> {
+    let exact = solve(params, tol, [true, false, false, false, false])?;
+    Ok(exact.moments().mean_energy)
 }
 
 fn cost(tol: f64) -> Result<Cost, CliError> {

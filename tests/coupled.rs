@@ -1,0 +1,115 @@
+//! Coupled pairs (docs/theory.md, section 8): the difference of a pair's time averages
+//! at `h` and `2h` estimates the same change of the stationary mean as two independent
+//! runs do, with a far smaller standard error; and synchronous coupling, which the
+//! unfolded coupling replaces, would not have reduced it at all. Fixed seeds; every
+//! comparison states its standard error.
+//!
+//! The bench's model: `a = 1, b_e = 0.25, c_e = 0.5, f_e = 0.6`.
+
+use vibro::coupled::{self, CoupledSpec, Quantity};
+use vibro::ensemble::{self, EnsembleSpec, Ranges, SchemeKind, WithError};
+use vibro_core::sim::Chatter;
+use vibro_core::Params;
+
+fn model(r: f64) -> Params {
+    Params::new(1.0, 0.25, 0.5, 0.6, r, 1.0).unwrap()
+}
+
+fn pairs(r: f64, coarse: f64, paths: u64, time: f64) -> coupled::CoupledRun {
+    let spec = CoupledSpec {
+        params: model(r),
+        scheme: SchemeKind::Splitting,
+        fine_dt: 0.5 * coarse,
+        burn: 40.0,
+        time,
+        sample_every: 1,
+        paths,
+        seed: 11,
+    };
+    coupled::run(&spec, 2).unwrap()
+}
+
+fn independent(r: f64, dt: f64, seed: u64) -> WithError {
+    let p = model(r);
+    let spec = EnsembleSpec {
+        params: p,
+        scheme: SchemeKind::Splitting,
+        dt,
+        chatter: Chatter::default(),
+        burn: 40.0,
+        time: 20_000.0,
+        sample_every: 1,
+        paths: 2048,
+        path_range: (0, 2048),
+        seed,
+        bins: 10,
+        joint_bins: 0,
+        ranges: Ranges::automatic(&p, 8.0).unwrap(),
+        impact_speeds: Vec::new(),
+    };
+    ensemble::run(&spec, 2).unwrap().mean_energy()
+}
+
+/// `E_0.2[H] - E_0.1[H]` from pairs against the same from two independent runs (all
+/// 4.1e7 path-time; the runs' standard error about 4e-4 of E[H]): within four combined
+/// standard errors, at r = 1 (smooth unfolding) and r = 0.5 (dissipative impacts).
+#[test]
+fn a_pair_difference_is_the_difference_of_independent_runs() {
+    for r in [1.0, 0.5] {
+        let pair = pairs(r, 0.2, 2048, 20_000.0).difference(Quantity::MeanEnergy);
+        let (coarse, fine) = (independent(r, 0.2, 1), independent(r, 0.1, 2));
+        let plain = coarse.value - fine.value;
+        let plain_se = coarse.stderr.unwrap().hypot(fine.stderr.unwrap());
+        let pair_se = pair.stderr.unwrap();
+        let z = (pair.value - plain) / plain_se.hypot(pair_se);
+        eprintln!("r = {r}: pair {:.4e} +- {pair_se:.2e}, independent {plain:.4e} +- {plain_se:.2e}, z = {z:.2}", pair.value);
+        assert!(
+            z.abs() < 4.0,
+            "r = {r}: pair {pair:?}, independent {plain} +- {plain_se}"
+        );
+        // The change is resolved by both (so the comparison means something) ...
+        assert!(
+            plain.abs() > 6.0 * plain_se,
+            "r = {r}: {plain} +- {plain_se}"
+        );
+        // ... and the pairs, on the same path-time, with under a quarter of the
+        // independent runs' error (measured: a twelfth at r = 1, an eighth at r = 0.5).
+        assert!(
+            pair_se < 0.25 * plain_se,
+            "r = {r}: {pair_se} vs {plain_se}"
+        );
+    }
+}
+
+/// The unfolded coupling's variance falls with the step (the pair's paths approach
+/// each other), as the ladder needs: at r = 1 the difference's standard error at
+/// `h = 0.025` is under a third of that at `h = 0.2` for the same path-time.
+#[test]
+fn the_pair_error_falls_with_the_step() {
+    let se = |h: f64| {
+        let d = pairs(1.0, h, 64, 2000.0).difference(Quantity::MeanEnergy);
+        d.stderr.unwrap()
+    };
+    let (coarse, fine) = (se(0.2), se(0.025));
+    assert!(fine < coarse / 3.0, "{fine} vs {coarse}");
+}
+
+/// Schemes without a coupling are refused with a message naming the one that has it.
+#[test]
+fn only_the_splitting_scheme_is_coupled() {
+    let mut spec = CoupledSpec {
+        params: model(0.9),
+        scheme: SchemeKind::Euler,
+        fine_dt: 0.01,
+        burn: 1.0,
+        time: 10.0,
+        sample_every: 1,
+        paths: 2,
+        seed: 1,
+    };
+    for scheme in [SchemeKind::Euler, SchemeKind::SplittingThreePoint] {
+        spec.scheme = scheme;
+        let err = coupled::run(&spec, 1).unwrap_err();
+        assert!(err.message.contains("use splitting"), "{}", err.message);
+    }
+}
