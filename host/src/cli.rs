@@ -428,6 +428,11 @@ pub struct SimArgs {
     /// Step size h in model time.
     #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
     pub dt: f64,
+    /// Run to a relative total error of E[H] (|bias| + 2 se <= TOL E[H]): choose --dt and
+    /// --time from a short coupled pilot of this model (splitting scheme only; --paths is
+    /// kept). The JSON's `accuracy` says what was chosen and what was reached.
+    #[arg(long, allow_hyphen_values = true, conflicts_with_all = ["dt", "time"])]
+    pub tol: Option<f64>,
     /// Number of paths of the study.
     #[arg(long, value_parser = parse_count::<u64>, default_value_t = 200)]
     pub paths: u64,

@@ -8,7 +8,7 @@ use crate::guards;
 use crate::impact_speeds;
 use crate::law::{Law, Needs};
 use crate::output::format_number;
-use crate::simulate::{describe_run, spec, threads, to_json};
+use crate::simulate::{describe_run, planned_spec, record_plan, threads, to_json};
 use serde_json::json;
 use vibro_core::sim::Histogram;
 use vibro_core::special::GK15;
@@ -299,11 +299,11 @@ fn compare_csv(cmp: &Comparison, run: &Ensemble, noise: &Noise) -> String {
 pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
     // The exact law at its default tolerance, its bulk moments converged (the impact
     // rate is compared as the same grids give it).
-    let spec = spec(&args.sim)?;
-    let needs = Needs::Impacts(&spec.impact_speeds);
-    let theory = Law::new(&args.sim.model, args.law.theory, None, needs)?;
     ensemble::set_progress(args.sim.progress);
     let n_threads = threads(&args.sim);
+    let (spec, plan) = planned_spec(&args.sim, n_threads)?;
+    let needs = Needs::Impacts(&spec.impact_speeds);
+    let theory = Law::new(&args.sim.model, args.law.theory, None, needs)?;
     // In slices, merged exactly into the whole run, for each bin's standard error and
     // the L1 distance that noise alone would give.
     let grouped = run_grouped(&spec, GROUPS, n_threads)?;
@@ -316,6 +316,7 @@ pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
     Ok(match args.format {
         SimFormat::Json => {
             let mut value = to_json(run, n_threads);
+            record_plan(&mut value, plan.as_ref(), run);
             let mut pdfs = json!({});
             for ((name, d), (floor, se)) in cmp.pdfs.iter().zip(&noise) {
                 pdfs[*name] = json!({ "l1": d.l1, "l1_floor": floor, "hellinger": d.hellinger, "theory_density": d.theory_density, "monte_carlo_stderr": se });

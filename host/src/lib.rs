@@ -1,6 +1,7 @@
 //! `vibro`: the host side of vibro. The command line, and (from the core) the
 //! analytical stationary response of the noisy vibro-impact Duffing oscillator.
 
+pub mod accuracy;
 pub mod analytic;
 pub mod bench;
 pub mod cli;

@@ -1,6 +1,7 @@
 //! `vibro simulate` and `vibro merge`: ensembles as JSON or CSV, and slices merged
 //! back into the whole run.
 
+use crate::accuracy;
 use crate::cli::{
     parse_range, MergeArgs, SampleEvery, SchemeArg, SimArgs, SimFormat, SimulateArgs,
 };
@@ -82,18 +83,52 @@ pub fn threads_default() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
+/// The run's spec, with the step and path time `--tol` chose (and its plan) where it
+/// is given.
+pub fn planned_spec(
+    args: &SimArgs,
+    threads: usize,
+) -> Result<(EnsembleSpec, Option<accuracy::Plan>), CliError> {
+    let spec = spec(args)?;
+    let Some(tol) = args.tol else {
+        return Ok((spec, None));
+    };
+    let (chosen, plan) = accuracy::plan(&spec, tol, threads)?;
+    vibro_core::sim::Schedule::new(chosen.dt, chosen.burn, chosen.time, chosen.sample_every)?;
+    eprintln!(
+        "note: --tol {tol}: dt = {:.4e}, time = {:.4e} per path (pilot order {:.2}{}, projected bias {:.1e}, standard error {:.1e})",
+        plan.dt,
+        plan.time,
+        plan.order,
+        if plan.order_measured { "" } else { " assumed" },
+        plan.bias_estimate,
+        plan.projected_stderr
+    );
+    Ok((chosen, Some(plan)))
+}
+
+/// Records `--tol`'s plan and what the run reached in the run's JSON.
+pub fn record_plan(value: &mut Value, plan: Option<&accuracy::Plan>, run: &Ensemble) {
+    if let Some(plan) = plan {
+        value["sim"]["tol"] = json!(plan.tol);
+        value["accuracy"] = accuracy::outcome(plan, run.mean_energy());
+    }
+}
+
 /// Runs `vibro simulate`.
 pub fn simulate(args: &SimulateArgs) -> Result<String, CliError> {
     ensemble::set_progress(args.sim.progress);
-    let spec = spec(&args.sim)?;
     let n_threads = threads(&args.sim);
+    let (spec, plan) = planned_spec(&args.sim, n_threads)?;
     // CSV runs in slices merged exactly into the whole run, for its per-bin errors.
     let grouped = match args.format {
         SimFormat::Csv => run_grouped(&spec, GROUPS, n_threads)?,
         SimFormat::Json | SimFormat::Text => Grouped::whole(ensemble::run(&spec, n_threads)?),
     };
     guards::emit(&guards::run_warnings(&grouped.run));
-    let value = finite_json(&grouped.run, n_threads)?;
+    let mut value = finite_json(&grouped.run, n_threads)?;
+    record_plan(&mut value, plan.as_ref(), &grouped.run);
+    check_finite(&value)?;
     Ok(match args.format {
         SimFormat::Json => format!("{value}\n"),
         SimFormat::Csv => to_csv(&grouped),

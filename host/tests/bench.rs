@@ -10,7 +10,7 @@ fn quick_bench_writes_the_report() {
     }
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("bench.json")).unwrap()).unwrap();
-    let ladder = v["ladder"].as_array().unwrap();
+    let ladder = v["runs"].as_array().unwrap();
     assert_eq!(
         ladder.len(),
         3 * 3 * 3,
@@ -63,28 +63,59 @@ fn quick_bench_writes_the_report() {
     }
     let ratio = get("ensemble_on_all_threads") / (threads * get("one_thread"));
     assert!((get("efficiency") - ratio).abs() < 1e-12);
-    // Times to 1 % and 0.1 %: measured, projected from the fitted order, or not reached;
-    // a time is given exactly when a step is.
-    let reach = v["time_to_error"].as_array().unwrap();
-    assert_eq!(reach.len(), 3 * 3 * 2);
-    for t in reach {
-        let how = t["how"].as_str().unwrap();
+    // The coupled ladder: six steps x two quantities at each r, every bias with a
+    // positive finite standard error, relative to the exact value; at the coarsest step
+    // the splitting scheme's E[H] bias is resolved and negative (about -1 %).
+    let coupled = v["ladder"].as_array().unwrap();
+    assert_eq!(coupled.len(), 3 * 6 * 2);
+    for row in coupled {
+        let se = row["bias_se"].as_f64().unwrap();
         assert!(
-            how == "measured" || how.starts_with("projected") || how == "not reached",
-            "{t}"
+            se > 0.0 && se.is_finite() && row["bias"].as_f64().is_some(),
+            "{row}"
         );
-        assert_eq!(how == "not reached", t["wall_seconds"].is_null(), "{t}");
-        assert_eq!(t["dt"].is_null(), t["wall_seconds"].is_null(), "{t}");
-        if let Some(w) = t["wall_seconds"].as_f64() {
+        assert_eq!(row["scheme"], "splitting");
+    }
+    for r in [1.0, 0.9, 0.5] {
+        let coarsest = coupled
+            .iter()
+            .find(|x| x["r"] == r && x["h"] == 0.2 && x["quantity"] == "mean_energy")
+            .unwrap();
+        let (bias, se) = (
+            coarsest["bias"].as_f64().unwrap(),
+            coarsest["bias_se"].as_f64().unwrap(),
+        );
+        assert!(
+            bias < -0.005 && bias > -0.02 && bias.abs() > 3.0 * se,
+            "{coarsest}"
+        );
+    }
+    // Fitted orders: an interval exactly when an order, around it.
+    for o in v["weak_orders"].as_array().unwrap() {
+        assert_eq!(o["order"].is_null(), o["interval"].is_null(), "{o}");
+        if let Some(p) = o["order"].as_f64() {
+            let ci = o["interval"].as_array().unwrap();
             assert!(
-                w > 0.0 && w.is_finite() && t["dt"].as_f64().unwrap() > 0.0,
-                "{t}"
+                ci[0].as_f64().unwrap() < p && p < ci[1].as_f64().unwrap(),
+                "{o}"
             );
         }
     }
-    assert!(reach
-        .iter()
-        .any(|t| t["how"].as_str().unwrap().starts_with("projected")));
+    // Work-precision points: positive finite seconds and errors, every method present.
+    let work = v["work_precision"].as_array().unwrap();
+    for method in ["splitting", "euler", "exact", "theory corrected"] {
+        assert!(work.iter().any(|p| p["method"] == method), "{method}");
+    }
+    for p in work {
+        let (s, e) = (p["seconds"].as_f64().unwrap(), p["error"].as_f64().unwrap());
+        assert!(s > 0.0 && s.is_finite() && e >= 0.0 && e.is_finite(), "{p}");
+    }
+    // Least times: a step exactly when a time (Monte Carlo), every r and target.
+    let reach = v["time_to_error"].as_array().unwrap();
+    assert_eq!(reach.len(), 3 * (3 + 1) * 2);
+    for t in reach.iter().filter(|t| t["method"] != "exact") {
+        assert_eq!(t["h"].is_null(), t["seconds"].is_null(), "{t}");
+    }
     // The analytic accuracy tables, against the tests' mpmath references: the AGM's
     // error falls with each step and the default reaches a few ulp; the defaults of
     // T4 and R, p(H) and p_X1 are within the tests' budgets; a tolerance under the

@@ -69,10 +69,11 @@ fn params(r: f64) -> Result<Params, CliError> {
     Ok(Params::new(1.0, 0.25, 0.5, 0.6, r, 1.0)?)
 }
 
-/// Runs the ladder at `r` with `paths` pairs of sampled time `time` per rung.
-pub fn ladder(r: f64, paths: u64, time: f64, threads: usize) -> Result<Ladder, CliError> {
+/// Runs the ladder at `r` with `paths` pairs of sampled time `time` per rung, against
+/// the exact law to `tol`.
+pub fn ladder(r: f64, paths: u64, time: f64, tol: f64, threads: usize) -> Result<Ladder, CliError> {
     let p = params(r)?;
-    let exact = super::exact::reference(&p)?;
+    let exact = super::exact::reference(&p, tol)?;
     let runs = COARSE_STEPS
         .iter()
         .map(|&h| {

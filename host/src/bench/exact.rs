@@ -99,11 +99,11 @@ fn solve(params: &Params, tol: f64, required: [bool; 5]) -> Result<Exact, CliErr
     Ok(Exact::solve(params, &target)?)
 }
 
-/// The reference of the coupled ladder: the exact E[H] (to 1e-5) and total impact rate
+/// The reference of the coupled ladder: the exact E[H] (to `tol`) and total impact rate
 /// of `params`, with their estimated relative errors.
-pub(super) fn reference(params: &Params) -> Result<([f64; 2], [f64; 2]), CliError> {
+pub(super) fn reference(params: &Params, tol: f64) -> Result<([f64; 2], [f64; 2]), CliError> {
     let target = Target {
-        tol: 1e-5,
+        tol,
         required: [true, false, false, false, false],
         impact_totals: true,
         ..Target::default()

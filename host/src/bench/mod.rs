@@ -211,13 +211,17 @@ fn single_core(path_time: f64, quick: bool) -> Result<([f64; 7], u64), CliError>
 
 /// The coupled ladder of the splitting scheme at each r, with the exact law of its r.
 fn coupled_ladders(quick: bool, threads: usize) -> Result<Vec<Ladder>, CliError> {
-    let (pairs, pair_time) = if quick { (32, 2000.0) } else { (256, 16000.0) };
+    let (pairs, pair_time, tol) = if quick {
+        (32, 2000.0, 1e-4)
+    } else {
+        (256, 16000.0, 1e-5)
+    };
     RESTITUTIONS
         .iter()
         .map(|&r| {
             // r = 0.5 resolves its differences more slowly (grazing sequences, sticking).
             let paths = if r == 0.5 { 2 * pairs } else { pairs };
-            coupled_ladder::ladder(r, paths, pair_time, threads)
+            coupled_ladder::ladder(r, paths, pair_time, tol, threads)
         })
         .collect()
 }

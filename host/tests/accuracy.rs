@@ -1,0 +1,101 @@
+//! `--tol`: runs to a requested accuracy of E[H], on models the bench does not tune on,
+//! checked against the exact stationary law (`vibro::exact`, itself
+//! checked against the Gibbs law in tests/exact.rs): the run's total error bound meets
+//! the tolerance and so does its actual error. Fixed seeds.
+
+use std::process::{Command, Output};
+
+fn vibro(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_vibro"))
+        .args(args)
+        .output()
+        .expect("vibro runs")
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let out = vibro(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// The exact E[H] to 1e-4, a twentieth of the tolerance tested (the other outputs not
+/// required).
+fn exact_mean_energy(flags: &[&str]) -> f64 {
+    let value = |name: &str| {
+        let at = flags.iter().position(|f| *f == name).unwrap();
+        flags[at + 1].parse::<f64>().unwrap()
+    };
+    let [a, b, c, f, r, eps] = ["--a", "--b", "--c", "--f", "--r", "--eps"].map(value);
+    let params = vibro_core::Params::new(a, b, c, f, r, eps).unwrap();
+    let target = vibro::exact::Target {
+        tol: 1e-4,
+        required: [true, false, false, false, false],
+        ..Default::default()
+    };
+    vibro::exact::Exact::solve(&params, &target)
+        .unwrap()
+        .moments()
+        .mean_energy
+}
+
+const MODELS: [&str; 3] = [
+    // r = 1: the Gibbs law.
+    "--a 2 --b 0.5 --c 1 --f 1 --r 1 --eps 1",
+    "--a 4 --b 0.3 --c 2 --f 0.8 --r 0.6 --eps 1",
+    "--a 2 --b 0.2 --c 1 --f 0.7 --r 0.7 --eps 1",
+];
+
+#[test]
+fn a_tol_run_meets_its_tolerance_against_the_exact_law() {
+    let tol = 2e-3;
+    for model in MODELS {
+        let flags: Vec<&str> = model.split(' ').collect();
+        let exact = exact_mean_energy(&flags);
+        let tol_text = tol.to_string();
+        let args = [
+            &["simulate", "--tol", &tol_text, "--progress", "never"],
+            &flags[..],
+        ]
+        .concat();
+        let run = json(&args);
+        let plan = &run["accuracy"];
+        assert_eq!(run["sim"]["tol"], tol);
+        assert_eq!(run["sim"]["dt"], plan["dt"]);
+        assert_eq!(plan["met"], true, "{model}: {plan}");
+        assert!(plan["total_error_bound"].as_f64().unwrap() <= tol);
+        let value = run["mean_energy"]["value"].as_f64().unwrap();
+        let error = ((value - exact) / exact).abs();
+        assert!(error <= tol, "{model}: error {error:.2e}, plan {plan}");
+        // The pilot resolved an order near the splitting scheme's 2.
+        let order = plan["order"].as_f64().unwrap();
+        assert!(
+            plan["order_measured"] == true && (1.5..2.5).contains(&order),
+            "{plan}"
+        );
+    }
+}
+
+#[test]
+fn tol_is_refused_where_it_cannot_be_met() {
+    let rejects = |args: &[&str], needle: &str| {
+        let out = vibro(args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            out.stdout.is_empty() && err.contains(needle),
+            "{args:?}: {err}"
+        );
+    };
+    rejects(
+        &["simulate", "--tol", "1e-3", "--scheme", "euler"],
+        "--tol needs --scheme splitting",
+    );
+    rejects(&["simulate", "--tol", "1e-3", "--dt", "0.01"], "--dt");
+    rejects(&["simulate", "--tol", "1e-3", "--time", "100"], "--time");
+    rejects(&["simulate", "--tol", "0"], "--tol must lie in");
+    rejects(&["compare", "--tol", "nan"], "--tol must lie in");
+}
