@@ -96,7 +96,7 @@ pub fn plan(
         .collect::<Result<_, _>>()?;
     let scale = pilot[1].fine(Quantity::MeanEnergy).value;
     let d: Vec<WithError> = (pilot.iter())
-        .map(|run| relative(run.difference(Quantity::MeanEnergy), scale))
+        .map(|run| run.difference(Quantity::MeanEnergy).relative_to(scale))
         .collect();
     let (order, order_measured) = order_of(d[0], d[1]);
     let q = 0.5f64.powf(order);
@@ -166,13 +166,6 @@ fn order_of(coarse: WithError, fine: WithError) -> (f64, bool) {
     (DEFAULT_ORDER, false)
 }
 
-fn relative(d: WithError, scale: f64) -> WithError {
-    WithError {
-        value: d.value / scale,
-        stderr: d.stderr.map(|s| s / scale.abs()),
-    }
-}
-
 fn pair(d: WithError) -> [f64; 2] {
     [d.value, d.stderr.unwrap_or(f64::INFINITY)]
 }
@@ -183,10 +176,7 @@ mod tests {
     use crate::ensemble::WithError;
 
     fn d(value: f64, se: f64) -> WithError {
-        WithError {
-            value,
-            stderr: Some(se),
-        }
+        WithError::new(value, se)
     }
 
     #[test]

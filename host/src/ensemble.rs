@@ -242,6 +242,24 @@ pub struct WithError {
     pub stderr: Option<f64>,
 }
 
+impl WithError {
+    /// A value with a known standard error.
+    pub fn new(value: f64, stderr: f64) -> Self {
+        WithError {
+            value,
+            stderr: Some(stderr),
+        }
+    }
+
+    /// Both divided by `scale` (a relative value and error for `scale` the reference).
+    pub fn relative_to(self, scale: f64) -> Self {
+        WithError {
+            value: self.value / scale,
+            stderr: self.stderr.map(|s| s / scale.abs()),
+        }
+    }
+}
+
 /// The per-path scalars of a run, in path order.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct PathTable {

@@ -3,23 +3,13 @@
 //! checked against the Gibbs law in tests/exact.rs): the run's total error bound meets
 //! the tolerance and so does its actual error. Fixed seeds.
 
-use std::process::{Command, Output};
+mod common;
 
-fn vibro(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_vibro"))
-        .args(args)
-        .output()
-        .expect("vibro runs")
-}
-
+/// The JSON a successful `vibro ARGS` prints.
 fn json(args: &[&str]) -> serde_json::Value {
-    let out = vibro(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
+    let (status, stdout, stderr) = common::vibro(args);
+    assert_eq!(status, Some(0), "{args:?}: {stderr}");
+    serde_json::from_str(&stdout).unwrap()
 }
 
 /// The exact E[H] to 1e-4, a twentieth of the tolerance tested (the other outputs not
@@ -82,13 +72,9 @@ fn a_tol_run_meets_its_tolerance_against_the_exact_law() {
 #[test]
 fn tol_is_refused_where_it_cannot_be_met() {
     let rejects = |args: &[&str], needle: &str| {
-        let out = vibro(args);
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-        assert!(
-            out.stdout.is_empty() && err.contains(needle),
-            "{args:?}: {err}"
-        );
+        let (status, stdout, err) = common::vibro(args);
+        assert_eq!(status, Some(2), "{args:?}: {err}");
+        assert!(stdout.is_empty() && err.contains(needle), "{args:?}: {err}");
     };
     rejects(
         &["simulate", "--tol", "1e-3", "--scheme", "euler"],

@@ -97,7 +97,7 @@ pub fn ladder(r: f64, paths: u64, time: f64, tol: f64, threads: usize) -> Result
         let reference = exact.0[k];
         let diffs: Vec<WithError> = runs
             .iter()
-            .map(|run| relative(run.difference(q), reference))
+            .map(|run| run.difference(q).relative_to(reference))
             .collect();
         let order = fit_order(&COARSE_STEPS, &diffs);
         let (t, t_se) = tail_below(diffs.last(), order.0);
@@ -213,14 +213,6 @@ pub fn orders_markdown(orders: &[FittedOrder]) -> String {
     s
 }
 
-/// `d / reference`, error included.
-fn relative(d: WithError, reference: f64) -> WithError {
-    WithError {
-        value: d.value / reference,
-        stderr: d.stderr.map(|s| s / reference.abs()),
-    }
-}
-
 /// The bias at each rung: the sum of the differences from it down, plus the tail,
 /// with the standard errors in quadrature.
 fn chain(diffs: &[WithError], (tail, tail_se): (f64, f64)) -> Vec<(f64, f64)> {
@@ -303,10 +295,7 @@ mod tests {
     use crate::ensemble::WithError;
 
     fn d(value: f64, se: f64) -> WithError {
-        WithError {
-            value,
-            stderr: Some(se),
-        }
+        WithError::new(value, se)
     }
 
     #[test]
