@@ -3,7 +3,8 @@
 //! the exact solver over its tolerance, and the averaged theories (one point each).
 //!
 //! A Monte Carlo run of sampled path-time `T` at step `h` has total error
-//! `|bias(h)| + 2 se(T)`: the bias from the coupled ladder (splitting) or from
+//! `|bias(h)| + 2 se(T)`, the bias taken as its size plus two of its own standard
+//! errors: from the coupled ladder (splitting) or from
 //! independent runs against the exact law (the others, whose biases are large), and
 //! `se(T) = s / sqrt(T)` with `s` measured on the bench's independent run at that step.
 //! Its cost is `(T + P burn) / h` path-steps at the scheme's measured single-core rate,
@@ -64,14 +65,20 @@ impl Measured {
         (path_time + BURN_PATHS * BURN) / self.h / self.path_steps_per_second
     }
 
+    /// The bias as far as it is known: its size plus two of its standard errors (an
+    /// unresolved bias is not taken for zero).
+    fn bias_bound(&self) -> f64 {
+        self.bias.abs() + 2.0 * self.bias_se
+    }
+
     fn error(&self, path_time: f64) -> f64 {
-        self.bias.abs() + 2.0 * self.unit_se / path_time.sqrt()
+        self.bias_bound() + 2.0 * self.unit_se / path_time.sqrt()
     }
 
     /// The least single-core seconds to a total error of `target`, if the bias leaves
     /// room for it.
     pub fn seconds_to(&self, target: f64) -> Option<f64> {
-        let room = target - self.bias.abs();
+        let room = target - self.bias_bound();
         (room > 0.0).then(|| self.seconds((2.0 * self.unit_se / room).powi(2)))
     }
 }
@@ -187,7 +194,7 @@ pub fn theory_points(params: &Params, reference: f64) -> Result<Vec<Point>, CliE
 pub fn reach_markdown(reach: &[Reach]) -> String {
     let mut s = String::from(
         "## Least wall time on one core to a total error of E[H]\n\n\
-         Total error `|bias| + 2 se`: the bias measured (the coupled ladder for splitting, \
+         Total error `|bias| + 2 se`: the bias measured and taken as its size plus two of its own standard errors (the coupled ladder for splitting, \
          independent runs against the exact law for the others), the standard error of a \
          run of the needed length from the measured spread of the paths, the cost from the \
          measured single-core speed with one group of 32 paths burnt in; the exact solver \
@@ -366,12 +373,12 @@ mod tests {
     fn the_time_to_a_target_spends_what_the_bias_leaves_on_the_noise() {
         let m = Measured {
             h: 0.1,
-            bias: 5e-4,
+            bias: 4.8e-4,
             bias_se: 1e-5,
             unit_se: 1.0,
             path_steps_per_second: 1e8,
         };
-        // 2 / sqrt(T) = 1e-3 - 5e-4: T = 1.6e7, plus 32 x 40 of burn-in, at 10 steps
+        // 2 / sqrt(T) = 1e-3 - (4.8e-4 + 2e-5): T = 1.6e7, plus 32 x 40 of burn-in, at 10 steps
         // per unit time and 1e8 steps/s.
         let s = m.seconds_to(1e-3).unwrap();
         assert!((s - (1.6e7 + 1280.0) * 10.0 / 1e8).abs() < 1e-9);
