@@ -244,7 +244,7 @@ type DrawResult = Result<(), DrawingAreaErrorKind<std::io::Error>>;
 
 /// The lowest error drawn: smaller ones (the exact solver's, the exact theory's at
 /// r = 1) sit on the axis.
-const FLOOR: f64 = 1e-9;
+const FLOOR: f64 = 1e-10;
 
 const COLOURS: [(&str, RGBColor); 3] = [
     ("splitting", RGBColor(0, 114, 178)),
@@ -304,7 +304,7 @@ fn panel_plot(panel: &Panel, r: f64, points: &[&Point]) -> DrawResult {
         .filter(|p| p.method.starts_with("theory"))
         .map(|p| {
             TriangleMarker::new(
-                (p.seconds, p.error.max(1e-6)),
+                (p.seconds, p.error.max(FLOOR)),
                 6,
                 RGBColor(120, 60, 160).filled(),
             )
