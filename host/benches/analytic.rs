@@ -3,7 +3,8 @@
 //!
 //! Run: `cargo bench -p vibro --bench analytic`
 
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, criterion_main, Criterion};
+use std::hint::black_box;
 use vibro_core::special::complete_elliptic;
 use vibro_core::{Averaged, LossModel, Params};
 
