@@ -316,7 +316,7 @@ fn unstable_steps_are_typed_errors_found_early() {
 
 #[test]
 fn lane_generators_are_the_scalar_streams_bit_for_bit() {
-    use rand_core::RngCore;
+    use rand_core::Rng;
     use vibro_core::sim::{IncrementLanes, XoshiroLanes};
     // Raw words: lane k of XoshiroLanes(seed, first) is rand_xoshiro's path_rng(seed, first + k).
     for (seed, first) in [(0u64, 0u64), (2026, 17), (u64::MAX, 1 << 40)] {

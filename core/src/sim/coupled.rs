@@ -11,7 +11,7 @@ use super::{check_lanes, energy_scale, Ziggurat, CHECK_EVERY, RUNAWAY};
 use super::{PathSummary, Schedule};
 use crate::error::Error;
 use crate::model::Params;
-use rand_core::RngCore;
+use rand_core::Rng;
 
 /// A scheme whose step at `2h` can be driven by the noise of two of its steps at `h`,
 /// each path staying exactly its own scheme (its increments standard normal).
@@ -129,7 +129,7 @@ impl Unfolded {
 /// # Errors
 /// [`Error::OutOfRange`] naming `dt` unless `coarse` has twice `fine`'s step;
 /// otherwise as [`super::run_lanes`], for either scheme.
-pub fn run_coupled<S: Coupling, G: RngCore>(
+pub fn run_coupled<S: Coupling, G: Rng>(
     fine: &S,
     coarse: &S,
     params: &Params,

@@ -5,7 +5,7 @@
 //! compare; the wedges and the tail are sampled exactly, so the variates are exact
 //! normals up to the 53-bit resolution of the uniforms.
 
-use rand_core::RngCore;
+use rand_core::Rng;
 
 const LAYERS: usize = 256;
 /// Right edge of the base layer for 256 layers.
@@ -129,7 +129,7 @@ impl Ziggurat {
 
     /// One standard normal variate.
     #[inline]
-    pub fn sample<G: RngCore + ?Sized>(&self, rng: &mut G) -> f64 {
+    pub fn sample<G: Rng + ?Sized>(&self, rng: &mut G) -> f64 {
         let bits = rng.next_u64();
         match self.fast_path(bits) {
             (z, true) => z,
@@ -152,7 +152,7 @@ impl Ziggurat {
     /// The rest of [`Ziggurat::sample`] after `bits` missed its rectangle: the tail or
     /// the wedge, then fresh draws from `rng` until one is accepted.
     #[cold]
-    pub fn slow_path<G: RngCore + ?Sized>(&self, mut bits: u64, rng: &mut G) -> f64 {
+    pub fn slow_path<G: Rng + ?Sized>(&self, mut bits: u64, rng: &mut G) -> f64 {
         loop {
             let layer = (bits & 0xff) as usize;
             let (u, magnitude) = signed_unit(bits);

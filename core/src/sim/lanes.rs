@@ -9,7 +9,8 @@
 //! code, bit for bit, whatever `L`.
 
 use super::gauss::Ziggurat;
-use rand_core::{impls, Error as RandError, RngCore};
+use core::convert::Infallible;
+use rand_core::{utils, Rng, TryRng};
 
 /// A source of one standardised random increment (mean 0, variance 1) per lane per
 /// call: standard normal variates, or the three-point law of [`ThreePointLanes`].
@@ -19,7 +20,7 @@ pub trait IncrementLanes<const L: usize> {
 }
 
 /// Any `L` scalar generators, one per lane: the portable (and reference) source.
-impl<G: RngCore, const L: usize> IncrementLanes<L> for [G; L] {
+impl<G: Rng, const L: usize> IncrementLanes<L> for [G; L] {
     #[inline]
     fn fill(&mut self, gauss: &Ziggurat, out: &mut [f64; L]) {
         for (x, rng) in out.iter_mut().zip(self.iter_mut()) {
@@ -127,30 +128,27 @@ impl<const L: usize> IncrementLanes<L> for XoshiroLanes<L> {
     }
 }
 
-/// One lane of [`XoshiroLanes`] as a [`RngCore`].
+/// One lane of [`XoshiroLanes`] as an [`Rng`].
 #[derive(Debug)]
 pub struct Lane<'a, const L: usize> {
     lanes: &'a mut XoshiroLanes<L>,
     k: usize,
 }
 
-impl<const L: usize> RngCore for Lane<'_, L> {
-    fn next_u32(&mut self) -> u32 {
+impl<const L: usize> TryRng for Lane<'_, L> {
+    type Error = Infallible;
+
+    fn try_next_u32(&mut self) -> Result<u32, Infallible> {
         // As rand_xoshiro: the upper half of the 64-bit output.
-        (self.lanes.next_of(self.k) >> 32) as u32
+        Ok((self.lanes.next_of(self.k) >> 32) as u32)
     }
 
-    fn next_u64(&mut self) -> u64 {
-        self.lanes.next_of(self.k)
+    fn try_next_u64(&mut self) -> Result<u64, Infallible> {
+        Ok(self.lanes.next_of(self.k))
     }
 
-    fn fill_bytes(&mut self, dest: &mut [u8]) {
-        impls::fill_bytes_via_next(self, dest);
-    }
-
-    fn try_fill_bytes(&mut self, dest: &mut [u8]) -> Result<(), RandError> {
-        self.fill_bytes(dest);
-        Ok(())
+    fn try_fill_bytes(&mut self, dest: &mut [u8]) -> Result<(), Infallible> {
+        utils::fill_bytes_via_next_word(dest, || self.try_next_u64())
     }
 }
 

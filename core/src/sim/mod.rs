@@ -21,7 +21,7 @@ pub use stats::{CompensatedLanes, CompensatedSum, Histogram, Histogram2};
 use crate::error::Error;
 use crate::model::Params;
 use core::f64::consts::PI;
-use rand_core::{RngCore, SeedableRng};
+use rand_core::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 /// The random stream of path `path` of a run seeded with `seed`: a function of the
@@ -205,7 +205,7 @@ pub fn run_path<S, G, O>(
 ) -> Result<PathSummary, Error>
 where
     S: Scheme,
-    G: RngCore,
+    G: Rng,
     O: Observer,
 {
     let [summary] = run_lanes(
