@@ -98,6 +98,27 @@ impl CoupledRun {
 
 /// Runs `spec` on `threads` threads.
 ///
+/// ```
+/// use vibro::coupled::{run, CoupledSpec, Quantity};
+/// use vibro::ensemble::SchemeKind;
+///
+/// let spec = CoupledSpec {
+///     params: vibro_core::Params::new(1.0, 0.25, 0.5, 0.6, 0.9, 1.0)?,
+///     scheme: SchemeKind::Splitting,
+///     fine_dt: 0.1,
+///     burn: 40.0,
+///     time: 400.0,
+///     sample_every: 1,
+///     paths: 64,
+///     seed: 1,
+/// };
+/// let pairs = run(&spec, 1).map_err(|e| e.message)?;
+/// // E_0.2[H] - E_0.1[H] with its standard error from the spread of the pairs.
+/// let d = pairs.difference(Quantity::MeanEnergy);
+/// assert!(d.stderr.unwrap() < d.value.abs());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+///
 /// # Errors
 /// A scheme without a coupling (all but `splitting`), bad parameters, or an unstable
 /// path at either step.

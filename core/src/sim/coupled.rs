@@ -126,6 +126,22 @@ impl Unfolded {
 /// sampled every `schedule.sample_every` coarse steps, and count impacts after the
 /// burn-in.
 ///
+/// ```
+/// use vibro_core::sim::{path_rng, run_coupled, Chatter, Schedule, Splitting, Ziggurat};
+/// use vibro_core::Params;
+///
+/// let params = Params::new(1.0, 0.25, 0.5, 0.6, 1.0, 1.0)?;
+/// let fine = Splitting::new(&params, 0.1, Chatter::default())?;
+/// let coarse = Splitting::new(&params, 0.2, Chatter::default())?;
+/// // The schedule counts coarse steps.
+/// let schedule = Schedule::new(0.2, 40.0, 400.0, 1)?;
+/// let pair = run_coupled(&fine, &coarse, &params, &Ziggurat::new(), &mut path_rng(1, 0), &schedule)?;
+/// // E_2h - E_h of this path: one term of a bias estimate (average it over paths).
+/// let difference = pair.coarse.mean_energy() - pair.fine.mean_energy();
+/// assert!(difference.abs() < 0.1 * pair.fine.mean_energy());
+/// # Ok::<(), vibro_core::Error>(())
+/// ```
+///
 /// # Errors
 /// [`Error::OutOfRange`] naming `dt` unless `coarse` has twice `fine`'s step;
 /// otherwise as [`super::run_lanes`], for either scheme.

@@ -193,6 +193,22 @@ impl PathSummary {
 
 /// Runs one path: burn-in, then sampling, checking stability every few hundred steps.
 ///
+/// ```
+/// use vibro_core::sim::{path_rng, run_path, Chatter, Schedule, Splitting, Ziggurat};
+/// use vibro_core::Params;
+///
+/// // a, b, c, f, r, eps: the paper's defaults with eps = 1.
+/// let params = Params::new(1.0, 1.0, 1.0, 1.0, 0.9, 1.0)?;
+/// let scheme = Splitting::new(&params, 0.01, Chatter::default())?;
+/// // 20 time units of burn-in, 200 sampled, a sample every 10th step.
+/// let schedule = Schedule::new(0.01, 20.0, 200.0, 10)?;
+/// let mut rng = path_rng(1, 0);
+/// let path = run_path(&scheme, &params, &Ziggurat::new(), &mut rng, &schedule, &mut ())?;
+/// assert_eq!(path.samples, 2000);
+/// assert!(path.mean_energy() > 0.0 && path.impact_rate() > 0.0);
+/// # Ok::<(), vibro_core::Error>(())
+/// ```
+///
 /// # Errors
 /// As [`run_lanes`].
 pub fn run_path<S, G, O>(
