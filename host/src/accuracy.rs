@@ -1,5 +1,5 @@
 //! Runs to a requested accuracy (`--tol T`): the step and the path time chosen so that
-//! the total error of E[H], `|bias| + 2 se`, is at most `T E[H]`, from a short coupled
+//! the total error of `E[H]`, `|bias| + 2 se`, is at most `T E[H]`, from a short coupled
 //! pilot of the user's own model (docs/theory.md, section 8).
 //!
 //! The pilot runs pairs at coarse steps `H` and `H/2` (`H = 0.4 / omega`, omega the
@@ -44,7 +44,7 @@ pub fn outcome(plan: &Plan, mean_energy: WithError) -> serde_json::Value {
 /// What `--tol` chose and why, as the run's JSON records it.
 #[derive(Debug, Clone, Serialize)]
 pub struct Plan {
-    /// The requested relative total error of E[H].
+    /// The requested relative total error of `E[H]`.
     pub tol: f64,
     /// The pilot's coarse steps (each paired with half its size).
     pub pilot_steps: [f64; 2],
@@ -56,7 +56,7 @@ pub struct Plan {
     /// The chosen step and the projected relative bias there (an upper estimate).
     pub dt: f64,
     pub bias_estimate: f64,
-    /// The spread of E[H] per unit sampled path-time (relative), from the pilot.
+    /// The spread of `E[H]` per unit sampled path-time (relative), from the pilot.
     pub unit_stderr: f64,
     /// The sampled time per path chosen, and the relative standard error it projects.
     pub time: f64,
@@ -65,7 +65,7 @@ pub struct Plan {
     pub pilot_seconds: f64,
 }
 
-/// Chooses `dt` and `time` for `spec` so that E[H] meets `tol`, and returns the spec to
+/// Chooses `dt` and `time` for `spec` so that `E[H]` meets `tol`, and returns the spec to
 /// run with the plan.
 ///
 /// # Errors

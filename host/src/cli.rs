@@ -428,9 +428,9 @@ pub struct SimArgs {
     /// Step size h in model time.
     #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
     pub dt: f64,
-    /// Run to a relative total error of E[H] (|bias| + 2 se <= TOL E[H]): choose --dt and
-    /// --time from a short coupled pilot of this model (splitting scheme only; --paths is
-    /// kept). The JSON's `accuracy` says what was chosen and what was reached.
+    /// Run to a relative total error of the mean energy (|bias| + 2 se <= TOL times it):
+    /// choose --dt and --time from a short coupled pilot of this model (splitting scheme
+    /// only; --paths is kept). The JSON's `accuracy` says what was chosen and reached.
     #[arg(long, allow_hyphen_values = true, conflicts_with_all = ["dt", "time"])]
     pub tol: Option<f64>,
     /// Number of paths of the study.

@@ -2,7 +2,7 @@
 //! the bench's model, from differences between paths at `h` and `h/2` on the same
 //! noise ([`crate::coupled`]), chained down to `h -> 0` and measured against the exact
 //! stationary law (docs/theory.md, section 8). Independent runs cannot resolve biases
-//! below their own noise (about 8e-4 of E[H] on the bench's budget); the coupled
+//! below their own noise (about 8e-4 of `E[H]` on the bench's budget); the coupled
 //! differences resolve 1e-5.
 
 use crate::coupled::{self, CoupledRun, CoupledSpec, Quantity};
@@ -53,7 +53,7 @@ pub struct FittedOrder {
 #[derive(Debug, Clone, Serialize)]
 pub struct Ladder {
     pub r: f64,
-    /// The exact values (E[H], the total impact rate) and their estimated errors.
+    /// The exact values (`E[H]`, the total impact rate) and their estimated errors.
     pub exact: [f64; 2],
     pub exact_error: [f64; 2],
     pub rows: Vec<LadderRow>,

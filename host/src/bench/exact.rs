@@ -99,7 +99,7 @@ fn solve(params: &Params, tol: f64, required: [bool; 5]) -> Result<Exact, CliErr
     Ok(Exact::solve(params, &target)?)
 }
 
-/// The reference of the coupled ladder: the exact E[H] (to `tol`) and total impact rate
+/// The reference of the coupled ladder: the exact `E[H]` (to `tol`) and total impact rate
 /// of `params`, with their estimated relative errors.
 pub(super) fn reference(params: &Params, tol: f64) -> Result<([f64; 2], [f64; 2]), CliError> {
     let target = Target {
@@ -116,7 +116,7 @@ pub(super) fn reference(params: &Params, tol: f64) -> Result<([f64; 2], [f64; 2]
     ))
 }
 
-/// The exact E[H] of `params` to `tol`, the other outputs not required.
+/// The exact `E[H]` of `params` to `tol`, the other outputs not required.
 pub(super) fn mean_energy(params: &Params, tol: f64) -> Result<f64, CliError> {
     let exact = solve(params, tol, [true, false, false, false, false])?;
     Ok(exact.moments().mean_energy)

@@ -233,7 +233,7 @@ struct Bench<'a> {
 }
 
 impl Bench<'_> {
-    /// The exact E[H] and total impact rate at `r`.
+    /// The exact `E[H]` and total impact rate at `r`.
     fn reference(&self, r: f64) -> [f64; 2] {
         (self.ladders.iter())
             .find(|l| l.r == r)
@@ -385,7 +385,7 @@ impl Bench<'_> {
             .collect()
     }
 
-    /// Speed against error of E[H] on one core: every scheme at every step, the exact
+    /// Speed against error of `E[H]` on one core: every scheme at every step, the exact
     /// solver over its tolerance, the averaged theories; and the least time to 1e-3
     /// and 1e-4 for each.
     fn speed_against_error(

@@ -1,4 +1,4 @@
-//! `vibro bench`, speed against error: the total error of E[H] against wall seconds
+//! `vibro bench`, speed against error: the total error of `E[H]` against wall seconds
 //! on one core, for each Monte Carlo scheme at each step (a curve over run length),
 //! the exact solver over its tolerance, and the averaged theories (one point each).
 //!
@@ -25,7 +25,7 @@ const TARGETS: [f64; 2] = [1e-3, 1e-4];
 const BURN_PATHS: f64 = 32.0;
 const BURN: f64 = 40.0;
 
-/// The least single-core wall time of a method to a total error of E[H].
+/// The least single-core wall time of a method to a total error of `E[H]`.
 #[derive(Debug, Clone, Serialize)]
 pub struct Reach {
     pub method: String,
@@ -217,7 +217,7 @@ pub fn reach_markdown(reach: &[Reach]) -> String {
     s
 }
 
-/// The work-precision diagram of E[H]: one panel per `r`, error against single-core
+/// The work-precision diagram of `E[H]`: one panel per `r`, error against single-core
 /// seconds, each Monte Carlo step a thin curve over run length, each scheme's frontier
 /// (the least time to each error over its steps) thick, the exact solver's tolerances
 /// joined by a line, the averaged theories as triangles.
