@@ -44,8 +44,7 @@ pub fn half_scale_speed(params: &Params) -> Result<f64, CliError> {
 }
 
 fn round3(x: f64) -> f64 {
-    let digits = 10f64.powi(2 - x.abs().log10().floor() as i32);
-    (x * digits).round() / digits
+    crate::output::round_significant(x, 3)
 }
 
 /// The ladder of `--impact-speeds`: its list, checked, or the default of `params`.

@@ -13,7 +13,7 @@ use crate::error::CliError;
 use crate::grouped::{run_grouped, Grouped, Pick, GROUPS};
 use crate::guards;
 use crate::impact_speeds;
-use crate::output::{format_number, params_json_of};
+use crate::output::{format_number, params_json_of, round_significant};
 use serde_json::{json, Value};
 use vibro_core::sim::{Chatter, Histogram, Histogram2};
 use vibro_core::Params;
@@ -148,9 +148,10 @@ pub fn describe_run(spec: &EnsembleSpec) -> String {
     format!(
         "Monte Carlo ({}, dt = {}, {} paths x {} time units, seed {})",
         spec.scheme.name(),
-        spec.dt,
+        // Six digits: a step and time chosen by --tol have seventeen.
+        round_significant(spec.dt, 6),
         spec.path_range.1 - spec.path_range.0,
-        spec.time,
+        round_significant(spec.time, 6),
         spec.seed
     )
 }
