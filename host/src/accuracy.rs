@@ -61,6 +61,8 @@ pub struct Plan {
     /// The sampled time per path chosen, and the relative standard error it projects.
     pub time: f64,
     pub projected_stderr: f64,
+    /// The path-steps the run will take, burn-in included (its cost before it starts).
+    pub path_steps: f64,
     /// The pilot's wall time.
     pub pilot_seconds: f64,
 }
@@ -132,6 +134,7 @@ pub fn plan(
         unit_stderr,
         time,
         projected_stderr: unit_stderr / (spec.paths as f64 * time).sqrt(),
+        path_steps: (spec.path_range.1 - spec.path_range.0) as f64 * (spec.burn + time) / dt,
         pilot_seconds: began.elapsed().as_secs_f64(),
     };
     Ok((chosen, plan))

@@ -96,16 +96,26 @@ pub fn planned_spec(
     let (chosen, plan) = accuracy::plan(&spec, tol, threads)?;
     vibro_core::sim::Schedule::new(chosen.dt, chosen.burn, chosen.time, chosen.sample_every)?;
     eprintln!(
-        "note: --tol {tol}: dt = {:.4e}, time = {:.4e} per path (pilot order {:.2}{}, projected bias {:.1e}, standard error {:.1e})",
+        "note: --tol {tol}: dt = {:.4e}, time = {:.4e} per path, {:.1e} path-steps (pilot order {:.2}{}, projected bias {:.1e}, standard error {:.1e})",
         plan.dt,
         plan.time,
+        plan.path_steps,
         plan.order,
         if plan.order_measured { "" } else { " assumed" },
         plan.bias_estimate,
         plan.projected_stderr
     );
+    if plan.path_steps > LONG_RUN_STEPS {
+        guards::emit(&[format!(
+            "--tol {tol} needs {:.1e} path-steps: hours or more at a few 1e8 per second per core; a looser --tol or --theory exact (vibro stats) is faster",
+            plan.path_steps
+        )]);
+    }
     Ok((chosen, Some(plan)))
 }
+
+/// Path-steps beyond which a `--tol` run is warned about: about an hour on two cores.
+const LONG_RUN_STEPS: f64 = 1e12;
 
 /// Records `--tol`'s plan and what the run reached in the run's JSON.
 pub fn record_plan(value: &mut Value, plan: Option<&accuracy::Plan>, run: &Ensemble) {

@@ -57,6 +57,12 @@ fn a_tol_run_meets_its_tolerance_against_the_exact_law() {
         assert_eq!(run["sim"]["dt"], plan["dt"]);
         assert_eq!(plan["met"], true, "{model}: {plan}");
         assert!(plan["total_error_bound"].as_f64().unwrap() <= tol);
+        // The cost announced is the cost run.
+        let (planned, ran) = (
+            plan["path_steps"].as_f64().unwrap(),
+            run["path_steps"].as_f64().unwrap(),
+        );
+        assert!((planned - ran).abs() < 1e-3 * ran, "{planned} vs {ran}");
         let value = run["mean_energy"]["value"].as_f64().unwrap();
         let error = ((value - exact) / exact).abs();
         assert!(error <= tol, "{model}: error {error:.2e}, plan {plan}");
