@@ -96,7 +96,8 @@ pub fn plan(
         .iter()
         .map(|&h| coupled::run(&pilot_spec(spec, h), threads))
         .collect::<Result<_, _>>()?;
-    let scale = pilot[1].fine(Quantity::MeanEnergy).value;
+    let fine = pilot[1].fine(Quantity::MeanEnergy);
+    let scale = fine.value;
     let d: Vec<WithError> = (pilot.iter())
         .map(|run| run.difference(Quantity::MeanEnergy).relative_to(scale))
         .collect();
@@ -109,7 +110,6 @@ pub fn plan(
         .powf(1.0 / order)
         .min(steps[0]);
     let bias = c * dt.powf(order);
-    let fine = pilot[1].fine(Quantity::MeanEnergy);
     let unit_stderr = fine.stderr.unwrap_or(f64::INFINITY) / scale
         * (pilot[1].pairs.len() as f64 * pilot[1].spec.time).sqrt();
     // Aimed at the spread's two-standard-error upper bound (the pilot's estimate of a

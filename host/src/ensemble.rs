@@ -25,9 +25,10 @@ use vibro_core::Params;
 pub const LANES: u64 = 32;
 /// The group size for the paths left over after the groups of LANES: one register.
 pub const SHORT_LANES: u64 = 8;
-/// The sizes of the groups for the last few paths: half and a quarter of a register (a
-/// path run alone waits on its own step's latency; two or four in lockstep overlap it).
-const FEW_LANES: [u64; 2] = [4, 2];
+/// The group sizes for the last few paths: half and a quarter of a register (a path run
+/// alone waits on its own step's latency; four or two in lockstep overlap it).
+const HALF_LANES: u64 = 4;
+const QUARTER_LANES: u64 = 2;
 
 /// Largest bin count of the one-dimensional histograms.
 pub const MAX_BINS: usize = 1000;
@@ -499,12 +500,12 @@ pub fn replayed_splitting_rate(spec: &EnsembleSpec, threads: usize) -> Result<f6
 }
 
 /// How `start..end` is cut into lockstep groups: as many groups of LANES as fit,
-/// then of SHORT_LANES, then of FEW_LANES, then single paths. Returns `(first path,
+/// then of SHORT_LANES, HALF_LANES and QUARTER_LANES, then single paths. Returns `(first path,
 /// size)` pairs.
 fn groups(start: u64, end: u64) -> Vec<(u64, u64)> {
     let mut out = Vec::new();
     let mut first = start;
-    for size in [LANES, SHORT_LANES, FEW_LANES[0], FEW_LANES[1], 1] {
+    for size in [LANES, SHORT_LANES, HALF_LANES, QUARTER_LANES, 1] {
         while end - first >= size {
             out.push((first, size));
             first += size;
@@ -567,8 +568,12 @@ fn run_with<S: Scheme + Sync + 'static, K: SourceKind>(
                         SHORT_LANES => run_group::<S, K, { SHORT_LANES as usize }>(
                             spec, scheme, &gauss, &schedule, first, h, r,
                         )?,
-                        4 => run_group::<S, K, 4>(spec, scheme, &gauss, &schedule, first, h, r)?,
-                        2 => run_group::<S, K, 2>(spec, scheme, &gauss, &schedule, first, h, r)?,
+                        HALF_LANES => run_group::<S, K, { HALF_LANES as usize }>(
+                            spec, scheme, &gauss, &schedule, first, h, r,
+                        )?,
+                        QUARTER_LANES => run_group::<S, K, { QUARTER_LANES as usize }>(
+                            spec, scheme, &gauss, &schedule, first, h, r,
+                        )?,
                         _ => run_group::<S, K, 1>(spec, scheme, &gauss, &schedule, first, h, r)?,
                     }
                     progress.advance(size);
@@ -896,8 +901,6 @@ mod tests {
     use super::{ReplayedLanes, REPLAY_STEPS};
     use vibro_core::sim::{IncrementLanes, XoshiroLanes, Ziggurat};
 
-    /// The ETA extrapolates the rate of the whole run so far: a quarter done in 10 s
-    /// leaves 30 s; nothing done, no estimate.
     #[test]
     fn groups_cover_the_paths_in_order_largest_first() {
         for (start, end) in [(0, 0), (0, 1), (3, 10), (0, 7), (5, 77)] {
@@ -915,6 +918,8 @@ mod tests {
         assert_eq!(sizes, [4, 2, 1]);
     }
 
+    /// The ETA extrapolates the rate of the whole run so far: a quarter done in 10 s
+    /// leaves 30 s; nothing done, no estimate.
     #[test]
     fn eta_is_the_remaining_paths_at_the_measured_rate() {
         assert_eq!(super::eta_seconds(25, 100, 10.0), Some(30.0));

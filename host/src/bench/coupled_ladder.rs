@@ -10,7 +10,6 @@ use crate::ensemble::{SchemeKind, WithError};
 use crate::error::CliError;
 use serde::Serialize;
 use std::fmt::Write as _;
-use vibro_core::Params;
 
 /// The coarse steps of the pairs, each paired with half its size; the finest pair's
 /// fine step ends the chain.
@@ -64,15 +63,10 @@ pub struct Ladder {
     pub wall_seconds: f64,
 }
 
-/// The bench's model at restitution `r`.
-fn params(r: f64) -> Result<Params, CliError> {
-    Ok(Params::new(1.0, 0.25, 0.5, 0.6, r, 1.0)?)
-}
-
 /// Runs the ladder at `r` with `paths` pairs of sampled time `time` per rung, against
 /// the exact law to `tol`.
 pub fn ladder(r: f64, paths: u64, time: f64, tol: f64, threads: usize) -> Result<Ladder, CliError> {
-    let p = params(r)?;
+    let p = super::params(r)?;
     let exact = super::exact::reference(&p, tol)?;
     let runs = COARSE_STEPS
         .iter()

@@ -49,6 +49,7 @@ struct Rung {
     error: Option<String>,
 }
 
+/// The bench's model at restitution `r`: a = 1, b_e = 0.25, c_e = 0.5, f_e = 0.6, eps = 1.
 fn params(r: f64) -> Result<Params, CliError> {
     Ok(Params::new(1.0, 0.25, 0.5, 0.6, r, 1.0)?)
 }
@@ -275,7 +276,6 @@ impl Bench<'_> {
     /// histograms (against the exact Gibbs law at r = 1, the finest splitting run else).
     fn run_rows(&self, finest: f64) -> Result<Vec<Value>, CliError> {
         let rungs = self.rungs;
-        let h2 = finest;
         let exact = Averaged::new(params(1.0)?, LossModel::Paper)?;
         let mut rows = Vec::new();
         for g in rungs {
@@ -301,7 +301,7 @@ impl Bench<'_> {
             } else {
                 let finest = rungs
                     .iter()
-                    .find(|x| x.r == g.r && x.scheme == SchemeKind::Splitting && x.dt == h2)
+                    .find(|x| x.r == g.r && x.scheme == SchemeKind::Splitting && x.dt == finest)
                     .and_then(|x| x.run.as_ref());
                 match finest {
                     Some(f) if f.spec.dt != g.dt || g.scheme != SchemeKind::Splitting => {

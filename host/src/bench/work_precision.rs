@@ -269,17 +269,12 @@ fn panel_plot(panel: &Panel, r: f64, points: &[&Point]) -> DrawResult {
         .label_style(("sans-serif", 11))
         .draw()?;
     for (scheme, colour) in COLOURS {
-        let ours: Vec<&&Point> = points.iter().filter(|p| p.method == scheme).collect();
-        let mut steps: Vec<f64> = ours.iter().filter_map(|p| p.h).collect();
-        steps.dedup();
-        for h in &steps {
-            let curve = ours
-                .iter()
-                .filter(|p| p.h == Some(*h))
-                .map(|p| (p.seconds, p.error));
-            chart.draw_series(LineSeries::new(curve, colour.mix(0.35).stroke_width(1)))?;
+        let curves = curves_of(points, scheme);
+        for curve in &curves {
+            let thin = colour.mix(0.35).stroke_width(1);
+            chart.draw_series(LineSeries::new(curve.iter().copied(), thin))?;
         }
-        let frontier = frontier(&ours);
+        let frontier = frontier(&curves);
         chart
             .draw_series(LineSeries::new(frontier, colour.stroke_width(3)))?
             .label(format!("{scheme} (thin: one step each)"))
@@ -325,22 +320,25 @@ fn panel_plot(panel: &Panel, r: f64, points: &[&Point]) -> DrawResult {
     Ok(())
 }
 
-/// The lower envelope of one scheme's curves: at each time on a log grid, the least
-/// error any of its curves reaches by then (each curve interpolated in log-log within
-/// its own range of times).
-fn frontier(points: &[&&Point]) -> Vec<(f64, f64)> {
-    let mut steps: Vec<f64> = points.iter().filter_map(|p| p.h).collect();
+/// One scheme's curves, one per step: `(seconds, error)` over run length.
+fn curves_of(points: &[&Point], method: &str) -> Vec<Vec<(f64, f64)>> {
+    let ours: Vec<&&Point> = points.iter().filter(|p| p.method == method).collect();
+    let mut steps: Vec<f64> = ours.iter().filter_map(|p| p.h).collect();
     steps.dedup();
-    let curves: Vec<Vec<(f64, f64)>> = steps
-        .iter()
+    (steps.iter())
         .map(|h| {
-            points
-                .iter()
+            (ours.iter())
                 .filter(|p| p.h == Some(*h))
                 .map(|p| (p.seconds, p.error))
                 .collect()
         })
-        .collect();
+        .collect()
+}
+
+/// The lower envelope of one scheme's curves: at each time on a log grid, the least
+/// error any of its curves reaches by then (each curve interpolated in log-log within
+/// its own range of times).
+fn frontier(curves: &[Vec<(f64, f64)>]) -> Vec<(f64, f64)> {
     (0..=90)
         .filter_map(|k| {
             let seconds = 10f64.powf(-5.0 + 9.0 * k as f64 / 90.0);
