@@ -262,6 +262,15 @@ impl WithError {
             stderr: self.stderr.map(|s| s / scale.abs()),
         }
     }
+
+    /// The relative bias against `exact`, `(value - exact) / exact`, with its standard
+    /// error relative to `exact`.
+    pub fn bias_against(self, exact: f64) -> Self {
+        WithError {
+            value: (self.value - exact) / exact,
+            stderr: self.stderr.map(|s| s / exact.abs()),
+        }
+    }
 }
 
 /// The per-path scalars of a run, in path order.

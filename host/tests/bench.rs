@@ -5,7 +5,13 @@ mod common;
 #[test]
 fn quick_bench_writes_the_report() {
     let dir = common::run_into_temp_dir("bench", &["bench", "--quick"]);
-    for file in ["bench.md", "bench.json", "bench.svg"] {
+    for file in [
+        "bench.md",
+        "bench.json",
+        "bench.svg",
+        "bench_impact_rate.svg",
+        "bench_l1_displacement.svg",
+    ] {
         assert!(dir.join(file).metadata().unwrap().len() > 1000, "{file}");
     }
     let v: serde_json::Value =
@@ -110,6 +116,35 @@ fn quick_bench_writes_the_report() {
         let (s, e) = (p["seconds"].as_f64().unwrap(), p["error"].as_f64().unwrap());
         assert!(s > 0.0 && s.is_finite() && e >= 0.0 && e.is_finite(), "{p}");
     }
+    // One diagram per measure: at each r, the splitting scheme, the exact solver and the
+    // corrected theory in each.
+    for quantity in ["mean_energy", "impact_rate", "l1_displacement"] {
+        for r in [1.0, 0.9, 0.5] {
+            for method in ["splitting", "exact", "theory corrected"] {
+                assert!(
+                    work.iter()
+                        .any(|p| p["quantity"] == quantity && p["r"] == r && p["method"] == method),
+                    "{quantity} {r} {method}"
+                );
+            }
+        }
+    }
+    // The histograms' L1 distances split into noise and bias: Euler's large bias at
+    // r = 0.5, h = 0.2 (L1 about 0.19) stands far above its noise (about 5e-3); the
+    // splitting scheme's at h = 0.05 is within a factor two of its noise either way.
+    let l1 = |scheme: &str, r: f64, dt: f64| {
+        let row = ladder
+            .iter()
+            .find(|x| x["scheme"] == scheme && x["r"] == r && x["dt"] == dt)
+            .unwrap();
+        let n = &row["l1_displacement_noise"];
+        (n["l1"].as_f64().unwrap(), n["noise"].as_f64().unwrap())
+    };
+    let (euler_l1, euler_noise) = l1("euler", 0.5, 0.2);
+    assert!(euler_l1 > 10.0 * euler_noise && euler_noise > 0.0);
+    let (split_l1, split_noise) = l1("splitting", 1.0, 0.05);
+    assert!(split_l1 < 2.0 * split_noise && split_l1 > 0.5 * split_noise);
+    assert!(v["provenance"].as_str().unwrap().contains("commit"));
     // Least times: a step exactly when a time (Monte Carlo), every r and target.
     let reach = v["time_to_error"].as_array().unwrap();
     assert_eq!(reach.len(), 3 * (3 + 1) * 2);

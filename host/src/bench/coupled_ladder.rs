@@ -5,6 +5,7 @@
 //! below their own noise (about 8e-4 of `E[H]` on the bench's budget); the coupled
 //! differences resolve 1e-5.
 
+use super::reference::Reference;
 use crate::coupled::{self, CoupledRun, CoupledSpec, Quantity};
 use crate::ensemble::{SchemeKind, WithError};
 use crate::error::CliError;
@@ -63,11 +64,16 @@ pub struct Ladder {
     pub wall_seconds: f64,
 }
 
-/// Runs the ladder at `r` with `paths` pairs of sampled time `time` per rung, against
-/// the exact law to `tol`.
-pub fn ladder(r: f64, paths: u64, time: f64, tol: f64, threads: usize) -> Result<Ladder, CliError> {
-    let p = super::params(r)?;
-    let exact = super::exact::reference(&p, tol)?;
+/// Runs the ladder of `reference`'s `r` with `paths` pairs of sampled time `time` per
+/// rung, against its exact law.
+pub fn ladder(
+    reference: &Reference,
+    paths: u64,
+    time: f64,
+    threads: usize,
+) -> Result<Ladder, CliError> {
+    let (r, p) = (reference.r, reference.params);
+    let exact = [reference.mean_energy, reference.impact_rate];
     let runs = COARSE_STEPS
         .iter()
         .map(|&h| {
@@ -88,7 +94,7 @@ pub fn ladder(r: f64, paths: u64, time: f64, tol: f64, threads: usize) -> Result
     let mut orders = Vec::new();
     let mut tail = [0.0; 2];
     for (k, q) in QUANTITIES.into_iter().enumerate() {
-        let reference = exact.0[k];
+        let reference = exact[k];
         let diffs: Vec<WithError> = runs
             .iter()
             .map(|run| run.difference(q).relative_to(reference))
@@ -124,8 +130,8 @@ pub fn ladder(r: f64, paths: u64, time: f64, tol: f64, threads: usize) -> Result
     }
     Ok(Ladder {
         r,
-        exact: exact.0,
-        exact_error: exact.1,
+        exact,
+        exact_error: reference.errors,
         rows,
         orders,
         tail,

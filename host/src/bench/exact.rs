@@ -99,29 +99,6 @@ fn solve(params: &Params, tol: f64, required: [bool; 5]) -> Result<Exact, CliErr
     Ok(Exact::solve(params, &target)?)
 }
 
-/// The reference of the coupled ladder: the exact `E[H]` (to `tol`) and total impact rate
-/// of `params`, with their estimated relative errors.
-pub(super) fn reference(params: &Params, tol: f64) -> Result<([f64; 2], [f64; 2]), CliError> {
-    let target = Target {
-        tol,
-        required: [true, false, false, false, false],
-        impact_totals: true,
-        ..Target::default()
-    };
-    let exact = Exact::solve(params, &target)?;
-    let (rate, rate_error) = exact.total_impact_rate();
-    Ok((
-        [exact.moments().mean_energy, rate],
-        [exact.error_estimate()[0], rate_error],
-    ))
-}
-
-/// The exact `E[H]` of `params` to `tol`, the other outputs not required.
-pub(super) fn mean_energy(params: &Params, tol: f64) -> Result<f64, CliError> {
-    let exact = solve(params, tol, [true, false, false, false, false])?;
-    Ok(exact.moments().mean_energy)
-}
-
 fn cost(tol: f64) -> Result<Cost, CliError> {
     let params = Params::new(1.0, 1.0, 1.0, 1.0, 0.9, 0.01)?;
     let exact = solve(&params, tol, [true; 5])?;

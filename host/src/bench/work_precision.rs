@@ -1,21 +1,30 @@
-//! `vibro bench`, speed against error: the total error of `E[H]` against wall seconds
-//! on one core, for each Monte Carlo scheme at each step (a curve over run length),
-//! the exact solver over its tolerance, and the averaged theories (one point each).
+//! `vibro bench`, speed against error: the total error of `E[H]`, of the total impact
+//! rate and of the displacement histogram (its L1 distance) against wall seconds on
+//! one core, for each Monte Carlo scheme at each step (a curve over run length), the
+//! exact solver over its tolerance, and the averaged theories (one point each).
 //!
 //! A Monte Carlo run of sampled path-time `T` at step `h` has total error
-//! `|bias(h)| + 2 se(T)`, the bias taken as its size plus two of its own standard
-//! errors: from the coupled ladder (splitting) or from
+//! `bias bound + noise(T)`. For the means (`E[H]`, the impact rate) the bias bound is
+//! `|bias| + 2 sd(bias)`, the bias from the coupled ladder (splitting) or from
 //! independent runs against the exact law (the others, whose biases are large), and
-//! `se(T) = s / sqrt(T)` with `s` measured on the bench's independent run at that step.
-//! Its cost is `(T + P burn) / h` path-steps at the scheme's measured single-core rate,
-//! with the burn-in of one lockstep group of `P = 32` paths.
+//! `noise(T) = 2 se(T) = 2 s / sqrt(T)` with `s` measured on the bench's independent
+//! run at that step. For the L1 distance of `p_X1` the bias bound is the part of the
+//! measured distance its noise does not explain plus two of the distance's standard
+//! errors, and `noise(T)` the noise's expected L1 norm, scaled as `1 / sqrt(T)` from
+//! the run's two halves (see [`super::runs::HistogramError`]). A run's cost is
+//! `(T + P burn) / h` path-steps at the scheme's measured single-core rate, with the
+//! burn-in of one lockstep group of `P = 32` paths.
 
+use super::reference::{displacement_bins, l1_between, Reference};
+use super::runs::Rung;
+use super::{Bench, SCHEMES};
+use crate::compare::bin_probabilities;
+use crate::coupled::Quantity;
 use crate::error::CliError;
-use plotters::prelude::*;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::time::Instant;
-use vibro_core::{Averaged, LossModel, Params};
+use vibro_core::{Averaged, LossModel};
 
 /// Sampled path-times of each curve's points.
 const PATH_TIMES: [f64; 7] = [1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9];
@@ -24,6 +33,52 @@ const TARGETS: [f64; 2] = [1e-3, 1e-4];
 /// Paths whose burn-in every run pays (one lockstep group) and the burn-in per path.
 const BURN_PATHS: f64 = 32.0;
 const BURN: f64 = 40.0;
+
+/// What a work-precision diagram measures the error of.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Measure {
+    /// `E[H]`, relative.
+    MeanEnergy,
+    /// The total impact rate, relative.
+    ImpactRate,
+    /// The L1 distance of the displacement histogram from the exact bin probabilities.
+    L1Displacement,
+}
+
+impl Measure {
+    pub const ALL: [Measure; 3] = [
+        Measure::MeanEnergy,
+        Measure::ImpactRate,
+        Measure::L1Displacement,
+    ];
+
+    /// The `quantity` key of bench.json.
+    pub fn name(self) -> &'static str {
+        match self {
+            Measure::MeanEnergy => "mean_energy",
+            Measure::ImpactRate => "impact_rate",
+            Measure::L1Displacement => "l1_displacement",
+        }
+    }
+
+    /// What the diagram's y axis shows.
+    pub fn axis(self) -> &'static str {
+        match self {
+            Measure::MeanEnergy => "relative error of E[H]",
+            Measure::ImpactRate => "relative error of the impact rate",
+            Measure::L1Displacement => "L1 distance of p_X1",
+        }
+    }
+
+    /// The mean it measures, for the means.
+    fn quantity(self) -> Option<Quantity> {
+        match self {
+            Measure::MeanEnergy => Some(Quantity::MeanEnergy),
+            Measure::ImpactRate => Some(Quantity::ImpactRate),
+            Measure::L1Displacement => None,
+        }
+    }
+}
 
 /// The least single-core wall time of a method to a total error of `E[H]`.
 #[derive(Debug, Clone, Serialize)]
@@ -49,14 +104,14 @@ pub struct Point {
     pub error_se: Option<f64>,
 }
 
-/// A scheme at one step, as measured: its relative bias (with standard error), the
-/// relative standard error of one unit of sampled path-time, its single-core rate.
+/// A scheme at one step, as measured: its bias (with standard error), the noise term
+/// of its total error at one unit of sampled path-time, its single-core rate.
 #[derive(Debug, Clone, Copy)]
 pub struct Measured {
     pub h: f64,
     pub bias: f64,
     pub bias_se: f64,
-    pub unit_se: f64,
+    pub unit_noise: f64,
     pub path_steps_per_second: f64,
 }
 
@@ -72,24 +127,47 @@ impl Measured {
     }
 
     fn error(&self, path_time: f64) -> f64 {
-        self.bias_bound() + 2.0 * self.unit_se / path_time.sqrt()
+        self.bias_bound() + self.unit_noise / path_time.sqrt()
     }
 
     /// The least single-core seconds to a total error of `target`, if the bias leaves
     /// room for it.
     pub fn seconds_to(&self, target: f64) -> Option<f64> {
         let room = target - self.bias_bound();
-        (room > 0.0).then(|| self.seconds((2.0 * self.unit_se / room).powi(2)))
+        (room > 0.0).then(|| self.seconds((self.unit_noise / room).powi(2)))
+    }
+
+    /// One scheme's rung as `measure` sees it: `None` where it was unstable.
+    fn of(rung: &Rung, measure: Measure, bench: &Bench, rate: f64) -> Option<Self> {
+        let m = rung.run.as_ref().ok()?;
+        // The root of the run's sampled path-time in all: its noise scales as its inverse.
+        let root_time = (m.run.paths.mean_energy.len() as f64 * m.run.sampled_time()).sqrt();
+        let (bias, bias_se, unit_noise) = match measure.quantity() {
+            Some(q) => {
+                let plain = rung.bias(q, bench.reference(rung.r)?)?;
+                let se = plain.stderr?;
+                let (bias, bias_se) = bench.ladder_bias(rung, q).unwrap_or((plain.value, se));
+                (bias, bias_se, 2.0 * se * root_time)
+            }
+            None => (m.l1.bias(), m.l1.l1_se, m.l1.noise * root_time),
+        };
+        Some(Measured {
+            h: rung.dt,
+            bias,
+            bias_se,
+            unit_noise,
+            path_steps_per_second: rate,
+        })
     }
 }
 
 /// The curve of one scheme at one step.
-pub fn curve(method: &str, r: f64, m: &Measured) -> Vec<Point> {
+fn curve(method: &str, r: f64, measure: Measure, m: &Measured) -> Vec<Point> {
     PATH_TIMES
         .iter()
         .map(|&t| Point {
             method: method.to_string(),
-            quantity: "mean_energy",
+            quantity: measure.name(),
             r,
             h: Some(m.h),
             seconds: m.seconds(t),
@@ -108,7 +186,7 @@ pub fn best_to(steps: &[Measured], target: f64) -> Option<(f64, f64)> {
 }
 
 /// The least time of one scheme to 1e-3 and 1e-4 over its steps.
-pub fn reach(method: &str, r: f64, steps: &[Measured]) -> Vec<Reach> {
+fn reach(method: &str, r: f64, steps: &[Measured]) -> Vec<Reach> {
     TARGETS
         .iter()
         .map(|&target| {
@@ -125,7 +203,7 @@ pub fn reach(method: &str, r: f64, steps: &[Measured]) -> Vec<Reach> {
 }
 
 /// The least time of the exact solver to 1e-3 and 1e-4 over its tolerances.
-pub fn exact_reach(r: f64, points: &[Point]) -> Vec<Reach> {
+fn exact_reach(r: f64, points: &[Point]) -> Vec<Reach> {
     TARGETS
         .iter()
         .map(|&target| Reach {
@@ -134,60 +212,145 @@ pub fn exact_reach(r: f64, points: &[Point]) -> Vec<Reach> {
             target,
             h: None,
             seconds: (points.iter())
-                .filter(|q| q.error <= target)
+                .filter(|q| q.quantity == Measure::MeanEnergy.name() && q.error <= target)
                 .map(|q| q.seconds)
                 .min_by(f64::total_cmp),
         })
         .collect()
 }
 
-/// The exact solver at each tolerance: its wall time and its error against
-/// `reference` (a solve to a tighter tolerance).
-pub fn exact_points(params: &Params, tols: &[f64], reference: f64) -> Result<Vec<Point>, CliError> {
-    tols.iter()
-        .map(|&tol| {
-            let began = Instant::now();
-            let value = super::exact::mean_energy(params, tol)?;
-            Ok(Point {
-                method: "exact".into(),
-                quantity: "mean_energy",
-                r: params.r(),
-                h: None,
-                seconds: began.elapsed().as_secs_f64(),
-                error: ((value - reference) / reference).abs(),
-                error_se: None,
-            })
-        })
-        .collect()
+/// A point of a method that has no step.
+fn point(method: &str, reference: &Reference, measure: Measure, seconds: f64, error: f64) -> Point {
+    Point {
+        method: method.into(),
+        quantity: measure.name(),
+        r: reference.r,
+        h: None,
+        seconds,
+        error,
+        error_se: None,
+    }
 }
 
-/// Each averaged theory: its error against `reference` and the time to build it and
-/// evaluate its mean energy (best of five).
-pub fn theory_points(params: &Params, reference: f64) -> Result<Vec<Point>, CliError> {
-    [
+/// The exact solver at each tolerance: its wall time and its errors against the
+/// reference (a solve to a tighter tolerance), for every measure (the L1 distance's
+/// time includes integrating its bins).
+fn exact_points(reference: &Reference, tols: &[f64]) -> Result<Vec<Point>, CliError> {
+    let mut points = Vec::new();
+    for &tol in tols {
+        let began = Instant::now();
+        let exact = super::reference::solve(&reference.params, tol)?;
+        let solved = began.elapsed().as_secs_f64();
+        let bins = displacement_bins(&exact, &reference.bins);
+        let binned = began.elapsed().as_secs_f64();
+        let relative = |value: f64, exact: f64| ((value - exact) / exact).abs();
+        let errors = [
+            (
+                Measure::MeanEnergy,
+                solved,
+                relative(exact.moments().mean_energy, reference.mean_energy),
+            ),
+            (
+                Measure::ImpactRate,
+                solved,
+                relative(exact.total_impact_rate().0, reference.impact_rate),
+            ),
+            (
+                Measure::L1Displacement,
+                binned,
+                l1_between(&bins, &reference.displacement),
+            ),
+        ];
+        points.extend(errors.map(|(m, s, e)| point("exact", reference, m, s, e)));
+    }
+    Ok(points)
+}
+
+/// Each averaged theory: its errors against the reference and the time to build it
+/// and evaluate what each measure needs (best of five).
+fn theory_points(reference: &Reference) -> Result<Vec<Point>, CliError> {
+    let mut points = Vec::new();
+    for (name, loss) in [
         ("paper", LossModel::Paper),
         ("corrected", LossModel::CORRECTED),
-    ]
-    .into_iter()
-    .map(|(name, loss)| {
-        let mut best = f64::INFINITY;
-        let mut value = 0.0;
-        for _ in 0..5 {
-            let began = Instant::now();
-            value = Averaged::new(*params, loss)?.moments()?.mean_energy;
-            best = best.min(began.elapsed().as_secs_f64());
+    ] {
+        let method = format!("theory {name}");
+        let build = || Averaged::new(reference.params, loss);
+        let (seconds, moments) = best_of_five(|| Ok(build()?.moments()?))?;
+        let relative = |value: f64, exact: f64| ((value - exact) / exact).abs();
+        let (binned, bins) = best_of_five(|| {
+            let theory = build()?;
+            bin_probabilities(&reference.bins, |x| theory.pdf_displacement(x))
+        })?;
+        points.extend([
+            point(
+                &method,
+                reference,
+                Measure::MeanEnergy,
+                seconds,
+                relative(moments.mean_energy, reference.mean_energy),
+            ),
+            point(
+                &method,
+                reference,
+                Measure::ImpactRate,
+                seconds,
+                relative(moments.impact_rate, reference.impact_rate),
+            ),
+            point(
+                &method,
+                reference,
+                Measure::L1Displacement,
+                binned,
+                l1_between(&bins, &reference.displacement),
+            ),
+        ]);
+    }
+    Ok(points)
+}
+
+/// The least wall time of five calls of `f`, with its value.
+fn best_of_five<T>(mut f: impl FnMut() -> Result<T, CliError>) -> Result<(f64, T), CliError> {
+    let mut best = f64::INFINITY;
+    let mut value = None;
+    for _ in 0..5 {
+        let began = Instant::now();
+        value = Some(f()?);
+        best = best.min(began.elapsed().as_secs_f64());
+    }
+    Ok((best, value.expect("five calls")))
+}
+
+/// Speed against error on one core, every measure: every scheme at every step, the
+/// exact solver over its tolerances, the averaged theories; and the least time to
+/// 1e-3 and 1e-4 of `E[H]` for each.
+pub fn speed_against_error(
+    bench: &Bench,
+    rate: impl Fn(crate::ensemble::SchemeKind) -> f64,
+    tols: &[f64],
+) -> Result<(Vec<Point>, Vec<Reach>), CliError> {
+    let (mut work, mut reaches) = (Vec::new(), Vec::new());
+    for reference in bench.references {
+        let r = reference.r;
+        for scheme in SCHEMES {
+            for measure in Measure::ALL {
+                let steps: Vec<Measured> = (bench.rungs_of(r, scheme))
+                    .filter_map(|g| Measured::of(g, measure, bench, rate(scheme)))
+                    .collect();
+                for m in &steps {
+                    work.extend(curve(scheme.name(), r, measure, m));
+                }
+                if measure == Measure::MeanEnergy {
+                    reaches.extend(reach(scheme.name(), r, &steps));
+                }
+            }
         }
-        Ok(Point {
-            method: format!("theory {name}"),
-            quantity: "mean_energy",
-            r: params.r(),
-            h: None,
-            seconds: best,
-            error: ((value - reference) / reference).abs(),
-            error_se: None,
-        })
-    })
-    .collect()
+        let exact = exact_points(reference, tols)?;
+        reaches.extend(exact_reach(r, &exact));
+        work.extend(exact);
+        work.extend(theory_points(reference)?);
+    }
+    Ok((work, reaches))
 }
 
 /// The least times to each target, as a markdown table with one row per `r` and target.
@@ -217,152 +380,6 @@ pub fn reach_markdown(reach: &[Reach]) -> String {
     s
 }
 
-/// The work-precision diagram of `E[H]`: one panel per `r`, error against single-core
-/// seconds, each Monte Carlo step a thin curve over run length, each scheme's frontier
-/// (the least time to each error over its steps) thick, the exact solver's tolerances
-/// joined by a line, the averaged theories as triangles.
-pub fn plot(path: &std::path::Path, points: &[Point]) -> Result<(), CliError> {
-    let err = |e: &dyn std::fmt::Display| CliError::internal(format!("cannot draw bench.svg: {e}"));
-    let root = SVGBackend::new(path, (1200, 520)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let (title, body) = root.split_vertically(34);
-    title
-        .titled(
-            "Total error of E[H] (|bias| + 2 se) against wall seconds on one core",
-            ("sans-serif", 18),
-        )
-        .map_err(|e| err(&e))?;
-    for (panel, r) in body.split_evenly((1, 3)).iter().zip([1.0, 0.9, 0.5]) {
-        let of_r: Vec<&Point> = points.iter().filter(|p| p.r == r).collect();
-        panel_plot(panel, r, &of_r).map_err(|e| err(&e))?;
-    }
-    root.present().map_err(|e| err(&e))
-}
-
-type Panel<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
-type DrawResult = Result<(), DrawingAreaErrorKind<std::io::Error>>;
-
-/// The lowest error drawn: smaller ones (the exact solver's, the exact theory's at
-/// r = 1) sit on the axis.
-const FLOOR: f64 = 1e-10;
-
-const COLOURS: [(&str, RGBColor); 3] = [
-    ("splitting", RGBColor(0, 114, 178)),
-    ("splitting-3pt", RGBColor(0, 158, 115)),
-    ("euler", RGBColor(213, 94, 0)),
-];
-
-fn panel_plot(panel: &Panel, r: f64, points: &[&Point]) -> DrawResult {
-    let mut chart = ChartBuilder::on(panel)
-        .caption(format!("r = {r}"), ("sans-serif", 15))
-        .margin(10)
-        .x_label_area_size(40)
-        .y_label_area_size(58)
-        .build_cartesian_2d((1e-5..1e4f64).log_scale(), (FLOOR..1.0f64).log_scale())?;
-    chart
-        .configure_mesh()
-        .x_desc("seconds, one core")
-        .y_desc("relative error of E[H]")
-        .x_label_formatter(&|x| format!("{x:.0e}"))
-        .y_label_formatter(&|y| format!("{y:.0e}"))
-        .axis_desc_style(("sans-serif", 13))
-        .label_style(("sans-serif", 11))
-        .draw()?;
-    for (scheme, colour) in COLOURS {
-        let curves = curves_of(points, scheme);
-        for curve in &curves {
-            let thin = colour.mix(0.35).stroke_width(1);
-            chart.draw_series(LineSeries::new(curve.iter().copied(), thin))?;
-        }
-        let frontier = frontier(&curves);
-        chart
-            .draw_series(LineSeries::new(frontier, colour.stroke_width(3)))?
-            .label(format!("{scheme} (thin: one step each)"))
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(3))
-            });
-    }
-    let exact: Vec<(f64, f64)> = (points.iter())
-        .filter(|p| p.method == "exact")
-        .map(|p| (p.seconds, p.error.max(FLOOR)))
-        .collect();
-    chart
-        .draw_series(LineSeries::new(exact.clone(), BLACK.stroke_width(2)))?
-        .label("exact solver over --tol")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2)));
-    chart.draw_series(
-        exact
-            .iter()
-            .map(|&p| Rectangle::new([p, p], BLACK.stroke_width(6))),
-    )?;
-    let theories = (points.iter())
-        .filter(|p| p.method.starts_with("theory"))
-        .map(|p| {
-            TriangleMarker::new(
-                (p.seconds, p.error.max(FLOOR)),
-                6,
-                RGBColor(120, 60, 160).filled(),
-            )
-        });
-    chart
-        .draw_series(theories)?
-        .label("averaged theories (paper, corrected)")
-        .legend(|(x, y)| TriangleMarker::new((x + 9, y), 5, RGBColor(120, 60, 160).filled()));
-    if r == 0.5 {
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.4))
-            .label_font(("sans-serif", 11))
-            .draw()?;
-    }
-    Ok(())
-}
-
-/// One scheme's curves, one per step: `(seconds, error)` over run length.
-fn curves_of(points: &[&Point], method: &str) -> Vec<Vec<(f64, f64)>> {
-    let ours: Vec<&&Point> = points.iter().filter(|p| p.method == method).collect();
-    let mut steps: Vec<f64> = ours.iter().filter_map(|p| p.h).collect();
-    steps.dedup();
-    (steps.iter())
-        .map(|h| {
-            (ours.iter())
-                .filter(|p| p.h == Some(*h))
-                .map(|p| (p.seconds, p.error))
-                .collect()
-        })
-        .collect()
-}
-
-/// The lower envelope of one scheme's curves: at each time on a log grid, the least
-/// error any of its curves reaches by then (each curve interpolated in log-log within
-/// its own range of times).
-fn frontier(curves: &[Vec<(f64, f64)>]) -> Vec<(f64, f64)> {
-    (0..=90)
-        .filter_map(|k| {
-            let seconds = 10f64.powf(-5.0 + 9.0 * k as f64 / 90.0);
-            let best = curves
-                .iter()
-                .filter_map(|c| error_at(c, seconds))
-                .min_by(f64::total_cmp)?;
-            Some((seconds, best))
-        })
-        .collect()
-}
-
-/// A curve `(seconds, error)` at `seconds`, log-log interpolated between its points;
-/// `None` outside its range.
-fn error_at(curve: &[(f64, f64)], seconds: f64) -> Option<f64> {
-    curve.windows(2).find_map(|w| {
-        let ((s0, e0), (s1, e1)) = (w[0], w[1]);
-        (s0 <= seconds && seconds <= s1).then(|| {
-            let t = (seconds / s0).ln() / (s1 / s0).ln();
-            (e0.ln() + t * (e1 / e0).ln()).exp()
-        })
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::{best_to, Measured};
@@ -373,7 +390,7 @@ mod tests {
             h: 0.1,
             bias: 4.8e-4,
             bias_se: 1e-5,
-            unit_se: 1.0,
+            unit_noise: 2.0,
             path_steps_per_second: 1e8,
         };
         // 2 / sqrt(T) = 1e-3 - (4.8e-4 + 2e-5): T = 1.6e7, plus 32 x 40 of burn-in, at 10 steps

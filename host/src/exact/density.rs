@@ -39,6 +39,26 @@ impl Solution {
         })
     }
 
+    /// The probability of `lo <= x <= hi` under the displacement marginal: one G7K15
+    /// panel per piece between the grid's faces, where the marginal jumps, so each
+    /// panel integrates a smooth `exp(-U)` (to the scheme's own model, not its order).
+    pub fn displacement_mass(&self, scaling: &Scaling, lo: f64, hi: f64) -> f64 {
+        let faces = &self.mesh.grid.x.faces;
+        let (lo, hi) = (lo.max(faces[0]), hi.min(faces[faces.len() - 1]));
+        if lo >= hi {
+            return 0.0;
+        }
+        let inner = faces.iter().copied().filter(|&f| f > lo && f < hi);
+        let cuts: Vec<f64> = core::iter::once(lo).chain(inner).chain([hi]).collect();
+        (cuts.windows(2))
+            .map(|w| {
+                let mut density = |x: f64| Ok(self.displacement(scaling, x));
+                GK15.panel(&mut density, w[0], w[1])
+                    .map_or(0.0, |e| e.value)
+            })
+            .sum()
+    }
+
     /// The velocity marginal at `v` (not symmetric for `r < 1`).
     pub fn velocity(&self, v: f64) -> f64 {
         let Mesh { grid, gx, .. } = &self.mesh;
@@ -80,6 +100,35 @@ mod tests {
     use super::super::grid::Grid;
     use super::super::solve::solve;
     use super::*;
+
+    /// The displacement marginal's bin masses add up to its cells' masses: split at
+    /// the faces, each piece's panel integrates `exp(-U)` to round-off, so bins that
+    /// tile the axis (their edges off the faces) sum to one, and a bin inside one cell
+    /// has that cell's share.
+    #[test]
+    fn displacement_bins_tile_the_cells_masses() {
+        let params = vibro_core::Params::new(1.0, 0.3, 1.0, 0.6, 0.7, 1.0).unwrap();
+        let scaling = Scaling::new(&params);
+        let (x_max, v_max) = scaling.domain();
+        let grid = Grid {
+            x: Axis::graded(40, x_max, 3.0),
+            v: Axis::graded_symmetric(40, v_max, 2.0),
+        };
+        let solution = solve(grid, &scaling).unwrap();
+        let edges: Vec<f64> = (0..=37).map(|k| x_max * k as f64 / 37.0).collect();
+        let total: f64 = (edges.windows(2))
+            .map(|w| solution.displacement_mass(&scaling, w[0], w[1]))
+            .sum();
+        assert!((total - 1.0).abs() < 1e-12, "{total}");
+        let beyond = solution.displacement_mass(&scaling, -1.0, 0.0)
+            + solution.displacement_mass(&scaling, x_max, 2.0 * x_max);
+        assert_eq!(beyond, 0.0);
+        let faces = &solution.mesh.grid.x.faces;
+        let whole_cell = solution.displacement_mass(&scaling, faces[5], faces[6]);
+        let halves = solution.displacement_mass(&scaling, faces[5], 0.5 * (faces[5] + faces[6]))
+            + solution.displacement_mass(&scaling, 0.5 * (faces[5] + faces[6]), faces[6]);
+        assert!((whole_cell - halves).abs() < 1e-15 * whole_cell.max(1e-300) + 1e-18);
+    }
 
     /// Undershoots of the unlimited second-order upwinding stay below 1e-7 of the peak
     /// (measured: 5e-9 at r = 0.9, 1e-16 at r = 0.5, 1e-13 at r = 0.2 on this grid),

@@ -285,6 +285,17 @@ impl Exact {
         (self.refined.finest().displacement(s, x1 / s.length) / s.length).max(0.0)
     }
 
+    /// The probability of `lo <= x1 <= hi` under the displacement marginal (a
+    /// histogram bin's, integrated piece by piece between the grid's faces).
+    pub fn displacement_probability(&self, lo: f64, hi: f64) -> f64 {
+        let length = self.scaling.length;
+        let mass = self
+            .refined
+            .finest()
+            .displacement_mass(&self.scaling, lo / length, hi / length);
+        mass.max(0.0)
+    }
+
     /// The velocity marginal `p_X2(x2)` (not symmetric for `r < 1`).
     pub fn pdf_velocity(&self, x2: f64) -> f64 {
         let speed = self.scaling.rate * self.scaling.length;
