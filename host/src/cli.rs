@@ -49,7 +49,7 @@ pub enum Command {
     Merge(MergeArgs),
     /// The paper's Figures 1-4: theory lines, Monte Carlo markers with error bars, as SVG and JSON.
     #[command(
-        after_help = "Examples:\n  vibro figure all\n  vibro figure fig2a --out figures\n  vibro figure all --quick --out /tmp/figs\n\nall also writes summary.md: per curve the L1 and Hellinger distances and the mean-energy difference in standard errors."
+        after_help = "Examples:\n  vibro figure all\n  vibro figure fig2a --out figures\n  vibro figure all --quick --out /tmp/figs\n  vibro figure fig2a --tol 1e-2 --out /tmp/figs\n\nall also writes summary.md: per curve the L1 and Hellinger distances and the mean-energy difference in standard errors."
     )]
     Figure(FigureArgs),
     /// The paper's kind of figure for any model: p(H), p_X1, p_X2 for several values of one
@@ -60,12 +60,12 @@ pub enum Command {
     Plot(PlotArgs),
     /// Speed against error: every scheme on a ladder of steps, the Gaussian floor, the analytic path.
     #[command(
-        after_help = "Examples:\n  vibro bench\n  vibro bench --quick --out /tmp/bench\n\nWrites bench.md, bench.json and bench.svg into --out."
+        after_help = "Examples:\n  vibro bench\n  vibro bench --quick --out /tmp/bench\n\nWrites bench.md, bench.json, the work-precision figures bench.svg (E[H]),\nbench_impact_rate.svg and bench_l1_displacement.svg, exact.md and exact.json into --out."
     )]
     Bench(BenchArgs),
     /// Where the averaged theory holds: every loss model against the exact law over r and eps (the exact law checked against the Monte Carlo), as heat maps.
     #[command(
-        after_help = "Examples:\n  vibro validity --quick --out /tmp/map\n  vibro validity --out docs/fidelity --threads 2\n\nThe grid: r in {0.3, 0.5, 0.7, 0.8, 0.9, 0.95, 0.99}, eps in {0.001, 0.01, 0.1, 0.3},\na = b = c = f = 1 (the setting of Figs 1-3). Writes map.md, map.json and one SVG heat map\nper quantity (mean energy, impact rate, L1 of p(H), p_X1, p_X2) into --out.\nThe full map takes about 5 minutes on two cores; --quick about 1 minute (the exact\nlaw to 1e-3 and a hundredth of the Monte Carlo)."
+        after_help = "Examples:\n  vibro validity --quick --out /tmp/map\n  vibro validity --out docs/fidelity --threads 2\n  vibro validity --tol 2e-2 --out /tmp/map\n\nThe grid: r in {0.3, 0.5, 0.7, 0.8, 0.9, 0.95, 0.99}, eps in {0.001, 0.01, 0.1, 0.3},\na = b = c = f = 1 (the setting of Figs 1-3). Writes map.md, map.json and one SVG heat map\nper quantity (mean energy, impact rate, L1 of p(H), p_X1, p_X2) into --out.\nThe full map takes about 5 minutes on two cores; --quick about 1 minute (the exact\nlaw to 1e-3 and a hundredth of the Monte Carlo)."
     )]
     Validity(ValidityArgs),
     /// Shell completions for bash, zsh, fish, elvish or PowerShell, on stdout.
@@ -582,6 +582,12 @@ pub struct FigureArgs {
     /// A tenth of the Monte Carlo budget (about 3 % error in the peak bins instead of 1 %).
     #[arg(long)]
     pub quick: bool,
+    /// Run each setting's Monte Carlo to a relative total error of its mean energy
+    /// (|bias| + 2 se <= TOL times it), the step and time chosen from a short coupled
+    /// pilot of that setting (as `vibro simulate --tol`); each curve's JSON says what
+    /// was chosen and reached under `accuracy`.
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "quick")]
+    pub tol: Option<f64>,
 }
 
 /// The model parameter a `vibro plot` varies.
@@ -648,12 +654,19 @@ pub struct PlotArgs {
     /// A tenth of the Monte Carlo budget (about 3 % error in the peak bins instead of 1 %).
     #[arg(long)]
     pub quick: bool,
+    /// Run each setting's Monte Carlo to a relative total error of its mean energy
+    /// (|bias| + 2 se <= TOL times it), the step and time chosen from a short coupled
+    /// pilot of that setting (as `vibro simulate --tol`); each curve's JSON says what
+    /// was chosen and reached under `accuracy`.
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "quick")]
+    pub tol: Option<f64>,
 }
 
 /// `vibro bench`.
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// Output directory for bench.md, bench.json, bench.svg, exact.md, exact.json.
+    /// Output directory for bench.md, bench.json, the three work-precision SVGs, exact.md,
+    /// exact.json.
     #[arg(long, default_value = "bench")]
     pub out: std::path::PathBuf,
     /// A tenth of the budget and three steps per scheme (about 10 s).
@@ -674,4 +687,10 @@ pub struct ValidityArgs {
     /// Worker threads (default: all cores); results do not depend on it.
     #[arg(long, value_parser = parse_count::<usize>)]
     pub threads: Option<usize>,
+    /// Run each cell's Monte Carlo to a relative total error of its mean energy
+    /// (|bias| + 2 se <= TOL times it): the fine run's step and time chosen from a short
+    /// coupled pilot of the cell's model (as `vibro simulate --tol`), the coarse run at
+    /// twice that step; each cell's JSON says what was chosen and reached.
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "quick")]
+    pub tol: Option<f64>,
 }

@@ -5,7 +5,9 @@
 
 use crate::cli::{parse_numbers, PlotArgs};
 use crate::error::CliError;
-use crate::figure::{curve, run_setting, summary_md, write_panel, Panel, Quantity, Setting};
+use crate::figure::{
+    curve, run_setting, summary_md, write_panel, McBudget, Panel, Quantity, Setting,
+};
 use crate::output::{prepare_out_dir, provenance, register_font, write_atomic};
 use crate::simulate::threads_default;
 
@@ -35,10 +37,11 @@ pub fn plot(args: &PlotArgs) -> Result<String, CliError> {
     register_font()?;
     prepare_out_dir(&args.out)?;
     let threads = threads_default();
+    let budget = McBudget::of(args.quick, args.tol);
     let settings = params
         .into_iter()
         .zip(&values)
-        .map(|(p, v)| run_setting(p, format!("{name} = {v}"), loss, args.quick, false, threads))
+        .map(|(p, v)| run_setting(p, format!("{name} = {v}"), loss, budget, false, threads))
         .collect::<Result<Vec<Setting>, _>>()?;
     let points = if args.quick { 80 } else { 200 };
     let (mut rows, mut report) = (Vec::new(), String::new());

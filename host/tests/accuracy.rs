@@ -90,4 +90,36 @@ fn tol_is_refused_where_it_cannot_be_met() {
     rejects(&["simulate", "--tol", "1e-3", "--time", "100"], "--time");
     rejects(&["simulate", "--tol", "0"], "--tol must lie in");
     rejects(&["compare", "--tol", "nan"], "--tol must lie in");
+    rejects(&["figure", "fig2a", "--tol", "1e-2", "--quick"], "--quick");
+    rejects(&["validity", "--tol", "1e-2", "--quick"], "--quick");
+    rejects(&["figure", "fig2a", "--tol", "2"], "--tol must lie in");
+}
+
+/// `vibro figure --tol` runs each setting of a panel to the tolerance: each curve
+/// records the plan and its step (the run's), its bound meets the tolerance, and its
+/// mean energy is within it of the exact law's (solved by the figure to 1e-3 of the
+/// bulk moments, a tenth of the tolerance).
+#[test]
+fn figure_runs_each_setting_to_the_tolerance() {
+    let tol = 1e-2;
+    let dir = common::run_into_temp_dir("figure-tol", &["figure", "fig2a", "--tol", "1e-2"]);
+    let text = std::fs::read_to_string(dir.join("fig2a.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let curves = v["curves"].as_array().unwrap();
+    assert_eq!(curves.len(), 4, "the four restitutions of Fig. 2(a)");
+    for c in curves {
+        let (mc, accuracy) = (&c["monte_carlo"], &c["accuracy"]);
+        assert_eq!(mc["tol"], tol);
+        assert_eq!(mc["dt"], accuracy["dt"], "{accuracy}");
+        let bound = accuracy["total_error_bound"].as_f64().unwrap();
+        assert!(
+            accuracy["met"] == true && bound > 0.0 && bound <= tol,
+            "{accuracy}"
+        );
+        let exact = c["exact"]["mean_energy"].as_f64().unwrap();
+        let value = c["mean_energy"]["monte_carlo"].as_f64().unwrap();
+        let error = ((value - exact) / exact).abs();
+        assert!(error <= tol, "{}: error {error:.2e}", c["label"]);
+    }
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -134,7 +134,7 @@ fn curves_of(points: &[&Point], method: &str) -> Vec<Vec<(f64, f64)>> {
 
 /// The lower envelope of one scheme's curves: at each time on a log grid, the least
 /// error any of its curves reaches by then (each curve interpolated in log-log within
-/// its own range of times).
+/// its own range of times, and held at its last error beyond it).
 fn frontier(curves: &[Vec<(f64, f64)>]) -> Vec<(f64, f64)> {
     (0..=90)
         .filter_map(|k| {
@@ -148,9 +148,13 @@ fn frontier(curves: &[Vec<(f64, f64)>]) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// A curve `(seconds, error)` at `seconds`, log-log interpolated between its points;
-/// `None` outside its range.
+/// A curve `(seconds, error)` at `seconds`, log-log interpolated between its points,
+/// and its last error beyond them (a longer run is never worse); `None` before it.
 fn error_at(curve: &[(f64, f64)], seconds: f64) -> Option<f64> {
+    match curve.last() {
+        Some(&(last, error)) if seconds >= last => return Some(error),
+        _ => {}
+    }
     curve.windows(2).find_map(|w| {
         let ((s0, e0), (s1, e1)) = (w[0], w[1]);
         (s0 <= seconds && seconds <= s1).then(|| {

@@ -19,10 +19,13 @@ pub struct Reference {
     pub mean_energy: f64,
     pub impact_rate: f64,
     pub errors: [f64; 2],
+    /// Cells of the reference's finest grid.
+    pub cells: usize,
     /// The bench's displacement bins (empty) and their exact probabilities.
     pub bins: Histogram<MAX_BINS>,
     pub displacement: Vec<f64>,
-    /// The energy bins' probabilities, where the law is known in closed form (r = 1).
+    /// The energy bins' probabilities, where the law is known in closed form (r = 1,
+    /// where the displacement bins' are the closed form's too).
     pub energy: Option<Vec<f64>>,
 }
 
@@ -35,6 +38,11 @@ pub fn solve(params: &Params, tol: f64) -> Result<Exact, CliError> {
         ..Target::default()
     };
     Ok(Exact::solve(params, &target)?)
+}
+
+/// Cells of `exact`'s finest grid.
+pub fn finest_cells(exact: &Exact) -> usize {
+    exact.levels().last().map_or(0, |l| l.cells)
 }
 
 /// The probabilities of `bins` under `exact`'s displacement marginal.
@@ -75,6 +83,7 @@ impl Reference {
             mean_energy: exact.moments().mean_energy,
             impact_rate,
             errors: [exact.error_estimate()[0], rate_error],
+            cells: finest_cells(&exact),
             bins: histograms.displacement.clone(),
             displacement,
             energy,

@@ -15,7 +15,7 @@
 //! `(T + P burn) / h` path-steps at the scheme's measured single-core rate, with the
 //! burn-in of one lockstep group of `P = 32` paths.
 
-use super::reference::{displacement_bins, l1_between, Reference};
+use super::reference::{displacement_bins, finest_cells, l1_between, Reference};
 use super::runs::Rung;
 use super::{Bench, SCHEMES};
 use crate::compare::bin_probabilities;
@@ -234,7 +234,9 @@ fn point(method: &str, reference: &Reference, measure: Measure, seconds: f64, er
 
 /// The exact solver at each tolerance: its wall time and its errors against the
 /// reference (a solve to a tighter tolerance), for every measure (the L1 distance's
-/// time includes integrating its bins).
+/// time includes integrating its bins). A solve that ends on the reference's own grid
+/// equals it: its means' errors are then the reference's estimated ones, and its L1
+/// distance, which has no estimate, is left out (except against the closed form).
 fn exact_points(reference: &Reference, tols: &[f64]) -> Result<Vec<Point>, CliError> {
     let mut points = Vec::new();
     for &tol in tols {
@@ -243,25 +245,38 @@ fn exact_points(reference: &Reference, tols: &[f64]) -> Result<Vec<Point>, CliEr
         let solved = began.elapsed().as_secs_f64();
         let bins = displacement_bins(&exact, &reference.bins);
         let binned = began.elapsed().as_secs_f64();
-        let relative = |value: f64, exact: f64| ((value - exact) / exact).abs();
-        let errors = [
+        let own_grid = finest_cells(&exact) == reference.cells;
+        let relative = |value: f64, exact: f64, estimate: f64| {
+            let error = ((value - exact) / exact).abs();
+            if own_grid {
+                error.max(estimate)
+            } else {
+                error
+            }
+        };
+        let [e_est, rate_est] = reference.errors;
+        let moments = [
             (
                 Measure::MeanEnergy,
-                solved,
-                relative(exact.moments().mean_energy, reference.mean_energy),
+                relative(exact.moments().mean_energy, reference.mean_energy, e_est),
             ),
             (
                 Measure::ImpactRate,
-                solved,
-                relative(exact.total_impact_rate().0, reference.impact_rate),
-            ),
-            (
-                Measure::L1Displacement,
-                binned,
-                l1_between(&bins, &reference.displacement),
+                relative(exact.total_impact_rate().0, reference.impact_rate, rate_est),
             ),
         ];
-        points.extend(errors.map(|(m, s, e)| point("exact", reference, m, s, e)));
+        points.extend(moments.map(|(m, e)| point("exact", reference, m, solved, e)));
+        // Against the closed form (r = 1) the distance is measured on any grid.
+        if !own_grid || reference.energy.is_some() {
+            let l1 = l1_between(&bins, &reference.displacement);
+            points.push(point(
+                "exact",
+                reference,
+                Measure::L1Displacement,
+                binned,
+                l1,
+            ));
+        }
     }
     Ok(points)
 }

@@ -15,6 +15,7 @@ mod heat_map;
 mod judge;
 mod report;
 
+use crate::accuracy;
 use crate::cli::ValidityArgs;
 use crate::compare::{bin_shares, compare_run, distances};
 use crate::ensemble::{self, Ensemble, EnsembleSpec, Ranges, SchemeKind};
@@ -139,8 +140,11 @@ struct McCell {
     l1_exact: [f64; 3],
     path_steps: u64,
     wall_seconds: f64,
+    dt_coarse: f64,
     dt_fine: f64,
     sampled_time: f64,
+    /// What `--tol` chose for the fine run and what it reached.
+    accuracy: Option<serde_json::Value>,
 }
 
 /// One theory in one cell, against the exact law.
@@ -177,7 +181,8 @@ impl Cell {
     }
 }
 
-fn run_cell(r: f64, eps: f64, quick: bool, threads: usize) -> Result<Cell, CliError> {
+fn run_cell(r: f64, eps: f64, args: &ValidityArgs, threads: usize) -> Result<Cell, CliError> {
+    let quick = args.quick;
     let params = Params::new(1.0, 1.0, 1.0, 1.0, r, eps)?;
     let theories: Vec<Averaged> = LossModel::ALL
         .iter()
@@ -189,8 +194,10 @@ fn run_cell(r: f64, eps: f64, quick: bool, threads: usize) -> Result<Cell, CliEr
         return Err(CliError::internal("the exact law is not exact"));
     };
     let reference = Reference::of(solved);
-    let (coarse, fine) = monte_carlo(&params, &theories, scale * TARGET_SE, threads)?;
-    let mc = mc_cell(&coarse, &fine, &exact)?;
+    let (coarse, fine, plan) =
+        monte_carlo(&params, &theories, scale * TARGET_SE, args.tol, threads)?;
+    let mut mc = mc_cell(&coarse, &fine, &exact)?;
+    mc.accuracy = plan.map(|plan| accuracy::outcome(&plan, fine.mean_energy()));
     let exact_cell = exact_cell(solved, &reference)?;
     let theories = theories
         .iter()
@@ -207,13 +214,15 @@ fn run_cell(r: f64, eps: f64, quick: bool, threads: usize) -> Result<Cell, CliEr
 }
 
 /// The coarse and the fine run of one cell, sampled long enough for a relative standard
-/// error `se` of the mean energy.
+/// error `se` of the mean energy; or, with `tol`, the fine run as `--tol` plans it (and
+/// the plan), the coarse at twice its step.
 fn monte_carlo(
     params: &Params,
     theories: &[Averaged],
     se: f64,
+    tol: Option<f64>,
     threads: usize,
-) -> Result<(Ensemble, Ensemble), CliError> {
+) -> Result<(Ensemble, Ensemble, Option<accuracy::Plan>), CliError> {
     let highest_mean = theories
         .iter()
         .map(|t| t.mean_energy())
@@ -246,9 +255,22 @@ fn monte_carlo(
         },
         impact_speeds: ladder.clone(),
     };
+    let Some(tol) = tol else {
+        return Ok((
+            ensemble::run(&spec(DT), threads)?,
+            ensemble::run(&spec(0.5 * DT), threads)?,
+            None,
+        ));
+    };
+    let (fine, plan) = accuracy::plan(&spec(0.5 * DT), tol, threads)?;
+    let coarse = EnsembleSpec {
+        dt: 2.0 * fine.dt,
+        ..fine.clone()
+    };
     Ok((
-        ensemble::run(&spec(DT), threads)?,
-        ensemble::run(&spec(0.5 * DT), threads)?,
+        ensemble::run(&coarse, threads)?,
+        ensemble::run(&fine, threads)?,
+        Some(plan),
     ))
 }
 
@@ -297,8 +319,10 @@ fn mc_cell(coarse: &Ensemble, fine: &Ensemble, exact: &Law) -> Result<McCell, Cl
         l1_exact: against_exact.pdfs.map(|(_, d)| d.l1),
         path_steps: coarse.path_steps + fine.path_steps,
         wall_seconds: coarse.wall_seconds + fine.wall_seconds,
+        dt_coarse: coarse.spec.dt,
         dt_fine: fine.spec.dt,
         sampled_time: fine.sampled_time() * PATHS as f64,
+        accuracy: None,
     })
 }
 
@@ -358,7 +382,7 @@ pub fn validity(args: &ValidityArgs) -> Result<String, CliError> {
     let mut cells = Vec::new();
     for &eps in &EPS_GRID {
         for &r in &R_GRID {
-            let cell = run_cell(r, eps, args.quick, threads)?;
+            let cell = run_cell(r, eps, args, threads)?;
             eprintln!(
                 "eps = {eps}, r = {r}: exact E[H] = {:.6e} ({} cells, {:.1} s), Monte Carlo {:.6e} +- {:.1e} ({:.1} s)",
                 cell.exact.mean_energy,

@@ -35,7 +35,7 @@ fn cell_json(c: &Cell) -> Value {
         theories[model.name()] = v;
     }
     let (e, mc) = (&c.exact, &c.mc);
-    json!({
+    let mut value = json!({
         "r": c.r,
         "eps": c.eps,
         "exact": {
@@ -59,14 +59,19 @@ fn cell_json(c: &Cell) -> Value {
                 "l1_displacement": mc.l1_exact[1],
                 "l1_velocity": mc.l1_exact[2],
             },
-            "dt": [DT, mc.dt_fine],
+            "dt": [mc.dt_coarse, mc.dt_fine],
             "paths": PATHS,
             "sampled_time_all_paths": mc.sampled_time,
             "path_steps": mc.path_steps,
             "wall_seconds": mc.wall_seconds,
         },
         "theories": theories,
-    })
+    });
+    if let Some(accuracy) = &c.mc.accuracy {
+        value["monte_carlo"]["tol"] = accuracy["tol"].clone();
+        value["monte_carlo"]["accuracy"] = accuracy.clone();
+    }
+    value
 }
 
 /// Four significant digits, for tables.
@@ -151,15 +156,21 @@ impl Tables<'_> {
 
 pub(super) fn map_md(cells: &[Cell], quick: bool) -> String {
     let tol = if quick { 10.0 * EXACT_TOL } else { EXACT_TOL };
+    let steps = match cells.first().and_then(|c| c.mc.accuracy.as_ref()) {
+        Some(accuracy) => format!(
+            "the fine run's step and time chosen per cell by --tol {} (each cell's in map.json), the coarse run at twice the step",
+            accuracy["tol"]
+        ),
+        None => format!("steps {DT} and {}", 0.5 * DT),
+    };
     let mut t = Tables {
         md: String::new(),
         cells,
     };
     let _ = writeln!(
         t.md,
-        "# Validity map of the averaged theory\n\n{}\n\nSetting of Figs 1-3: a = b = c = 1, f = 1, so b_e = c_e = eps, f_e = sqrt(eps). Reference: the exact stationary law (Fokker-Planck, bulk moments to --tol {tol:e}). Relative errors are (theory - exact) / exact in %; L1 distances are between densities, with no histogram. Check of the reference: Monte Carlo, splitting scheme, {PATHS} paths, seed {SEED}, steps {DT} and {}; the finer run is the estimate, the impact rate is extrapolated to step 0 at first order. The exact impact rate is the total over all impacts, a limit in the depth of velocity resolved (docs/theory.md, section 7).\n",
+        "# Validity map of the averaged theory\n\n{}\n\nSetting of Figs 1-3: a = b = c = 1, f = 1, so b_e = c_e = eps, f_e = sqrt(eps). Reference: the exact stationary law (Fokker-Planck, bulk moments to --tol {tol:e}). Relative errors are (theory - exact) / exact in %; L1 distances are between densities, with no histogram. Check of the reference: Monte Carlo, splitting scheme, {PATHS} paths, seed {SEED}, {steps}; the finer run is the estimate, the impact rate is extrapolated to step 0 at first order. The exact impact rate is the total over all impacts, a limit in the depth of velocity resolved (docs/theory.md, section 7).\n",
         provenance(),
-        0.5 * DT
     );
     t.grid("Exact law: mean energy (estimated relative error)", &|c| {
         format!(
