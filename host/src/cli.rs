@@ -491,6 +491,14 @@ pub struct SimulateArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t = SimFormat::Json)]
     pub format: SimFormat,
+    /// What the run computes and writes, comma-separated: mean_energy, impact_rate (with
+    /// the stick rate and the rates above each speed), moments (mean displacement,
+    /// velocity variance), histograms (or one of energy, displacement, velocity,
+    /// impact_speed), joint (with --joint-bins), paths (per-path values, which vibro
+    /// merge needs). Default: all of them. What is not asked for is not computed: a
+    /// mean_energy-only run observes no sample and no impact beyond the core's sums.
+    #[arg(long)]
+    pub outputs: Option<String>,
 }
 
 /// `vibro compare`.

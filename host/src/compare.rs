@@ -306,7 +306,7 @@ pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
     let theory = Law::new(&args.sim.model, args.law.theory, None, needs)?;
     // In slices, merged exactly into the whole run, for each bin's standard error and
     // the L1 distance that noise alone would give.
-    let grouped = run_grouped(&spec, GROUPS, n_threads)?;
+    let grouped = run_grouped(&spec, GROUPS, n_threads, ensemble::Observing::Everything)?;
     let run = &grouped.run;
     guards::emit(&guards::law_warnings(&theory, true));
     guards::emit(&guards::run_warnings(run));

@@ -5,6 +5,7 @@
 
 use crate::error::CliError;
 use crate::impact_speeds::SpeedLadder;
+pub use crate::outputs::Observing;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressState, ProgressStyle};
 use rayon::prelude::*;
 use std::io::IsTerminal;
@@ -397,22 +398,50 @@ type PathRow = (u64, PathSummary, Vec<u64>);
 /// What one worker has gathered: histograms and the rows of its paths.
 type Partial = (Box<Histograms>, Vec<PathRow>);
 
-/// Runs the paths of `spec.path_range` on `threads` threads.
+/// Runs the paths of `spec.path_range` on `threads` threads, every output computed.
 pub fn run(spec: &EnsembleSpec, threads: usize) -> Result<Ensemble, CliError> {
+    run_observing(spec, threads, Observing::Everything)
+}
+
+/// Runs the paths of `spec.path_range` on `threads` threads with the observer
+/// `observing` (what it does not observe is left empty: histograms, impact speeds and
+/// the per-path counts above each speed).
+pub fn run_observing(
+    spec: &EnsembleSpec,
+    threads: usize,
+    observing: Observing,
+) -> Result<Ensemble, CliError> {
     match spec.scheme {
         SchemeKind::Splitting => {
             let scheme = Splitting::new(&spec.params, spec.dt, spec.chatter)?;
-            run_with::<_, Normal>(spec, &scheme, threads)
+            run_with::<_, Normal>(spec, &scheme, threads, observing)
         }
         SchemeKind::Euler => {
             let scheme = Euler::new(&spec.params, spec.dt, spec.chatter)?;
-            run_with::<_, Normal>(spec, &scheme, threads)
+            run_with::<_, Normal>(spec, &scheme, threads, observing)
         }
         SchemeKind::SplittingThreePoint => {
             let scheme = Splitting::new(&spec.params, spec.dt, spec.chatter)?;
-            run_with::<_, ThreePoint>(spec, &scheme, threads)
+            run_with::<_, ThreePoint>(spec, &scheme, threads, observing)
         }
     }
+}
+
+/// The histograms' observer for impacts alone: every impact's speed into the
+/// impact-speed histogram and the ladder's counts, no sample into any histogram.
+struct ImpactsOnly<'a>(&'a mut Histograms);
+
+impl Observer for ImpactsOnly<'_> {
+    #[inline]
+    fn sample(&mut self, _: &State, _: f64) {}
+
+    #[inline]
+    fn impact(&mut self, lane: usize, speed: f64) {
+        self.0.impact(lane, speed);
+    }
+
+    #[inline(always)]
+    fn sample_lanes<const L: usize>(&mut self, _: &[f64; L], _: &[f64; L], _: &[f64; L]) {}
 }
 
 /// A kind of random increments, with the source of any group of `L` paths from
@@ -504,7 +533,7 @@ impl SourceKind for Replayed {
 /// As [`run`].
 pub fn replayed_splitting_rate(spec: &EnsembleSpec, threads: usize) -> Result<f64, CliError> {
     let scheme = Splitting::new(&spec.params, spec.dt, spec.chatter)?;
-    let run = run_with::<_, Replayed>(spec, &scheme, threads)?;
+    let run = run_with::<_, Replayed>(spec, &scheme, threads, Observing::Everything)?;
     Ok(run.path_steps as f64 / run.wall_seconds)
 }
 
@@ -523,18 +552,40 @@ fn groups(start: u64, end: u64) -> Vec<(u64, u64)> {
     out
 }
 
+/// What every group of one run shares.
+struct RunContext<'a, S> {
+    spec: &'a EnsembleSpec,
+    scheme: &'a S,
+    gauss: &'a Ziggurat,
+    schedule: &'a Schedule,
+    observing: Observing,
+}
+
 /// Runs the group of `L` paths from `first` into `hist`, appending their rows.
 fn run_group<S: Scheme + 'static, K: SourceKind, const L: usize>(
-    spec: &EnsembleSpec,
-    scheme: &S,
-    gauss: &Ziggurat,
-    schedule: &Schedule,
+    run: &RunContext<S>,
     first: u64,
     hist: &mut Histograms,
     rows: &mut Vec<PathRow>,
 ) -> Result<(), vibro_core::Error> {
+    let RunContext {
+        spec,
+        scheme,
+        gauss,
+        schedule,
+        observing,
+    } = *run;
     let mut rngs = K::group::<L>(spec.seed, first);
-    let summaries = run_block(scheme, &spec.params, gauss, &mut rngs, schedule, hist)?;
+    let p = &spec.params;
+    // One monomorphised loop per observer: the choice is made once per group.
+    let summaries = match observing {
+        Observing::Everything => run_block(scheme, p, gauss, &mut rngs, schedule, hist)?,
+        Observing::Impacts => {
+            let impacts = &mut ImpactsOnly(hist);
+            run_block(scheme, p, gauss, &mut rngs, schedule, impacts)?
+        }
+        Observing::Nothing => run_block(scheme, p, gauss, &mut rngs, schedule, &mut ())?,
+    };
     let above = hist.ladder.take(L);
     rows.extend(
         (first..)
@@ -549,6 +600,7 @@ fn run_with<S: Scheme + Sync + 'static, K: SourceKind>(
     spec: &EnsembleSpec,
     scheme: &S,
     threads: usize,
+    observing: Observing,
 ) -> Result<Ensemble, CliError> {
     let schedule = Schedule::new(spec.dt, spec.burn, spec.time, spec.sample_every)?;
     let gauss = Ziggurat::new();
@@ -563,6 +615,13 @@ fn run_with<S: Scheme + Sync + 'static, K: SourceKind>(
     // Paths run in lockstep groups (run_lanes); each path's numbers depend only on its
     // own stream, so the grouping changes no result.
     let groups = groups(start, end);
+    let context = RunContext {
+        spec,
+        scheme,
+        gauss: &gauss,
+        schedule: &schedule,
+        observing,
+    };
     let outcome: Result<Partial, CliError> = pool.install(|| {
         groups
             .par_iter()
@@ -571,19 +630,17 @@ fn run_with<S: Scheme + Sync + 'static, K: SourceKind>(
                 |(mut hist, mut rows), &(first, size)| {
                     let (h, r) = (hist.as_mut(), &mut rows);
                     match size {
-                        LANES => run_group::<S, K, { LANES as usize }>(
-                            spec, scheme, &gauss, &schedule, first, h, r,
-                        )?,
-                        SHORT_LANES => run_group::<S, K, { SHORT_LANES as usize }>(
-                            spec, scheme, &gauss, &schedule, first, h, r,
-                        )?,
-                        HALF_LANES => run_group::<S, K, { HALF_LANES as usize }>(
-                            spec, scheme, &gauss, &schedule, first, h, r,
-                        )?,
-                        QUARTER_LANES => run_group::<S, K, { QUARTER_LANES as usize }>(
-                            spec, scheme, &gauss, &schedule, first, h, r,
-                        )?,
-                        _ => run_group::<S, K, 1>(spec, scheme, &gauss, &schedule, first, h, r)?,
+                        LANES => run_group::<S, K, { LANES as usize }>(&context, first, h, r)?,
+                        SHORT_LANES => {
+                            run_group::<S, K, { SHORT_LANES as usize }>(&context, first, h, r)?
+                        }
+                        HALF_LANES => {
+                            run_group::<S, K, { HALF_LANES as usize }>(&context, first, h, r)?
+                        }
+                        QUARTER_LANES => {
+                            run_group::<S, K, { QUARTER_LANES as usize }>(&context, first, h, r)?
+                        }
+                        _ => run_group::<S, K, 1>(&context, first, h, r)?,
                     }
                     progress.advance(size);
                     Ok((hist, rows))
@@ -686,13 +743,13 @@ fn avx512() -> Option<crate::simd::Avx512> {
 /// One group of LANES paths: with the AVX-512 kernels where they apply (normal
 /// variates for every scheme, and the splitting step), else [`run_lanes`] compiled
 /// for AVX2 where the processor has it, else as is.
-fn run_block<S: Scheme + 'static, R: IncrementLanes<L> + 'static, const L: usize>(
+fn run_block<S: Scheme + 'static, R: IncrementLanes<L> + 'static, O: Observer, const L: usize>(
     scheme: &S,
     params: &vibro_core::Params,
     gauss: &Ziggurat,
     rngs: &mut R,
     schedule: &Schedule,
-    hist: &mut Histograms,
+    hist: &mut O,
 ) -> Result<[PathSummary; L], vibro_core::Error> {
     #[cfg(target_arch = "x86_64")]
     {
@@ -780,13 +837,13 @@ fn sum_normals_avx2(
 /// [`run_lanes`] (inlined with everything it calls) in AVX2 registers.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn run_block_avx2<S: Scheme, R: IncrementLanes<L>, const L: usize>(
+fn run_block_avx2<S: Scheme, R: IncrementLanes<L>, O: Observer, const L: usize>(
     scheme: &S,
     params: &vibro_core::Params,
     gauss: &Ziggurat,
     rngs: &mut R,
     schedule: &Schedule,
-    hist: &mut Histograms,
+    hist: &mut O,
 ) -> Result<[PathSummary; L], vibro_core::Error> {
     run_lanes(scheme, params, gauss, rngs, schedule, hist)
 }

@@ -145,7 +145,7 @@ pub(crate) fn run_setting(
         _ => (spec, None),
     };
     // Run in GROUPS slices (merged exactly as one run) to get per-bin errors.
-    let grouped = run_grouped(&spec, GROUPS, threads)?;
+    let grouped = run_grouped(&spec, GROUPS, threads, ensemble::Observing::Everything)?;
     let errors = [
         grouped.bin_stderr(|e: &Ensemble| &e.histograms.energy),
         grouped.bin_stderr(|e: &Ensemble| &e.histograms.displacement),

@@ -27,7 +27,12 @@ pub struct Grouped {
 ///
 /// # Errors
 /// As [`ensemble::run`].
-pub fn run_grouped(spec: &EnsembleSpec, groups: u64, threads: usize) -> Result<Grouped, CliError> {
+pub fn run_grouped(
+    spec: &EnsembleSpec,
+    groups: u64,
+    threads: usize,
+    observing: ensemble::Observing,
+) -> Result<Grouped, CliError> {
     let (start, end) = spec.path_range;
     let count = groups.clamp(1, (end - start).max(1));
     let bound = |g: u64| start + (end - start) * g / count;
@@ -35,7 +40,7 @@ pub fn run_grouped(spec: &EnsembleSpec, groups: u64, threads: usize) -> Result<G
     for g in 0..count {
         let mut slice = spec.clone();
         slice.path_range = (bound(g), bound(g + 1));
-        slices.push(ensemble::run(&slice, threads)?);
+        slices.push(ensemble::run_observing(&slice, threads, observing)?);
     }
     let mut run = slices[0].clone();
     for s in &slices[1..] {

@@ -16,6 +16,7 @@ pub mod guards;
 pub mod impact_speeds;
 pub mod law;
 pub mod output;
+pub mod outputs;
 pub mod plot;
 #[cfg(target_arch = "x86_64")]
 pub mod simd;

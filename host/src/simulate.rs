@@ -14,6 +14,7 @@ use crate::grouped::{run_grouped, Grouped, Pick, GROUPS};
 use crate::guards;
 use crate::impact_speeds;
 use crate::output::{format_number, params_json_of, round_significant};
+use crate::outputs::Outputs;
 use serde_json::{json, Value};
 use vibro_core::sim::{Chatter, Histogram, Histogram2};
 use vibro_core::Params;
@@ -130,19 +131,28 @@ pub fn simulate(args: &SimulateArgs) -> Result<String, CliError> {
     ensemble::set_progress(args.sim.progress);
     let n_threads = threads(&args.sim);
     let (spec, plan) = planned_spec(&args.sim, n_threads)?;
+    let outputs = match &args.outputs {
+        Some(list) => Outputs::parse(list, spec.joint_bins)?,
+        None => Outputs::all(spec.joint_bins > 0),
+    };
     // CSV runs in slices merged exactly into the whole run, for its per-bin errors.
     let grouped = match args.format {
-        SimFormat::Csv => run_grouped(&spec, GROUPS, n_threads)?,
-        SimFormat::Json | SimFormat::Text => Grouped::whole(ensemble::run(&spec, n_threads)?),
+        SimFormat::Csv => run_grouped(&spec, GROUPS, n_threads, outputs.observing())?,
+        SimFormat::Json | SimFormat::Text => Grouped::whole(ensemble::run_observing(
+            &spec,
+            n_threads,
+            outputs.observing(),
+        )?),
     };
     guards::emit(&guards::run_warnings(&grouped.run));
     let mut value = finite_json(&grouped.run, n_threads)?;
     record_plan(&mut value, plan.as_ref(), &grouped.run);
+    outputs.retain_json(&mut value);
     check_finite(&value)?;
     Ok(match args.format {
         SimFormat::Json => format!("{value}\n"),
-        SimFormat::Csv => to_csv(&grouped),
-        SimFormat::Text => to_text(&grouped.run),
+        SimFormat::Csv => to_csv(&grouped, outputs),
+        SimFormat::Text => to_text(&grouped.run, outputs),
     })
 }
 
@@ -167,22 +177,44 @@ pub fn describe_run(spec: &EnsembleSpec) -> String {
 }
 
 /// The scalars of a run with their standard errors (the histograms are in JSON and CSV).
-fn to_text(run: &Ensemble) -> String {
+fn to_text(run: &Ensemble, outputs: Outputs) -> String {
     let mut out = format!("{}\n", describe_run(&run.spec));
     out.push_str(&format!(
         "{:<20} {:>14} {:>10}\n",
         "quantity", "value", "stderr"
     ));
-    for (name, w) in [
-        ("mean energy", run.mean_energy()),
-        ("impact rate", run.impact_rate()),
-        ("mean displacement", run.mean_displacement()),
-        ("velocity variance", run.velocity_variance()),
-        ("stick rate", run.stick_rate()),
-    ] {
+    let rows = [
+        ("mean energy", "mean_energy", run.mean_energy()),
+        ("impact rate", "impact_rate", run.impact_rate()),
+        (
+            "mean displacement",
+            "mean_displacement",
+            run.mean_displacement(),
+        ),
+        (
+            "velocity variance",
+            "velocity_variance",
+            run.velocity_variance(),
+        ),
+        ("stick rate", "stick_rate", run.stick_rate()),
+    ];
+    for (name, _, w) in rows.into_iter().filter(|row| outputs.wants(row.1)) {
         let se = w.stderr.map_or("n/a".to_string(), |s| format!("{s:.2e}"));
         out.push_str(&format!("{name:<20} {:>14.6e} {se:>10}\n", w.value));
     }
+    if outputs.impact_rate {
+        out.push_str(&impact_text(run));
+    }
+    out.push_str(&format!(
+        "({} path-steps in {:.2} s; the histograms are in --format json or csv)\n",
+        run.path_steps, run.wall_seconds
+    ));
+    out
+}
+
+/// The text rows of the rates above each speed, and what the total count counts.
+fn impact_text(run: &Ensemble) -> String {
+    let mut out = String::new();
     let s = &run.spec;
     for (&u, w) in s.impact_speeds.iter().zip(run.rates_above()) {
         let se = w.stderr.map_or("n/a".to_string(), |s| format!("{s:.2e}"));
@@ -195,10 +227,6 @@ fn to_text(run: &Ensemble) -> String {
         s.dt,
         impact_speeds::resolved_speed(&s.params, s.dt),
         impact_speeds::RESOLVED_MULTIPLE
-    ));
-    out.push_str(&format!(
-        "({} path-steps in {:.2} s; the histograms are in --format json or csv)\n",
-        run.path_steps, run.wall_seconds
     ));
     out
 }
@@ -322,19 +350,25 @@ pub fn to_json(run: &Ensemble, threads: usize) -> Value {
 
 /// `vibro simulate --format csv`: the scalars, then each histogram bin with its density
 /// and the density's standard error from the spread of the run's slices.
-fn to_csv(grouped: &Grouped) -> String {
+fn to_csv(grouped: &Grouped, outputs: Outputs) -> String {
     let run = &grouped.run;
     let mut out = String::from("section,lo,hi,value,stderr\n");
     let scalar = |name: &str, w: WithError| {
         let se = w.stderr.map(format_number).unwrap_or_default();
         format!("{name},,,{},{se}\n", format_number(w.value))
     };
-    out.push_str(&scalar("mean_energy", run.mean_energy()));
-    out.push_str(&scalar("impact_rate", run.impact_rate()));
-    out.push_str(&scalar("mean_displacement", run.mean_displacement()));
-    out.push_str(&scalar("velocity_variance", run.velocity_variance()));
-    out.push_str(&scalar("stick_rate", run.stick_rate()));
-    for (&u, w) in run.spec.impact_speeds.iter().zip(run.rates_above()) {
+    let scalars = [
+        ("mean_energy", run.mean_energy()),
+        ("impact_rate", run.impact_rate()),
+        ("mean_displacement", run.mean_displacement()),
+        ("velocity_variance", run.velocity_variance()),
+        ("stick_rate", run.stick_rate()),
+    ];
+    for (name, w) in scalars.into_iter().filter(|s| outputs.wants(s.0)) {
+        out.push_str(&scalar(name, w));
+    }
+    let impacts = outputs.impact_rate;
+    for (&u, w) in (run.spec.impact_speeds.iter().zip(run.rates_above())).filter(|_| impacts) {
         let se = w.stderr.map(format_number).unwrap_or_default();
         out.push_str(&format!(
             "impact_rate_above,{},,{},{se}\n",
@@ -342,7 +376,7 @@ fn to_csv(grouped: &Grouped) -> String {
             format_number(w.value)
         ));
     }
-    for bin in run.speed_density() {
+    for bin in run.speed_density().into_iter().filter(|_| impacts) {
         let se = bin.density.stderr.map(format_number).unwrap_or_default();
         out.push_str(&format!(
             "impact_speed_rate,{},{},{},{se}\n",
@@ -357,7 +391,7 @@ fn to_csv(grouped: &Grouped) -> String {
         ("velocity", |e| &e.histograms.velocity),
         ("impact_speed", |e| &e.histograms.impact_speed),
     ];
-    for (name, pick) in sections {
+    for (name, pick) in sections.into_iter().filter(|s| outputs.wants(s.0)) {
         let hist = pick(run);
         for (i, se) in grouped.bin_stderr(pick).into_iter().enumerate() {
             let se = if se.is_finite() {
@@ -623,6 +657,26 @@ fn differing_flags(a: &EnsembleSpec, b: &EnsembleSpec) -> Vec<&'static str> {
     }
 }
 
+/// `vibro merge` rebuilds every output from the per-path values and histograms, so it
+/// takes only runs that computed all of them (no `--outputs`, or all of them listed).
+fn refuse_partial(value: &Value, name: &str) -> Result<(), CliError> {
+    let Some(listed) = value["sim"]["outputs"].as_array() else {
+        return Ok(());
+    };
+    let joint = value["sim"]["joint_bins"].as_u64().unwrap_or(0) > 0;
+    let all = Outputs::all(joint).names();
+    let missing: Vec<&str> = (all.iter().copied())
+        .filter(|n| !listed.iter().any(|l| l == n))
+        .collect();
+    if missing.is_empty() {
+        return Ok(());
+    }
+    Err(CliError::usage(format!(
+        "{name}: was run with --outputs without {}; vibro merge rebuilds every output from the per-path values and histograms, so it merges only runs with all outputs (run the slices without --outputs)",
+        missing.join(", ")
+    )))
+}
+
 /// Runs `vibro merge`.
 pub fn merge(args: &MergeArgs) -> Result<String, CliError> {
     let mut runs = Vec::new();
@@ -632,6 +686,7 @@ pub fn merge(args: &MergeArgs) -> Result<String, CliError> {
             .map_err(|e| CliError::usage(format!("{name}: cannot read: {e}")))?;
         let value: Value = serde_json::from_str(&text)
             .map_err(|e| CliError::usage(format!("{name}: not JSON: {e}")))?;
+        refuse_partial(&value, &name)?;
         runs.push((name.clone(), from_json(&value, &name)?));
     }
     runs.sort_by_key(|(_, (run, _))| run.spec.path_range.0);
@@ -649,5 +704,7 @@ pub fn merge(args: &MergeArgs) -> Result<String, CliError> {
             .append(&run)
             .map_err(|e| CliError::usage(format!("{name}: {}", e.message)))?;
     }
-    Ok(format!("{}\n", finite_json(&merged, threads as usize)?))
+    let mut value = finite_json(&merged, threads as usize)?;
+    Outputs::all(merged.spec.joint_bins > 0).retain_json(&mut value);
+    Ok(format!("{value}\n"))
 }

@@ -145,6 +145,11 @@ fn quick_bench_writes_the_report() {
     let (split_l1, split_noise) = l1("splitting", 1.0, 0.05);
     assert!(split_l1 < 2.0 * split_noise && split_l1 > 0.5 * split_noise);
     assert!(v["provenance"].as_str().unwrap().contains("commit"));
+    // E[H] alone: the same numbers as the full run (a timing beside it, not bounded).
+    let outputs = &v["outputs"];
+    assert_eq!(outputs["identical"], true, "{outputs}");
+    let speedup = outputs["speedup"].as_f64().unwrap();
+    assert!(speedup.is_finite() && speedup > 0.0, "{outputs}");
     // Least times: a step exactly when a time (Monte Carlo), every r and target.
     let reach = v["time_to_error"].as_array().unwrap();
     assert_eq!(reach.len(), 3 * (3 + 1) * 2);

@@ -135,8 +135,9 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
     let floor_all = throughput::gaussian_floor(threads, budget.floor_draws)?;
     let rungs = runs::independent_runs(&budget, &references, threads)?;
     let (floor_one, single) = throughput::single_core(&budget)?;
-    let scaling =
-        throughput::parallel_scaling(&throughput::simulate_defaults(args.quick)?, threads)?;
+    let defaults = throughput::simulate_defaults(args.quick)?;
+    let scaling = throughput::parallel_scaling(&defaults, threads)?;
+    let outputs = throughput::outputs_speed(&defaults)?;
     let ladders = coupled_ladders(&budget, &references, threads)?;
     let bench = Bench {
         references: &references,
@@ -153,6 +154,7 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
         gaussian_floor: throughput::GaussianFloor { one_core: floor_one, all_cores: floor_all },
         single_core: single,
         parallel_scaling: scaling,
+        outputs,
         runs: (rungs.iter())
             .map(|g| Ok(g.row(bench.reference_of(g.r)?)))
             .collect::<Result<_, CliError>>()?,

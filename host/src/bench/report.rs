@@ -4,7 +4,7 @@
 use super::analytic::{self, AnalyticAccuracy, AnalyticCosts};
 use super::coupled_ladder::{self, FittedOrder, Ladder, LadderRow};
 use super::runs::{self, RunRow};
-use super::throughput::{self, GaussianFloor, ParallelScaling, SingleCore};
+use super::throughput::{self, GaussianFloor, OutputsSpeed, ParallelScaling, SingleCore};
 use super::work_precision::{self, Point, Reach};
 use crate::error::CliError;
 use serde::Serialize;
@@ -21,6 +21,8 @@ pub struct Report {
     pub gaussian_floor: GaussianFloor,
     pub single_core: SingleCore,
     pub parallel_scaling: ParallelScaling,
+    /// `E[H]` alone against every output.
+    pub outputs: OutputsSpeed,
     /// The independent runs.
     pub runs: Vec<RunRow>,
     /// The coupled ladders' rows, every `r` together.
@@ -62,6 +64,7 @@ impl Report {
             &self.single_core,
         ));
         s.push_str(&throughput::scaling_markdown(&self.parallel_scaling));
+        s.push_str(&throughput::outputs_markdown(&self.outputs));
         s.push_str(&runs::markdown(&self.runs));
         s.push_str(&coupled_ladder::markdown(&self.ladders));
         s.push_str(chain_checks);

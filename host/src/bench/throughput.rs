@@ -60,6 +60,59 @@ pub struct ParallelScaling {
     pub ensemble_against_copies: f64,
 }
 
+/// `vibro simulate`'s defaults on one core computing `E[H]` alone against the full
+/// output (`--outputs mean_energy` against none), best of five alternated runs each.
+#[derive(Debug, Clone, Serialize)]
+pub struct OutputsSpeed {
+    /// Path-steps per second with every output, and with `E[H]` alone.
+    pub full: f64,
+    pub mean_energy_only: f64,
+    pub speedup: f64,
+    pub target: f64,
+    pub met: bool,
+    /// Whether `E[H]` and its standard error are bit for bit the full run's.
+    pub identical: bool,
+}
+
+/// `E[H]` alone against every output on `spec`, one core, alternated.
+pub fn outputs_speed(spec: &EnsembleSpec) -> Result<OutputsSpeed, CliError> {
+    let (mut full, mut alone) = (0.0f64, 0.0f64);
+    let mut identical = true;
+    for _ in 0..5 {
+        let a = ensemble::run(spec, 1)?;
+        let b = ensemble::run_observing(spec, 1, ensemble::Observing::Nothing)?;
+        identical &= a.mean_energy() == b.mean_energy();
+        full = full.max(rate(&a));
+        alone = alone.max(rate(&b));
+    }
+    let speedup = alone / full;
+    Ok(OutputsSpeed {
+        full,
+        mean_energy_only: alone,
+        speedup,
+        target: 1.25,
+        met: speedup >= 1.25,
+        identical,
+    })
+}
+
+/// The outputs' line of the report.
+pub fn outputs_markdown(o: &OutputsSpeed) -> String {
+    format!(
+        "## Computing only what a run asks for
+
+`vibro simulate`'s defaults on one core, best of five alternated runs: every output {:.3e} path-steps/s, `--outputs mean_energy` {:.3e} ({:.2}x; target {:.2}x, {}). E[H] and its standard error {} the full run's bit for bit.
+
+",
+        o.full,
+        o.mean_energy_only,
+        o.speedup,
+        o.target,
+        if o.met { "met" } else { "missed" },
+        if o.identical { "are" } else { "are NOT" },
+    )
+}
+
 /// Gaussian variates per second from the same generator and ziggurat, on `threads`
 /// threads, in the same per-path layout as the ensembles: the floor of any scheme.
 pub fn gaussian_floor(threads: usize, draws: u64) -> Result<f64, CliError> {
