@@ -466,6 +466,15 @@ pub struct SimArgs {
     /// Chatter rule: an impact leaving slower than STICK * f_e * sqrt(dt) rests at the stop.
     #[arg(long, default_value_t = 0.1, allow_hyphen_values = true)]
     pub stick: f64,
+    /// What the run computes and writes, comma-separated: mean_energy, impact_rate (with
+    /// the stick rate and the rates above each speed), moments (mean displacement,
+    /// velocity variance), histograms (or one of energy, displacement, velocity,
+    /// impact_speed), joint (with --joint-bins), paths (per-path values, which vibro
+    /// merge needs). Default: all of them. What is not asked for is not computed: a
+    /// mean_energy-only run observes no sample and no impact beyond the core's sums;
+    /// compare compares only what is listed.
+    #[arg(long)]
+    pub outputs: Option<String>,
     /// Progress on stderr: `auto` (a bar on a terminal, for runs over a second), `always`
     /// (a bar on a terminal; in a log, a line every ten seconds), `never`.
     #[arg(long, value_enum, default_value_t = crate::ensemble::ProgressMode::Auto)]
@@ -491,14 +500,6 @@ pub struct SimulateArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t = SimFormat::Json)]
     pub format: SimFormat,
-    /// What the run computes and writes, comma-separated: mean_energy, impact_rate (with
-    /// the stick rate and the rates above each speed), moments (mean displacement,
-    /// velocity variance), histograms (or one of energy, displacement, velocity,
-    /// impact_speed), joint (with --joint-bins), paths (per-path values, which vibro
-    /// merge needs). Default: all of them. What is not asked for is not computed: a
-    /// mean_energy-only run observes no sample and no impact beyond the core's sums.
-    #[arg(long)]
-    pub outputs: Option<String>,
 }
 
 /// `vibro compare`.

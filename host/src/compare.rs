@@ -8,13 +8,14 @@ use crate::guards;
 use crate::impact_speeds;
 use crate::law::{Law, Needs};
 use crate::output::format_number;
+use crate::outputs::Outputs;
 use crate::simulate::{describe_run, planned_spec, record_plan, threads, to_json};
-use serde_json::json;
+use serde_json::{json, Value};
 use vibro_core::sim::Histogram;
 use vibro_core::special::GK15;
 
-/// How a histogram compares with the theory.
-#[derive(Debug, Clone, PartialEq)]
+/// How a histogram compares with the theory (all zero and empty where not compared).
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Distances {
     /// `sum |P_mc - P_theory|` over the bins and the mass outside them (0 to 2).
     pub l1: f64,
@@ -132,35 +133,66 @@ pub(crate) fn exact_bin_probabilities<const N: usize>(
 
 /// Compares a finished run with the theory on its bins.
 pub fn compare_run(run: &Ensemble, theory: &Law) -> Result<Comparison, CliError> {
+    compare_outputs(run, theory, Outputs::all(false))
+}
+
+/// Compares what `outputs` asks for (the densities not asked for are left empty, their
+/// bins not integrated; the impact rates likewise).
+pub fn compare_outputs(
+    run: &Ensemble,
+    theory: &Law,
+    outputs: Outputs,
+) -> Result<Comparison, CliError> {
     let h = &run.histograms;
-    let (energy, disp, vel) = match theory {
-        Law::Averaged(m) => (
-            bin_probabilities(&h.energy, |x| m.pdf_energy(x))?,
-            bin_probabilities(&h.displacement, |x| m.pdf_displacement(x))?,
-            bin_probabilities(&h.velocity, |x| m.pdf_velocity(x))?,
-        ),
-        Law::Exact(e) => (
-            exact_bin_probabilities(&h.energy, EXACT_PANELS_ENERGY, |x| e.pdf_energy(x)),
-            exact_bin_probabilities(&h.displacement, EXACT_PANELS_MARGINAL, |x| {
-                e.pdf_displacement(x)
-            }),
-            exact_bin_probabilities(&h.velocity, EXACT_PANELS_MARGINAL, |x| e.pdf_velocity(x)),
-        ),
+    let hists = [&h.energy, &h.displacement, &h.velocity];
+    let mut pdfs = PDFS.map(|name| (name, Distances::default()));
+    for ((name, d), hist) in pdfs.iter_mut().zip(hists) {
+        if outputs.wants(name) {
+            *d = distances(hist, &theory_bins(theory, name, hist)?);
+        }
+    }
+    let rates_above = if outputs.impact_rate {
+        theory.rates_above(&run.spec.impact_speeds)?
+    } else {
+        Vec::new()
     };
     Ok(Comparison {
-        pdfs: [
-            ("energy", distances(&h.energy, &energy)),
-            ("displacement", distances(&h.displacement, &disp)),
-            ("velocity", distances(&h.velocity, &vel)),
-        ],
+        pdfs,
         theory_mean_energy: theory.mean_energy()?,
-        theory_impact_rate: theory.impact_rate()?,
-        theory_rates_above: theory
-            .rates_above(&run.spec.impact_speeds)?
-            .iter()
-            .map(|r| r.converged)
-            .collect(),
+        theory_impact_rate: if outputs.impact_rate {
+            theory.impact_rate()?
+        } else {
+            None
+        },
+        theory_rates_above: rates_above.iter().map(|r| r.converged).collect(),
     })
+}
+
+/// The densities compared, in the order of [`Comparison::pdfs`].
+const PDFS: [&str; 3] = ["energy", "displacement", "velocity"];
+
+/// The theory's probability of each bin of `hist`, a histogram of the density `name`.
+fn theory_bins(
+    theory: &Law,
+    name: &str,
+    hist: &Histogram<{ crate::ensemble::MAX_BINS }>,
+) -> Result<Vec<f64>, CliError> {
+    match (theory, name) {
+        (Law::Averaged(m), "energy") => bin_probabilities(hist, |x| m.pdf_energy(x)),
+        (Law::Averaged(m), "displacement") => bin_probabilities(hist, |x| m.pdf_displacement(x)),
+        (Law::Averaged(m), _) => bin_probabilities(hist, |x| m.pdf_velocity(x)),
+        (Law::Exact(e), "energy") => Ok(exact_bin_probabilities(hist, EXACT_PANELS_ENERGY, |x| {
+            e.pdf_energy(x)
+        })),
+        (Law::Exact(e), "displacement") => {
+            Ok(exact_bin_probabilities(hist, EXACT_PANELS_MARGINAL, |x| {
+                e.pdf_displacement(x)
+            }))
+        }
+        (Law::Exact(e), _) => Ok(exact_bin_probabilities(hist, EXACT_PANELS_MARGINAL, |x| {
+            e.pdf_velocity(x)
+        })),
+    }
 }
 
 /// The label of the rate above `speed` in the text and CSV outputs, starred where the
@@ -211,9 +243,10 @@ fn speed_density_diffs(run: &Ensemble, theory: &[Option<f64>]) -> Vec<Option<f64
         .collect()
 }
 
-/// Per density (energy, displacement, velocity): the Monte Carlo's L1 floor and each
-/// bin's standard error of the density.
-type Noise = [(Option<f64>, Vec<f64>); 3];
+/// One density's Monte Carlo L1 floor and each bin's standard error of the density.
+type PdfNoise = (Option<f64>, Vec<f64>);
+/// Per density (energy, displacement, velocity).
+type Noise = [PdfNoise; 3];
 
 fn pdf_noise(grouped: &Grouped) -> Noise {
     let of = |pick: Pick| {
@@ -230,7 +263,7 @@ fn pdf_noise(grouped: &Grouped) -> Noise {
 /// `vibro compare --format csv`: the scalars, each density's distances, and one row per
 /// bin (theory and Monte Carlo densities, the latter's standard error, the difference in
 /// standard errors, the bin's edges).
-fn compare_csv(cmp: &Comparison, run: &Ensemble, noise: &Noise) -> String {
+fn compare_csv(cmp: &Comparison, run: &Ensemble, noise: &Noise, outputs: Outputs) -> String {
     let mut out = String::from(
         "quantity,theory,monte_carlo,stderr,diff_in_stderr,l1,hellinger,l1_floor,lo,hi\n",
     );
@@ -249,18 +282,19 @@ fn compare_csv(cmp: &Comparison, run: &Ensemble, noise: &Noise) -> String {
             number(speed)
         )
     };
-    out.push_str(&row(
-        "mean_energy",
-        Some(cmp.theory_mean_energy),
-        run.mean_energy(),
-        None,
-    ));
-    out.push_str(&row(
-        "impact_rate",
-        cmp.theory_impact_rate,
-        run.impact_rate(),
-        None,
-    ));
+    if outputs.mean_energy {
+        let theory = Some(cmp.theory_mean_energy);
+        out.push_str(&row("mean_energy", theory, run.mean_energy(), None));
+    }
+    if outputs.impact_rate {
+        out.push_str(&row(
+            "impact_rate",
+            cmp.theory_impact_rate,
+            run.impact_rate(),
+            None,
+        ));
+    }
+    // Empty unless the impact rates were asked for.
     for ((&u, mc), th) in (run.spec.impact_speeds.iter())
         .zip(run.rates_above())
         .zip(&cmp.theory_rates_above)
@@ -269,7 +303,8 @@ fn compare_csv(cmp: &Comparison, run: &Ensemble, noise: &Noise) -> String {
     }
     let h = &run.histograms;
     let hists = [&h.energy, &h.displacement, &h.velocity];
-    for (((name, d), (floor, se)), hist) in cmp.pdfs.iter().zip(noise).zip(hists) {
+    let pdfs = (cmp.pdfs.iter().zip(noise).zip(hists)).filter(|(((n, _), _), _)| outputs.wants(n));
+    for (((name, d), (floor, se)), hist) in pdfs {
         out.push_str(&format!(
             "{name}_pdf,,,,,{},{},{},,\n",
             format_number(d.l1),
@@ -298,89 +333,160 @@ fn compare_csv(cmp: &Comparison, run: &Ensemble, noise: &Noise) -> String {
 /// Runs `vibro compare`.
 pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
     // The exact law at its default tolerance, its bulk moments converged (the impact
-    // rate is compared as the same grids give it).
+    // rate is compared as the same grids give it, where it is asked for).
     ensemble::set_progress(args.sim.progress);
     let n_threads = threads(&args.sim);
     let (spec, plan) = planned_spec(&args.sim, n_threads)?;
-    let needs = Needs::Impacts(&spec.impact_speeds);
+    let outputs = Outputs::of(args.sim.outputs.as_deref(), spec.joint_bins)?;
+    let needs = if outputs.impact_rate {
+        Needs::Impacts(&spec.impact_speeds)
+    } else {
+        Needs::Bulk
+    };
     let theory = Law::new(&args.sim.model, args.law.theory, None, needs)?;
     // In slices, merged exactly into the whole run, for each bin's standard error and
     // the L1 distance that noise alone would give.
-    let grouped = run_grouped(&spec, GROUPS, n_threads, ensemble::Observing::Everything)?;
+    let grouped = run_grouped(&spec, GROUPS, n_threads, outputs.observing())?;
     let run = &grouped.run;
-    guards::emit(&guards::law_warnings(&theory, true));
+    guards::emit(&guards::law_warnings(&theory, outputs.impact_rate));
     guards::emit(&guards::run_warnings(run));
-    let cmp = compare_run(run, &theory)?;
+    let cmp = compare_outputs(run, &theory, outputs)?;
     let noise = pdf_noise(&grouped);
-    let (me, rate) = (run.mean_energy(), run.impact_rate());
+    let report = Report {
+        args,
+        theory: &theory,
+        cmp: &cmp,
+        noise: &noise,
+        outputs,
+    };
     Ok(match args.format {
         SimFormat::Json => {
-            let mut value = to_json(run, n_threads);
+            let mut value = report.json(run, n_threads);
             record_plan(&mut value, plan.as_ref(), run);
-            let mut pdfs = json!({});
-            for ((name, d), (floor, se)) in cmp.pdfs.iter().zip(&noise) {
-                pdfs[*name] = json!({ "l1": d.l1, "l1_floor": floor, "hellinger": d.hellinger, "theory_density": d.theory_density, "monte_carlo_stderr": se });
-            }
-            value["theory"] = json!({
-                "name": args.law.theory.name(),
-                "loss": match &theory { Law::Averaged(m) => json!(m.loss_model().name()), Law::Exact(_) => json!(null) },
-                "mean_energy": cmp.theory_mean_energy,
-                "impact_rate": cmp.theory_impact_rate,
-                "impacts_counted": theory.impacts_counted(),
-                "rates_above": cmp.theory_rates_above,
-                "pdfs": pdfs,
-            });
-            value["mean_energy_diff_in_stderr"] = json!(in_errors(me, cmp.theory_mean_energy));
-            value["impact_rate_diff_in_stderr"] =
-                json!(cmp.theory_impact_rate.and_then(|t| in_errors(rate, t)));
-            value["rates_above_diff_in_stderr"] = json!(rate_diffs(run, &cmp));
-            let density =
-                impact_speeds::density_between(&run.spec.impact_speeds, &cmp.theory_rates_above);
-            value["speed_density_diff_in_stderr"] = json!(speed_density_diffs(run, &density));
-            value["theory"]["speed_density"] = json!(density);
-            value["conventions"] = json!(SIGNS);
             format!("{value}\n")
         }
-        SimFormat::Csv => compare_csv(&cmp, run, &noise),
-        SimFormat::Text => {
-            let mut out = format!(
-                "{} against the {}\n",
-                theory.describe(args.law.theory),
-                describe_run(&spec)
-            );
-            out.push_str(&format!(
-                "{:<14} {:>14} {:>14} {:>10} {:>10}\n",
-                "quantity", "theory", "monte carlo", "stderr", "diff/se"
+        SimFormat::Csv => compare_csv(&cmp, run, &noise, outputs),
+        SimFormat::Text => report.text(run),
+    })
+}
+
+/// What `vibro compare` prints from.
+struct Report<'a> {
+    args: &'a CompareArgs,
+    theory: &'a Law,
+    cmp: &'a Comparison,
+    noise: &'a Noise,
+    outputs: Outputs,
+}
+
+impl Report<'_> {
+    /// The densities asked for, with their noise.
+    fn pdfs(&self) -> impl Iterator<Item = (&(&'static str, Distances), &PdfNoise)> {
+        let outputs = self.outputs;
+        (self.cmp.pdfs.iter().zip(self.noise)).filter(move |((name, _), _)| outputs.wants(name))
+    }
+
+    /// The JSON: the run's (what is asked for), the theory beside it, the differences.
+    fn json(&self, run: &Ensemble, n_threads: usize) -> Value {
+        let (cmp, theory) = (self.cmp, self.theory);
+        let mut value = to_json(run, n_threads);
+        self.outputs.retain_json(&mut value);
+        value["theory"] = json!({
+            "name": self.args.law.theory.name(),
+            "loss": match theory { Law::Averaged(m) => json!(m.loss_model().name()), Law::Exact(_) => json!(null) },
+        });
+        if self.outputs.mean_energy {
+            value["theory"]["mean_energy"] = json!(cmp.theory_mean_energy);
+            value["mean_energy_diff_in_stderr"] =
+                json!(in_errors(run.mean_energy(), cmp.theory_mean_energy));
+        }
+        if self.outputs.impact_rate {
+            self.impacts_json(run, &mut value);
+        }
+        let mut pdfs = json!({});
+        for ((name, d), (floor, se)) in self.pdfs() {
+            pdfs[*name] = json!({ "l1": d.l1, "l1_floor": floor, "hellinger": d.hellinger, "theory_density": d.theory_density, "monte_carlo_stderr": se });
+        }
+        if pdfs.as_object().is_some_and(|p| !p.is_empty()) {
+            value["theory"]["pdfs"] = pdfs;
+        }
+        value["conventions"] = json!(SIGNS);
+        value
+    }
+
+    /// The impact statistics' part of the JSON.
+    fn impacts_json(&self, run: &Ensemble, value: &mut Value) {
+        let cmp = self.cmp;
+        value["theory"]["impact_rate"] = json!(cmp.theory_impact_rate);
+        value["theory"]["impacts_counted"] = json!(self.theory.impacts_counted());
+        value["theory"]["rates_above"] = json!(cmp.theory_rates_above);
+        value["impact_rate_diff_in_stderr"] = json!(cmp
+            .theory_impact_rate
+            .and_then(|t| in_errors(run.impact_rate(), t)));
+        value["rates_above_diff_in_stderr"] = json!(rate_diffs(run, cmp));
+        let density =
+            impact_speeds::density_between(&run.spec.impact_speeds, &cmp.theory_rates_above);
+        value["speed_density_diff_in_stderr"] = json!(speed_density_diffs(run, &density));
+        value["theory"]["speed_density"] = json!(density);
+    }
+
+    /// The text table.
+    fn text(&self, run: &Ensemble) -> String {
+        let (cmp, spec) = (self.cmp, &run.spec);
+        let mut out = format!(
+            "{} against the {}\n",
+            self.theory.describe(self.args.law.theory),
+            describe_run(spec)
+        );
+        out.push_str(&format!(
+            "{:<14} {:>14} {:>14} {:>10} {:>10}\n",
+            "quantity", "theory", "monte carlo", "stderr", "diff/se"
+        ));
+        if self.outputs.mean_energy {
+            out.push_str(&text_row(
+                "mean energy",
+                Some(cmp.theory_mean_energy),
+                run.mean_energy(),
             ));
-            out.push_str(&text_row("mean energy", Some(cmp.theory_mean_energy), me));
-            out.push_str(&text_row("impact rate", cmp.theory_impact_rate, rate));
-            for ((&u, mc), th) in (spec.impact_speeds.iter())
-                .zip(run.rates_above())
-                .zip(&cmp.theory_rates_above)
-            {
-                out.push_str(&text_row(&rate_label(u, &spec), *th, mc));
-            }
-            out.push_str(&format!(
-                "(> u: impacts per unit time faster than u; * where u < {} f_e sqrt(dt), too slow for this dt to resolve. The total impact rate: {})\n",
-                impact_speeds::RESOLVED_MULTIPLE,
-                theory.impacts_counted()
-            ));
+        }
+        if self.outputs.impact_rate {
+            out.push_str(&self.impacts_text(run));
+        }
+        if self.pdfs().next().is_some() {
             out.push_str(&format!(
                 "{:<14} {:>14} {:>14} {:>14}\n",
                 "pdf", "L1", "MC L1 floor", "Hellinger"
             ));
-            for ((name, d), (floor, _)) in cmp.pdfs.iter().zip(&noise) {
-                let floor = floor.map_or("n/a".to_string(), |f| format!("{f:.4e}"));
-                out.push_str(&format!(
-                    "{:<14} {:>14.4e} {:>14} {:>14.4e}\n",
-                    name, d.l1, floor, d.hellinger
-                ));
-            }
-            out.push_str(&format!(
-                "({} path-steps in {:.2} s)\n{SIGNS}\n",
-                run.path_steps, run.wall_seconds
-            ));
-            out
         }
-    })
+        for ((name, d), (floor, _)) in self.pdfs() {
+            let floor = floor.map_or("n/a".to_string(), |f| format!("{f:.4e}"));
+            out.push_str(&format!(
+                "{:<14} {:>14.4e} {:>14} {:>14.4e}\n",
+                name, d.l1, floor, d.hellinger
+            ));
+        }
+        out.push_str(&format!(
+            "({} path-steps in {:.2} s)\n{SIGNS}\n",
+            run.path_steps, run.wall_seconds
+        ));
+        out
+    }
+
+    /// The impact rates' rows of the text table.
+    fn impacts_text(&self, run: &Ensemble) -> String {
+        let (cmp, spec) = (self.cmp, &run.spec);
+        let mut out = text_row("impact rate", cmp.theory_impact_rate, run.impact_rate());
+        for ((&u, mc), th) in (spec.impact_speeds.iter())
+            .zip(run.rates_above())
+            .zip(&cmp.theory_rates_above)
+        {
+            out.push_str(&text_row(&rate_label(u, spec), *th, mc));
+        }
+        out.push_str(&format!(
+            "(> u: impacts per unit time faster than u; * where u < {} f_e sqrt(dt), too slow for this dt to resolve. The total impact rate: {})\n",
+            impact_speeds::RESOLVED_MULTIPLE,
+            self.theory.impacts_counted()
+        ));
+        out
+    }
 }

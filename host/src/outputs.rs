@@ -129,6 +129,13 @@ impl Outputs {
         Ok(outputs)
     }
 
+    /// `--outputs` if given, else every output.
+    pub fn of(list: Option<&str>, joint_bins: usize) -> Result<Self, CliError> {
+        list.map_or(Ok(Self::all(joint_bins > 0)), |l| {
+            Self::parse(l, joint_bins)
+        })
+    }
+
     /// The names of what is computed, in [`NAMES`]'s order (`sim.outputs`).
     pub fn names(self) -> Vec<&'static str> {
         (NAMES.iter().zip(self.flags()))

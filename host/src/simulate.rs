@@ -131,10 +131,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<String, CliError> {
     ensemble::set_progress(args.sim.progress);
     let n_threads = threads(&args.sim);
     let (spec, plan) = planned_spec(&args.sim, n_threads)?;
-    let outputs = match &args.outputs {
-        Some(list) => Outputs::parse(list, spec.joint_bins)?,
-        None => Outputs::all(spec.joint_bins > 0),
-    };
+    let outputs = Outputs::of(args.sim.outputs.as_deref(), spec.joint_bins)?;
     // CSV runs in slices merged exactly into the whole run, for its per-bin errors.
     let grouped = match args.format {
         SimFormat::Csv => run_grouped(&spec, GROUPS, n_threads, outputs.observing())?,

@@ -85,3 +85,47 @@ fn bad_lists_and_merging_partial_runs_are_refused() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `vibro compare --outputs`: the same selection, each compared value the full
+/// comparison's bit for bit; no impact warning where no impact rate is compared.
+#[test]
+fn compare_compares_what_is_listed() {
+    let run = |flags: &[&str]| {
+        let mut args = vec![
+            "compare", "--paths", "64", "--time", "400", "--format", "json",
+        ];
+        args.extend_from_slice(flags);
+        let (status, stdout, stderr) = common::vibro(&args);
+        assert_eq!(status, Some(0), "{args:?}: {stderr}");
+        (serde_json::from_str::<Value>(&stdout).unwrap(), stderr)
+    };
+    let (full, _) = run(&[]);
+    let (part, stderr) = run(&["--outputs", "mean_energy,displacement"]);
+    assert!(!stderr.contains("impact rate"), "{stderr}");
+    assert_eq!(
+        keys(&part),
+        [
+            "conventions",
+            "histograms",
+            "mean_energy",
+            "mean_energy_diff_in_stderr",
+            "params",
+            "path_steps",
+            "sim",
+            "theory",
+            "wall_seconds"
+        ]
+    );
+    assert_eq!(
+        keys(&part["theory"]),
+        ["loss", "mean_energy", "name", "pdfs"]
+    );
+    assert_eq!(keys(&part["theory"]["pdfs"]), ["displacement"]);
+    for key in ["mean_energy", "mean_energy_diff_in_stderr"] {
+        assert!(part[key] == full[key], "{key}");
+    }
+    assert!(part["theory"]["mean_energy"] == full["theory"]["mean_energy"]);
+    let pdf = |v: &Value| v["theory"]["pdfs"]["displacement"].clone();
+    assert!(pdf(&part) == pdf(&full));
+    assert!(part["histograms"]["displacement"] == full["histograms"]["displacement"]);
+}
