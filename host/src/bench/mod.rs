@@ -135,7 +135,7 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
     let floor_all = throughput::gaussian_floor(threads, budget.floor_draws)?;
     let rungs = runs::independent_runs(&budget, &references, threads)?;
     let (floor_one, single) = throughput::single_core(&budget)?;
-    let defaults = throughput::simulate_defaults(args.quick)?;
+    let defaults = throughput::simulate_defaults(budget.quick)?;
     let scaling = throughput::parallel_scaling(&defaults, threads)?;
     let outputs = throughput::outputs_speed(&defaults)?;
     let ladders = coupled_ladders(&budget, &references, threads)?;
@@ -149,7 +149,7 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
     let report = report::Report {
         provenance: crate::output::provenance(),
         machine: format!("{threads} threads ({threads} cores available)"),
-        quick: args.quick,
+        quick: budget.quick,
         setting: "a = 1, b_e = 0.25, c_e = 0.5, f_e = 0.6 (eps = 1); every bias against the exact stationary law (vibro stats --theory exact)",
         gaussian_floor: throughput::GaussianFloor { one_core: floor_one, all_cores: floor_all },
         single_core: single,
@@ -174,7 +174,7 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
     for (measure, file) in FIGURES {
         plot::plot(&args.out.join(file), &report.work_precision, measure)?;
     }
-    let exact = exact::run(&args.out, args.quick)?;
+    let exact = exact::run(&args.out, budget.quick)?;
     Ok(format!("{md}\n{exact}"))
 }
 

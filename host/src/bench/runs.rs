@@ -6,7 +6,7 @@
 
 use super::reference::Reference;
 use super::report::fmt;
-use super::{spec, Budget, RESTITUTIONS, SCHEMES};
+use super::{spec, Budget, SCHEMES};
 use crate::compare::distances;
 use crate::coupled::Quantity;
 use crate::ensemble::{self, Ensemble, SchemeKind, WithError, MAX_BINS};
@@ -75,10 +75,11 @@ pub fn independent_runs(
     threads: usize,
 ) -> Result<Vec<Rung>, CliError> {
     let mut rungs = Vec::new();
-    for (&r, reference) in RESTITUTIONS.iter().zip(refs) {
+    for reference in refs {
         for scheme in SCHEMES {
             for &dt in budget.steps {
-                let run = halves(r, scheme, dt, budget.path_time, reference, threads)?;
+                let run = halves(scheme, dt, budget.path_time, reference, threads)?;
+                let r = reference.r;
                 rungs.push(Rung { scheme, r, dt, run });
             }
         }
@@ -88,14 +89,13 @@ pub fn independent_runs(
 
 /// One rung's two halves, joined; `Err` with the message where the scheme is unstable.
 fn halves(
-    r: f64,
     scheme: SchemeKind,
     dt: f64,
     path_time: f64,
     reference: &Reference,
     threads: usize,
 ) -> Result<Result<Measured, String>, CliError> {
-    let whole = spec(r, scheme, dt, path_time)?;
+    let whole = spec(reference.r, scheme, dt, path_time)?;
     // Odd path counts would make the halves unequal and their difference not twice the
     // whole run's noise.
     debug_assert!(whole.paths % 2 == 0);
@@ -105,9 +105,11 @@ fn halves(
         half.path_range = range;
         ensemble::run(&half, threads)
     };
-    let (mut first, second) = match (run_of((0, middle)), run_of((middle, whole.paths))) {
-        (Ok(a), Ok(b)) => (a, b),
-        (Err(e), _) | (_, Err(e)) => return Ok(Err(e.message)),
+    // An unstable first half ends the rung without running the second.
+    let halves = run_of((0, middle)).and_then(|a| Ok((a, run_of((middle, whole.paths))?)));
+    let (mut first, second) = match halves {
+        Ok(both) => both,
+        Err(e) => return Ok(Err(e.message)),
     };
     let first_half = first.histograms.displacement.clone();
     first.append(&second)?;

@@ -155,18 +155,15 @@ pub fn single_core(budget: &Budget) -> Result<(f64, SingleCore), CliError> {
         sp.sample_every = (sp.time / sp.dt).round() as u64;
         sp
     };
-    let rate = |sp: &EnsembleSpec| -> Result<f64, CliError> {
-        let run = ensemble::run(sp, 1)?;
-        Ok(run.path_steps as f64 / run.wall_seconds)
-    };
+    let one_core = |sp: &EnsembleSpec| Ok(rate(&ensemble::run(sp, 1)?));
     let measures: [&dyn Fn() -> Result<f64, CliError>; 7] = [
         &|| gaussian_floor(1, budget.floor_draws / 10),
-        &|| rate(&single_spec(SchemeKind::Splitting)?),
-        &|| rate(&default_spec),
+        &|| one_core(&single_spec(SchemeKind::Splitting)?),
+        &|| one_core(&default_spec),
         &|| ensemble::replayed_splitting_rate(&default_spec, 1),
         &|| ensemble::replayed_splitting_rate(&unsampled_spec, 1),
-        &|| rate(&single_spec(SchemeKind::Euler)?),
-        &|| rate(&single_spec(SchemeKind::SplittingThreePoint)?),
+        &|| one_core(&single_spec(SchemeKind::Euler)?),
+        &|| one_core(&single_spec(SchemeKind::SplittingThreePoint)?),
     ];
     let mut best = [0.0f64; 7];
     for _ in 0..5 {

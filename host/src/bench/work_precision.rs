@@ -247,7 +247,7 @@ fn exact_points(reference: &Reference, tols: &[f64]) -> Result<Vec<Point>, CliEr
         let binned = began.elapsed().as_secs_f64();
         let own_grid = finest_cells(&exact) == reference.cells;
         let relative = |value: f64, exact: f64, estimate: f64| {
-            let error = ((value - exact) / exact).abs();
+            let error = relative_error(value, exact);
             if own_grid {
                 error.max(estimate)
             } else {
@@ -292,7 +292,6 @@ fn theory_points(reference: &Reference) -> Result<Vec<Point>, CliError> {
         let method = format!("theory {name}");
         let build = || Averaged::new(reference.params, loss);
         let (seconds, moments) = best_of_five(|| Ok(build()?.moments()?))?;
-        let relative = |value: f64, exact: f64| ((value - exact) / exact).abs();
         let (binned, bins) = best_of_five(|| {
             let theory = build()?;
             bin_probabilities(&reference.bins, |x| theory.pdf_displacement(x))
@@ -303,14 +302,14 @@ fn theory_points(reference: &Reference) -> Result<Vec<Point>, CliError> {
                 reference,
                 Measure::MeanEnergy,
                 seconds,
-                relative(moments.mean_energy, reference.mean_energy),
+                relative_error(moments.mean_energy, reference.mean_energy),
             ),
             point(
                 &method,
                 reference,
                 Measure::ImpactRate,
                 seconds,
-                relative(moments.impact_rate, reference.impact_rate),
+                relative_error(moments.impact_rate, reference.impact_rate),
             ),
             point(
                 &method,
@@ -322,6 +321,11 @@ fn theory_points(reference: &Reference) -> Result<Vec<Point>, CliError> {
         ]);
     }
     Ok(points)
+}
+
+/// `|value - exact| / |exact|`.
+fn relative_error(value: f64, exact: f64) -> f64 {
+    ((value - exact) / exact).abs()
 }
 
 /// The least wall time of five calls of `f`, with its value.
