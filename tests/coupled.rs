@@ -6,8 +6,8 @@
 //!
 //! The bench's model: `a = 1, b_e = 0.25, c_e = 0.5, f_e = 0.6`.
 
-use vibro::coupled::{self, CoupledSpec, Quantity};
-use vibro::ensemble::{self, EnsembleSpec, Ranges, SchemeKind, WithError};
+use vibro::engine::coupled::{self, CoupledSpec, Quantity};
+use vibro::engine::{self, EnsembleSpec, Ranges, SchemeKind, WithError};
 use vibro_core::sim::Chatter;
 use vibro_core::Params;
 
@@ -47,7 +47,7 @@ fn independent(r: f64, dt: f64, seed: u64) -> WithError {
         ranges: Ranges::automatic(&p, 8.0).unwrap(),
         impact_speeds: Vec::new(),
     };
-    ensemble::run(&spec, 2).unwrap().mean_energy()
+    engine::run(&spec, 2).unwrap().mean_energy()
 }
 
 /// `E_0.2[H] - E_0.1[H]` from pairs against the same from two independent runs (all

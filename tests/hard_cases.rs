@@ -2,7 +2,7 @@
 //! exact or reference value, or a typed error naming the cause.
 //! The long Monte Carlo runs are `#[ignore]`d: `cargo test --release --test hard_cases -- --ignored`.
 
-use vibro::ensemble::{self, EnsembleSpec, Ranges, SchemeKind};
+use vibro::engine::{self, EnsembleSpec, Ranges, SchemeKind};
 use vibro_core::sim::{path_rng, run_path, Chatter, CompensatedSum, Schedule, Splitting, Ziggurat};
 use vibro_core::special::complete_elliptic;
 use vibro_core::{Averaged, Error, LossModel, Params};
@@ -182,7 +182,7 @@ fn spec(params: Params, dt: f64, paths: u64, time: f64) -> EnsembleSpec {
         bins: 20,
         joint_bins: 0,
         ranges: Ranges::automatic(&params, 8.0).unwrap(),
-        impact_speeds: vibro::impact_speeds::default_speeds(&params).unwrap(),
+        impact_speeds: vibro::engine::impact_speeds::default_speeds(&params).unwrap(),
     }
 }
 
@@ -190,10 +190,10 @@ fn spec(params: Params, dt: f64, paths: u64, time: f64) -> EnsembleSpec {
 fn monte_carlo_hard_cases() {
     // A step comparable to the period: stable (omega h < 2), finite, just inaccurate.
     let p = Params::new(1.0, 1.0, 1.0, 1.0, 0.9, 0.01).unwrap();
-    let run = ensemble::run(&spec(p, 1.5, 8, 2000.0), 2).unwrap();
+    let run = engine::run(&spec(p, 1.5, 8, 2000.0), 2).unwrap();
     assert!(run.mean_energy().value.is_finite());
     // Beyond: a typed error, found within the first check.
-    match ensemble::run(&spec(p, 2.5, 8, 2000.0), 2) {
+    match engine::run(&spec(p, 2.5, 8, 2000.0), 2) {
         Err(e) => assert!(
             e.message.contains("splitting") && e.message.contains("2.5"),
             "{}",
@@ -204,11 +204,11 @@ fn monte_carlo_hard_cases() {
     // Grazing: the mass released at rest on the stop with tiny noise makes many
     // impacts at tiny speeds; the counts and energies stay finite.
     let graze = Params::new(1.0, 1.0, 1.0, 1e-6, 0.5, 0.01).unwrap();
-    let run = ensemble::run(&spec(graze, 0.01, 4, 100.0), 1).unwrap();
+    let run = engine::run(&spec(graze, 0.01, 4, 100.0), 1).unwrap();
     assert!(run.impact_rate().value > 0.0 && run.mean_energy().value < 1e-9);
     // r at its smallest positive value: the chatter rule leaves the mass at rest.
     let dead = Params::new(1.0, 1.0, 1.0, 1.0, 5e-324, 0.01).unwrap();
-    let run = ensemble::run(&spec(dead, 0.01, 4, 100.0), 1).unwrap();
+    let run = engine::run(&spec(dead, 0.01, 4, 100.0), 1).unwrap();
     assert!(run.stick_rate().value > 0.0 && run.mean_energy().value.is_finite());
 }
 
@@ -240,7 +240,7 @@ fn ten_billion_path_steps_without_overflow_or_drift() {
     // b_e = 0.25, c_e = 0.5, f_e = 0.06, r = 1: Gibbs law, E[x2^2] = f_e^2 / (2 b_e).
     let mut s = spec(p, 0.05, 200, 2.5e6);
     s.sample_every = 10;
-    let run = ensemble::run(&s, 2).unwrap();
+    let run = engine::run(&s, 2).unwrap();
     assert!(run.path_steps >= 10_000_000_000);
     let v = run.velocity_variance();
     let exact = 0.06f64.powi(2) / 0.5;

@@ -7,9 +7,9 @@
 //! The model throughout: `a = b = c = f = 1`, `eps = 1` (`f_e = 1`, relaxation time
 //! about 1, velocity scale about 0.6), so that a few hundred paths mix fast.
 
-use vibro::ensemble::{self, Ensemble, EnsembleSpec, Ranges, SchemeKind};
+use vibro::engine::impact_speeds::{is_resolved, slow_impact_exponent};
+use vibro::engine::{self, Ensemble, EnsembleSpec, Ranges, SchemeKind};
 use vibro::exact::{Exact, Target};
-use vibro::impact_speeds::{is_resolved, slow_impact_exponent};
 use vibro_core::sim::Chatter;
 use vibro_core::Params;
 
@@ -34,7 +34,7 @@ fn run(params: Params, dt: f64, speeds: &[f64]) -> Ensemble {
         ranges: Ranges::automatic(&params, 8.0).unwrap(),
         impact_speeds: speeds.to_vec(),
     };
-    ensemble::run(&spec, 2).unwrap()
+    engine::run(&spec, 2).unwrap()
 }
 
 fn exact(params: Params, tol: f64, speeds: &[f64], totals: bool) -> Exact {

@@ -1,6 +1,6 @@
 //! The Monte Carlo against exact results, with stated standard errors and fixed seeds.
 
-use vibro::ensemble::{self, EnsembleSpec, Ranges, SchemeKind, WithError};
+use vibro::engine::{self, EnsembleSpec, Ranges, SchemeKind, WithError};
 use vibro_core::sim::{path_rng, run_path, Chatter, Euler, Schedule, Splitting, Ziggurat};
 use vibro_core::{Error, Params};
 use vibro_suite::read_table;
@@ -82,7 +82,7 @@ fn spec(
         bins: 50,
         joint_bins: 0,
         ranges: Ranges::automatic(&params, 8.0).unwrap(),
-        impact_speeds: vibro::impact_speeds::default_speeds(&params).unwrap(),
+        impact_speeds: vibro::engine::impact_speeds::default_speeds(&params).unwrap(),
     }
 }
 
@@ -101,17 +101,17 @@ fn elastic_monte_carlo_matches_the_gibbs_law_within_errors_plus_step_bias() {
     let (mean_h, mean_x, var_v, rate) = (row[5], row[6], row[7], row[8]);
     let params = Params::new(a, b, c, f, 1.0, 1.0).unwrap();
     for scheme in [SchemeKind::Splitting, SchemeKind::SplittingThreePoint] {
-        let coarse = ensemble::run(&spec(params, scheme, 0.1, 256, 40.0, 400.0, 11), 2).unwrap();
-        let fine = ensemble::run(&spec(params, scheme, 0.05, 256, 40.0, 400.0, 12), 2).unwrap();
+        let coarse = engine::run(&spec(params, scheme, 0.1, 256, 40.0, 400.0, 11), 2).unwrap();
+        let fine = engine::run(&spec(params, scheme, 0.05, 256, 40.0, 400.0, 12), 2).unwrap();
         for (name, exact, pick) in [
             (
                 "E[H]",
                 mean_h,
-                ensemble::Ensemble::mean_energy as fn(&ensemble::Ensemble) -> WithError,
+                engine::Ensemble::mean_energy as fn(&engine::Ensemble) -> WithError,
             ),
-            ("E[x1]", mean_x, ensemble::Ensemble::mean_displacement),
-            ("E[x2^2]", var_v, ensemble::Ensemble::velocity_variance),
-            ("impact rate", rate, ensemble::Ensemble::impact_rate),
+            ("E[x1]", mean_x, engine::Ensemble::mean_displacement),
+            ("E[x2^2]", var_v, engine::Ensemble::velocity_variance),
+            ("impact rate", rate, engine::Ensemble::impact_rate),
         ] {
             let (c, f) = (pick(&coarse), pick(&fine));
             // Weak order 2: bias(h) = 4 bias(h/2), so the fine run's bias is about
@@ -208,7 +208,7 @@ fn hard_parameter_sets_run_finite_and_stable() {
             } else {
                 0.01
             };
-            let run = ensemble::run(&spec(params, scheme, dt, 8, 50.0, 200.0, 3), 2).unwrap();
+            let run = engine::run(&spec(params, scheme, dt, 8, 50.0, 200.0, 3), 2).unwrap();
             for w in [
                 run.mean_energy(),
                 run.impact_rate(),
@@ -237,11 +237,11 @@ fn chatter_rule_threshold_does_not_matter_at_small_steps() {
     for factor in [0.02, 1.0] {
         let mut s = spec(params, SchemeKind::Splitting, 0.002, 64, 20.0, 200.0, 5);
         s.chatter = Chatter { factor };
-        runs.push(ensemble::run(&s, 2).unwrap());
+        runs.push(engine::run(&s, 2).unwrap());
     }
     for pick in [
-        ensemble::Ensemble::mean_energy as fn(&ensemble::Ensemble) -> WithError,
-        ensemble::Ensemble::mean_displacement,
+        engine::Ensemble::mean_energy as fn(&engine::Ensemble) -> WithError,
+        engine::Ensemble::mean_displacement,
     ] {
         let (a, b) = (pick(&runs[0]), pick(&runs[1]));
         let combined = (se(a).powi(2) + se(b).powi(2)).sqrt();

@@ -5,7 +5,7 @@
 //! Run: `cargo bench -p vibro --bench monte_carlo`
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use vibro::ensemble::{self, EnsembleSpec, Ranges, SchemeKind};
+use vibro::engine::{self, EnsembleSpec, Ranges, SchemeKind};
 use vibro_core::sim::Chatter;
 use vibro_core::Params;
 
@@ -25,7 +25,7 @@ fn spec(scheme: SchemeKind) -> EnsembleSpec {
         bins: 100,
         joint_bins: 50,
         ranges: Ranges::automatic(&params, 8.0).unwrap(),
-        impact_speeds: vibro::impact_speeds::default_speeds(&params).unwrap(),
+        impact_speeds: vibro::engine::impact_speeds::default_speeds(&params).unwrap(),
     }
 }
 
@@ -38,7 +38,7 @@ fn benches(c: &mut Criterion) {
         group.throughput(Throughput::Elements(steps));
         for threads in [1, 2] {
             group.bench_function(format!("{} on {threads} thread(s)", scheme.name()), |b| {
-                b.iter(|| ensemble::run(&spec, threads).unwrap().path_steps)
+                b.iter(|| engine::run(&spec, threads).unwrap().path_steps)
             });
         }
     }

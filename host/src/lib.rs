@@ -1,31 +1,17 @@
 //! `vibro`: the host side of vibro. The command line, and (from the core) the
 //! analytical stationary response of the noisy vibro-impact Duffing oscillator.
 
-pub mod accuracy;
-pub mod analytic;
-pub mod bench;
 pub mod cli;
-pub mod compare;
-pub mod coupled;
-pub mod ensemble;
+pub mod commands;
+pub mod engine;
 pub mod error;
 pub mod exact;
-pub mod figure;
-pub mod grouped;
-pub mod guards;
-pub mod impact_speeds;
-pub mod law;
-pub mod output;
-pub mod outputs;
-pub mod plot;
-#[cfg(target_arch = "x86_64")]
-pub mod simd;
-pub mod simulate;
-pub mod validity;
+pub mod io;
 
 pub use error::CliError;
 
 use cli::{Cli, Command};
+use commands::{analytic, bench, compare, figure, plot, simulate, validity};
 
 /// Runs a parsed command line and returns what goes to stdout.
 ///

@@ -6,7 +6,7 @@
 use super::moments::rate_above;
 use super::refine::estimate_values;
 use super::solve::Solution;
-use crate::impact_speeds::slow_impact_exponent;
+use crate::engine::impact_speeds::slow_impact_exponent;
 
 /// Speeds halving from the velocity scale (1 in reduced units) along which
 /// [`total_rate`] extrapolates: down to `2^-15`, below the finest grid's smallest

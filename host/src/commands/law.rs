@@ -1,0 +1,232 @@
+//! The stationary law a command evaluates: one of the averaged theories of the core, or
+//! the exact solution of the impacting system's Fokker-Planck equation
+//! ([`crate::exact`]). `vibro pdf` and `vibro stats` take either through `--theory`.
+
+use crate::cli::{ModelArgs, Theory};
+use crate::error::CliError;
+use crate::exact::{Exact, Target, DEFAULT_TOL};
+use crate::io::{params_json, params_json_of};
+use serde_json::{json, Value};
+use vibro_core::{Averaged, Params};
+
+/// Which outputs of the exact solver must meet the tolerance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Needs<'a> {
+    /// The bulk moments (`E[H]`, `E[x]`, `E[v^2]`): what the densities rest on.
+    Bulk,
+    /// The bulk and the impact statistics (`vibro stats`, `vibro compare`): the totals,
+    /// and the rates above these speeds as far as the cell budget allows.
+    Impacts(&'a [f64]),
+}
+
+impl Needs<'_> {
+    /// The grid outputs that must converge: the bulk moments. The impact statistics are
+    /// aimed at as far as the budget allows, and printed as not converged where they
+    /// miss: at small r the slow impacts may keep them from converging.
+    fn required(self) -> [bool; 5] {
+        [true, true, true, false, false]
+    }
+
+    fn impact_speeds(self) -> Vec<f64> {
+        match self {
+            Needs::Bulk => Vec::new(),
+            Needs::Impacts(speeds) => speeds.to_vec(),
+        }
+    }
+}
+
+/// Impacts per unit time faster than one speed, from a law.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RateAbove {
+    /// The speed (model units).
+    pub speed: f64,
+    /// The rate.
+    pub value: f64,
+    /// The exact solver's estimated relative error (`None` for an averaged theory,
+    /// whose value is exact for its own model).
+    pub estimate: Option<f64>,
+    /// The value where it is one: always for an averaged theory, where the estimate
+    /// meets the solver's tolerance for the exact law.
+    pub converged: Option<f64>,
+}
+
+/// An averaged theory or the exact law, built from the model flags.
+#[derive(Debug, Clone)]
+pub enum Law {
+    /// The paper's averaged theory with one of its loss models.
+    Averaged(Box<Averaged>),
+    /// The exact stationary law, refined to a tolerance.
+    Exact(Box<Exact>),
+}
+
+impl Law {
+    /// Builds the law `theory` names for `model`; `tol` is the exact solver's tolerance and
+    /// `needs` the outputs it must meet it for.
+    ///
+    /// # Errors
+    /// A usage error for invalid parameters, for `--tol` with an averaged theory, and
+    /// when the exact solver does not support the model or does not converge.
+    pub fn new(
+        model: &ModelArgs,
+        theory: Theory,
+        tol: Option<f64>,
+        needs: Needs,
+    ) -> Result<Self, CliError> {
+        let params = model.params()?;
+        match theory.loss_model() {
+            Some(loss) => {
+                if tol.is_some() {
+                    return Err(CliError::usage(format!(
+                        "--tol applies to --theory exact only (the averaged theory '{}' has no grid to refine)",
+                        theory.name()
+                    )));
+                }
+                Ok(Law::Averaged(Box::new(Averaged::new(params, loss)?)))
+            }
+            None => Self::exact(&params, tol.unwrap_or(DEFAULT_TOL), needs),
+        }
+    }
+
+    /// The exact law of `params` with the outputs `needs` names refined to `tol`.
+    ///
+    /// # Errors
+    /// When the exact solver does not support the model or does not converge.
+    pub fn exact(params: &Params, tol: f64, needs: Needs) -> Result<Self, CliError> {
+        let target = Target {
+            tol,
+            required: needs.required(),
+            impact_speeds: needs.impact_speeds(),
+            impact_totals: matches!(needs, Needs::Impacts(_)),
+            ..Target::default()
+        };
+        Ok(Law::Exact(Box::new(Exact::solve(params, &target)?)))
+    }
+
+    /// The model parameters.
+    pub fn params(&self) -> &Params {
+        match self {
+            Law::Averaged(m) => m.params(),
+            Law::Exact(e) => e.params(),
+        }
+    }
+
+    /// `p(H)` at `h >= 0`.
+    pub fn pdf_energy(&self, h: f64) -> Result<f64, CliError> {
+        match self {
+            Law::Averaged(m) => Ok(m.pdf_energy(h)?),
+            Law::Exact(e) => Ok(e.pdf_energy(h)),
+        }
+    }
+
+    /// `p_X1(x1)` at `x1 >= 0`.
+    pub fn pdf_displacement(&self, x1: f64) -> Result<f64, CliError> {
+        match self {
+            Law::Averaged(m) => Ok(m.pdf_displacement(x1)?),
+            Law::Exact(e) => Ok(e.pdf_displacement(x1)),
+        }
+    }
+
+    /// `p_X2(x2)`.
+    pub fn pdf_velocity(&self, x2: f64) -> Result<f64, CliError> {
+        match self {
+            Law::Averaged(m) => Ok(m.pdf_velocity(x2)?),
+            Law::Exact(e) => Ok(e.pdf_velocity(x2)),
+        }
+    }
+
+    /// `pbar(x1, x2)` at `x1 >= 0`.
+    pub fn pdf_joint(&self, x1: f64, x2: f64) -> Result<f64, CliError> {
+        match self {
+            Law::Averaged(m) => Ok(m.pdf_joint(x1, x2)?),
+            Law::Exact(e) => Ok(e.pdf_joint(x1, x2)),
+        }
+    }
+
+    /// The impact rate (averaged: the conservative orbit's crossing rate; exact: the
+    /// whole flux into the stop, `None` where its limit misses the tolerance).
+    pub fn impact_rate(&self) -> Result<Option<f64>, CliError> {
+        match self {
+            Law::Averaged(m) => Ok(Some(m.moments()?.impact_rate)),
+            Law::Exact(e) => Ok(e.converged(e.total_impact_rate())),
+        }
+    }
+
+    /// Impacts per unit time faster than each of `speeds` (averaged: the crossing rate
+    /// of the orbits with `H > u^2 / 2`; exact: the flux into the stop over `v < -u`).
+    ///
+    /// # Errors
+    /// Should an averaged theory's quadrature fail.
+    pub fn rates_above(&self, speeds: &[f64]) -> Result<Vec<RateAbove>, CliError> {
+        match self {
+            Law::Averaged(m) => speeds
+                .iter()
+                .map(|&speed| {
+                    let value = m.impact_rate_above(speed)?;
+                    Ok(RateAbove {
+                        speed,
+                        value,
+                        estimate: None,
+                        converged: Some(value),
+                    })
+                })
+                .collect(),
+            Law::Exact(e) => Ok((speeds.iter())
+                .zip(e.rates_above(speeds))
+                .map(|(&speed, (value, estimate))| RateAbove {
+                    speed,
+                    value,
+                    estimate: Some(estimate),
+                    converged: e.converged((value, estimate)),
+                })
+                .collect()),
+        }
+    }
+
+    /// What this law's impact rates count, for the outputs that print them.
+    pub fn impacts_counted(&self) -> &'static str {
+        match self {
+            Law::Averaged(_) => "the averaged crossing rate of the conservative orbit: one impact per period at speed sqrt(2H), so no slow impacts; at small r the true total is far higher (docs/theory.md, section 7)",
+            Law::Exact(_) => "the probability flux into the stop over incoming speeds above each speed; the total is the limit as the speed goes to 0 (docs/theory.md, section 7)",
+        }
+    }
+
+    /// One line naming the law, for text outputs.
+    pub fn describe(&self, theory: Theory) -> String {
+        match self {
+            Law::Averaged(m) => format!(
+                "averaged theory '{}' ('{}' loss)",
+                theory.name(),
+                m.loss_model().name()
+            ),
+            Law::Exact(e) => format!(
+                "exact stationary law (Fokker-Planck, {} cells, est. rel. error of E[H] {:.0e})",
+                e.levels().last().map_or(0, |l| l.cells),
+                e.error_estimate()[0]
+            ),
+        }
+    }
+
+    /// `E[H]`.
+    pub fn mean_energy(&self) -> Result<f64, CliError> {
+        match self {
+            Law::Averaged(m) => Ok(m.mean_energy()?),
+            Law::Exact(e) => Ok(e.moments().mean_energy),
+        }
+    }
+
+    /// The `params` object of the JSON outputs: the model, the theory and (averaged
+    /// theories) the loss model.
+    pub fn params_json(&self, theory: Theory) -> Value {
+        match self {
+            Law::Averaged(m) => params_json(m, theory),
+            Law::Exact(e) => exact_params_json(e, theory),
+        }
+    }
+}
+
+/// The `params` object of an exact law: the model and the theory's name.
+pub fn exact_params_json(exact: &Exact, theory: Theory) -> Value {
+    let mut v = params_json_of(exact.params());
+    v["theory"] = json!(theory.name());
+    v
+}

@@ -1,0 +1,703 @@
+//! `vibro simulate` and `vibro merge`: ensembles as JSON or CSV, and slices merged
+//! back into the whole run.
+
+use crate::cli::{
+    parse_range, MergeArgs, SampleEvery, SchemeArg, SimArgs, SimFormat, SimulateArgs,
+};
+use crate::commands::guards;
+use crate::engine::accuracy;
+use crate::engine::grouped::{run_grouped, Grouped, Pick, GROUPS};
+use crate::engine::impact_speeds;
+use crate::engine::outputs::Outputs;
+use crate::engine::threads_default;
+use crate::engine::{
+    self, Ensemble, EnsembleSpec, Histograms, PathTable, Ranges, SchemeKind, WithError, MAX_BINS,
+    MAX_JOINT_BINS,
+};
+use crate::error::CliError;
+use crate::io::{format_number, params_json_of, round_significant};
+use serde_json::{json, Value};
+use vibro_core::sim::{Chatter, Histogram, Histogram2};
+use vibro_core::Params;
+
+/// Validates the Monte Carlo flags into a run specification.
+pub fn spec(args: &SimArgs) -> Result<EnsembleSpec, CliError> {
+    let params = args.model.params()?;
+    if args.paths == 0 {
+        return Err(CliError::usage("--paths must be at least 1"));
+    }
+    if args.bins == 0 || args.bins > MAX_BINS {
+        return Err(CliError::usage(format!(
+            "--bins must lie in [1, {MAX_BINS}]"
+        )));
+    }
+    if args.joint_bins > MAX_JOINT_BINS {
+        return Err(CliError::usage(format!(
+            "--joint-bins must lie in [0, {MAX_JOINT_BINS}]"
+        )));
+    }
+    if !(args.range.is_finite() && args.range > 0.0 && args.range <= 1e6) {
+        return Err(CliError::usage("--range must lie in (0, 1e6]"));
+    }
+    if args.threads == Some(0) || args.threads.is_some_and(|t| t > 1024) {
+        return Err(CliError::usage("--threads must lie in [1, 1024]"));
+    }
+    let path_range = match &args.path_range {
+        Some(text) => parse_range(text, args.paths)?,
+        None => (0, args.paths),
+    };
+    let spec = EnsembleSpec {
+        params,
+        scheme: match args.scheme {
+            SchemeArg::Splitting => SchemeKind::Splitting,
+            SchemeArg::Euler => SchemeKind::Euler,
+            SchemeArg::Splitting3pt => SchemeKind::SplittingThreePoint,
+        },
+        dt: args.dt,
+        chatter: Chatter { factor: args.stick },
+        burn: args.burn,
+        time: args.time,
+        sample_every: match args.sample_every {
+            SampleEvery::Steps(n) => n,
+            SampleEvery::Auto => crate::engine::auto_sample_every(&params, args.dt, args.time),
+        },
+        paths: args.paths,
+        path_range,
+        seed: args.seed,
+        bins: args.bins,
+        joint_bins: args.joint_bins,
+        ranges: Ranges::automatic(&params, args.range)?,
+        impact_speeds: impact_speeds::from_flag(args.impact_speeds.as_deref(), &params)?,
+    };
+    // Validate the schedule and scheme now, before any thread starts.
+    vibro_core::sim::Schedule::new(spec.dt, spec.burn, spec.time, spec.sample_every)?;
+    vibro_core::sim::Splitting::new(&params, spec.dt, spec.chatter)?;
+    Ok(spec)
+}
+
+/// The thread count: the flag, or every core.
+pub fn threads(args: &SimArgs) -> usize {
+    args.threads.unwrap_or_else(threads_default)
+}
+
+/// The run's spec, with the step and path time `--tol` chose (and its plan) where it
+/// is given.
+pub fn planned_spec(
+    args: &SimArgs,
+    threads: usize,
+) -> Result<(EnsembleSpec, Option<accuracy::Plan>), CliError> {
+    let spec = spec(args)?;
+    let Some(tol) = args.tol else {
+        return Ok((spec, None));
+    };
+    let (chosen, plan) = accuracy::plan(&spec, tol, threads)?;
+    vibro_core::sim::Schedule::new(chosen.dt, chosen.burn, chosen.time, chosen.sample_every)?;
+    eprintln!(
+        "note: --tol {tol}: dt = {:.4e}, time = {:.4e} per path, {:.1e} path-steps (pilot order {:.2}{}, projected bias {:.1e}, standard error {:.1e})",
+        plan.dt,
+        plan.time,
+        plan.path_steps,
+        plan.order,
+        if plan.order_measured { "" } else { " assumed" },
+        plan.bias_estimate,
+        plan.projected_stderr
+    );
+    if plan.path_steps > LONG_RUN_STEPS {
+        guards::emit(&[format!(
+            "--tol {tol} needs {:.1e} path-steps: hours or more at a few 1e8 per second per core; a looser --tol or --theory exact (vibro stats) is faster",
+            plan.path_steps
+        )]);
+    }
+    Ok((chosen, Some(plan)))
+}
+
+/// Path-steps beyond which a `--tol` run is warned about: about an hour on two cores.
+const LONG_RUN_STEPS: f64 = 1e12;
+
+/// Records `--tol`'s plan and what the run reached in the run's JSON.
+pub fn record_plan(value: &mut Value, plan: Option<&accuracy::Plan>, run: &Ensemble) {
+    if let Some(plan) = plan {
+        value["sim"]["tol"] = json!(plan.tol);
+        value["accuracy"] = accuracy::outcome(plan, run.mean_energy());
+    }
+}
+
+/// Runs `vibro simulate`.
+pub fn simulate(args: &SimulateArgs) -> Result<String, CliError> {
+    engine::set_progress(args.sim.progress);
+    let n_threads = threads(&args.sim);
+    let (spec, plan) = planned_spec(&args.sim, n_threads)?;
+    let outputs = Outputs::of(args.sim.outputs.as_deref(), spec.joint_bins)?;
+    // CSV runs in slices merged exactly into the whole run, for its per-bin errors.
+    let grouped = match args.format {
+        SimFormat::Csv => run_grouped(&spec, GROUPS, n_threads, outputs.observing())?,
+        SimFormat::Json | SimFormat::Text => Grouped::whole(engine::run_observing(
+            &spec,
+            n_threads,
+            outputs.observing(),
+        )?),
+    };
+    guards::emit(&guards::run_warnings(&grouped.run));
+    let mut value = finite_json(&grouped.run, n_threads)?;
+    record_plan(&mut value, plan.as_ref(), &grouped.run);
+    outputs.retain_json(&mut value);
+    check_finite(&value)?;
+    Ok(match args.format {
+        SimFormat::Json => format!("{value}\n"),
+        SimFormat::Csv => to_csv(&grouped, outputs),
+        SimFormat::Text => to_text(&grouped.run, outputs),
+    })
+}
+
+/// The JSON of a run, refused if any number in it is not finite.
+fn finite_json(run: &Ensemble, threads: usize) -> Result<Value, CliError> {
+    let value = to_json(run, threads);
+    check_finite(&value)?;
+    Ok(value)
+}
+
+/// The run in one sentence, for text outputs.
+pub fn describe_run(spec: &EnsembleSpec) -> String {
+    format!(
+        "Monte Carlo ({}, dt = {}, {} paths x {} time units, seed {})",
+        spec.scheme.name(),
+        // Six digits: a step and time chosen by --tol have seventeen.
+        round_significant(spec.dt, 6),
+        spec.path_range.1 - spec.path_range.0,
+        round_significant(spec.time, 6),
+        spec.seed
+    )
+}
+
+/// The scalars of a run with their standard errors (the histograms are in JSON and CSV).
+fn to_text(run: &Ensemble, outputs: Outputs) -> String {
+    let mut out = format!("{}\n", describe_run(&run.spec));
+    out.push_str(&format!(
+        "{:<20} {:>14} {:>10}\n",
+        "quantity", "value", "stderr"
+    ));
+    let rows = [
+        ("mean energy", "mean_energy", run.mean_energy()),
+        ("impact rate", "impact_rate", run.impact_rate()),
+        (
+            "mean displacement",
+            "mean_displacement",
+            run.mean_displacement(),
+        ),
+        (
+            "velocity variance",
+            "velocity_variance",
+            run.velocity_variance(),
+        ),
+        ("stick rate", "stick_rate", run.stick_rate()),
+    ];
+    for (name, _, w) in rows.into_iter().filter(|row| outputs.wants(row.1)) {
+        let se = w.stderr.map_or("n/a".to_string(), |s| format!("{s:.2e}"));
+        out.push_str(&format!("{name:<20} {:>14.6e} {se:>10}\n", w.value));
+    }
+    if outputs.impact_rate {
+        out.push_str(&impact_text(run));
+    }
+    out.push_str(&format!(
+        "({} path-steps in {:.2} s; the histograms are in --format json or csv)\n",
+        run.path_steps, run.wall_seconds
+    ));
+    out
+}
+
+/// The text rows of the rates above each speed, and what the total count counts.
+fn impact_text(run: &Ensemble) -> String {
+    let mut out = String::new();
+    let s = &run.spec;
+    for (&u, w) in s.impact_speeds.iter().zip(run.rates_above()) {
+        let se = w.stderr.map_or("n/a".to_string(), |s| format!("{s:.2e}"));
+        let star = impact_speeds::unresolved_mark(u, &s.params, s.dt);
+        let name = format!("rate above {}{star}", format_number(u));
+        out.push_str(&format!("{name:<20} {:>14.6e} {se:>10}\n", w.value));
+    }
+    out.push_str(&format!(
+        "(impact rate: every impact resolved at dt = {}; slower than about f_e sqrt(dt) = {:.2e} they are missed, so at small r it grows as dt shrinks; the rates above a speed converge, * where the speed is below {} f_e sqrt(dt))\n",
+        s.dt,
+        impact_speeds::resolved_speed(&s.params, s.dt),
+        impact_speeds::RESOLVED_MULTIPLE
+    ));
+    out
+}
+
+/// A statistic with its standard error, and `step_bias: null`: the step's bias is not
+/// estimated for it (only the mean energy's is, in [`to_json`]).
+fn with_error(w: WithError) -> Value {
+    json!({ "value": w.value, "stderr": w.stderr, "step_bias": null })
+}
+
+fn histogram_json<const N: usize>(h: &Histogram<N>) -> Value {
+    let edges: Vec<f64> = (0..=h.bins()).map(|i| h.edge(i)).collect();
+    let density: Vec<f64> = (0..h.bins()).map(|i| h.density(i)).collect();
+    let (below, above) = h.outside();
+    json!({ "edges": edges, "density": density, "counts": h.counts().collect::<Vec<u64>>(), "below": below, "above": above })
+}
+
+/// What the total impact count is, in every output that prints it.
+pub const TOTAL_COUNTS: &str = "every impact the scheme resolves: at small r most impacts are slower than resolved_speed = f_e sqrt(dt) and the count grows as dt or --stick shrinks; the rates above a speed converge";
+
+/// The impacts by speed: the rate above each speed of the ladder, the density between
+/// them (impacts per unit time and unit speed), each with its standard error over
+/// paths, and the exponent of the slow impacts.
+pub fn impacts_json(run: &Ensemble) -> Value {
+    let s = &run.spec;
+    let above: Vec<Value> = (s.impact_speeds.iter())
+        .zip(run.rates_above())
+        .map(|(&u, w)| {
+            let resolved = impact_speeds::is_resolved(u, &s.params, s.dt);
+            json!({ "speed": u, "value": w.value, "stderr": w.stderr, "step_bias": null, "resolved": resolved })
+        })
+        .collect();
+    let bins = run.speed_density();
+    json!({
+        "rate_above": above,
+        "speed_density": {
+            "edges": s.impact_speeds,
+            "density": bins.iter().map(|b| b.density.value).collect::<Vec<_>>(),
+            "stderr": bins.iter().map(|b| b.density.stderr).collect::<Vec<_>>(),
+        },
+        "slow_impact_exponent": impact_speeds::slow_impact_exponent(s.params.r()),
+    })
+}
+
+/// The JSON of a run: the public contract of issue 3 plus what `merge` needs.
+pub fn to_json(run: &Ensemble, threads: usize) -> Value {
+    let s = &run.spec;
+    let energy = run.mean_energy();
+    let h = &run.histograms;
+    let mut histograms = json!({
+        "energy": histogram_json(&h.energy),
+        "displacement": histogram_json(&h.displacement),
+        "velocity": histogram_json(&h.velocity),
+        "impact_speed": histogram_json(&h.impact_speed),
+    });
+    if let Some(j) = &h.joint {
+        let (bx, by) = j.shape();
+        let x_edges: Vec<f64> = (0..=bx).map(|i| j.edges(i, 0).0).collect();
+        let v_edges: Vec<f64> = (0..=by).map(|k| j.edges(0, k).1).collect();
+        let density: Vec<Vec<f64>> = (0..bx)
+            .map(|i| (0..by).map(|k| j.density(i, k)).collect())
+            .collect();
+        let counts: Vec<Vec<u64>> = (0..bx)
+            .map(|i| (0..by).map(|k| j.count(i, k)).collect())
+            .collect();
+        histograms["joint"] = json!({
+            "x_edges": x_edges, "v_edges": v_edges, "density": density, "counts": counts, "outside": j.outside(),
+        });
+    }
+    json!({
+        "params": params_json_of(&s.params),
+        "sim": {
+            "scheme": s.scheme.name(),
+            "dt": s.dt,
+            "paths": s.paths,
+            "path_range": [s.path_range.0, s.path_range.1],
+            "burn": s.burn,
+            "time": s.time,
+            "seed": s.seed,
+            "threads": threads,
+            "bins": s.bins,
+            "joint_bins": s.joint_bins,
+            "sample_every": s.sample_every,
+            "stick": s.chatter.factor,
+            "ranges": { "energy_max": s.ranges.energy_max, "x_max": s.ranges.x_max, "v_max": s.ranges.v_max },
+            "impact_speeds": s.impact_speeds,
+            "version": env!("CARGO_PKG_VERSION"),
+        },
+        // The step's bias beside the standard error: expected for the splitting schemes
+        // (relative, times the value), not estimated (null) otherwise.
+        "mean_energy": {
+            "value": energy.value,
+            "stderr": energy.stderr,
+            "step_bias": guards::mean_energy_step_bias(run).map(|b| b * energy.value),
+        },
+        "impact_rate": {
+            "value": run.impact_rate().value,
+            "stderr": run.impact_rate().stderr,
+            "step_bias": null,
+            "counts": TOTAL_COUNTS,
+            "resolved_speed": impact_speeds::resolved_speed(&s.params, s.dt),
+        },
+        "impacts": impacts_json(run),
+        "mean_displacement": with_error(run.mean_displacement()),
+        "velocity_variance": with_error(run.velocity_variance()),
+        "stick_rate": with_error(run.stick_rate()),
+        "histograms": histograms,
+        "paths": {
+            "first": run.paths.first,
+            "mean_energy": run.paths.mean_energy,
+            "mean_displacement": run.paths.mean_displacement,
+            "velocity_variance": run.paths.velocity_variance,
+            "impacts": run.paths.impacts,
+            "sticks": run.paths.sticks,
+            "impacts_above": run.paths.impacts_above,
+        },
+        "path_steps": run.path_steps,
+        "wall_seconds": run.wall_seconds,
+    })
+}
+
+/// `vibro simulate --format csv`: the scalars, then each histogram bin with its density
+/// and the density's standard error from the spread of the run's slices.
+fn to_csv(grouped: &Grouped, outputs: Outputs) -> String {
+    let run = &grouped.run;
+    let mut out = String::from("section,lo,hi,value,stderr\n");
+    let scalar = |name: &str, w: WithError| {
+        let se = w.stderr.map(format_number).unwrap_or_default();
+        format!("{name},,,{},{se}\n", format_number(w.value))
+    };
+    let scalars = [
+        ("mean_energy", run.mean_energy()),
+        ("impact_rate", run.impact_rate()),
+        ("mean_displacement", run.mean_displacement()),
+        ("velocity_variance", run.velocity_variance()),
+        ("stick_rate", run.stick_rate()),
+    ];
+    for (name, w) in scalars.into_iter().filter(|s| outputs.wants(s.0)) {
+        out.push_str(&scalar(name, w));
+    }
+    let impacts = outputs.impact_rate;
+    for (&u, w) in (run.spec.impact_speeds.iter().zip(run.rates_above())).filter(|_| impacts) {
+        let se = w.stderr.map(format_number).unwrap_or_default();
+        out.push_str(&format!(
+            "impact_rate_above,{},,{},{se}\n",
+            format_number(u),
+            format_number(w.value)
+        ));
+    }
+    for bin in run.speed_density().into_iter().filter(|_| impacts) {
+        let se = bin.density.stderr.map(format_number).unwrap_or_default();
+        out.push_str(&format!(
+            "impact_speed_rate,{},{},{},{se}\n",
+            format_number(bin.lo),
+            format_number(bin.hi),
+            format_number(bin.density.value)
+        ));
+    }
+    let sections: [(&str, Pick); 4] = [
+        ("energy", |e| &e.histograms.energy),
+        ("displacement", |e| &e.histograms.displacement),
+        ("velocity", |e| &e.histograms.velocity),
+        ("impact_speed", |e| &e.histograms.impact_speed),
+    ];
+    for (name, pick) in sections.into_iter().filter(|s| outputs.wants(s.0)) {
+        let hist = pick(run);
+        for (i, se) in grouped.bin_stderr(pick).into_iter().enumerate() {
+            let se = if se.is_finite() {
+                format_number(se)
+            } else {
+                String::new()
+            };
+            out.push_str(&format!(
+                "{name},{},{},{},{se}\n",
+                format_number(hist.edge(i)),
+                format_number(hist.edge(i + 1)),
+                format_number(hist.density(i))
+            ));
+        }
+    }
+    out
+}
+
+fn check_finite(value: &Value) -> Result<(), CliError> {
+    fn walk(v: &Value) -> bool {
+        match v {
+            Value::Number(n) => n.as_f64().is_some_and(f64::is_finite),
+            Value::Array(a) => a.iter().all(walk),
+            Value::Object(o) => o.values().all(walk),
+            _ => true,
+        }
+    }
+    if walk(value) {
+        Ok(())
+    } else {
+        Err(CliError::internal(
+            "internal error: a result is not finite; please report these flags",
+        ))
+    }
+}
+
+// ---- reading results back, for merge ----
+
+fn field<'a>(v: &'a Value, path: &[&str], file: &str) -> Result<&'a Value, CliError> {
+    let mut cur = v;
+    for key in path {
+        cur = cur.get(key).ok_or_else(|| {
+            CliError::usage(format!(
+                "{file}: missing '{}'; is it the JSON of vibro simulate?",
+                path.join(".")
+            ))
+        })?;
+    }
+    Ok(cur)
+}
+
+fn num(v: &Value, path: &[&str], file: &str) -> Result<f64, CliError> {
+    field(v, path, file)?
+        .as_f64()
+        .ok_or_else(|| CliError::usage(format!("{file}: '{}' is not a number", path.join("."))))
+}
+
+fn int(v: &Value, path: &[&str], file: &str) -> Result<u64, CliError> {
+    field(v, path, file)?.as_u64().ok_or_else(|| {
+        CliError::usage(format!(
+            "{file}: '{}' is not a whole number",
+            path.join(".")
+        ))
+    })
+}
+
+fn ints(v: &Value, file: &str, what: &str) -> Result<Vec<u64>, CliError> {
+    v.as_array()
+        .ok_or_else(|| CliError::usage(format!("{file}: '{what}' is not an array")))?
+        .iter()
+        .map(|x| {
+            x.as_u64()
+                .ok_or_else(|| CliError::usage(format!("{file}: '{what}' holds a non-integer")))
+        })
+        .collect()
+}
+
+fn floats(v: &Value, file: &str, what: &str) -> Result<Vec<f64>, CliError> {
+    v.as_array()
+        .ok_or_else(|| CliError::usage(format!("{file}: '{what}' is not an array")))?
+        .iter()
+        .map(|x| {
+            x.as_f64()
+                .ok_or_else(|| CliError::usage(format!("{file}: '{what}' holds a non-number")))
+        })
+        .collect()
+}
+
+/// Reads a run back from its JSON.
+pub fn from_json(v: &Value, file: &str) -> Result<(Ensemble, u64), CliError> {
+    let p = |k: &str| num(v, &["params", k], file);
+    let params = Params::new(p("a")?, p("b")?, p("c")?, p("f")?, p("r")?, p("eps")?)?;
+    let scheme = field(v, &["sim", "scheme"], file)?
+        .as_str()
+        .and_then(SchemeKind::from_name)
+        .ok_or_else(|| CliError::usage(format!("{file}: unknown sim.scheme")))?;
+    let range = field(v, &["sim", "path_range"], file)?;
+    let path_range = (
+        range
+            .get(0)
+            .and_then(Value::as_u64)
+            .ok_or_else(|| CliError::usage(format!("{file}: bad sim.path_range")))?,
+        range
+            .get(1)
+            .and_then(Value::as_u64)
+            .ok_or_else(|| CliError::usage(format!("{file}: bad sim.path_range")))?,
+    );
+    let spec = EnsembleSpec {
+        params,
+        scheme,
+        dt: num(v, &["sim", "dt"], file)?,
+        chatter: Chatter {
+            factor: num(v, &["sim", "stick"], file)?,
+        },
+        burn: num(v, &["sim", "burn"], file)?,
+        time: num(v, &["sim", "time"], file)?,
+        sample_every: int(v, &["sim", "sample_every"], file)?,
+        paths: int(v, &["sim", "paths"], file)?,
+        path_range,
+        seed: int(v, &["sim", "seed"], file)?,
+        bins: int(v, &["sim", "bins"], file)? as usize,
+        joint_bins: int(v, &["sim", "joint_bins"], file)? as usize,
+        ranges: Ranges {
+            energy_max: num(v, &["sim", "ranges", "energy_max"], file)?,
+            x_max: num(v, &["sim", "ranges", "x_max"], file)?,
+            v_max: num(v, &["sim", "ranges", "v_max"], file)?,
+        },
+        impact_speeds: floats(
+            field(v, &["sim", "impact_speeds"], file)?,
+            file,
+            "sim.impact_speeds",
+        )?,
+    };
+    impact_speeds::check_speeds(&spec.impact_speeds)
+        .map_err(|e| CliError::usage(format!("{file}: sim.impact_speeds: {e}")))?;
+    let hist = |name: &str, lo: f64, hi: f64| -> Result<Histogram<MAX_BINS>, CliError> {
+        let h = field(v, &["histograms", name], file)?;
+        let counts = ints(field(h, &["counts"], file)?, file, "counts")?;
+        Ok(Histogram::from_counts(
+            lo,
+            hi,
+            &counts,
+            int(h, &["below"], file)?,
+            int(h, &["above"], file)?,
+        )?)
+    };
+    let r = spec.ranges;
+    let joint = match v.get("histograms").and_then(|h| h.get("joint")) {
+        None => None,
+        Some(j) => {
+            let rows: Vec<Vec<u64>> = field(j, &["counts"], file)?
+                .as_array()
+                .ok_or_else(|| CliError::usage(format!("{file}: bad joint counts")))?
+                .iter()
+                .map(|row| ints(row, file, "joint counts"))
+                .collect::<Result<_, _>>()?;
+            let by = rows.first().map_or(0, Vec::len);
+            let outside = int(j, &["outside"], file)?;
+            Some(Box::new(Histogram2::from_counts(
+                0.0,
+                r.x_max,
+                -r.v_max,
+                r.v_max,
+                rows.iter().map(Vec::as_slice),
+                by,
+                outside,
+            )?))
+        }
+    };
+    let histograms = Box::new(Histograms {
+        energy: hist("energy", 0.0, r.energy_max)?,
+        displacement: hist("displacement", 0.0, r.x_max)?,
+        velocity: hist("velocity", -r.v_max, r.v_max)?,
+        impact_speed: hist("impact_speed", 0.0, r.v_max)?,
+        joint,
+        ladder: impact_speeds::SpeedLadder::new(&spec.impact_speeds),
+    });
+    let paths = PathTable {
+        first: int(v, &["paths", "first"], file)?,
+        mean_energy: floats(
+            field(v, &["paths", "mean_energy"], file)?,
+            file,
+            "paths.mean_energy",
+        )?,
+        mean_displacement: floats(
+            field(v, &["paths", "mean_displacement"], file)?,
+            file,
+            "paths.mean_displacement",
+        )?,
+        velocity_variance: floats(
+            field(v, &["paths", "velocity_variance"], file)?,
+            file,
+            "paths.velocity_variance",
+        )?,
+        impacts: ints(
+            field(v, &["paths", "impacts"], file)?,
+            file,
+            "paths.impacts",
+        )?,
+        sticks: ints(field(v, &["paths", "sticks"], file)?, file, "paths.sticks")?,
+        impacts_above: field(v, &["paths", "impacts_above"], file)?
+            .as_array()
+            .ok_or_else(|| CliError::usage(format!("{file}: bad paths.impacts_above")))?
+            .iter()
+            .map(|row| ints(row, file, "paths.impacts_above"))
+            .collect::<Result<_, _>>()?,
+    };
+    let n = path_range.1.saturating_sub(path_range.0) as usize;
+    if paths.mean_energy.len() != n
+        || paths.mean_displacement.len() != n
+        || paths.velocity_variance.len() != n
+        || paths.impacts.len() != n
+        || paths.sticks.len() != n
+        || paths.impacts_above.len() != n
+        || (paths.impacts_above.iter()).any(|row| row.len() != spec.impact_speeds.len())
+        || paths.first != path_range.0
+    {
+        return Err(CliError::usage(format!(
+            "{file}: the per-path arrays do not match sim.path_range"
+        )));
+    }
+    let threads = int(v, &["sim", "threads"], file)?;
+    Ok((
+        Ensemble {
+            spec,
+            histograms,
+            paths,
+            path_steps: int(v, &["path_steps"], file)?,
+            wall_seconds: num(v, &["wall_seconds"], file)?,
+        },
+        threads,
+    ))
+}
+
+/// The flags whose values make two runs' specifications differ.
+fn differing_flags(a: &EnsembleSpec, b: &EnsembleSpec) -> Vec<&'static str> {
+    let (pa, pb) = (&a.params, &b.params);
+    let checks = [
+        ("--a", pa.a() != pb.a()),
+        ("--b", pa.b() != pb.b()),
+        ("--c", pa.c() != pb.c()),
+        ("--f", pa.f() != pb.f()),
+        ("--r", pa.r() != pb.r()),
+        ("--eps", pa.eps() != pb.eps()),
+        ("--scheme", a.scheme != b.scheme),
+        ("--dt", a.dt != b.dt),
+        ("--stick", a.chatter != b.chatter),
+        ("--burn", a.burn != b.burn),
+        ("--time", a.time != b.time),
+        ("--sample-every", a.sample_every != b.sample_every),
+        ("--paths", a.paths != b.paths),
+        ("--seed", a.seed != b.seed),
+        ("--bins", a.bins != b.bins),
+        ("--joint-bins", a.joint_bins != b.joint_bins),
+        ("--range", a.ranges != b.ranges),
+        ("--impact-speeds", a.impact_speeds != b.impact_speeds),
+    ];
+    let differ: Vec<&str> = checks.iter().filter(|c| c.1).map(|c| c.0).collect();
+    if differ.is_empty() {
+        vec!["the run flags"]
+    } else {
+        differ
+    }
+}
+
+/// `vibro merge` rebuilds every output from the per-path values and histograms, so it
+/// takes only runs that computed all of them (no `--outputs`, or all of them listed).
+fn refuse_partial(value: &Value, name: &str) -> Result<(), CliError> {
+    let Some(listed) = value["sim"]["outputs"].as_array() else {
+        return Ok(());
+    };
+    let joint = value["sim"]["joint_bins"].as_u64().unwrap_or(0) > 0;
+    let all = Outputs::all(joint).names();
+    let missing: Vec<&str> = (all.iter().copied())
+        .filter(|n| !listed.iter().any(|l| l == n))
+        .collect();
+    if missing.is_empty() {
+        return Ok(());
+    }
+    Err(CliError::usage(format!(
+        "{name}: was run with --outputs without {}; vibro merge rebuilds every output from the per-path values and histograms, so it merges only runs with all outputs (run the slices without --outputs)",
+        missing.join(", ")
+    )))
+}
+
+/// Runs `vibro merge`.
+pub fn merge(args: &MergeArgs) -> Result<String, CliError> {
+    let mut runs = Vec::new();
+    for path in &args.files {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| CliError::usage(format!("{name}: cannot read: {e}")))?;
+        let value: Value = serde_json::from_str(&text)
+            .map_err(|e| CliError::usage(format!("{name}: not JSON: {e}")))?;
+        refuse_partial(&value, &name)?;
+        runs.push((name.clone(), from_json(&value, &name)?));
+    }
+    runs.sort_by_key(|(_, (run, _))| run.spec.path_range.0);
+    let (first_name, (mut merged, threads)) = runs.remove(0);
+    let mut key = merged.spec.clone();
+    for (name, (run, _)) in runs {
+        key.path_range = run.spec.path_range;
+        if run.spec != key {
+            return Err(CliError::usage(format!(
+                "{name}: {} differ from {first_name}'s; only --path-range may differ",
+                differing_flags(&run.spec, &key).join(", ")
+            )));
+        }
+        merged
+            .append(&run)
+            .map_err(|e| CliError::usage(format!("{name}: {}", e.message)))?;
+    }
+    let mut value = finite_json(&merged, threads as usize)?;
+    Outputs::all(merged.spec.joint_bins > 0).retain_json(&mut value);
+    Ok(format!("{value}\n"))
+}

@@ -1,0 +1,186 @@
+//! Which build of the lockstep loop runs a group: the AVX-512 kernels, the core's loop
+//! compiled for AVX2, or as is. Every level prints the same numbers, bit for bit.
+
+use super::sources::ReplayedLanes;
+use super::spec::{LANES, SHORT_LANES};
+use vibro_core::sim::{
+    run_lanes, IncrementLanes, Observer, PathSummary, Schedule, Scheme, Splitting, XoshiroLanes,
+    Ziggurat,
+};
+
+/// The instruction sets the lockstep loop may use, best first.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum SimdLevel {
+    /// The baseline build for the target.
+    None,
+    /// The core's loop compiled for AVX2 (x86-64).
+    Avx2,
+    /// The AVX-512 kernels of [`crate::engine::simd`] (x86-64).
+    Avx512,
+}
+
+impl SimdLevel {
+    /// The name used by `VIBRO_SIMD` and in output.
+    pub fn name(self) -> &'static str {
+        match self {
+            SimdLevel::None => "none",
+            SimdLevel::Avx2 => "avx2",
+            SimdLevel::Avx512 => "avx512",
+        }
+    }
+}
+
+/// The level in use: the best this processor has, capped by the environment variable
+/// `VIBRO_SIMD` (`none`, `avx2` or `avx512`; `VIBRO_NO_SIMD` set means `none`). Every
+/// level prints the same numbers, bit for bit (the code has no multiply-add that a
+/// wider build could fuse); the variable is there to compare them.
+pub fn simd_level() -> SimdLevel {
+    static LEVEL: std::sync::OnceLock<SimdLevel> = std::sync::OnceLock::new();
+    *LEVEL.get_or_init(|| {
+        let cap = match std::env::var("VIBRO_SIMD").ok().as_deref() {
+            _ if std::env::var_os("VIBRO_NO_SIMD").is_some() => SimdLevel::None,
+            Some("none") => SimdLevel::None,
+            Some("avx2") => SimdLevel::Avx2,
+            Some("avx512") | None => SimdLevel::Avx512,
+            Some(other) => {
+                eprintln!("vibro: ignoring VIBRO_SIMD={other:?} (expected none, avx2 or avx512)");
+                SimdLevel::Avx512
+            }
+        };
+        cap.min(best_simd_level())
+    })
+}
+
+pub(super) fn best_simd_level() -> SimdLevel {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if crate::engine::simd::Avx512::detect().is_some() {
+            return SimdLevel::Avx512;
+        }
+        if std::is_x86_feature_detected!("avx2") {
+            return SimdLevel::Avx2;
+        }
+    }
+    SimdLevel::None
+}
+
+/// The AVX-512 token when that level is in use.
+#[cfg(target_arch = "x86_64")]
+pub(super) fn avx512() -> Option<crate::engine::simd::Avx512> {
+    (simd_level() == SimdLevel::Avx512)
+        .then(crate::engine::simd::Avx512::detect)
+        .flatten()
+}
+
+/// One group of LANES paths: with the AVX-512 kernels where they apply (normal
+/// variates for every scheme, and the splitting step), else [`run_lanes`] compiled
+/// for AVX2 where the processor has it, else as is.
+pub(super) fn run_block<
+    S: Scheme + 'static,
+    R: IncrementLanes<L> + 'static,
+    O: Observer,
+    const L: usize,
+>(
+    scheme: &S,
+    params: &vibro_core::Params,
+    gauss: &Ziggurat,
+    rngs: &mut R,
+    schedule: &Schedule,
+    hist: &mut O,
+) -> Result<[PathSummary; L], vibro_core::Error> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::any::Any;
+        if let (Some(cpu), true) = (avx512(), L.is_multiple_of(SHORT_LANES as usize)) {
+            // The kernels are written for these concrete types and whole registers;
+            // other sources (the three-point law) take the AVX2 build below.
+            let splitting = (scheme as &dyn Any).downcast_ref::<Splitting>();
+            let replayed = (rngs as &mut dyn Any).downcast_mut::<ReplayedLanes<L>>();
+            if let (Some(splitting), Some(replayed)) = (splitting, replayed) {
+                return crate::engine::simd::run_splitting_from(
+                    cpu, splitting, params, gauss, replayed, schedule, hist,
+                );
+            }
+            let normals = (rngs as &mut dyn Any).downcast_mut::<XoshiroLanes<L>>();
+            if let Some(normals) = normals {
+                return match splitting {
+                    Some(splitting) => crate::engine::simd::run_splitting(
+                        cpu, splitting, params, gauss, normals, schedule, hist,
+                    ),
+                    None => crate::engine::simd::run_with_normals(
+                        cpu, scheme, params, gauss, normals, schedule, hist,
+                    ),
+                };
+            }
+        }
+        if simd_level() >= SimdLevel::Avx2 {
+            // SAFETY: run_block_avx2 is compiled for AVX2, and simd_level() found it
+            // on this processor; nothing else about the call is unsafe.
+            return unsafe { run_block_avx2(scheme, params, gauss, rngs, schedule, hist) };
+        }
+    }
+    run_lanes(scheme, params, gauss, rngs, schedule, hist)
+}
+
+/// The sum of `rounds` fills of LANES normal variates from `rngs`, by the same
+/// code the ensembles use at the level in use: the floor of `vibro bench`.
+pub fn sum_normals(
+    gauss: &Ziggurat,
+    rngs: &mut XoshiroLanes<{ LANES as usize }>,
+    rounds: u64,
+) -> [f64; LANES as usize] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if let Some(cpu) = avx512() {
+            return crate::engine::simd::sum_normals(cpu, gauss, rngs, rounds);
+        }
+        if simd_level() >= SimdLevel::Avx2 {
+            // SAFETY: as in run_block.
+            return unsafe { sum_normals_avx2(gauss, rngs, rounds) };
+        }
+    }
+    sum_fills(gauss, rngs, rounds)
+}
+
+/// The per-lane sum of `rounds` fills of `source`: the loop of the floor, shared by
+/// every build of it.
+#[inline(always)]
+pub(crate) fn sum_fills<R: IncrementLanes<L>, const L: usize>(
+    gauss: &Ziggurat,
+    source: &mut R,
+    rounds: u64,
+) -> [f64; L] {
+    let mut xi = [0.0; L];
+    let mut sum = [0.0; L];
+    for _ in 0..rounds {
+        source.fill(gauss, &mut xi);
+        for (s, z) in sum.iter_mut().zip(xi) {
+            *s += z;
+        }
+    }
+    sum
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub(super) fn sum_normals_avx2(
+    gauss: &Ziggurat,
+    rngs: &mut XoshiroLanes<{ LANES as usize }>,
+    rounds: u64,
+) -> [f64; LANES as usize] {
+    sum_fills(gauss, rngs, rounds)
+}
+
+/// [`run_lanes`] (inlined with everything it calls) in AVX2 registers.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub(super) fn run_block_avx2<S: Scheme, R: IncrementLanes<L>, O: Observer, const L: usize>(
+    scheme: &S,
+    params: &vibro_core::Params,
+    gauss: &Ziggurat,
+    rngs: &mut R,
+    schedule: &Schedule,
+    hist: &mut O,
+) -> Result<[PathSummary; L], vibro_core::Error> {
+    run_lanes(scheme, params, gauss, rngs, schedule, hist)
+}

@@ -1,0 +1,422 @@
+//! AVX-512 builds of the two hot loops of the Monte Carlo, eight lanes to a register:
+//! the normal variates of [`XoshiroLanes`] and the splitting step.
+//!
+//! The core's lockstep code is written to vectorise, and LLVM does vectorise most of
+//! it, but not well enough: it leaves Xoshiro256++'s 64-bit rotation scalar, spreads
+//! eight lanes over 128- and 256-bit registers and spills between them (measured:
+//! 92 instructions per path-step). Here the same operations run in the same order on
+//! the same values, with the ziggurat's table look-ups as gathers and the impact
+//! selection under mask registers, so every lane's numbers are the core's bit for
+//! bit (a test runs both and compares the printed JSON). The code has no multiply-add
+//! that could fuse: IEEE multiplication and addition round alike in any register.
+//!
+//! Everything unsafe about it is that the processor must have AVX-512 F and DQ: the
+//! [`Avx512`] token exists only where it does, and every entry point takes one.
+
+use std::arch::x86_64::*;
+use vibro_core::sim::{
+    run_lanes, IncrementLanes, LaneTally, Observer, PathSummary, Schedule, Scheme, Splitting,
+    SplittingConstants, State, Step, XoshiroLanes, Ziggurat,
+};
+use vibro_core::{Error, Params};
+
+/// Proof that this processor has AVX-512 F and DQ (and POPCNT); only [`Avx512::detect`] makes one.
+#[derive(Debug, Clone, Copy)]
+pub struct Avx512(());
+
+impl Avx512 {
+    /// The token, if the processor has the instructions.
+    pub fn detect() -> Option<Self> {
+        (is_x86_feature_detected!("avx512f")
+            && is_x86_feature_detected!("avx512dq")
+            && is_x86_feature_detected!("popcnt"))
+        .then_some(Avx512(()))
+    }
+}
+
+/// Lanes per register.
+const WIDTH: usize = 8;
+
+/// Runs a group of paths as [`run_lanes`] does with `scheme` and the variates of
+/// `rngs`, drawing the variates in AVX-512 registers.
+pub fn run_with_normals<S: Scheme, O: Observer, const L: usize>(
+    cpu: Avx512,
+    scheme: &S,
+    params: &Params,
+    gauss: &Ziggurat,
+    rngs: &mut XoshiroLanes<L>,
+    schedule: &Schedule,
+    observer: &mut O,
+) -> Result<[PathSummary; L], Error> {
+    let mut normals = Normals { lanes: rngs, cpu };
+    // SAFETY: the token proves that the processor has AVX-512 F and DQ.
+    unsafe { run_lanes_avx512(cpu, scheme, params, gauss, &mut normals, schedule, observer) }
+}
+
+/// Runs a group of paths as [`run_lanes`] does with the splitting scheme and the
+/// variates of `rngs`, both the variates and the step in AVX-512 registers.
+pub fn run_splitting<O: Observer, const L: usize>(
+    cpu: Avx512,
+    scheme: &Splitting,
+    params: &Params,
+    gauss: &Ziggurat,
+    rngs: &mut XoshiroLanes<L>,
+    schedule: &Schedule,
+    observer: &mut O,
+) -> Result<[PathSummary; L], Error> {
+    let mut normals = Normals { lanes: rngs, cpu };
+    run_splitting_from(cpu, scheme, params, gauss, &mut normals, schedule, observer)
+}
+
+/// Runs a group of paths as [`run_lanes`] does with the splitting scheme's step in
+/// AVX-512 registers and the increments of any `source` (the bench's replayed
+/// variates: the step's cost without the draws).
+pub fn run_splitting_from<R: IncrementLanes<L>, O: Observer, const L: usize>(
+    cpu: Avx512,
+    scheme: &Splitting,
+    params: &Params,
+    gauss: &Ziggurat,
+    source: &mut R,
+    schedule: &Schedule,
+    observer: &mut O,
+) -> Result<[PathSummary; L], Error> {
+    let fast = FastSplitting {
+        scheme,
+        constants: scheme.constants(),
+        cpu,
+    };
+    // SAFETY: the token proves that the processor has AVX-512 F and DQ.
+    unsafe { run_lanes_avx512(cpu, &fast, params, gauss, source, schedule, observer) }
+}
+
+/// [`run_lanes`] compiled for AVX-512, so that the kernels below inline into it.
+#[target_feature(enable = "avx512f,avx512dq,popcnt")]
+fn run_lanes_avx512<S: Scheme, R: IncrementLanes<L>, O: Observer, const L: usize>(
+    _cpu: Avx512,
+    scheme: &S,
+    params: &Params,
+    gauss: &Ziggurat,
+    source: &mut R,
+    schedule: &Schedule,
+    observer: &mut O,
+) -> Result<[PathSummary; L], Error> {
+    run_lanes(scheme, params, gauss, source, schedule, observer)
+}
+
+/// Fills `out` with the next variates of `rngs` `rounds` times and returns their sum
+/// per lane: the Gaussian-only floor of [`run_with_normals`], for `vibro bench`.
+pub fn sum_normals<const L: usize>(
+    cpu: Avx512,
+    gauss: &Ziggurat,
+    rngs: &mut XoshiroLanes<L>,
+    rounds: u64,
+) -> [f64; L] {
+    // SAFETY: the token proves that the processor has AVX-512 F and DQ.
+    unsafe { sum_normals_avx512(cpu, gauss, rngs, rounds) }
+}
+
+#[target_feature(enable = "avx512f,avx512dq,popcnt")]
+fn sum_normals_avx512<const L: usize>(
+    cpu: Avx512,
+    gauss: &Ziggurat,
+    rngs: &mut XoshiroLanes<L>,
+    rounds: u64,
+) -> [f64; L] {
+    crate::engine::dispatch::sum_fills(gauss, &mut Normals { lanes: rngs, cpu }, rounds)
+}
+
+/// The normal variates of an [`XoshiroLanes`], eight lanes per register.
+struct Normals<'a, const L: usize> {
+    lanes: &'a mut XoshiroLanes<L>,
+    cpu: Avx512,
+}
+
+impl<const L: usize> IncrementLanes<L> for Normals<'_, L> {
+    #[inline(always)]
+    fn fill(&mut self, gauss: &Ziggurat, out: &mut [f64; L]) {
+        let _ = self.cpu;
+        // SAFETY: `self.cpu` proves that the processor has AVX-512 F and DQ.
+        unsafe { fill_normals(self.lanes, gauss, out) }
+    }
+}
+
+/// The splitting scheme with its lockstep step in AVX-512 registers.
+struct FastSplitting<'a> {
+    scheme: &'a Splitting,
+    constants: SplittingConstants,
+    cpu: Avx512,
+}
+
+impl Scheme for FastSplitting<'_> {
+    const NAME: &'static str = Splitting::NAME;
+
+    fn step(&self, state: &mut State, xi: f64) -> Step {
+        self.scheme.step(state, xi)
+    }
+
+    fn dt(&self) -> f64 {
+        self.scheme.dt()
+    }
+
+    #[inline(always)]
+    fn step_lanes<const L: usize>(
+        &self,
+        x: &mut [f64; L],
+        v: &mut [f64; L],
+        xi: &[f64; L],
+        tally: &mut LaneTally<L>,
+    ) {
+        if !L.is_multiple_of(WIDTH) || L > 64 {
+            return self.scheme.step_lanes(x, v, xi, tally);
+        }
+        let _ = self.cpu;
+        // SAFETY: `self.cpu` proves that the processor has AVX-512 F and DQ.
+        unsafe { splitting_lanes(&self.constants, x, v, xi, tally) }
+    }
+}
+
+/// Lanes `WIDTH c ..` of `a` as one register's worth.
+#[inline(always)]
+fn chunk<T, const L: usize>(a: &[T; L], c: usize) -> &[T; WIDTH] {
+    &a.as_chunks::<WIDTH>().0[c]
+}
+
+/// As [`chunk`], mutable.
+#[inline(always)]
+fn chunk_mut<T, const L: usize>(a: &mut [T; L], c: usize) -> &mut [T; WIDTH] {
+    &mut a.as_chunks_mut::<WIDTH>().0[c]
+}
+
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn load_pd(a: &[f64; WIDTH]) -> __m512d {
+    // SAFETY: `a` holds the eight values read.
+    unsafe { _mm512_loadu_pd(a.as_ptr()) }
+}
+
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn store_pd(a: &mut [f64; WIDTH], value: __m512d) {
+    // SAFETY: `a` holds the eight values written.
+    unsafe { _mm512_storeu_pd(a.as_mut_ptr(), value) }
+}
+
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn load_u64(a: &[u64; WIDTH]) -> __m512i {
+    // SAFETY: `a` holds the eight words read.
+    unsafe { _mm512_loadu_si512(a.as_ptr().cast()) }
+}
+
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn store_u64(a: &mut [u64; WIDTH], value: __m512i) {
+    // SAFETY: `a` holds the eight words written.
+    unsafe { _mm512_storeu_si512(a.as_mut_ptr().cast(), value) }
+}
+
+/// One Xoshiro256++ step on lanes `WIDTH c ..` of `words` (as
+/// `XoshiroLanes::next_u64s`): the outputs.
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn next_words<const L: usize>(words: &mut [[u64; L]; 4], c: usize) -> __m512i {
+    let [w0, w1, w2, w3] = words;
+    let (mut s0, mut s1, mut s2, mut s3) = (
+        load_u64(chunk(w0, c)),
+        load_u64(chunk(w1, c)),
+        load_u64(chunk(w2, c)),
+        load_u64(chunk(w3, c)),
+    );
+    let out = _mm512_add_epi64(_mm512_rol_epi64::<23>(_mm512_add_epi64(s0, s3)), s0);
+    let t = _mm512_slli_epi64::<17>(s1);
+    s2 = _mm512_xor_si512(s2, s0);
+    s3 = _mm512_xor_si512(s3, s1);
+    s1 = _mm512_xor_si512(s1, s2);
+    s0 = _mm512_xor_si512(s0, s3);
+    s2 = _mm512_xor_si512(s2, t);
+    s3 = _mm512_rol_epi64::<45>(s3);
+    store_u64(chunk_mut(w0, c), s0);
+    store_u64(chunk_mut(w1, c), s1);
+    store_u64(chunk_mut(w2, c), s2);
+    store_u64(chunk_mut(w3, c), s3);
+    out
+}
+
+/// `XoshiroLanes::fill`: the ziggurat's fast path on all lanes (`u` is
+/// `((bits as i64) >> 11) 2^-52`, exact in both forms), the slow path lane by lane
+/// for the few that miss their rectangle, from their own streams.
+#[target_feature(enable = "avx512f,avx512dq,popcnt")]
+#[inline]
+fn fill_normals<const L: usize>(lanes: &mut XoshiroLanes<L>, gauss: &Ziggurat, out: &mut [f64; L]) {
+    if !L.is_multiple_of(WIDTH) || L > 64 {
+        // Not whole registers (or more lanes than the rejection mask has bits).
+        return lanes.fill(gauss, out);
+    }
+    let (edges, ratios) = gauss.tables();
+    let unit = _mm512_set1_pd(1.0 / (1u64 << 52) as f64);
+    let mut bits = [0u64; L];
+    let mut missed = 0u64;
+    for c in 0..L / WIDTH {
+        let word = next_words(lanes.words_mut(), c);
+        store_u64(chunk_mut(&mut bits, c), word);
+        let layer = _mm512_and_si512(word, _mm512_set1_epi64(0xff));
+        let u = _mm512_mul_pd(_mm512_cvtepi64_pd(_mm512_srai_epi64::<11>(word)), unit);
+        // SAFETY: every index is below 256, and both tables have at least 256 entries.
+        let (edge, ratio) = unsafe {
+            (
+                _mm512_i64gather_pd::<8>(layer, edges.as_ptr()),
+                _mm512_i64gather_pd::<8>(layer, ratios.as_ptr()),
+            )
+        };
+        let inside = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(_mm512_abs_pd(u), ratio);
+        store_pd(chunk_mut(out, c), _mm512_mul_pd(u, edge));
+        missed |= u64::from(!inside) << (WIDTH * c);
+    }
+    while missed != 0 {
+        let k = missed.trailing_zeros() as usize;
+        out[k] = gauss.slow_path(bits[k], &mut lanes.lane(k));
+        missed &= missed - 1;
+    }
+}
+
+/// Adds one to `counts[k]` for each mask of `masks` with bit `k` set.
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn count_lanes(counts: &mut [u64; WIDTH], masks: [u8; 2]) {
+    let one = _mm512_set1_epi64(1);
+    let mut count = load_u64(counts);
+    for mask in masks {
+        count = _mm512_mask_add_epi64(count, mask, count, one);
+    }
+    store_u64(counts, count);
+}
+
+/// `Splitting::step_lanes` on lanes in registers of eight: the same operations in
+/// the same order, the impact outcome chosen under masks, and the impacts tallied
+/// without a branch on which lanes were hit.
+#[target_feature(enable = "avx512f,avx512dq,popcnt")]
+#[inline]
+// Each stage indexes several per-chunk arrays (and the lane arrays) by chunk number.
+#[allow(clippy::needless_range_loop)]
+fn splitting_lanes<const L: usize>(
+    k: &SplittingConstants,
+    x: &mut [f64; L],
+    v: &mut [f64; L],
+    xi: &[f64; L],
+    tally: &mut LaneTally<L>,
+) {
+    // Whole registers only (the caller checks).
+    debug_assert!(L.is_multiple_of(WIDTH) && L <= 64);
+    let half_dt = _mm512_set1_pd(k.half_dt);
+    let a = _mm512_set1_pd(k.a);
+    let c = _mm512_set1_pd(k.c);
+    let minus_r = _mm512_set1_pd(-k.r);
+    let damping = _mm512_set1_pd(k.damping);
+    let noise = _mm512_set1_pd(k.noise);
+    let stick_speed = _mm512_set1_pd(k.stick_speed);
+    let zero = _mm512_setzero_pd();
+    // B's decrement (h/2) x (a + c x x).
+    let kick = |x: __m512d| {
+        let force = _mm512_add_pd(a, _mm512_mul_pd(_mm512_mul_pd(c, x), x));
+        _mm512_mul_pd(_mm512_mul_pd(half_dt, x), force)
+    };
+    // A: free flight, or the exact flight through the stop (x -> -r x, v -> -r v), or
+    // rest at the stop; returns the crossing and resting masks. Where it crosses,
+    // v < 0 (x >= 0 before), so -r v is the scalar step's r |v| exactly.
+    let drift = |x: &mut __m512d, v: &mut __m512d| {
+        let flown = _mm512_add_pd(*x, _mm512_mul_pd(half_dt, *v));
+        // !(flown >= 0), true for NaN, as the scalar test.
+        let crossed = _mm512_cmp_pd_mask::<_CMP_NGE_UQ>(flown, zero);
+        let bounced_x = _mm512_mask_mul_pd(flown, crossed, minus_r, flown);
+        let bounced_v = _mm512_mask_mul_pd(*v, crossed, minus_r, *v);
+        let rests = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(crossed, bounced_v, stick_speed);
+        *x = _mm512_mask_mov_pd(bounced_x, rests, zero);
+        *v = _mm512_mask_mov_pd(bounced_v, rests, zero);
+        (crossed, rests)
+    };
+    // All chunks stage by stage in one block without branches, so that their
+    // independent chains interleave in the instruction stream.
+    const MAX: usize = 64 / WIDTH;
+    let n = L / WIDTH;
+    let mut xs = [zero; MAX];
+    let mut vs = [zero; MAX];
+    let mut cached = true;
+    for i in 0..n {
+        xs[i] = load_pd(chunk(x, i));
+        vs[i] = load_pd(chunk(v, i));
+        let at = load_u64(chunk(&tally.kick_at, i));
+        cached &= _mm512_cmpeq_epi64_mask(_mm512_castpd_si512(xs[i]), at) == 0xff;
+    }
+    // The opening kick is the last step's closing one where x is unchanged.
+    for i in 0..n {
+        let opening = if cached {
+            load_pd(chunk(&tally.kick, i))
+        } else {
+            kick(xs[i])
+        };
+        vs[i] = _mm512_sub_pd(vs[i], opening);
+    }
+    let mut incoming = [[zero; MAX]; 2];
+    let mut hit = [[0u8; MAX]; 2];
+    let mut stuck = [[0u8; MAX]; 2];
+    for i in 0..n {
+        incoming[0][i] = vs[i];
+        (hit[0][i], stuck[0][i]) = drift(&mut xs[i], &mut vs[i]);
+    }
+    for i in 0..n {
+        // O: the exact Ornstein-Uhlenbeck step.
+        let z = load_pd(chunk(xi, i));
+        vs[i] = _mm512_add_pd(_mm512_mul_pd(damping, vs[i]), _mm512_mul_pd(noise, z));
+    }
+    for i in 0..n {
+        incoming[1][i] = vs[i];
+        (hit[1][i], stuck[1][i]) = drift(&mut xs[i], &mut vs[i]);
+    }
+    let mut any_stuck = 0u8;
+    for i in 0..n {
+        let closing = kick(xs[i]);
+        vs[i] = _mm512_sub_pd(vs[i], closing);
+        store_pd(chunk_mut(x, i), xs[i]);
+        store_pd(chunk_mut(v, i), vs[i]);
+        store_pd(chunk_mut(&mut tally.kick, i), closing);
+        store_u64(chunk_mut(&mut tally.kick_at, i), _mm512_castpd_si512(xs[i]));
+        count_lanes(chunk_mut(&mut tally.impacts, i), [hit[0][i], hit[1][i]]);
+        any_stuck |= stuck[0][i] | stuck[1][i];
+    }
+    // The incoming velocities of the lanes hit, packed onto the end of the buffer
+    // (a full register each; the slack past the fill takes what is beyond it).
+    // The fill is kept in a register: through memory, each append would wait for the
+    // last one's store (a chain of eight per step).
+    // Each speed's lane goes beside it, packed by the same mask. A step with no hit
+    // at all (most steps: one branch, predicted) has nothing to pack, and no lane at
+    // rest (a rest is a hit).
+    if hit.iter().flatten().all(|&h| h == 0) {
+        return;
+    }
+    let (speeds, lanes, len) = tally.speeds_mut();
+    let mut fill = *len;
+    let first_lanes = _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0);
+    for slot in 0..2 {
+        for i in 0..n {
+            let packed = _mm512_maskz_compress_pd(hit[slot][i], incoming[slot][i]);
+            let ids = _mm512_add_epi64(first_lanes, _mm512_set1_epi64((WIDTH * i) as i64));
+            let packed_ids = _mm512_maskz_compress_epi64(hit[slot][i], ids);
+            let window = speeds.get_mut(fill..fill + WIDTH);
+            if let Some(window) = window.and_then(|w| <&mut [f64; WIDTH]>::try_from(w).ok()) {
+                store_pd(window, packed);
+            }
+            let window = lanes.get_mut(fill..fill + WIDTH);
+            if let Some(window) = window.and_then(|w| <&mut [u64; WIDTH]>::try_from(w).ok()) {
+                store_u64(window, packed_ids);
+            }
+            fill += hit[slot][i].count_ones() as usize;
+        }
+    }
+    *len = fill;
+    // Resting at the stop is rare (and predictable) except at small r.
+    if any_stuck != 0 {
+        for i in 0..n {
+            count_lanes(chunk_mut(&mut tally.sticks, i), [stuck[0][i], stuck[1][i]]);
+        }
+    }
+}
