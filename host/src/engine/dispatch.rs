@@ -1,12 +1,15 @@
 //! Which build of the lockstep loop runs a group: the AVX-512 kernels, the core's loop
 //! compiled for AVX2, or as is. Every level prints the same numbers, bit for bit.
 
-use super::sources::ReplayedLanes;
+#[cfg(target_arch = "x86_64")]
+use super::simd;
+use super::sources::{Normal, Replayed, ReplayedLanes, SourceKind, ThreePoint};
 use super::spec::{LANES, SHORT_LANES};
 use vibro_core::sim::{
-    run_lanes, IncrementLanes, Observer, PathSummary, Schedule, Scheme, Splitting, XoshiroLanes,
-    Ziggurat,
+    run_lanes, Euler, IncrementLanes, Observer, PathSummary, Schedule, Scheme, Splitting,
+    XoshiroLanes, Ziggurat,
 };
+use vibro_core::Params;
 
 /// The instruction sets the lockstep loop may use, best first.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -54,7 +57,7 @@ pub fn simd_level() -> SimdLevel {
 pub(super) fn best_simd_level() -> SimdLevel {
     #[cfg(target_arch = "x86_64")]
     {
-        if crate::engine::simd::Avx512::detect().is_some() {
+        if simd::Avx512::detect().is_some() {
             return SimdLevel::Avx512;
         }
         if std::is_x86_feature_detected!("avx2") {
@@ -66,60 +69,150 @@ pub(super) fn best_simd_level() -> SimdLevel {
 
 /// The AVX-512 token when that level is in use.
 #[cfg(target_arch = "x86_64")]
-pub(super) fn avx512() -> Option<crate::engine::simd::Avx512> {
+pub(super) fn avx512() -> Option<simd::Avx512> {
     (simd_level() == SimdLevel::Avx512)
-        .then(crate::engine::simd::Avx512::detect)
+        .then(simd::Avx512::detect)
         .flatten()
 }
 
-/// One group of LANES paths: with the AVX-512 kernels where they apply (normal
-/// variates for every scheme, and the splitting step), else [`run_lanes`] compiled
-/// for AVX2 where the processor has it, else as is.
-pub(super) fn run_block<
-    S: Scheme + 'static,
-    R: IncrementLanes<L> + 'static,
-    O: Observer,
-    const L: usize,
->(
+/// What a group's loop returns: each path's sums, or the first error.
+type Summaries<const L: usize> = Result<[PathSummary; L], vibro_core::Error>;
+
+/// A scheme the engine runs. Which build of the loop a group takes is chosen by the
+/// types of the scheme and of its increments, at compile time: the splitting scheme
+/// has an AVX-512 step of its own, every scheme has the AVX-512 normal variates.
+pub(super) trait EngineScheme: Scheme + Sync + Sized {
+    /// One group of `L` paths driven by the increments of `K`.
+    fn run_block<K: Blocks, O: Observer, const L: usize>(
+        &self,
+        params: &Params,
+        gauss: &Ziggurat,
+        rngs: &mut K::Lanes<L>,
+        schedule: &Schedule,
+        observer: &mut O,
+    ) -> Summaries<L> {
+        K::any_scheme(self, params, gauss, rngs, schedule, observer)
+    }
+}
+
+impl EngineScheme for Euler {}
+
+impl EngineScheme for Splitting {
+    fn run_block<K: Blocks, O: Observer, const L: usize>(
+        &self,
+        params: &Params,
+        gauss: &Ziggurat,
+        rngs: &mut K::Lanes<L>,
+        schedule: &Schedule,
+        observer: &mut O,
+    ) -> Summaries<L> {
+        K::splitting(self, params, gauss, rngs, schedule, observer)
+    }
+}
+
+/// The builds of the loop that a kind of increments has: by default the core's loop
+/// (compiled for AVX2 where the processor has it); the AVX-512 kernels are written
+/// for the normal variates (and the bench's replayed ones) in whole registers.
+pub(super) trait Blocks: SourceKind {
+    /// A group of any scheme.
+    fn any_scheme<S: Scheme, O: Observer, const L: usize>(
+        scheme: &S,
+        params: &Params,
+        gauss: &Ziggurat,
+        rngs: &mut Self::Lanes<L>,
+        schedule: &Schedule,
+        observer: &mut O,
+    ) -> Summaries<L> {
+        portable(scheme, params, gauss, rngs, schedule, observer)
+    }
+
+    /// A group of the splitting scheme.
+    fn splitting<O: Observer, const L: usize>(
+        scheme: &Splitting,
+        params: &Params,
+        gauss: &Ziggurat,
+        rngs: &mut Self::Lanes<L>,
+        schedule: &Schedule,
+        observer: &mut O,
+    ) -> Summaries<L> {
+        portable(scheme, params, gauss, rngs, schedule, observer)
+    }
+}
+
+impl Blocks for ThreePoint {}
+
+impl Blocks for Normal {
+    fn any_scheme<S: Scheme, O: Observer, const L: usize>(
+        scheme: &S,
+        params: &Params,
+        gauss: &Ziggurat,
+        rngs: &mut XoshiroLanes<L>,
+        schedule: &Schedule,
+        observer: &mut O,
+    ) -> Summaries<L> {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(cpu) = avx512_for::<L>() {
+            return simd::run_with_normals(cpu, scheme, params, gauss, rngs, schedule, observer);
+        }
+        portable(scheme, params, gauss, rngs, schedule, observer)
+    }
+
+    fn splitting<O: Observer, const L: usize>(
+        scheme: &Splitting,
+        params: &Params,
+        gauss: &Ziggurat,
+        rngs: &mut XoshiroLanes<L>,
+        schedule: &Schedule,
+        observer: &mut O,
+    ) -> Summaries<L> {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(cpu) = avx512_for::<L>() {
+            return simd::run_splitting(cpu, scheme, params, gauss, rngs, schedule, observer);
+        }
+        portable(scheme, params, gauss, rngs, schedule, observer)
+    }
+}
+
+impl Blocks for Replayed {
+    fn splitting<O: Observer, const L: usize>(
+        scheme: &Splitting,
+        params: &Params,
+        gauss: &Ziggurat,
+        rngs: &mut ReplayedLanes<L>,
+        schedule: &Schedule,
+        observer: &mut O,
+    ) -> Summaries<L> {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(cpu) = avx512_for::<L>() {
+            return simd::run_splitting_from(cpu, scheme, params, gauss, rngs, schedule, observer);
+        }
+        portable(scheme, params, gauss, rngs, schedule, observer)
+    }
+}
+
+/// The AVX-512 token for a group of `L` paths: when that level is in use and the
+/// group fills whole registers of eight.
+#[cfg(target_arch = "x86_64")]
+fn avx512_for<const L: usize>() -> Option<simd::Avx512> {
+    avx512().filter(|_| L.is_multiple_of(SHORT_LANES as usize))
+}
+
+/// [`run_lanes`] compiled for AVX2 where the processor has it, else as is.
+fn portable<S: Scheme, R: IncrementLanes<L>, O: Observer, const L: usize>(
     scheme: &S,
-    params: &vibro_core::Params,
+    params: &Params,
     gauss: &Ziggurat,
     rngs: &mut R,
     schedule: &Schedule,
-    hist: &mut O,
-) -> Result<[PathSummary; L], vibro_core::Error> {
+    observer: &mut O,
+) -> Summaries<L> {
     #[cfg(target_arch = "x86_64")]
-    {
-        use std::any::Any;
-        if let (Some(cpu), true) = (avx512(), L.is_multiple_of(SHORT_LANES as usize)) {
-            // The kernels are written for these concrete types and whole registers;
-            // other sources (the three-point law) take the AVX2 build below.
-            let splitting = (scheme as &dyn Any).downcast_ref::<Splitting>();
-            let replayed = (rngs as &mut dyn Any).downcast_mut::<ReplayedLanes<L>>();
-            if let (Some(splitting), Some(replayed)) = (splitting, replayed) {
-                return crate::engine::simd::run_splitting_from(
-                    cpu, splitting, params, gauss, replayed, schedule, hist,
-                );
-            }
-            let normals = (rngs as &mut dyn Any).downcast_mut::<XoshiroLanes<L>>();
-            if let Some(normals) = normals {
-                return match splitting {
-                    Some(splitting) => crate::engine::simd::run_splitting(
-                        cpu, splitting, params, gauss, normals, schedule, hist,
-                    ),
-                    None => crate::engine::simd::run_with_normals(
-                        cpu, scheme, params, gauss, normals, schedule, hist,
-                    ),
-                };
-            }
-        }
-        if simd_level() >= SimdLevel::Avx2 {
-            // SAFETY: run_block_avx2 is compiled for AVX2, and simd_level() found it
-            // on this processor; nothing else about the call is unsafe.
-            return unsafe { run_block_avx2(scheme, params, gauss, rngs, schedule, hist) };
-        }
+    if simd_level() >= SimdLevel::Avx2 {
+        // SAFETY: run_block_avx2 is compiled for AVX2, and simd_level() found it
+        // on this processor; nothing else about the call is unsafe.
+        return unsafe { run_block_avx2(scheme, params, gauss, rngs, schedule, observer) };
     }
-    run_lanes(scheme, params, gauss, rngs, schedule, hist)
+    run_lanes(scheme, params, gauss, rngs, schedule, observer)
 }
 
 /// The sum of `rounds` fills of LANES normal variates from `rngs`, by the same
@@ -132,7 +225,7 @@ pub fn sum_normals(
     #[cfg(target_arch = "x86_64")]
     {
         if let Some(cpu) = avx512() {
-            return crate::engine::simd::sum_normals(cpu, gauss, rngs, rounds);
+            return simd::sum_normals(cpu, gauss, rngs, rounds);
         }
         if simd_level() >= SimdLevel::Avx2 {
             // SAFETY: as in run_block.

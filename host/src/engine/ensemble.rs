@@ -3,17 +3,17 @@
 //! reduction runs over per-path values in path order. No printed number depends on
 //! the thread count, and slices of paths merge into exactly the whole run.
 
-use super::dispatch::run_block;
+use super::dispatch::{Blocks, EngineScheme};
 use super::estimate::{PathTable, WithError};
 use super::histograms::{Histograms, ImpactsOnly};
 use super::progress::Progress;
-use super::sources::{Normal, Replayed, SourceKind, ThreePoint};
+use super::sources::{Normal, Replayed, ThreePoint};
 use super::spec::{EnsembleSpec, SchemeKind, HALF_LANES, LANES, QUARTER_LANES, SHORT_LANES};
 use crate::engine::outputs::Observing;
 use crate::error::CliError;
 use rayon::prelude::*;
 use std::time::Instant;
-use vibro_core::sim::{Euler, PathSummary, Schedule, Scheme, Splitting, Ziggurat};
+use vibro_core::sim::{Euler, PathSummary, Schedule, Splitting, Ziggurat};
 
 /// A finished ensemble (or slice of one).
 #[derive(Debug, Clone, PartialEq)]
@@ -160,7 +160,7 @@ pub(super) struct RunContext<'a, S> {
 }
 
 /// Runs the group of `L` paths from `first` into `hist`, appending their rows.
-pub(super) fn run_group<S: Scheme + 'static, K: SourceKind, const L: usize>(
+pub(super) fn run_group<S: EngineScheme, K: Blocks, const L: usize>(
     run: &RunContext<S>,
     first: u64,
     hist: &mut Histograms,
@@ -177,12 +177,16 @@ pub(super) fn run_group<S: Scheme + 'static, K: SourceKind, const L: usize>(
     let p = &spec.params;
     // One monomorphised loop per observer: the choice is made once per group.
     let summaries = match observing {
-        Observing::Everything => run_block(scheme, p, gauss, &mut rngs, schedule, hist)?,
+        Observing::Everything => {
+            scheme.run_block::<K, _, L>(p, gauss, &mut rngs, schedule, hist)?
+        }
         Observing::Impacts => {
             let impacts = &mut ImpactsOnly(hist);
-            run_block(scheme, p, gauss, &mut rngs, schedule, impacts)?
+            scheme.run_block::<K, _, L>(p, gauss, &mut rngs, schedule, impacts)?
         }
-        Observing::Nothing => run_block(scheme, p, gauss, &mut rngs, schedule, &mut ())?,
+        Observing::Nothing => {
+            scheme.run_block::<K, _, L>(p, gauss, &mut rngs, schedule, &mut ())?
+        }
     };
     let above = hist.ladder.take(L);
     rows.extend(
@@ -194,7 +198,7 @@ pub(super) fn run_group<S: Scheme + 'static, K: SourceKind, const L: usize>(
     Ok(())
 }
 
-pub(super) fn run_with<S: Scheme + Sync + 'static, K: SourceKind>(
+pub(super) fn run_with<S: EngineScheme, K: Blocks>(
     spec: &EnsembleSpec,
     scheme: &S,
     threads: usize,

@@ -7,7 +7,7 @@ use vibro_core::sim::{IncrementLanes, ThreePointLanes, XoshiroLanes, Ziggurat};
 /// `(seed, first path)`.
 pub(super) trait SourceKind {
     /// The increments of `L` paths in lockstep.
-    type Lanes<const L: usize>: IncrementLanes<L> + 'static;
+    type Lanes<const L: usize>: IncrementLanes<L>;
     /// Paths `first .. first + L`.
     fn group<const L: usize>(seed: u64, first: u64) -> Self::Lanes<L>;
 }
