@@ -110,6 +110,7 @@ fn only_the_splitting_scheme_is_coupled() {
     for scheme in [SchemeKind::Euler, SchemeKind::SplittingThreePoint] {
         spec.scheme = scheme;
         let err = coupled::run(&spec, 1).unwrap_err();
-        assert!(err.message.contains("use splitting"), "{}", err.message);
+        let err = err.to_string();
+        assert!(err.contains("use splitting"), "{err}");
     }
 }

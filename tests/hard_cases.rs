@@ -2,7 +2,7 @@
 //! exact or reference value, or a typed error naming the cause.
 //! The long Monte Carlo runs are `#[ignore]`d: `cargo test --release --test hard_cases -- --ignored`.
 
-use vibro::engine::{self, EnsembleSpec, Ranges, SchemeKind};
+use vibro::engine::{self, EngineError, EnsembleSpec, Ranges, SchemeKind};
 use vibro_core::sim::{path_rng, run_path, Chatter, CompensatedSum, Schedule, Splitting, Ziggurat};
 use vibro_core::special::complete_elliptic;
 use vibro_core::{Averaged, Error, LossModel, Params};
@@ -194,11 +194,17 @@ fn monte_carlo_hard_cases() {
     assert!(run.mean_energy().value.is_finite());
     // Beyond: a typed error, found within the first check.
     match engine::run(&spec(p, 2.5, 8, 2000.0), 2) {
-        Err(e) => assert!(
-            e.message.contains("splitting") && e.message.contains("2.5"),
-            "{}",
-            e.message
-        ),
+        Err(e) => {
+            assert!(
+                matches!(e, EngineError::Core(Error::Unstable { .. })),
+                "{e:?}"
+            );
+            let message = e.to_string();
+            assert!(
+                message.contains("splitting") && message.contains("2.5"),
+                "{message}"
+            );
+        }
         Ok(_) => panic!("omega h = 2.5 must be refused"),
     }
     // Grazing: the mass released at rest on the stop with tiny noise makes many

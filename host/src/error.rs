@@ -75,3 +75,14 @@ impl From<crate::exact::ExactError> for CliError {
         }
     }
 }
+
+impl From<crate::engine::EngineError> for CliError {
+    fn from(err: crate::engine::EngineError) -> Self {
+        use crate::engine::EngineError as E;
+        match err {
+            E::Core(err) => Self::from_core(err),
+            E::Invalid(message) => Self::usage(message),
+            E::Threads(message) => Self::internal(message),
+        }
+    }
+}

@@ -1,5 +1,6 @@
 //! The command line: one place turns flags into core parameters.
 
+use crate::engine::impact_speeds;
 use crate::error::CliError;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use vibro_core::{LossModel, Params};
@@ -702,4 +703,16 @@ pub struct ValidityArgs {
     /// twice that step; each cell's JSON says what was chosen and reached.
     #[arg(long, allow_hyphen_values = true, conflicts_with = "quick")]
     pub tol: Option<f64>,
+}
+
+/// The ladder of `--impact-speeds`: its list, checked, or the default of `params`.
+pub fn impact_speeds(text: Option<&str>, params: &Params) -> Result<Vec<f64>, CliError> {
+    match text {
+        Some(text) => {
+            let speeds = parse_numbers("--impact-speeds", text)?;
+            impact_speeds::check_speeds(&speeds)?;
+            Ok(speeds)
+        }
+        None => Ok(impact_speeds::default_speeds(params)?),
+    }
 }

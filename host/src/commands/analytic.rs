@@ -172,7 +172,7 @@ pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
 /// Runs `vibro stats` and returns what goes to stdout.
 pub fn stats(args: &StatsArgs) -> Result<String, CliError> {
     let params = args.model.params()?;
-    let speeds = impact_speeds::from_flag(args.impact_speeds.as_deref(), &params)?;
+    let speeds = crate::cli::impact_speeds(args.impact_speeds.as_deref(), &params)?;
     let law = Law::new(
         &args.model,
         args.law.theory,

@@ -67,7 +67,7 @@ pub fn spec(args: &SimArgs) -> Result<EnsembleSpec, CliError> {
         bins: args.bins,
         joint_bins: args.joint_bins,
         ranges: Ranges::automatic(&params, args.range)?,
-        impact_speeds: impact_speeds::from_flag(args.impact_speeds.as_deref(), &params)?,
+        impact_speeds: crate::cli::impact_speeds(args.impact_speeds.as_deref(), &params)?,
     };
     // Validate the schedule and scheme now, before any thread starts.
     vibro_core::sim::Schedule::new(spec.dt, spec.burn, spec.time, spec.sample_every)?;
@@ -695,7 +695,7 @@ pub fn merge(args: &MergeArgs) -> Result<String, CliError> {
         }
         merged
             .append(&run)
-            .map_err(|e| CliError::usage(format!("{name}: {}", e.message)))?;
+            .map_err(|e| CliError::usage(format!("{name}: {}", CliError::from(e).message)))?;
     }
     let mut value = finite_json(&merged, threads as usize)?;
     Outputs::all(merged.spec.joint_bins > 0).retain_json(&mut value);

@@ -12,8 +12,8 @@
 //! margin for the pilot's own uncertainty about `s`.
 
 use crate::engine::coupled::{self, CoupledSpec, Quantity};
+use crate::engine::EngineError;
 use crate::engine::{relaxation_time, typical_frequency, EnsembleSpec, SchemeKind, WithError};
-use crate::error::CliError;
 use serde::Serialize;
 use std::time::Instant;
 
@@ -77,16 +77,16 @@ pub fn plan(
     spec: &EnsembleSpec,
     tol: f64,
     threads: usize,
-) -> Result<(EnsembleSpec, Plan), CliError> {
+) -> Result<(EnsembleSpec, Plan), EngineError> {
     if spec.scheme != SchemeKind::Splitting {
-        return Err(CliError::usage(format!(
+        return Err(EngineError::Invalid(format!(
             "--tol needs --scheme splitting (the step is chosen from a coupled pilot, which only the splitting scheme has); got {}",
             spec.scheme.name()
         )));
     }
     if !(1e-5..=0.5).contains(&tol) {
-        return Err(CliError::usage(
-            "--tol must lie in [1e-5, 0.5] (a relative error of E[H])",
+        return Err(EngineError::Invalid(
+            "--tol must lie in [1e-5, 0.5] (a relative error of E[H])".into(),
         ));
     }
     let began = Instant::now();

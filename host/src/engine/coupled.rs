@@ -3,8 +3,8 @@
 //! [`crate::engine`]: path `i` draws from `path_rng(seed, i)` alone and every sum
 //! runs over per-path values in path order.
 
+use crate::engine::EngineError;
 use crate::engine::{PathTable, SchemeKind, WithError};
-use crate::error::CliError;
 use rayon::prelude::*;
 use std::time::Instant;
 use vibro_core::sim::{
@@ -112,7 +112,7 @@ impl CoupledRun {
 ///     paths: 64,
 ///     seed: 1,
 /// };
-/// let pairs = run(&spec, 1).map_err(|e| e.message)?;
+/// let pairs = run(&spec, 1).map_err(|e| e.to_string())?;
 /// // E_0.2[H] - E_0.1[H] with its standard error from the spread of the pairs.
 /// let d = pairs.difference(Quantity::MeanEnergy);
 /// assert!(d.stderr.unwrap() < d.value.abs());
@@ -122,7 +122,7 @@ impl CoupledRun {
 /// # Errors
 /// A scheme without a coupling (all but `splitting`), bad parameters, or an unstable
 /// path at either step.
-pub fn run(spec: &CoupledSpec, threads: usize) -> Result<CoupledRun, CliError> {
+pub fn run(spec: &CoupledSpec, threads: usize) -> Result<CoupledRun, EngineError> {
     let (p, h, chatter) = (&spec.params, spec.fine_dt, Chatter::default());
     match spec.scheme {
         SchemeKind::Splitting => run_with(
@@ -134,7 +134,7 @@ pub fn run(spec: &CoupledSpec, threads: usize) -> Result<CoupledRun, CliError> {
         // Euler's impact, located inside the step with the step's whole noise on both
         // sides of it, has no unfolded form; two three-point increments do not sum to
         // one. Their biases are large enough for independent runs to resolve.
-        SchemeKind::Euler | SchemeKind::SplittingThreePoint => Err(CliError::usage(format!(
+        SchemeKind::Euler | SchemeKind::SplittingThreePoint => Err(EngineError::Invalid(format!(
             "scheme {} has no coupling of steps h and 2h; use splitting",
             spec.scheme.name()
         ))),
@@ -146,13 +146,13 @@ fn run_with<S: Coupling + Sync>(
     fine: &S,
     coarse: &S,
     threads: usize,
-) -> Result<CoupledRun, CliError> {
+) -> Result<CoupledRun, EngineError> {
     let schedule = Schedule::new(2.0 * spec.fine_dt, spec.burn, spec.time, spec.sample_every)?;
     let gauss = Ziggurat::new();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .map_err(|e| CliError::internal(format!("cannot start {threads} threads: {e}")))?;
+        .map_err(|e| EngineError::Threads(format!("cannot start {threads} threads: {e}")))?;
     let began = Instant::now();
     let pairs: Result<Vec<CoupledSummary>, vibro_core::Error> = pool.install(|| {
         (0..spec.paths)

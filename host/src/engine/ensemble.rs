@@ -10,7 +10,7 @@ use super::progress::Progress;
 use super::sources::{Normal, Replayed, ThreePoint};
 use super::spec::{EnsembleSpec, SchemeKind, HALF_LANES, LANES, QUARTER_LANES, SHORT_LANES};
 use crate::engine::outputs::Observing;
-use crate::error::CliError;
+use crate::engine::EngineError;
 use rayon::prelude::*;
 use std::time::Instant;
 use vibro_core::sim::{Euler, PathSummary, Schedule, Splitting, Ziggurat};
@@ -61,9 +61,9 @@ impl Ensemble {
     /// Appends the run of the next slice of paths (`other.path_range` must start where
     /// this one ends): integer histograms add, per-path values concatenate in path order,
     /// so the result is exactly the run over both slices.
-    pub fn append(&mut self, other: &Ensemble) -> Result<(), CliError> {
+    pub fn append(&mut self, other: &Ensemble) -> Result<(), EngineError> {
         if other.spec.path_range.0 != self.spec.path_range.1 {
-            return Err(CliError::usage(format!(
+            return Err(EngineError::Invalid(format!(
                 "paths {}..{} do not continue {}..{}; slices must tile the paths without gaps or overlap",
                 other.spec.path_range.0, other.spec.path_range.1, self.spec.path_range.0, self.spec.path_range.1
             )));
@@ -107,7 +107,7 @@ pub fn threads_default() -> usize {
 }
 
 /// Runs the paths of `spec.path_range` on `threads` threads, every output computed.
-pub fn run(spec: &EnsembleSpec, threads: usize) -> Result<Ensemble, CliError> {
+pub fn run(spec: &EnsembleSpec, threads: usize) -> Result<Ensemble, EngineError> {
     run_observing(spec, threads, Observing::Everything)
 }
 
@@ -118,7 +118,7 @@ pub fn run_observing(
     spec: &EnsembleSpec,
     threads: usize,
     observing: Observing,
-) -> Result<Ensemble, CliError> {
+) -> Result<Ensemble, EngineError> {
     match spec.scheme {
         SchemeKind::Splitting => {
             let scheme = Splitting::new(&spec.params, spec.dt, spec.chatter)?;
@@ -203,14 +203,14 @@ pub(super) fn run_with<S: EngineScheme, K: Blocks>(
     scheme: &S,
     threads: usize,
     observing: Observing,
-) -> Result<Ensemble, CliError> {
+) -> Result<Ensemble, EngineError> {
     let schedule = Schedule::new(spec.dt, spec.burn, spec.time, spec.sample_every)?;
     let gauss = Ziggurat::new();
     let (start, end) = spec.path_range;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .map_err(|e| CliError::internal(format!("cannot start {threads} threads: {e}")))?;
+        .map_err(|e| EngineError::Threads(format!("cannot start {threads} threads: {e}")))?;
     let progress = Progress::new(end - start);
     let began = Instant::now();
     let empty = Histograms::new(spec)?;
@@ -224,7 +224,7 @@ pub(super) fn run_with<S: EngineScheme, K: Blocks>(
         schedule: &schedule,
         observing,
     };
-    let outcome: Result<Partial, CliError> = pool.install(|| {
+    let outcome: Result<Partial, EngineError> = pool.install(|| {
         groups
             .par_iter()
             .try_fold(
@@ -285,7 +285,7 @@ pub(super) fn run_with<S: EngineScheme, K: Blocks>(
 ///
 /// # Errors
 /// As [`run`].
-pub fn replayed_splitting_rate(spec: &EnsembleSpec, threads: usize) -> Result<f64, CliError> {
+pub fn replayed_splitting_rate(spec: &EnsembleSpec, threads: usize) -> Result<f64, EngineError> {
     let scheme = Splitting::new(&spec.params, spec.dt, spec.chatter)?;
     let run = run_with::<_, Replayed>(spec, &scheme, threads, Observing::Everything)?;
     Ok(run.path_steps as f64 / run.wall_seconds)

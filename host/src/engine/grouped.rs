@@ -3,8 +3,8 @@
 //! the per-bin error bars of `vibro figure`, of `vibro simulate --format csv` and the
 //! Monte Carlo's L1 floor in `vibro compare`.
 
+use crate::engine::EngineError;
 use crate::engine::{self, Ensemble, EnsembleSpec, MAX_BINS};
-use crate::error::CliError;
 use vibro_core::sim::Histogram;
 
 /// Slices of the runs whose bins get standard errors (7 degrees of freedom: each error
@@ -32,7 +32,7 @@ pub fn run_grouped(
     groups: u64,
     threads: usize,
     observing: engine::Observing,
-) -> Result<Grouped, CliError> {
+) -> Result<Grouped, EngineError> {
     let (start, end) = spec.path_range;
     let count = groups.clamp(1, (end - start).max(1));
     let bound = |g: u64| start + (end - start) * g / count;

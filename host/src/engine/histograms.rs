@@ -2,7 +2,7 @@
 
 use super::spec::{EnsembleSpec, MAX_BINS, MAX_JOINT_BINS};
 use crate::engine::impact_speeds::SpeedLadder;
-use crate::error::CliError;
+use crate::engine::EngineError;
 use vibro_core::sim::{Histogram, Histogram2, Observer, State};
 
 /// The histograms a run fills.
@@ -25,7 +25,7 @@ pub struct Histograms {
 
 impl Histograms {
     /// Empty histograms for `spec`.
-    pub fn new(spec: &EnsembleSpec) -> Result<Box<Self>, CliError> {
+    pub fn new(spec: &EnsembleSpec) -> Result<Box<Self>, EngineError> {
         let r = spec.ranges;
         let k = spec.bins;
         let joint = match spec.joint_bins {
@@ -45,7 +45,7 @@ impl Histograms {
     }
 
     /// Adds another set with the same bins.
-    pub fn merge(&mut self, other: &Self) -> Result<(), CliError> {
+    pub fn merge(&mut self, other: &Self) -> Result<(), EngineError> {
         self.energy.merge(&other.energy)?;
         self.displacement.merge(&other.displacement)?;
         self.velocity.merge(&other.velocity)?;

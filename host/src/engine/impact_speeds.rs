@@ -5,8 +5,8 @@
 //! count depends on the step and on the chatter threshold; the rate of impacts faster
 //! than a fixed speed converges.
 
+use crate::engine::EngineError;
 use crate::engine::{Ensemble, PathTable, WithError};
-use crate::error::CliError;
 use vibro_core::sim::energy_scale;
 use vibro_core::Params;
 
@@ -23,13 +23,13 @@ pub const DEFAULT_FRACTIONS: [f64; 8] = [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2
 /// The velocity scale of the default ladder: `sqrt(f_e^2 / (2 b_e + 4 sqrt(a) (1 - r) /
 /// pi))`, the square root of the energy scale of the linear oscillator with the same
 /// `a, b, f, r` (the r.m.s. velocity of the Gibbs law at `r = 1`).
-pub fn velocity_scale(params: &Params) -> Result<f64, CliError> {
+pub fn velocity_scale(params: &Params) -> Result<f64, EngineError> {
     Ok(energy_scale(params)?.sqrt())
 }
 
 /// The default ladder of `params`, [`DEFAULT_FRACTIONS`] of its velocity scale
 /// rounded to three significant digits (so that the JSON reads as typed).
-pub fn default_speeds(params: &Params) -> Result<Vec<f64>, CliError> {
+pub fn default_speeds(params: &Params) -> Result<Vec<f64>, EngineError> {
     let scale = velocity_scale(params)?;
     Ok(DEFAULT_FRACTIONS
         .iter()
@@ -39,7 +39,7 @@ pub fn default_speeds(params: &Params) -> Result<Vec<f64>, CliError> {
 
 /// Half the velocity scale as it stands in the default ladder: the speed above which
 /// the validity map compares rates.
-pub fn half_scale_speed(params: &Params) -> Result<f64, CliError> {
+pub fn half_scale_speed(params: &Params) -> Result<f64, EngineError> {
     Ok(round3(0.5 * velocity_scale(params)?))
 }
 
@@ -47,22 +47,10 @@ fn round3(x: f64) -> f64 {
     crate::io::round_significant(x, 3)
 }
 
-/// The ladder of `--impact-speeds`: its list, checked, or the default of `params`.
-pub fn from_flag(text: Option<&str>, params: &Params) -> Result<Vec<f64>, CliError> {
-    match text {
-        Some(text) => {
-            let speeds = crate::cli::parse_numbers("--impact-speeds", text)?;
-            check_speeds(&speeds)?;
-            Ok(speeds)
-        }
-        None => default_speeds(params),
-    }
-}
-
 /// Checks a ladder given on the command line: 1 to [`MAX_IMPACT_SPEEDS`] finite
 /// positive speeds, strictly increasing.
-pub fn check_speeds(speeds: &[f64]) -> Result<(), CliError> {
-    let bad = |why: &str| CliError::usage(format!("--impact-speeds {why}"));
+pub fn check_speeds(speeds: &[f64]) -> Result<(), EngineError> {
+    let bad = |why: &str| EngineError::Invalid(format!("--impact-speeds {why}"));
     if speeds.is_empty() || speeds.len() > MAX_IMPACT_SPEEDS {
         return Err(bad(&format!(
             "needs 1 to {MAX_IMPACT_SPEEDS} speeds, got {}",

@@ -6,6 +6,7 @@ pub mod accuracy;
 pub mod coupled;
 mod dispatch;
 mod ensemble;
+mod error;
 mod estimate;
 pub mod grouped;
 mod histograms;
@@ -19,6 +20,7 @@ mod spec;
 
 pub use dispatch::{simd_level, sum_normals, SimdLevel};
 pub use ensemble::{replayed_splitting_rate, run, run_observing, threads_default, Ensemble};
+pub use error::EngineError;
 pub use estimate::{PathTable, WithError};
 pub use histograms::Histograms;
 pub use outputs::Observing;

@@ -5,7 +5,7 @@
 //! The means themselves (`E[H]`, the moments) are summed on the sample grid by the core
 //! in every run, so they are bit for bit the same whatever else is asked for.
 
-use crate::error::CliError;
+use crate::engine::EngineError;
 use serde_json::Value;
 
 /// The outputs of a run.
@@ -104,7 +104,7 @@ impl Outputs {
 
     /// Parses `--outputs`: names from [`NAMES`] or `histograms`, comma-separated;
     /// `joint` only with `joint_bins > 0`.
-    pub fn parse(list: &str, joint_bins: usize) -> Result<Self, CliError> {
+    pub fn parse(list: &str, joint_bins: usize) -> Result<Self, EngineError> {
         let mut flags = Self::none().flags();
         for name in list.split(',').map(str::trim) {
             match name {
@@ -112,7 +112,7 @@ impl Outputs {
                 _ => match NAMES.iter().position(|&n| n == name) {
                     Some(k) => flags[k] = true,
                     None => {
-                        return Err(CliError::usage(format!(
+                        return Err(EngineError::Invalid(format!(
                             "--outputs: unknown output '{name}'; the outputs are {} and histograms (the four one-dimensional ones)",
                             NAMES.join(", ")
                         )))
@@ -122,15 +122,16 @@ impl Outputs {
         }
         let outputs = Self::from_flags(flags);
         if outputs.joint && joint_bins == 0 {
-            return Err(CliError::usage(
-                "--outputs joint needs --joint-bins N (N > 0): the joint histogram's bins per axis",
+            return Err(EngineError::Invalid(
+                "--outputs joint needs --joint-bins N (N > 0): the joint histogram's bins per axis"
+                    .into(),
             ));
         }
         Ok(outputs)
     }
 
     /// `--outputs` if given, else every output.
-    pub fn of(list: Option<&str>, joint_bins: usize) -> Result<Self, CliError> {
+    pub fn of(list: Option<&str>, joint_bins: usize) -> Result<Self, EngineError> {
         list.map_or(Ok(Self::all(joint_bins > 0)), |l| {
             Self::parse(l, joint_bins)
         })
@@ -235,13 +236,11 @@ mod tests {
 
     #[test]
     fn unknown_names_and_a_joint_without_bins_are_refused() {
-        let e = Outputs::parse("mean_energy,energies", 0).unwrap_err();
-        assert!(
-            e.message.contains("unknown output 'energies'"),
-            "{}",
-            e.message
-        );
-        let e = Outputs::parse("joint", 0).unwrap_err();
-        assert!(e.message.contains("--joint-bins"), "{}", e.message);
+        let e = Outputs::parse("mean_energy,energies", 0)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("unknown output 'energies'"), "{e}");
+        let e = Outputs::parse("joint", 0).unwrap_err().to_string();
+        assert!(e.contains("--joint-bins"), "{e}");
     }
 }

@@ -1,7 +1,7 @@
 //! What a run is: the scheme, the model, the step, the path times and ranges, the
 //! group sizes of the lockstep loop.
 
-use crate::error::CliError;
+use crate::engine::EngineError;
 use vibro_core::sim::{energy_scale, Chatter};
 use vibro_core::Params;
 
@@ -99,7 +99,7 @@ pub struct Ranges {
 impl Ranges {
     /// Ranges holding all but a negligible part of the mass: up to `factor` energy
     /// scales of the linear oscillator with the same `a, b, f, r`.
-    pub fn automatic(params: &Params, factor: f64) -> Result<Self, CliError> {
+    pub fn automatic(params: &Params, factor: f64) -> Result<Self, EngineError> {
         let h = factor * energy_scale(params)?;
         Ok(Ranges {
             energy_max: h,

@@ -7,7 +7,7 @@
 
 use super::reference::Reference;
 use crate::engine::coupled::{self, CoupledRun, CoupledSpec, Quantity};
-use crate::engine::{SchemeKind, WithError};
+use crate::engine::{EngineError, SchemeKind, WithError};
 use crate::error::CliError;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -89,7 +89,7 @@ pub fn ladder(
             };
             coupled::run(&spec, threads)
         })
-        .collect::<Result<Vec<CoupledRun>, CliError>>()?;
+        .collect::<Result<Vec<CoupledRun>, EngineError>>()?;
     let mut rows = Vec::new();
     let mut orders = Vec::new();
     let mut tail = [0.0; 2];

@@ -109,7 +109,7 @@ fn halves(
     let halves = run_of((0, middle)).and_then(|a| Ok((a, run_of((middle, whole.paths))?)));
     let (mut first, second) = match halves {
         Ok(both) => both,
-        Err(e) => return Ok(Err(e.message)),
+        Err(e) => return Ok(Err(CliError::from(e).message)),
     };
     let first_half = first.histograms.displacement.clone();
     first.append(&second)?;

@@ -3,7 +3,7 @@
 
 use super::{spec, Budget};
 use crate::engine::impact_speeds::default_speeds;
-use crate::engine::{self, Ensemble, EnsembleSpec, Ranges, SchemeKind};
+use crate::engine::{self, EngineError, Ensemble, EnsembleSpec, Ranges, SchemeKind};
 use crate::error::CliError;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -160,8 +160,8 @@ pub fn single_core(budget: &Budget) -> Result<(f64, SingleCore), CliError> {
         &|| gaussian_floor(1, budget.floor_draws / 10),
         &|| one_core(&single_spec(SchemeKind::Splitting)?),
         &|| one_core(&default_spec),
-        &|| engine::replayed_splitting_rate(&default_spec, 1),
-        &|| engine::replayed_splitting_rate(&unsampled_spec, 1),
+        &|| Ok(engine::replayed_splitting_rate(&default_spec, 1)?),
+        &|| Ok(engine::replayed_splitting_rate(&unsampled_spec, 1)?),
         &|| one_core(&single_spec(SchemeKind::Euler)?),
         &|| one_core(&single_spec(SchemeKind::SplittingThreePoint)?),
     ];
@@ -209,7 +209,7 @@ pub fn simulate_defaults(quick: bool) -> Result<EnsembleSpec, CliError> {
 
 /// `threads` independent one-thread ensembles of `spec` at once: their summed rate.
 fn copies_at_once(spec: &EnsembleSpec, threads: usize) -> Result<f64, CliError> {
-    let copies: Vec<Result<Ensemble, CliError>> = std::thread::scope(|scope| {
+    let copies: Vec<Result<Ensemble, EngineError>> = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..threads)
             .map(|_| scope.spawn(|| engine::run(spec, 1)))
             .collect();
@@ -217,7 +217,7 @@ fn copies_at_once(spec: &EnsembleSpec, threads: usize) -> Result<f64, CliError> 
             .into_iter()
             .map(|h| {
                 h.join()
-                    .unwrap_or_else(|_| Err(CliError::internal("a bench thread panicked")))
+                    .unwrap_or_else(|_| Err(EngineError::Threads("a bench thread panicked".into())))
             })
             .collect()
     });
