@@ -35,14 +35,14 @@ pub struct XoshiroLanes<const L: usize> {
     s: [[u64; L]; 4],
 }
 
-/// SplitMix64, as `rand_xoshiro` uses it to expand a `u64` seed.
+/// SplitMix64 as a generator, as `rand_xoshiro` uses it to expand a `u64` seed: the
+/// state advances by the golden increment and each output is the mix of the old state
+/// (so `splitmix_next` from `x` returns `splitmix64(x)`).
 #[inline]
 fn splitmix_next(x: &mut u64) -> u64 {
-    *x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *x;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
+    let old = *x;
+    *x = old.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    super::splitmix64(old)
 }
 
 impl<const L: usize> XoshiroLanes<L> {

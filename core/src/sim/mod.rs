@@ -31,7 +31,8 @@ pub fn path_rng(seed: u64, path: u64) -> Xoshiro256PlusPlus {
     Xoshiro256PlusPlus::seed_from_u64(splitmix64(splitmix64(seed) ^ path))
 }
 
-fn splitmix64(x: u64) -> u64 {
+/// SplitMix64's output function at `x` (the mix of `x` plus the golden increment).
+pub(crate) fn splitmix64(x: u64) -> u64 {
     let mut z = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);

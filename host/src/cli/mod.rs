@@ -1,6 +1,6 @@
 //! The command line: one place turns flags into core parameters.
 
-use crate::engine::impact_speeds;
+use crate::engine::{impact_speeds, SchemeKind};
 use crate::error::CliError;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use vibro_core::{LossModel, Params};
@@ -182,18 +182,13 @@ pub enum Theory {
 }
 
 impl Theory {
-    /// The name on the command line and in output.
+    /// The name on the command line and in output: the loss model's, but for the
+    /// two theories that are not one loss model by name.
     pub fn name(self) -> &'static str {
-        match self {
-            Theory::Paper => "paper",
-            Theory::Ivanov => "ivanov",
-            Theory::Energy => "energy",
-            Theory::Sawtooth => "sawtooth",
-            Theory::Jump => "jump",
-            Theory::LinearExact => "linear-exact",
-            Theory::Calibrated => "calibrated",
-            Theory::Corrected => "corrected",
-            Theory::Exact => "exact",
+        match (self, self.loss_model()) {
+            (Theory::Corrected, _) => "corrected",
+            (_, Some(model)) => model.name(),
+            (_, None) => "exact",
         }
     }
 
@@ -354,19 +349,6 @@ fn parse_number(flag: &str, item: &str) -> Result<f64, CliError> {
     Ok(value)
 }
 
-/// Monte Carlo schemes on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum SchemeArg {
-    /// BAOAB splitting with exact impacts in the free-flight sub-steps (default).
-    Splitting,
-    /// Euler-Maruyama with the impact located by interpolation.
-    Euler,
-    /// The splitting scheme driven by three-point increments (+-sqrt(3) with probability
-    /// 1/6 each, else 0: the first five moments of a normal), cheaper than normal variates.
-    #[value(name = "splitting-3pt")]
-    Splitting3pt,
-}
-
 /// Output formats of `vibro simulate` and `vibro compare`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum SimFormat {
@@ -424,8 +406,8 @@ pub struct SimArgs {
     #[command(flatten)]
     pub model: ModelArgs,
     /// Scheme.
-    #[arg(long, value_enum, default_value_t = SchemeArg::Splitting)]
-    pub scheme: SchemeArg,
+    #[arg(long, value_enum, default_value_t = SchemeKind::Splitting)]
+    pub scheme: SchemeKind,
     /// Step size h in model time.
     #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
     pub dt: f64,

@@ -9,7 +9,7 @@ use crate::commands::law::{exact_params_json, Law, Needs, RateAbove};
 use crate::engine::impact_speeds;
 use crate::error::CliError;
 use crate::exact::{Exact, Moments};
-use crate::io::format_number;
+use crate::io::{check_finite, format_number};
 use serde_json::{json, Value};
 use vibro_core::Params;
 
@@ -118,7 +118,7 @@ pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
                     _ => model.pdf_velocity(x),
                 })
                 .collect::<Result<Vec<f64>, CliError>>()?;
-            check_finite(&pdf)?;
+            check_finite(pdf.iter().copied())?;
             Ok(match args.format {
                 TableFormat::Csv => {
                     let mut out = String::from("x,pdf\n");
@@ -140,7 +140,7 @@ pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
                 .iter()
                 .map(|&(x1, x2)| model.pdf_joint(x1, x2))
                 .collect::<Result<Vec<f64>, CliError>>()?;
-            check_finite(&pdf)?;
+            check_finite(pdf.iter().copied())?;
             Ok(match args.format {
                 TableFormat::Csv => {
                     let mut out = String::from("x1,x2,pdf\n");
@@ -188,7 +188,7 @@ pub fn stats(args: &StatsArgs) -> Result<String, CliError> {
     };
     let m = model.moments()?;
     let p = model.params();
-    check_finite(&[
+    check_finite([
         m.mean_energy,
         m.mean_displacement,
         m.velocity_variance,
@@ -285,7 +285,7 @@ fn exact_stats(
     // The totals over all impacts, slow ones included: limits in depth.
     (m.impact_rate, estimate[3]) = exact.total_impact_rate();
     (m.mean_impact_speed, estimate[4]) = exact.total_mean_impact_speed();
-    check_finite(&m.values())?;
+    check_finite(m.values())?;
     let p = exact.params();
     Ok(match args.format {
         StatsFormat::Json => {
@@ -354,14 +354,4 @@ fn json_line(value: Value) -> String {
     let mut text = value.to_string();
     text.push('\n');
     text
-}
-
-fn check_finite(values: &[f64]) -> Result<(), CliError> {
-    if values.iter().all(|v| v.is_finite()) {
-        Ok(())
-    } else {
-        Err(CliError::internal(
-            "internal error: a computed value is not finite; please report these flags",
-        ))
-    }
 }

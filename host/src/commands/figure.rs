@@ -17,6 +17,7 @@ use crate::engine::threads_default;
 use crate::engine::{self, Ensemble, EnsembleSpec, Ranges, SchemeKind};
 use crate::error::CliError;
 use crate::exact::{Exact, Target};
+use crate::io::plot_error;
 use crate::io::{draw_tmp, write_atomic};
 use plotters::coord::ranged1d::ValueFormatter;
 use plotters::prelude::*;
@@ -340,10 +341,6 @@ const PALETTE: [RGBColor; 6] = [
     RGBColor(86, 180, 233),
     RGBColor(230, 159, 0),
 ];
-
-fn plot_error(e: impl std::fmt::Display) -> CliError {
-    CliError::internal(format!("cannot draw the figure: {e}"))
-}
 
 /// Draws a one-dimensional panel: theory lines, Monte Carlo markers with 2-sigma bars.
 fn draw_lines(

@@ -1,9 +1,7 @@
 //! `vibro simulate` and `vibro merge`: ensembles as JSON or CSV, and slices merged
 //! back into the whole run.
 
-use crate::cli::{
-    parse_range, MergeArgs, SampleEvery, SchemeArg, SimArgs, SimFormat, SimulateArgs,
-};
+use crate::cli::{parse_range, MergeArgs, SampleEvery, SimArgs, SimFormat, SimulateArgs};
 use crate::commands::guards;
 use crate::engine::accuracy;
 use crate::engine::grouped::{run_grouped, Grouped, Pick, GROUPS};
@@ -15,7 +13,7 @@ use crate::engine::{
     MAX_JOINT_BINS,
 };
 use crate::error::CliError;
-use crate::io::{format_number, params_json_of, round_significant};
+use crate::io::{check_finite, format_number, json_numbers, params_json_of, round_significant};
 use serde_json::{json, Value};
 use vibro_core::sim::{Chatter, Histogram, Histogram2};
 use vibro_core::Params;
@@ -48,11 +46,7 @@ pub fn spec(args: &SimArgs) -> Result<EnsembleSpec, CliError> {
     };
     let spec = EnsembleSpec {
         params,
-        scheme: match args.scheme {
-            SchemeArg::Splitting => SchemeKind::Splitting,
-            SchemeArg::Euler => SchemeKind::Euler,
-            SchemeArg::Splitting3pt => SchemeKind::SplittingThreePoint,
-        },
+        scheme: args.scheme,
         dt: args.dt,
         chatter: Chatter { factor: args.stick },
         burn: args.burn,
@@ -141,7 +135,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<String, CliError> {
     let mut value = finite_json(&grouped.run, n_threads)?;
     record_plan(&mut value, plan.as_ref(), &grouped.run);
     outputs.retain_json(&mut value);
-    check_finite(&value)?;
+    check_finite(json_numbers(&value))?;
     Ok(match args.format {
         SimFormat::Json => format!("{value}\n"),
         SimFormat::Csv => to_csv(&grouped, outputs),
@@ -152,7 +146,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<String, CliError> {
 /// The JSON of a run, refused if any number in it is not finite.
 fn finite_json(run: &Ensemble, threads: usize) -> Result<Value, CliError> {
     let value = to_json(run, threads);
-    check_finite(&value)?;
+    check_finite(json_numbers(&value))?;
     Ok(value)
 }
 
@@ -401,24 +395,6 @@ fn to_csv(grouped: &Grouped, outputs: Outputs) -> String {
         }
     }
     out
-}
-
-fn check_finite(value: &Value) -> Result<(), CliError> {
-    fn walk(v: &Value) -> bool {
-        match v {
-            Value::Number(n) => n.as_f64().is_some_and(f64::is_finite),
-            Value::Array(a) => a.iter().all(walk),
-            Value::Object(o) => o.values().all(walk),
-            _ => true,
-        }
-    }
-    if walk(value) {
-        Ok(())
-    } else {
-        Err(CliError::internal(
-            "internal error: a result is not finite; please report these flags",
-        ))
-    }
 }
 
 // ---- reading results back, for merge ----

@@ -22,14 +22,16 @@ pub const MAX_BINS: usize = 1000;
 /// Largest bin count per axis of the joint histogram.
 pub const MAX_JOINT_BINS: usize = 100;
 
-/// Which scheme to run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Which scheme to run (on the command line: `--scheme`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum SchemeKind {
-    /// BAOAB splitting with exact impacts.
+    /// BAOAB splitting with exact impacts in the free-flight sub-steps (default).
     Splitting,
-    /// Euler-Maruyama with located impacts.
+    /// Euler-Maruyama with the impact located by interpolation.
     Euler,
-    /// The splitting scheme with three-point increments instead of normal variates.
+    /// The splitting scheme driven by three-point increments (+-sqrt(3) with probability
+    /// 1/6 each, else 0: the first five moments of a normal), cheaper than normal variates.
+    #[value(name = "splitting-3pt")]
     SplittingThreePoint,
 }
 

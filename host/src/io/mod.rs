@@ -171,3 +171,36 @@ pub fn write_atomic(path: &Path, text: &str) -> Result<(), CliError> {
             .map_err(|e| CliError::usage(format!("cannot write {}: {e}", tmp.display())))
     })
 }
+
+/// Refuses to print a result that holds a NaN or an infinity: a bug, never the input's
+/// fault, so it says to report the flags.
+pub fn check_finite(values: impl IntoIterator<Item = f64>) -> Result<(), CliError> {
+    if values.into_iter().all(f64::is_finite) {
+        Ok(())
+    } else {
+        Err(CliError::internal(
+            "internal error: a computed value is not finite; please report these flags",
+        ))
+    }
+}
+
+/// Every number in a JSON value (a non-finite one as NaN, which serde_json cannot hold
+/// as a number anyway).
+pub fn json_numbers(value: &Value) -> Vec<f64> {
+    fn walk(v: &Value, out: &mut Vec<f64>) {
+        match v {
+            Value::Number(n) => out.push(n.as_f64().unwrap_or(f64::NAN)),
+            Value::Array(a) => a.iter().for_each(|v| walk(v, out)),
+            Value::Object(o) => o.values().for_each(|v| walk(v, out)),
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    walk(value, &mut out);
+    out
+}
+
+/// A drawing error of the plotting library, as the command's error.
+pub fn plot_error(e: impl std::fmt::Display) -> CliError {
+    CliError::internal(format!("cannot draw the figure: {e}"))
+}

@@ -3,12 +3,9 @@
 use super::report::percent;
 use super::{theory_label, Cell, Quantity, EPS_GRID, R_GRID};
 use crate::error::CliError;
+use crate::io::plot_error;
 use plotters::prelude::*;
 use vibro_core::LossModel;
-
-fn plot_error(e: impl std::fmt::Display) -> CliError {
-    CliError::internal(format!("cannot draw the heat map: {e}"))
-}
 
 /// A colour for `|value|` on a log scale from 1e-4 (or 1e-3 for L1) to 1.
 fn colour(value: f64, relative: bool) -> RGBColor {
