@@ -241,3 +241,40 @@ fn default_sampling_is_eight_samples_per_impact_cycle() {
     // A run shorter than the interval samples at its last step.
     assert_eq!(sample_every(&["--time", "0.05"]), 5);
 }
+
+/// A file that is not a run, or a run whose per-path table was cut, is refused with
+/// exit status 2 and a message naming the file and what is wrong, and nothing printed.
+#[test]
+fn merge_refuses_files_that_are_not_whole_runs() {
+    let dir = std::env::temp_dir().join(format!("vibro-merge-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut args = RUN.to_vec();
+    args.extend(["--path-range", "0..5"]);
+    let (code, out, err) = vibro(&args);
+    assert_eq!(code, Some(0), "{err}");
+    let good = dir.join("good.json");
+    std::fs::write(&good, &out).unwrap();
+    let mut cut: Value = serde_json::from_str(&out).unwrap();
+    cut["paths"]["sticks"].as_array_mut().unwrap().pop();
+    let cases = [
+        (
+            "not_a_run.json",
+            r#"{"params": {}}"#.to_string(),
+            "missing field",
+        ),
+        (
+            "cut.json",
+            cut.to_string(),
+            "the per-path arrays do not match sim.path_range",
+        ),
+    ];
+    for (name, text, message) in cases {
+        let file = dir.join(name);
+        std::fs::write(&file, text).unwrap();
+        let (code, out, err) = vibro(&["merge", good.to_str().unwrap(), file.to_str().unwrap()]);
+        assert_eq!(code, Some(2), "{name}: {err}");
+        assert!(out.is_empty(), "{name}: printed {out}");
+        assert!(err.contains(name) && err.contains(message), "{name}: {err}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -8,15 +8,12 @@ use crate::engine::grouped::{run_grouped, Grouped, Pick, GROUPS};
 use crate::engine::impact_speeds;
 use crate::engine::outputs::Outputs;
 use crate::engine::threads_default;
-use crate::engine::{
-    self, Ensemble, EnsembleSpec, Histograms, PathTable, Ranges, SchemeKind, WithError, MAX_BINS,
-    MAX_JOINT_BINS,
-};
+use crate::engine::{self, Ensemble, EnsembleSpec, Ranges, WithError, MAX_BINS, MAX_JOINT_BINS};
 use crate::error::CliError;
+use crate::io::run_file::RunFile;
 use crate::io::{check_finite, format_number, json_numbers, params_json_of, round_significant};
 use serde_json::{json, Value};
-use vibro_core::sim::{Chatter, Histogram, Histogram2};
-use vibro_core::Params;
+use vibro_core::sim::{Chatter, Histogram};
 
 /// Validates the Monte Carlo flags into a run specification.
 pub fn spec(args: &SimArgs) -> Result<EnsembleSpec, CliError> {
@@ -397,204 +394,6 @@ fn to_csv(grouped: &Grouped, outputs: Outputs) -> String {
     out
 }
 
-// ---- reading results back, for merge ----
-
-fn field<'a>(v: &'a Value, path: &[&str], file: &str) -> Result<&'a Value, CliError> {
-    let mut cur = v;
-    for key in path {
-        cur = cur.get(key).ok_or_else(|| {
-            CliError::usage(format!(
-                "{file}: missing '{}'; is it the JSON of vibro simulate?",
-                path.join(".")
-            ))
-        })?;
-    }
-    Ok(cur)
-}
-
-fn num(v: &Value, path: &[&str], file: &str) -> Result<f64, CliError> {
-    field(v, path, file)?
-        .as_f64()
-        .ok_or_else(|| CliError::usage(format!("{file}: '{}' is not a number", path.join("."))))
-}
-
-fn int(v: &Value, path: &[&str], file: &str) -> Result<u64, CliError> {
-    field(v, path, file)?.as_u64().ok_or_else(|| {
-        CliError::usage(format!(
-            "{file}: '{}' is not a whole number",
-            path.join(".")
-        ))
-    })
-}
-
-fn ints(v: &Value, file: &str, what: &str) -> Result<Vec<u64>, CliError> {
-    v.as_array()
-        .ok_or_else(|| CliError::usage(format!("{file}: '{what}' is not an array")))?
-        .iter()
-        .map(|x| {
-            x.as_u64()
-                .ok_or_else(|| CliError::usage(format!("{file}: '{what}' holds a non-integer")))
-        })
-        .collect()
-}
-
-fn floats(v: &Value, file: &str, what: &str) -> Result<Vec<f64>, CliError> {
-    v.as_array()
-        .ok_or_else(|| CliError::usage(format!("{file}: '{what}' is not an array")))?
-        .iter()
-        .map(|x| {
-            x.as_f64()
-                .ok_or_else(|| CliError::usage(format!("{file}: '{what}' holds a non-number")))
-        })
-        .collect()
-}
-
-/// Reads a run back from its JSON.
-pub fn from_json(v: &Value, file: &str) -> Result<(Ensemble, u64), CliError> {
-    let p = |k: &str| num(v, &["params", k], file);
-    let params = Params::new(p("a")?, p("b")?, p("c")?, p("f")?, p("r")?, p("eps")?)?;
-    let scheme = field(v, &["sim", "scheme"], file)?
-        .as_str()
-        .and_then(SchemeKind::from_name)
-        .ok_or_else(|| CliError::usage(format!("{file}: unknown sim.scheme")))?;
-    let range = field(v, &["sim", "path_range"], file)?;
-    let path_range = (
-        range
-            .get(0)
-            .and_then(Value::as_u64)
-            .ok_or_else(|| CliError::usage(format!("{file}: bad sim.path_range")))?,
-        range
-            .get(1)
-            .and_then(Value::as_u64)
-            .ok_or_else(|| CliError::usage(format!("{file}: bad sim.path_range")))?,
-    );
-    let spec = EnsembleSpec {
-        params,
-        scheme,
-        dt: num(v, &["sim", "dt"], file)?,
-        chatter: Chatter {
-            factor: num(v, &["sim", "stick"], file)?,
-        },
-        burn: num(v, &["sim", "burn"], file)?,
-        time: num(v, &["sim", "time"], file)?,
-        sample_every: int(v, &["sim", "sample_every"], file)?,
-        paths: int(v, &["sim", "paths"], file)?,
-        path_range,
-        seed: int(v, &["sim", "seed"], file)?,
-        bins: int(v, &["sim", "bins"], file)? as usize,
-        joint_bins: int(v, &["sim", "joint_bins"], file)? as usize,
-        ranges: Ranges {
-            energy_max: num(v, &["sim", "ranges", "energy_max"], file)?,
-            x_max: num(v, &["sim", "ranges", "x_max"], file)?,
-            v_max: num(v, &["sim", "ranges", "v_max"], file)?,
-        },
-        impact_speeds: floats(
-            field(v, &["sim", "impact_speeds"], file)?,
-            file,
-            "sim.impact_speeds",
-        )?,
-    };
-    impact_speeds::check_speeds(&spec.impact_speeds)
-        .map_err(|e| CliError::usage(format!("{file}: sim.impact_speeds: {e}")))?;
-    let hist = |name: &str, lo: f64, hi: f64| -> Result<Histogram<MAX_BINS>, CliError> {
-        let h = field(v, &["histograms", name], file)?;
-        let counts = ints(field(h, &["counts"], file)?, file, "counts")?;
-        Ok(Histogram::from_counts(
-            lo,
-            hi,
-            &counts,
-            int(h, &["below"], file)?,
-            int(h, &["above"], file)?,
-        )?)
-    };
-    let r = spec.ranges;
-    let joint = match v.get("histograms").and_then(|h| h.get("joint")) {
-        None => None,
-        Some(j) => {
-            let rows: Vec<Vec<u64>> = field(j, &["counts"], file)?
-                .as_array()
-                .ok_or_else(|| CliError::usage(format!("{file}: bad joint counts")))?
-                .iter()
-                .map(|row| ints(row, file, "joint counts"))
-                .collect::<Result<_, _>>()?;
-            let by = rows.first().map_or(0, Vec::len);
-            let outside = int(j, &["outside"], file)?;
-            Some(Box::new(Histogram2::from_counts(
-                0.0,
-                r.x_max,
-                -r.v_max,
-                r.v_max,
-                rows.iter().map(Vec::as_slice),
-                by,
-                outside,
-            )?))
-        }
-    };
-    let histograms = Box::new(Histograms {
-        energy: hist("energy", 0.0, r.energy_max)?,
-        displacement: hist("displacement", 0.0, r.x_max)?,
-        velocity: hist("velocity", -r.v_max, r.v_max)?,
-        impact_speed: hist("impact_speed", 0.0, r.v_max)?,
-        joint,
-        ladder: impact_speeds::SpeedLadder::new(&spec.impact_speeds),
-    });
-    let paths = PathTable {
-        first: int(v, &["paths", "first"], file)?,
-        mean_energy: floats(
-            field(v, &["paths", "mean_energy"], file)?,
-            file,
-            "paths.mean_energy",
-        )?,
-        mean_displacement: floats(
-            field(v, &["paths", "mean_displacement"], file)?,
-            file,
-            "paths.mean_displacement",
-        )?,
-        velocity_variance: floats(
-            field(v, &["paths", "velocity_variance"], file)?,
-            file,
-            "paths.velocity_variance",
-        )?,
-        impacts: ints(
-            field(v, &["paths", "impacts"], file)?,
-            file,
-            "paths.impacts",
-        )?,
-        sticks: ints(field(v, &["paths", "sticks"], file)?, file, "paths.sticks")?,
-        impacts_above: field(v, &["paths", "impacts_above"], file)?
-            .as_array()
-            .ok_or_else(|| CliError::usage(format!("{file}: bad paths.impacts_above")))?
-            .iter()
-            .map(|row| ints(row, file, "paths.impacts_above"))
-            .collect::<Result<_, _>>()?,
-    };
-    let n = path_range.1.saturating_sub(path_range.0) as usize;
-    if paths.mean_energy.len() != n
-        || paths.mean_displacement.len() != n
-        || paths.velocity_variance.len() != n
-        || paths.impacts.len() != n
-        || paths.sticks.len() != n
-        || paths.impacts_above.len() != n
-        || (paths.impacts_above.iter()).any(|row| row.len() != spec.impact_speeds.len())
-        || paths.first != path_range.0
-    {
-        return Err(CliError::usage(format!(
-            "{file}: the per-path arrays do not match sim.path_range"
-        )));
-    }
-    let threads = int(v, &["sim", "threads"], file)?;
-    Ok((
-        Ensemble {
-            spec,
-            histograms,
-            paths,
-            path_steps: int(v, &["path_steps"], file)?,
-            wall_seconds: num(v, &["wall_seconds"], file)?,
-        },
-        threads,
-    ))
-}
-
 /// The flags whose values make two runs' specifications differ.
 fn differing_flags(a: &EnsembleSpec, b: &EnsembleSpec) -> Vec<&'static str> {
     let (pa, pb) = (&a.params, &b.params);
@@ -626,37 +425,13 @@ fn differing_flags(a: &EnsembleSpec, b: &EnsembleSpec) -> Vec<&'static str> {
     }
 }
 
-/// `vibro merge` rebuilds every output from the per-path values and histograms, so it
-/// takes only runs that computed all of them (no `--outputs`, or all of them listed).
-fn refuse_partial(value: &Value, name: &str) -> Result<(), CliError> {
-    let Some(listed) = value["sim"]["outputs"].as_array() else {
-        return Ok(());
-    };
-    let joint = value["sim"]["joint_bins"].as_u64().unwrap_or(0) > 0;
-    let all = Outputs::all(joint).names();
-    let missing: Vec<&str> = (all.iter().copied())
-        .filter(|n| !listed.iter().any(|l| l == n))
-        .collect();
-    if missing.is_empty() {
-        return Ok(());
-    }
-    Err(CliError::usage(format!(
-        "{name}: was run with --outputs without {}; vibro merge rebuilds every output from the per-path values and histograms, so it merges only runs with all outputs (run the slices without --outputs)",
-        missing.join(", ")
-    )))
-}
-
 /// Runs `vibro merge`.
 pub fn merge(args: &MergeArgs) -> Result<String, CliError> {
     let mut runs = Vec::new();
     for path in &args.files {
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| CliError::usage(format!("{name}: cannot read: {e}")))?;
-        let value: Value = serde_json::from_str(&text)
-            .map_err(|e| CliError::usage(format!("{name}: not JSON: {e}")))?;
-        refuse_partial(&value, &name)?;
-        runs.push((name.clone(), from_json(&value, &name)?));
+        let file = RunFile::read_complete(path, &name)?;
+        runs.push((name.clone(), file.into_ensemble(&name)?));
     }
     runs.sort_by_key(|(_, (run, _))| run.spec.path_range.0);
     let (first_name, (mut merged, threads)) = runs.remove(0);

@@ -1,5 +1,7 @@
 //! Writers shared by the commands.
 
+pub mod run_file;
+
 use crate::cli::Theory;
 use crate::error::CliError;
 use serde_json::{json, Value};

@@ -1,0 +1,33 @@
+//! The engine's errors: what the core refused, a run the engine cannot make, or a
+//! thread pool that would not start. The command line turns them into its own
+//! messages and exit statuses (`crate::error::CliError`).
+
+use std::fmt;
+
+/// Why a run was not made.
+#[derive(Debug, Clone, PartialEq)]
+pub enum EngineError {
+    /// The core refused the model, the step or the schedule (the parameter named).
+    Core(vibro_core::Error),
+    /// A run the engine cannot make as asked; the message names the setting.
+    Invalid(String),
+    /// The worker threads could not be started (not the input's fault).
+    Threads(String),
+}
+
+impl fmt::Display for EngineError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            EngineError::Core(err) => err.fmt(f),
+            EngineError::Invalid(message) | EngineError::Threads(message) => f.write_str(message),
+        }
+    }
+}
+
+impl std::error::Error for EngineError {}
+
+impl From<vibro_core::Error> for EngineError {
+    fn from(err: vibro_core::Error) -> Self {
+        EngineError::Core(err)
+    }
+}
