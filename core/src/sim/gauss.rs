@@ -123,6 +123,7 @@ impl Ziggurat {
     /// The layer edges `x[0..=256]` and the inner ratios `x[i+1] / x[i]` that
     /// [`Ziggurat::fast_path`] looks up: for explicit-SIMD builds of the fast path,
     /// which must give the same variates.
+    #[doc(hidden)]
     pub fn tables(&self) -> (&[f64; LAYERS + 1], &[f64; LAYERS]) {
         (&self.x, &self.ratio)
     }

@@ -92,6 +92,7 @@ impl<const L: usize> XoshiroLanes<L> {
     /// The four state words of every lane (`words[w][k]`: word `w` of lane `k`), for
     /// explicit-SIMD builds of [`XoshiroLanes::next_u64s`], which must advance them
     /// exactly as it does.
+    #[doc(hidden)]
     pub fn words_mut(&mut self) -> &mut [[u64; L]; 4] {
         &mut self.s
     }

@@ -13,8 +13,8 @@ pub use coupled::{run_coupled, CoupledSummary, Coupling};
 pub use gauss::Ziggurat;
 pub use lanes::{three_point, IncrementLanes, Lane, ThreePointLanes, XoshiroLanes};
 pub use scheme::{
-    Chatter, Euler, LaneTally, Scheme, Splitting, SplittingConstants, State, Step, TALLY_SLACK,
-    TALLY_SPEEDS,
+    Chatter, Euler, KernelTally, LaneTally, Scheme, Splitting, SplittingConstants, State, Step,
+    TALLY_SLACK, TALLY_SPEEDS,
 };
 pub use stats::{CompensatedLanes, CompensatedSum, Histogram, Histogram2};
 
@@ -328,8 +328,8 @@ where
         summary.x_sum = x_sums.value(k);
         summary.v2_sum = v2_sums.value(k);
         summary.samples = samples;
-        summary.impacts = tally.impacts[k];
-        summary.sticks = tally.sticks[k];
+        summary.impacts = tally.impacts()[k];
+        summary.sticks = tally.sticks()[k];
         summary.steps = done + sampled;
         summary.sampled_time = sampled as f64 * dt;
     }

@@ -65,6 +65,7 @@ impl Default for Chatter {
 pub const TALLY_SPEEDS: usize = 256;
 /// The slack past the buffered speeds that an explicit-SIMD step may write into
 /// (one register of eight).
+#[doc(hidden)]
 pub const TALLY_SLACK: usize = 8;
 
 /// The impacts of `L` lanes, kept by [`Scheme::step_lanes`] without branches on the
@@ -76,9 +77,9 @@ pub const TALLY_SLACK: usize = 8;
 #[derive(Debug, Clone, PartialEq)]
 pub struct LaneTally<const L: usize> {
     /// Impacts of each lane since the counts were last reset.
-    pub impacts: [u64; L],
+    impacts: [u64; L],
     /// Of those, impacts that left the lane at rest (the [`Chatter`] rule).
-    pub sticks: [u64; L],
+    sticks: [u64; L],
     speeds: [f64; TALLY_SPEEDS],
     /// The lane of each buffered speed (per-path impact statistics need it).
     lanes: [u64; TALLY_SPEEDS],
@@ -87,9 +88,9 @@ pub struct LaneTally<const L: usize> {
     /// closing kick is the next step's opening one, so a step that finds `x`
     /// unchanged (its bits equal to `kick_at`) reuses it, bit for bit the value it
     /// would compute.
-    pub kick: [f64; L],
+    kick: [f64; L],
     /// The bits of the `x` at which `kick` holds (all ones, a NaN, before any step).
-    pub kick_at: [u64; L],
+    kick_at: [u64; L],
 }
 
 impl<const L: usize> Default for LaneTally<L> {
@@ -149,19 +150,46 @@ impl<const L: usize> LaneTally<L> {
         self.len = 0;
     }
 
-    /// The speed buffer, the lane of each speed and the fill, for explicit-SIMD steps
-    /// that append to them incoming speeds or velocities (the sign is dropped on
-    /// draining) with their lanes, and may write up to [`TALLY_SLACK`] values past the
-    /// fill, which the next append overwrites.
-    pub fn speeds_mut(
-        &mut self,
-    ) -> (
-        &mut [f64; TALLY_SPEEDS],
-        &mut [u64; TALLY_SPEEDS],
-        &mut usize,
-    ) {
-        (&mut self.speeds, &mut self.lanes, &mut self.len)
+    /// Impacts of each lane since the counts were last reset.
+    pub fn impacts(&self) -> &[u64; L] {
+        &self.impacts
     }
+
+    /// Of those, impacts that left the lane at rest (the [`Chatter`] rule).
+    pub fn sticks(&self) -> &[u64; L] {
+        &self.sticks
+    }
+
+    /// Every part of the tally, for an explicit-SIMD build of the splitting step
+    /// (the host's AVX-512 kernel), which must keep them exactly as
+    /// `Splitting::step_lanes` does: not an API for anything else.
+    #[doc(hidden)]
+    pub fn kernel_view(&mut self) -> KernelTally<'_, L> {
+        KernelTally {
+            impacts: &mut self.impacts,
+            sticks: &mut self.sticks,
+            kick: &mut self.kick,
+            kick_at: &mut self.kick_at,
+            speeds: &mut self.speeds,
+            lanes: &mut self.lanes,
+            len: &mut self.len,
+        }
+    }
+}
+
+/// A [`LaneTally`] opened for an explicit-SIMD step ([`LaneTally::kernel_view`]). The
+/// step may append incoming speeds or velocities (the sign is dropped on draining)
+/// with their lanes, and may write up to [`TALLY_SLACK`] values past the fill, which
+/// the next append overwrites.
+#[doc(hidden)]
+pub struct KernelTally<'a, const L: usize> {
+    pub impacts: &'a mut [u64; L],
+    pub sticks: &'a mut [u64; L],
+    pub kick: &'a mut [f64; L],
+    pub kick_at: &'a mut [u64; L],
+    pub speeds: &'a mut [f64; TALLY_SPEEDS],
+    pub lanes: &'a mut [u64; TALLY_SPEEDS],
+    pub len: &'a mut usize,
 }
 
 /// All ones where `flag`, else zero.
@@ -304,6 +332,7 @@ impl Splitting {
 /// The constants of a [`Splitting`] step, for explicit-SIMD builds of
 /// [`Scheme::step_lanes`], which must run the same operations on them in the same
 /// order (see `Splitting::step_lanes`).
+#[doc(hidden)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SplittingConstants {
     /// `h / 2`.
@@ -323,7 +352,8 @@ pub struct SplittingConstants {
 }
 
 impl Splitting {
-    /// The constants of the step.
+    /// The constants of the step (for explicit-SIMD builds only).
+    #[doc(hidden)]
     pub fn constants(&self) -> SplittingConstants {
         SplittingConstants {
             half_dt: self.half_dt,

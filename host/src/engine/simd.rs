@@ -37,6 +37,9 @@ impl Avx512 {
 /// Lanes per register.
 const WIDTH: usize = 8;
 
+// The speed packing stores a whole register at the fill: the core's slack must hold it.
+const _: () = assert!(WIDTH <= vibro_core::sim::TALLY_SLACK);
+
 /// Runs a group of paths as [`run_lanes`] does with `scheme` and the variates of
 /// `rngs`, drawing the variates in AVX-512 registers.
 pub fn run_with_normals<S: Scheme, O: Observer, const L: usize>(
@@ -307,6 +310,7 @@ fn splitting_lanes<const L: usize>(
 ) {
     // Whole registers only (the caller checks).
     debug_assert!(L.is_multiple_of(WIDTH) && L <= 64);
+    let t = tally.kernel_view();
     let half_dt = _mm512_set1_pd(k.half_dt);
     let a = _mm512_set1_pd(k.a);
     let c = _mm512_set1_pd(k.c);
@@ -344,13 +348,13 @@ fn splitting_lanes<const L: usize>(
     for i in 0..n {
         xs[i] = load_pd(chunk(x, i));
         vs[i] = load_pd(chunk(v, i));
-        let at = load_u64(chunk(&tally.kick_at, i));
+        let at = load_u64(chunk(t.kick_at, i));
         cached &= _mm512_cmpeq_epi64_mask(_mm512_castpd_si512(xs[i]), at) == 0xff;
     }
     // The opening kick is the last step's closing one where x is unchanged.
     for i in 0..n {
         let opening = if cached {
-            load_pd(chunk(&tally.kick, i))
+            load_pd(chunk(t.kick, i))
         } else {
             kick(xs[i])
         };
@@ -378,9 +382,9 @@ fn splitting_lanes<const L: usize>(
         vs[i] = _mm512_sub_pd(vs[i], closing);
         store_pd(chunk_mut(x, i), xs[i]);
         store_pd(chunk_mut(v, i), vs[i]);
-        store_pd(chunk_mut(&mut tally.kick, i), closing);
-        store_u64(chunk_mut(&mut tally.kick_at, i), _mm512_castpd_si512(xs[i]));
-        count_lanes(chunk_mut(&mut tally.impacts, i), [hit[0][i], hit[1][i]]);
+        store_pd(chunk_mut(t.kick, i), closing);
+        store_u64(chunk_mut(t.kick_at, i), _mm512_castpd_si512(xs[i]));
+        count_lanes(chunk_mut(t.impacts, i), [hit[0][i], hit[1][i]]);
         any_stuck |= stuck[0][i] | stuck[1][i];
     }
     // The incoming velocities of the lanes hit, packed onto the end of the buffer
@@ -393,30 +397,113 @@ fn splitting_lanes<const L: usize>(
     if hit.iter().flatten().all(|&h| h == 0) {
         return;
     }
-    let (speeds, lanes, len) = tally.speeds_mut();
-    let mut fill = *len;
+    let mut fill = *t.len;
     let first_lanes = _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0);
     for slot in 0..2 {
         for i in 0..n {
             let packed = _mm512_maskz_compress_pd(hit[slot][i], incoming[slot][i]);
             let ids = _mm512_add_epi64(first_lanes, _mm512_set1_epi64((WIDTH * i) as i64));
             let packed_ids = _mm512_maskz_compress_epi64(hit[slot][i], ids);
-            let window = speeds.get_mut(fill..fill + WIDTH);
+            let window = t.speeds.get_mut(fill..fill + WIDTH);
             if let Some(window) = window.and_then(|w| <&mut [f64; WIDTH]>::try_from(w).ok()) {
                 store_pd(window, packed);
             }
-            let window = lanes.get_mut(fill..fill + WIDTH);
+            let window = t.lanes.get_mut(fill..fill + WIDTH);
             if let Some(window) = window.and_then(|w| <&mut [u64; WIDTH]>::try_from(w).ok()) {
                 store_u64(window, packed_ids);
             }
             fill += hit[slot][i].count_ones() as usize;
         }
     }
-    *len = fill;
+    *t.len = fill;
     // Resting at the stop is rare (and predictable) except at small r.
     if any_stuck != 0 {
         for i in 0..n {
-            count_lanes(chunk_mut(&mut tally.sticks, i), [stuck[0][i], stuck[1][i]]);
+            count_lanes(chunk_mut(t.sticks, i), [stuck[0][i], stuck[1][i]]);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Avx512, FastSplitting};
+    use vibro_core::sim::{Chatter, LaneTally, Scheme, Splitting};
+    use vibro_core::Params;
+
+    /// A reproducible number in [0, 1) for lane `k` at step `n` (SplitMix64's mix).
+    fn uniform(n: u64, k: usize, salt: u64) -> f64 {
+        let mut z = (n * 64 + k as u64) ^ (salt << 40);
+        z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// The buffered impacts as sorted `(lane, speed bits)`: the buffer's order is not
+    /// part of the contract, its contents are.
+    fn drained<const L: usize>(tally: &mut LaneTally<L>) -> Vec<(usize, u64)> {
+        let mut out = Vec::new();
+        tally.drain(|lane, speed| out.push((lane, speed.to_bits())));
+        out.sort_unstable();
+        out
+    }
+
+    /// The AVX-512 splitting step against the portable one, lane by lane and bit for
+    /// bit: positions, velocities, impact and stick counts, the buffered incoming
+    /// speeds with their lanes, and the kick cache, over steps from random states
+    /// (lanes at rest on the stop, lanes flying into it fast and slow) with noise
+    /// large enough that every step has impacts and sticks.
+    fn kernel_matches_portable<const L: usize>(cpu: Avx512) {
+        let params = Params::new(1.0, 0.3, 2.0, 4.0, 0.3, 1.0).unwrap();
+        let scheme = Splitting::new(&params, 0.05, Chatter { factor: 0.5 }).unwrap();
+        let fast = FastSplitting {
+            scheme: &scheme,
+            constants: scheme.constants(),
+            cpu,
+        };
+        let mut x: [f64; L] = std::array::from_fn(|k| match k % 4 {
+            0 => 0.0,
+            1 => 1e-3 * uniform(0, k, 1),
+            _ => uniform(0, k, 1),
+        });
+        let mut v: [f64; L] = std::array::from_fn(|k| 6.0 * uniform(0, k, 2) - 3.0);
+        let (mut x2, mut v2) = (x, v);
+        let (mut portable, mut kernel) = (LaneTally::<L>::default(), LaneTally::<L>::default());
+        for n in 1..=400 {
+            let xi: [f64; L] = std::array::from_fn(|k| 4.0 * uniform(n, k, 3) - 2.0);
+            scheme.step_lanes(&mut x, &mut v, &xi, &mut portable);
+            fast.step_lanes(&mut x2, &mut v2, &xi, &mut kernel);
+            for k in 0..L {
+                assert_eq!(x[k].to_bits(), x2[k].to_bits(), "x, step {n}, lane {k}");
+                assert_eq!(v[k].to_bits(), v2[k].to_bits(), "v, step {n}, lane {k}");
+            }
+            assert_eq!(portable.impacts(), kernel.impacts(), "impacts, step {n}");
+            assert_eq!(portable.sticks(), kernel.sticks(), "sticks, step {n}");
+            let (a, b) = (portable.kernel_view(), kernel.kernel_view());
+            assert_eq!(a.kick_at, b.kick_at, "kick cache, step {n}");
+            let kicks = |k: &[f64; L]| k.map(f64::to_bits);
+            assert_eq!(kicks(a.kick), kicks(b.kick), "kick cache, step {n}");
+            assert_eq!(
+                drained(&mut portable),
+                drained(&mut kernel),
+                "speeds, step {n}"
+            );
+        }
+        // The states did reach every branch of the step: bounces and rests.
+        let impacts: u64 = portable.impacts().iter().sum();
+        let sticks: u64 = portable.sticks().iter().sum();
+        eprintln!("{L} lanes: {impacts} impacts, {sticks} sticks");
+        assert!(impacts - sticks > 10 * L as u64 && sticks > 4 * L as u64);
+    }
+
+    #[test]
+    fn avx512_splitting_step_is_the_portable_step_bit_for_bit() {
+        let Some(cpu) = Avx512::detect() else {
+            eprintln!("no AVX-512 on this processor: the kernel is not run here");
+            return;
+        };
+        kernel_matches_portable::<8>(cpu);
+        kernel_matches_portable::<32>(cpu);
+        kernel_matches_portable::<64>(cpu);
     }
 }
