@@ -7,38 +7,21 @@
 
 use rand_core::Rng;
 
-const LAYERS: usize = 256;
-/// Right edge of the base layer for 256 layers.
+#[cfg(test)]
+use super::ziggurat_tables::CHORD_SLACK;
+use super::ziggurat_tables::{CHORD_BAND, CHORD_SLOPE, F, RATIO, X};
+
+/// Layers of the ziggurat.
+pub(super) const LAYERS: usize = 256;
+/// Right edge of the base layer for 256 layers, where the tail begins (`X[1]`).
 const R: f64 = 3.654_152_885_361_009;
-/// Area of each layer (and of the base strip with its tail) under `exp(-x^2/2)`.
-const V: f64 = 4.928_673_233_99e-3;
 
-/// The ziggurat tables. Built once (`Ziggurat::new`, a few microseconds) and shared
-/// by every path; about 10 KiB.
-#[derive(Debug, Clone)]
-pub struct Ziggurat {
-    /// Layer right edges `x[0] = V / f(R) > x[1] = R > ... > x[256] = 0`.
-    x: [f64; LAYERS + 1],
-    /// `x[i+1] / x[i]`: below it a draw is inside the rectangle and accepted at once.
-    ratio: [f64; LAYERS],
-    /// `exp(-x[i]^2 / 2)`: the density at the layer edges, for the wedge test.
-    f: [f64; LAYERS + 1],
-    /// Slope of layer `i`'s chord, from `(x[i+1], f[i+1])` to `(x[i], f[i])`.
-    chord_slope: [f64; LAYERS],
-    /// A bound on the distance between the density and that chord over the layer
-    /// (with slack for rounding): outside this band of the chord, a wedge point's
-    /// side of the curve is known without evaluating it.
-    chord_band: [f64; LAYERS],
-}
-
-/// Absolute slack added to every chord band: far above the rounding of the chord
-/// (values at most 1, three operations) and of `exp(-z^2/2)` at a rounded `z`.
-const CHORD_SLACK: f64 = 1e-13;
-
-#[inline]
-fn density(x: f64) -> f64 {
-    libm::exp(-0.5 * x * x)
-}
+/// The ziggurat: its tables are generated offline (`sim/ziggurat_tables.rs`, by
+/// `examples/gen_ziggurat_tables.rs` from `R = 3.654152885361009` and
+/// `V = 4.92867323399e-3` through the layer recursion) and live in read-only memory,
+/// shared by every path; the handle is empty.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Ziggurat;
 
 /// `u = n 2^-52` for the signed top 53 bits `n = (bits as i64) >> 11` of `bits`, in
 /// `[-1, 1)`, and `|u|`; independent of the low 8 bits (the layer).
@@ -67,65 +50,18 @@ fn unit(bits: u64) -> f64 {
     (bits >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
-impl Default for Ziggurat {
-    fn default() -> Self {
-        Self::new()
-    }
-}
-
 impl Ziggurat {
-    /// Builds the tables from `R` and `V` by the layer recursion.
-    pub fn new() -> Self {
-        // Filled in place: each table built apart and then moved in took 3 KiB more
-        // of a small target's stack (measured on the Cortex-M3 build).
-        let mut zig = Ziggurat {
-            x: [0.0; LAYERS + 1],
-            ratio: [0.0; LAYERS],
-            f: [0.0; LAYERS + 1],
-            chord_slope: [0.0; LAYERS],
-            chord_band: [0.0; LAYERS],
-        };
-        let Ziggurat {
-            x,
-            ratio,
-            f,
-            chord_slope,
-            chord_band,
-        } = &mut zig;
-        x[0] = V / density(R);
-        x[1] = R;
-        for i in 2..LAYERS {
-            x[i] = libm::sqrt(-2.0 * libm::log(V / x[i - 1] + density(x[i - 1])));
-        }
-        x[LAYERS] = 0.0;
-        for i in 0..LAYERS {
-            ratio[i] = x[i + 1] / x[i];
-        }
-        for (f, &x) in f.iter_mut().zip(x.iter()) {
-            *f = density(x);
-        }
-        for i in 1..LAYERS {
-            let (inner, outer) = (x[i + 1], x[i]);
-            let width = outer - inner;
-            chord_slope[i] = (f[i] - f[i + 1]) / width;
-            // Linear interpolation misses a C^2 function by at most width^2/8 times
-            // max |g''|, and |g''(z)| = |z^2 - 1| exp(-z^2/2) is at most the larger
-            // |z^2 - 1| at the ends times the density at the inner end.
-            let curvature = libm::fmax(
-                libm::fabs(inner * inner - 1.0),
-                libm::fabs(outer * outer - 1.0),
-            ) * f[i + 1];
-            chord_band[i] = curvature * width * width / 8.0 + CHORD_SLACK;
-        }
-        zig
+    /// The ziggurat (its tables are static).
+    pub const fn new() -> Self {
+        Ziggurat
     }
 
     /// The layer edges `x[0..=256]` and the inner ratios `x[i+1] / x[i]` that
     /// [`Ziggurat::fast_path`] looks up: for explicit-SIMD builds of the fast path,
     /// which must give the same variates.
     #[doc(hidden)]
-    pub fn tables(&self) -> (&[f64; LAYERS + 1], &[f64; LAYERS]) {
-        (&self.x, &self.ratio)
+    pub fn tables(&self) -> (&'static [f64; LAYERS + 1], &'static [f64; LAYERS]) {
+        (&X, &RATIO)
     }
 
     /// One standard normal variate.
@@ -147,7 +83,7 @@ impl Ziggurat {
     pub fn fast_path(&self, bits: u64) -> (f64, bool) {
         let layer = (bits & 0xff) as usize;
         let (u, magnitude) = signed_unit(bits);
-        (u * self.x[layer], magnitude < self.ratio[layer])
+        (u * X[layer], magnitude < RATIO[layer])
     }
 
     /// The rest of [`Ziggurat::sample`] after `bits` missed its rectangle: the tail or
@@ -157,8 +93,8 @@ impl Ziggurat {
         loop {
             let layer = (bits & 0xff) as usize;
             let (u, magnitude) = signed_unit(bits);
-            if magnitude < self.ratio[layer] {
-                return u * self.x[layer];
+            if magnitude < RATIO[layer] {
+                return u * X[layer];
             }
             if layer == 0 {
                 loop {
@@ -168,7 +104,7 @@ impl Ziggurat {
                     }
                 }
             }
-            let z = u * self.x[layer];
+            let z = u * X[layer];
             if self.wedge_accepts(layer, z, rng.next_u64()) {
                 return z;
             }
@@ -185,12 +121,12 @@ impl Ziggurat {
     /// fraction of its cost.
     #[cold]
     fn wedge_accepts(&self, layer: usize, z: f64, bits: u64) -> bool {
-        let f_top = self.f[layer + 1];
-        let f_bottom = self.f[layer];
+        let f_top = F[layer + 1];
+        let f_bottom = F[layer];
         let y = f_bottom + unit(bits) * (f_top - f_bottom);
         // Most points lie well away from the curve: the chord decides them.
-        let chord = f_top + (libm::fabs(z) - self.x[layer + 1]) * self.chord_slope[layer];
-        let band = self.chord_band[layer];
+        let chord = f_top + (libm::fabs(z) - X[layer + 1]) * CHORD_SLOPE[layer];
+        let band = CHORD_BAND[layer];
         if y < chord - band {
             return true;
         }
@@ -257,6 +193,7 @@ fn tail_excess(b1: u64, b2: u64) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::{exp_close, signed_unit, Ziggurat, EXP_CLOSE_MARGIN, R};
+    use super::{CHORD_BAND, CHORD_SLACK, CHORD_SLOPE, F, X};
 
     #[test]
     fn exp_close_is_within_its_bound_on_the_wedges() {
@@ -286,9 +223,9 @@ mod tests {
         let mut close_calls = 0;
         for _ in 0..400_000 {
             let layer = 1 + (next() % 255) as usize;
-            let z = (next() >> 11) as f64 / (1u64 << 53) as f64 * zig.x[layer];
+            let z = (next() >> 11) as f64 / (1u64 << 53) as f64 * X[layer];
             let bits = next();
-            let y = zig.f[layer] + super::unit(bits) * (zig.f[layer + 1] - zig.f[layer]);
+            let y = F[layer] + super::unit(bits) * (F[layer + 1] - F[layer]);
             let exact = libm::exp(-0.5 * z * z);
             assert_eq!(
                 zig.wedge_accepts(layer, z, bits),
@@ -297,10 +234,10 @@ mod tests {
             );
             // The same layer and z with heights at the curve itself.
             for target in [exact, exact.next_up(), exact.next_down()] {
-                let span = zig.f[layer + 1] - zig.f[layer];
-                let u = ((target - zig.f[layer]) / span).clamp(0.0, 1.0);
+                let span = F[layer + 1] - F[layer];
+                let u = ((target - F[layer]) / span).clamp(0.0, 1.0);
                 let bits = ((u * (1u64 << 53) as f64) as u64).min((1 << 53) - 1) << 11;
-                let y = zig.f[layer] + super::unit(bits) * span;
+                let y = F[layer] + super::unit(bits) * span;
                 close_calls += usize::from((y / exact - 1.0).abs() < EXP_CLOSE_MARGIN);
                 assert_eq!(zig.wedge_accepts(layer, z, bits), y < exact);
             }
@@ -310,16 +247,15 @@ mod tests {
 
     #[test]
     fn chord_bands_hold_the_density_and_leave_it_few_points() {
-        let zig = Ziggurat::new();
         let (mut inside_band, mut points) = (0usize, 0usize);
         for layer in 1..256 {
-            let (inner, outer) = (zig.x[layer + 1], zig.x[layer]);
-            let (top, bottom) = (zig.f[layer + 1], zig.f[layer]);
-            let band = zig.chord_band[layer];
+            let (inner, outer) = (X[layer + 1], X[layer]);
+            let (top, bottom) = (F[layer + 1], F[layer]);
+            let band = CHORD_BAND[layer];
             let mut worst = 0.0f64;
             for j in 0..=1000 {
                 let z = inner + (outer - inner) * f64::from(j) / 1000.0;
-                let chord = top + (z - inner) * zig.chord_slope[layer];
+                let chord = top + (z - inner) * CHORD_SLOPE[layer];
                 let miss = (libm::exp(-0.5 * z * z) - chord).abs();
                 worst = worst.max(miss);
                 // The share of the wedge's heights, at this z, that the chord leaves
@@ -330,13 +266,13 @@ mod tests {
                 points += 1_000_000;
             }
             assert!(
-                worst <= band - super::CHORD_SLACK,
+                worst <= band - CHORD_SLACK,
                 "layer {layer}: {worst:e} > {band:e}"
             );
             // Not so loose as to be useless: within a factor 8 of the true distance
             // (width^2/8 max|g''| against the sampled worst) in the middle layers.
             if (10..250).contains(&layer) {
-                assert!(band - super::CHORD_SLACK < 8.0 * worst, "layer {layer}");
+                assert!(band - CHORD_SLACK < 8.0 * worst, "layer {layer}");
             }
         }
         // Over layers chosen alike, the exponential is left 0.81 % of wedge points.

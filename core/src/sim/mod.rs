@@ -8,6 +8,10 @@ mod gauss;
 mod lanes;
 mod scheme;
 mod stats;
+// Generated (examples/gen_ziggurat_tables.rs) and checked against the generator, one
+// value per line as printed.
+#[rustfmt::skip]
+mod ziggurat_tables;
 
 pub use coupled::{run_coupled, CoupledSummary, Coupling};
 pub use gauss::Ziggurat;
