@@ -7,9 +7,9 @@
 //! The model throughout: `a = b = c = f = 1`, `eps = 1` (`f_e = 1`, relaxation time
 //! about 1, velocity scale about 0.6), so that a few hundred paths mix fast.
 
-use vibro::engine::impact_speeds::{is_resolved, slow_impact_exponent};
+use vibro::engine::impact_speeds::is_resolved;
 use vibro::engine::{self, Ensemble, EnsembleSpec, Ranges, SchemeKind};
-use vibro::exact::{Exact, Target};
+use vibro::exact::{slow_impact_exponent, Exact, Target};
 use vibro_core::sim::Chatter;
 use vibro_core::Params;
 

@@ -2,13 +2,14 @@
 //! analytical stationary response of the noisy vibro-impact Duffing oscillator.
 
 pub mod cli;
-pub mod commands;
+mod commands;
 pub mod engine;
 pub mod error;
 pub mod exact;
-pub mod io;
+mod io;
 
 pub use error::CliError;
+pub use io::write_atomic;
 
 use cli::{Cli, Command};
 use commands::{analytic, bench, compare, figure, plot, simulate, validity};

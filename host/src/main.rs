@@ -42,7 +42,7 @@ fn main() -> ExitCode {
 /// Writes the result to `--out` (through a temporary name) or to stdout.
 fn deliver(cli: &Cli, text: &str) -> ExitCode {
     if let Some(path) = cli.command.out_file() {
-        return match vibro::io::write_atomic(path, text) {
+        return match vibro::write_atomic(path, text) {
             Ok(()) => ExitCode::SUCCESS,
             Err(err) => {
                 eprintln!("error: --out: {err}");

@@ -61,7 +61,7 @@ pub fn run_warnings(run: &Ensemble) -> Vec<String> {
 
 /// The total count below `r = 0.7`: what it misses and how slowly it converges.
 fn impact_count_note(p: &Params, dt: f64) -> String {
-    let theta = impact_speeds::slow_impact_exponent(p.r()).unwrap_or(0.0);
+    let theta = crate::exact::slow_impact_exponent(p.r()).unwrap_or(0.0);
     format!(
         "at r = {} (slow-impact exponent theta = {theta:.2}) many impacts are very slow: the total impact rate misses those slower than about f_e sqrt(dt) = {:.2e}, converges only like dt^{:.2} and depends on --stick; the rates above a speed converge where it is at least {} f_e sqrt(dt) (resolved: true; docs/theory.md, section 7)",
         p.r(),

@@ -251,7 +251,7 @@ pub fn impacts_json(run: &Ensemble) -> Value {
             "density": bins.iter().map(|b| b.density.value).collect::<Vec<_>>(),
             "stderr": bins.iter().map(|b| b.density.stderr).collect::<Vec<_>>(),
         },
-        "slow_impact_exponent": impact_speeds::slow_impact_exponent(s.params.r()),
+        "slow_impact_exponent": crate::exact::slow_impact_exponent(s.params.r()),
     })
 }
 

@@ -3,7 +3,7 @@
 
 #[cfg(target_arch = "x86_64")]
 use super::simd;
-use super::sources::{Normal, Replayed, ReplayedLanes, SourceKind, ThreePoint};
+use super::sources::{sum_fills, Normal, Replayed, ReplayedLanes, SourceKind, ThreePoint};
 use super::spec::{LANES, SHORT_LANES};
 use vibro_core::sim::{
     run_lanes, Euler, IncrementLanes, Observer, PathSummary, Schedule, Scheme, Splitting,
@@ -18,7 +18,7 @@ pub enum SimdLevel {
     None,
     /// The core's loop compiled for AVX2 (x86-64).
     Avx2,
-    /// The AVX-512 kernels of [`crate::engine::simd`] (x86-64).
+    /// The AVX-512 kernels (`engine/simd.rs`, x86-64).
     Avx512,
 }
 
@@ -233,25 +233,6 @@ pub fn sum_normals(
         }
     }
     sum_fills(gauss, rngs, rounds)
-}
-
-/// The per-lane sum of `rounds` fills of `source`: the loop of the floor, shared by
-/// every build of it.
-#[inline(always)]
-pub(crate) fn sum_fills<R: IncrementLanes<L>, const L: usize>(
-    gauss: &Ziggurat,
-    source: &mut R,
-    rounds: u64,
-) -> [f64; L] {
-    let mut xi = [0.0; L];
-    let mut sum = [0.0; L];
-    for _ in 0..rounds {
-        source.fill(gauss, &mut xi);
-        for (s, z) in sum.iter_mut().zip(xi) {
-            *s += z;
-        }
-    }
-    sum
 }
 
 #[cfg(target_arch = "x86_64")]

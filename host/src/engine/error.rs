@@ -1,6 +1,6 @@
 //! The engine's errors: what the core refused, a run the engine cannot make, or a
 //! thread pool that would not start. The command line turns them into its own
-//! messages and exit statuses (`crate::error::CliError`).
+//! messages and exit statuses.
 
 use std::fmt;
 

@@ -2,24 +2,26 @@
 //! and estimates with their standard errors, coupled pairs, runs to an accuracy. It
 //! knows no command and no command-line type.
 
-pub mod accuracy;
+pub(crate) mod accuracy;
 pub mod coupled;
 mod dispatch;
 mod ensemble;
 mod error;
 mod estimate;
-pub mod grouped;
+pub(crate) mod grouped;
 mod histograms;
 pub mod impact_speeds;
 pub mod outputs;
 mod progress;
 #[cfg(target_arch = "x86_64")]
-pub mod simd;
+pub(crate) mod simd;
 mod sources;
 mod spec;
 
-pub use dispatch::{simd_level, sum_normals, SimdLevel};
-pub use ensemble::{replayed_splitting_rate, run, run_observing, threads_default, Ensemble};
+pub(crate) use dispatch::sum_normals;
+pub use dispatch::{simd_level, SimdLevel};
+pub(crate) use ensemble::replayed_splitting_rate;
+pub use ensemble::{run, run_observing, threads_default, Ensemble};
 pub use error::EngineError;
 pub use estimate::{PathTable, WithError};
 pub use histograms::Histograms;
@@ -30,3 +32,12 @@ pub use spec::{
     auto_sample_every, relaxation_time, typical_frequency, EnsembleSpec, Ranges, SchemeKind, LANES,
     MAX_BINS, MAX_JOINT_BINS, SHORT_LANES,
 };
+
+/// `x` rounded to `digits` significant digits (zero and non-finite values unchanged).
+pub fn round_significant(x: f64, digits: i32) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let scale = 10f64.powi(digits - 1 - x.abs().log10().floor() as i32);
+    (x * scale).round() / scale
+}

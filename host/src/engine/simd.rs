@@ -125,7 +125,7 @@ fn sum_normals_avx512<const L: usize>(
     rngs: &mut XoshiroLanes<L>,
     rounds: u64,
 ) -> [f64; L] {
-    crate::engine::dispatch::sum_fills(gauss, &mut Normals { lanes: rngs, cpu }, rounds)
+    crate::engine::sources::sum_fills(gauss, &mut Normals { lanes: rngs, cpu }, rounds)
 }
 
 /// The normal variates of an [`XoshiroLanes`], eight lanes per register.

@@ -83,6 +83,25 @@ impl SourceKind for Replayed {
     }
 }
 
+/// The per-lane sum of `rounds` fills of `source`: the loop of the floor, shared by
+/// every build of it.
+#[inline(always)]
+pub(crate) fn sum_fills<R: IncrementLanes<L>, const L: usize>(
+    gauss: &Ziggurat,
+    source: &mut R,
+    rounds: u64,
+) -> [f64; L] {
+    let mut xi = [0.0; L];
+    let mut sum = [0.0; L];
+    for _ in 0..rounds {
+        source.fill(gauss, &mut xi);
+        for (s, z) in sum.iter_mut().zip(xi) {
+            *s += z;
+        }
+    }
+    sum
+}
+
 #[cfg(test)]
 mod tests {
     use super::{ReplayedLanes, REPLAY_STEPS};

@@ -6,7 +6,30 @@
 use super::moments::rate_above;
 use super::refine::estimate_values;
 use super::solve::Solution;
-use crate::engine::impact_speeds::slow_impact_exponent;
+
+/// The exponent `theta` of the slow impacts: the root in `(0, 2]` of
+/// `2 sin(5 pi / 6 - pi theta / 3) = r^(-theta)` (docs/theory.md, section 7). The rate of
+/// impacts slower than `u` vanishes like `u^theta`. `None` at or below
+/// `r_c = exp(-pi / sqrt 3) = 0.163`, where no positive root exists.
+pub fn slow_impact_exponent(r: f64) -> Option<f64> {
+    use core::f64::consts::PI;
+    let f = |t: f64| 2.0 * (5.0 * PI / 6.0 - PI * t / 3.0).sin() - r.powf(-t);
+    // f(0) = 0 and f is concave, rising at 0 exactly when r > r_c: then it is
+    // positive up to the root and negative beyond it.
+    if !(r > (-PI / 3f64.sqrt()).exp() && r <= 1.0) {
+        return None;
+    }
+    let (mut lo, mut hi) = (0.0, 2.0);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Some(hi)
+}
 
 /// Speeds halving from the velocity scale (1 in reduced units) along which
 /// [`total_rate`] extrapolates: down to `2^-15`, below the finest grid's smallest
@@ -71,4 +94,23 @@ pub(crate) fn total_mean_speed(solutions: &[Solution], r: f64) -> Option<(f64, f
     let (rate, rate_error) = total_rate(solutions, r)?;
     let (flux, flux_error) = speed_flux(solutions);
     Some((flux / rate, flux_error + rate_error))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::slow_impact_exponent;
+
+    /// The exponent's closed points: theta = 2 at r = 1, exactly 1 at r = 0.5 (where
+    /// 2 sin(pi / 2) = 2 = 0.5^-1), and the values of docs/theory.md, section 7.
+    #[test]
+    fn the_slow_impact_exponent_solves_its_equation() {
+        assert!((slow_impact_exponent(1.0).unwrap() - 2.0).abs() < 1e-12);
+        assert!((slow_impact_exponent(0.5).unwrap() - 1.0).abs() < 1e-12);
+        for (r, theta) in [(0.85, 1.80), (0.3, 0.40), (0.2, 0.105)] {
+            let t = slow_impact_exponent(r).unwrap();
+            assert!((t - theta).abs() < 0.006, "r = {r}: {t}");
+        }
+        assert_eq!(slow_impact_exponent(0.16), None);
+        assert_eq!(slow_impact_exponent(1.01), None);
+    }
 }

@@ -24,6 +24,7 @@ mod scaling;
 mod solve;
 mod weights;
 
+pub use impacts::slow_impact_exponent;
 pub use moments::Moments;
 pub use refine::{Level, Target};
 

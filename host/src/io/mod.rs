@@ -8,14 +8,7 @@ use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use vibro_core::Averaged;
 
-/// `x` rounded to `digits` significant digits (zero and non-finite values unchanged).
-pub fn round_significant(x: f64, digits: i32) -> f64 {
-    if x == 0.0 || !x.is_finite() {
-        return x;
-    }
-    let scale = 10f64.powi(digits - 1 - x.abs().log10().floor() as i32);
-    (x * scale).round() / scale
-}
+pub(crate) use crate::engine::round_significant;
 
 /// A number as text that round-trips exactly and stays short: plain decimals for
 /// moderate magnitudes, exponent notation for the rest (Rust's `{}` would print
