@@ -11,7 +11,7 @@ pub enum EngineError {
     Core(vibro_core::Error),
     /// A run the engine cannot make as asked; the message names the setting.
     Invalid(String),
-    /// The worker threads could not be started (not the input's fault).
+    /// The worker threads could not be started or did not finish (not the input's fault).
     Threads(String),
 }
 
