@@ -5,10 +5,12 @@
 //! close (damping and dissipative impacts pull them together), so most of the
 //! statistical fluctuation is common to both and cancels.
 
+use super::compensated::CompensatedSum;
+use super::driver::{check_lanes, energy_scale, CHECK_EVERY, RUNAWAY};
+use super::observer::PathSummary;
+use super::schedule::Schedule;
 use super::scheme::{Scheme, Splitting, State, Step};
-use super::stats::CompensatedSum;
-use super::{check_lanes, energy_scale, Ziggurat, CHECK_EVERY, RUNAWAY};
-use super::{PathSummary, Schedule};
+use super::ziggurat::Ziggurat;
 use crate::error::Error;
 use crate::model::Params;
 use rand_core::Rng;

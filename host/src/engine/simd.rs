@@ -15,8 +15,8 @@
 
 use std::arch::x86_64::*;
 use vibro_core::sim::{
-    run_lanes, IncrementLanes, LaneTally, Observer, PathSummary, Schedule, Scheme, Splitting,
-    SplittingConstants, State, Step, XoshiroLanes, Ziggurat,
+    run_lanes, IncrementLanes, KickCache, LaneTally, Observer, PathSummary, Schedule, Scheme,
+    Splitting, SplittingConstants, State, Step, XoshiroLanes, Ziggurat,
 };
 use vibro_core::{Error, Params};
 
@@ -36,6 +36,8 @@ impl Avx512 {
 
 /// Lanes per register.
 const WIDTH: usize = 8;
+/// Registers in a group of 64 lanes, the most a group has.
+const REGISTERS: usize = 64 / WIDTH;
 
 // The speed packing stores a whole register at the fill: the core's slack must hold it.
 const _: () = assert!(WIDTH <= vibro_core::sim::TALLY_SLACK);
@@ -152,6 +154,7 @@ struct FastSplitting<'a> {
 
 impl Scheme for FastSplitting<'_> {
     const NAME: &'static str = Splitting::NAME;
+    type LaneState<const L: usize> = KickCache<L>;
 
     fn step(&self, state: &mut State, xi: f64) -> Step {
         self.scheme.step(state, xi)
@@ -167,14 +170,15 @@ impl Scheme for FastSplitting<'_> {
         x: &mut [f64; L],
         v: &mut [f64; L],
         xi: &[f64; L],
+        cache: &mut KickCache<L>,
         tally: &mut LaneTally<L>,
     ) {
         if !L.is_multiple_of(WIDTH) || L > 64 {
-            return self.scheme.step_lanes(x, v, xi, tally);
+            return self.scheme.step_lanes(x, v, xi, cache, tally);
         }
         let _ = self.cpu;
         // SAFETY: `self.cpu` proves that the processor has AVX-512 F and DQ.
-        unsafe { splitting_lanes(&self.constants, x, v, xi, tally) }
+        unsafe { splitting_lanes(&self.constants, x, v, xi, cache, tally) }
     }
 }
 
@@ -306,11 +310,12 @@ fn splitting_lanes<const L: usize>(
     x: &mut [f64; L],
     v: &mut [f64; L],
     xi: &[f64; L],
+    cache: &mut KickCache<L>,
     tally: &mut LaneTally<L>,
 ) {
     // Whole registers only (the caller checks).
     debug_assert!(L.is_multiple_of(WIDTH) && L <= 64);
-    let t = tally.kernel_view();
+    let (kicks, kicked_at) = cache.kernel_view();
     let half_dt = _mm512_set1_pd(k.half_dt);
     let a = _mm512_set1_pd(k.a);
     let c = _mm512_set1_pd(k.c);
@@ -340,29 +345,28 @@ fn splitting_lanes<const L: usize>(
     };
     // All chunks stage by stage in one block without branches, so that their
     // independent chains interleave in the instruction stream.
-    const MAX: usize = 64 / WIDTH;
     let n = L / WIDTH;
-    let mut xs = [zero; MAX];
-    let mut vs = [zero; MAX];
+    let mut xs = [zero; REGISTERS];
+    let mut vs = [zero; REGISTERS];
     let mut cached = true;
     for i in 0..n {
         xs[i] = load_pd(chunk(x, i));
         vs[i] = load_pd(chunk(v, i));
-        let at = load_u64(chunk(t.kick_at, i));
+        let at = load_u64(chunk(kicked_at, i));
         cached &= _mm512_cmpeq_epi64_mask(_mm512_castpd_si512(xs[i]), at) == 0xff;
     }
     // The opening kick is the last step's closing one where x is unchanged.
     for i in 0..n {
         let opening = if cached {
-            load_pd(chunk(t.kick, i))
+            load_pd(chunk(kicks, i))
         } else {
             kick(xs[i])
         };
         vs[i] = _mm512_sub_pd(vs[i], opening);
     }
-    let mut incoming = [[zero; MAX]; 2];
-    let mut hit = [[0u8; MAX]; 2];
-    let mut stuck = [[0u8; MAX]; 2];
+    let mut incoming = [[zero; REGISTERS]; 2];
+    let mut hit = [[0u8; REGISTERS]; 2];
+    let mut stuck = [[0u8; REGISTERS]; 2];
     for i in 0..n {
         incoming[0][i] = vs[i];
         (hit[0][i], stuck[0][i]) = drift(&mut xs[i], &mut vs[i]);
@@ -376,14 +380,34 @@ fn splitting_lanes<const L: usize>(
         incoming[1][i] = vs[i];
         (hit[1][i], stuck[1][i]) = drift(&mut xs[i], &mut vs[i]);
     }
-    let mut any_stuck = 0u8;
     for i in 0..n {
         let closing = kick(xs[i]);
         vs[i] = _mm512_sub_pd(vs[i], closing);
         store_pd(chunk_mut(x, i), xs[i]);
         store_pd(chunk_mut(v, i), vs[i]);
-        store_pd(chunk_mut(t.kick, i), closing);
-        store_u64(chunk_mut(t.kick_at, i), _mm512_castpd_si512(xs[i]));
+        store_pd(chunk_mut(kicks, i), closing);
+        store_u64(chunk_mut(kicked_at, i), _mm512_castpd_si512(xs[i]));
+    }
+    tally_hits(tally, &incoming, &hit, &stuck, n);
+}
+
+/// Adds the impacts of one step to `tally`: for each free-flight sub-step (`slot`) and
+/// register `i` of the `n`, the lanes hit (`hit[slot][i]`), those left at rest
+/// (`stuck`), and the incoming velocities (`incoming`), as `Splitting::step_lanes`
+/// records them.
+#[target_feature(enable = "avx512f,avx512dq,popcnt")]
+#[inline]
+#[allow(clippy::needless_range_loop)]
+fn tally_hits<const L: usize>(
+    tally: &mut LaneTally<L>,
+    incoming: &[[__m512d; REGISTERS]; 2],
+    hit: &[[u8; REGISTERS]; 2],
+    stuck: &[[u8; REGISTERS]; 2],
+    n: usize,
+) {
+    let t = tally.kernel_view();
+    let mut any_stuck = 0u8;
+    for i in 0..n {
         count_lanes(chunk_mut(t.impacts, i), [hit[0][i], hit[1][i]]);
         any_stuck |= stuck[0][i] | stuck[1][i];
     }
@@ -427,7 +451,7 @@ fn splitting_lanes<const L: usize>(
 #[cfg(test)]
 mod tests {
     use super::{Avx512, FastSplitting};
-    use vibro_core::sim::{Chatter, LaneTally, Scheme, Splitting};
+    use vibro_core::sim::{Chatter, KickCache, LaneTally, Scheme, Splitting};
     use vibro_core::Params;
 
     /// A reproducible number in [0, 1) for lane `k` at step `n` (SplitMix64's mix).
@@ -469,20 +493,21 @@ mod tests {
         let mut v: [f64; L] = std::array::from_fn(|k| 6.0 * uniform(0, k, 2) - 3.0);
         let (mut x2, mut v2) = (x, v);
         let (mut portable, mut kernel) = (LaneTally::<L>::default(), LaneTally::<L>::default());
+        let (mut cache, mut cache2) = (KickCache::<L>::default(), KickCache::<L>::default());
         for n in 1..=400 {
             let xi: [f64; L] = std::array::from_fn(|k| 4.0 * uniform(n, k, 3) - 2.0);
-            scheme.step_lanes(&mut x, &mut v, &xi, &mut portable);
-            fast.step_lanes(&mut x2, &mut v2, &xi, &mut kernel);
+            scheme.step_lanes(&mut x, &mut v, &xi, &mut cache, &mut portable);
+            fast.step_lanes(&mut x2, &mut v2, &xi, &mut cache2, &mut kernel);
             for k in 0..L {
                 assert_eq!(x[k].to_bits(), x2[k].to_bits(), "x, step {n}, lane {k}");
                 assert_eq!(v[k].to_bits(), v2[k].to_bits(), "v, step {n}, lane {k}");
             }
             assert_eq!(portable.impacts(), kernel.impacts(), "impacts, step {n}");
             assert_eq!(portable.sticks(), kernel.sticks(), "sticks, step {n}");
-            let (a, b) = (portable.kernel_view(), kernel.kernel_view());
-            assert_eq!(a.kick_at, b.kick_at, "kick cache, step {n}");
-            let kicks = |k: &[f64; L]| k.map(f64::to_bits);
-            assert_eq!(kicks(a.kick), kicks(b.kick), "kick cache, step {n}");
+            let ((kick, at), (kick2, at2)) = (cache.kernel_view(), cache2.kernel_view());
+            assert_eq!(at, at2, "kick cache, step {n}");
+            let bits = |k: &[f64; L]| k.map(f64::to_bits);
+            assert_eq!(bits(kick), bits(kick2), "kick cache, step {n}");
             assert_eq!(
                 drained(&mut portable),
                 drained(&mut kernel),

@@ -1,5 +1,6 @@
-//! Fixed-capacity streaming statistics: histograms with integer counts and a
-//! compensated running sum. No allocation; capacities are const generics.
+//! Fixed-capacity histograms with integer counts (one- and two-dimensional), so that
+//! merging parts in any order gives the same counts. No allocation; capacities are
+//! const generics.
 
 use crate::error::Error;
 
@@ -347,69 +348,6 @@ impl<const NX: usize, const NY: usize> Histogram2<NX, NY> {
             x0 + (x1 - x0) * i as f64 / bx as f64,
             y0 + (y1 - y0) * j as f64 / by as f64,
         )
-    }
-}
-
-/// A compensated sum: the exact rounding error of every addition (Knuth's branch-free
-/// TwoSum, the same carry as Neumaier's ordered form) is accumulated apart, so the
-/// error stays near one rounding however many terms (1e10 samples lose no digits).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct CompensatedSum {
-    sum: f64,
-    carry: f64,
-}
-
-/// One compensated addition: `x` added to `sum`, the rounding error to `carry`.
-#[inline(always)]
-fn two_sum_into(sum: &mut f64, carry: &mut f64, x: f64) {
-    let t = *sum + x;
-    let x_part = t - *sum;
-    *carry += (*sum - (t - x_part)) + (x - x_part);
-    *sum = t;
-}
-
-impl CompensatedSum {
-    /// Adds `x`.
-    #[inline(always)]
-    pub fn add(&mut self, x: f64) {
-        two_sum_into(&mut self.sum, &mut self.carry, x);
-    }
-
-    /// The sum.
-    pub fn value(&self) -> f64 {
-        self.sum + self.carry
-    }
-}
-
-/// `L` independent [`CompensatedSum`]s laid out lane by lane, so that adding a value
-/// to each vectorises; lane `k` is exactly the scalar sum of its values.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CompensatedLanes<const L: usize> {
-    sum: [f64; L],
-    carry: [f64; L],
-}
-
-impl<const L: usize> Default for CompensatedLanes<L> {
-    fn default() -> Self {
-        CompensatedLanes {
-            sum: [0.0; L],
-            carry: [0.0; L],
-        }
-    }
-}
-
-impl<const L: usize> CompensatedLanes<L> {
-    /// Adds `xs[k]` to lane `k`.
-    #[inline(always)]
-    pub fn add(&mut self, xs: &[f64; L]) {
-        for ((sum, carry), &x) in self.sum.iter_mut().zip(&mut self.carry).zip(xs) {
-            two_sum_into(sum, carry, x);
-        }
-    }
-
-    /// The sum of lane `k`.
-    pub fn value(&self, k: usize) -> f64 {
-        self.sum[k % L] + self.carry[k % L]
     }
 }
 

@@ -1,0 +1,72 @@
+//! What a path reports: sampled states and impacts to an [`Observer`], and its
+//! scalar [`PathSummary`].
+
+use super::scheme::State;
+
+/// What a path hands to its observer.
+pub trait Observer {
+    /// A sampled state with its energy.
+    fn sample(&mut self, state: &State, energy: f64);
+    /// An impact of lane `lane` (0 for a single path) during the sampled time, with
+    /// its incoming speed.
+    fn impact(&mut self, lane: usize, speed: f64);
+    /// Sampled states of `L` lanes at once: the same as [`Observer::sample`] on each
+    /// lane; observers override it with a form that vectorises.
+    #[inline(always)]
+    fn sample_lanes<const L: usize>(&mut self, x: &[f64; L], v: &[f64; L], energy: &[f64; L]) {
+        for k in 0..L {
+            self.sample(&State { x: x[k], v: v[k] }, energy[k]);
+        }
+    }
+}
+
+/// Observes nothing: for runs that need only the scalar summaries.
+impl Observer for () {
+    #[inline]
+    fn sample(&mut self, _: &State, _: f64) {}
+    #[inline]
+    fn impact(&mut self, _: usize, _: f64) {}
+}
+
+/// The scalar results of one path.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PathSummary {
+    /// Sum of the sampled energies (compensated).
+    pub energy_sum: f64,
+    /// Sum of the sampled displacements (compensated).
+    pub x_sum: f64,
+    /// Sum of the sampled squared velocities (compensated).
+    pub v2_sum: f64,
+    /// Number of samples.
+    pub samples: u64,
+    /// Impacts during the sampled time.
+    pub impacts: u64,
+    /// Of those, impacts that left the mass at rest (the chatter rule).
+    pub sticks: u64,
+    /// Steps run, burn-in included.
+    pub steps: u64,
+    /// Sampled model time.
+    pub sampled_time: f64,
+}
+
+impl PathSummary {
+    /// Mean sampled energy of the path.
+    pub fn mean_energy(&self) -> f64 {
+        self.energy_sum / self.samples as f64
+    }
+
+    /// Mean sampled displacement of the path.
+    pub fn mean_displacement(&self) -> f64 {
+        self.x_sum / self.samples as f64
+    }
+
+    /// Mean sampled squared velocity of the path.
+    pub fn velocity_variance(&self) -> f64 {
+        self.v2_sum / self.samples as f64
+    }
+
+    /// Impacts per unit time on the path.
+    pub fn impact_rate(&self) -> f64 {
+        self.impacts as f64 / self.sampled_time
+    }
+}

@@ -1,0 +1,65 @@
+//! How long each path runs and how often it is sampled.
+
+use crate::error::Error;
+
+/// How long each path runs and how often it is sampled.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Schedule {
+    /// Burn-in steps (not sampled).
+    pub burn_steps: u64,
+    /// Sampled steps.
+    pub sample_steps: u64,
+    /// Sample the state every this many steps (impacts are counted at every step).
+    pub sample_every: u64,
+}
+
+impl Schedule {
+    /// Steps for burn-in time `burn` and sampling time `time` at step `dt`.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] / [`Error::OutOfRange`] naming `burn`, `time` or `sample-every`.
+    pub fn new(dt: f64, burn: f64, time: f64, sample_every: u64) -> Result<Self, Error> {
+        for (param, value) in [("dt", dt), ("burn", burn), ("time", time)] {
+            if !value.is_finite() {
+                return Err(Error::NonFinite { param });
+            }
+        }
+        if burn < 0.0 {
+            return Err(Error::OutOfRange {
+                param: "burn",
+                allowed: "[0, inf)",
+            });
+        }
+        let max_steps = 1e15;
+        if dt <= 0.0 || burn / dt > max_steps {
+            return Err(Error::OutOfRange {
+                param: "burn",
+                allowed: "at most 1e15 steps of --dt",
+            });
+        }
+        if time <= 0.0 || time / dt > max_steps {
+            return Err(Error::OutOfRange {
+                param: "time",
+                allowed: "(0, 1e15 steps of --dt]",
+            });
+        }
+        if sample_every == 0 {
+            return Err(Error::OutOfRange {
+                param: "sample-every",
+                allowed: "[1, inf)",
+            });
+        }
+        let sample_steps = (libm::ceil(time / dt) as u64).max(1);
+        if sample_steps < sample_every {
+            return Err(Error::OutOfRange {
+                param: "time",
+                allowed: "at least sample-every steps of --dt",
+            });
+        }
+        Ok(Schedule {
+            burn_steps: libm::round(burn / dt) as u64,
+            sample_steps,
+            sample_every,
+        })
+    }
+}

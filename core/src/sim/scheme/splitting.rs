@@ -1,0 +1,323 @@
+//! The BAOAB splitting scheme: exact Ornstein-Uhlenbeck and free-flight sub-steps.
+
+use super::{check_chatter, check_dt, impact, Chatter, Scheme, State, Step};
+use crate::error::Error;
+use crate::model::Params;
+use crate::sim::tally::LaneTally;
+
+/// BAOAB splitting with exact impacts in the free-flight sub-steps.
+///
+/// * B: kick `v -= (h/2)(a x + c x^3)`;
+/// * A: free flight `x += v h/2`, and if that crosses the stop, the exact free flight
+///   with restitution: the mass reaches `x = 0` inside the sub-step and leaves with
+///   `-r v`, so `x -> -r x`, `v -> -r v`;
+/// * O: the exact Ornstein-Uhlenbeck step `v -> e^{-bh} v + f sqrt((1 - e^{-2bh})/(2b)) xi`
+///   (`f sqrt(h) xi` in the limit `b -> 0`).
+///
+/// Second order in `h` for the stationary law of smooth Langevin dynamics and with
+/// elastic reflection (Leimkuhler, Sharma and Tretyakov 2024); measured for `r < 1`.
+#[derive(Debug, Clone, Copy)]
+pub struct Splitting {
+    dt: f64,
+    half_dt: f64,
+    a: f64,
+    c: f64,
+    r: f64,
+    damping: f64,
+    noise: f64,
+    stick_speed: f64,
+}
+
+impl Splitting {
+    /// The scheme for `params` with step `dt`.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] / [`Error::OutOfRange`] naming `dt` (allowed `(0, 10]`) or
+    /// `stick`.
+    pub fn new(params: &Params, dt: f64, chatter: Chatter) -> Result<Self, Error> {
+        let dt = check_dt(dt)?;
+        let chatter = check_chatter(chatter)?;
+        let bh = params.b_eff() * dt;
+        let f = params.f_eff();
+        // (1 - e^{-2bh}) / (2b) = h (1 - e^{-2bh}) / (2bh), with expm1 for small bh.
+        let variance = if bh == 0.0 {
+            dt
+        } else {
+            -libm::expm1(-2.0 * bh) / (2.0 * params.b_eff())
+        };
+        Ok(Splitting {
+            dt,
+            half_dt: 0.5 * dt,
+            a: params.a(),
+            c: params.c_eff(),
+            r: params.r(),
+            damping: libm::exp(-bh),
+            noise: f * libm::sqrt(variance),
+            stick_speed: chatter.factor * f * libm::sqrt(dt),
+        })
+    }
+
+    #[inline]
+    fn kick(&self, s: &mut State) {
+        s.v -= self.kick_of(s.x);
+    }
+
+    #[inline]
+    fn drift(&self, s: &mut State, step: &mut Step) {
+        let x = s.x + self.half_dt * s.v;
+        if x >= 0.0 {
+            s.x = x;
+        } else {
+            impact(s, x, self.r, self.stick_speed, step);
+        }
+    }
+}
+
+/// The constants of a [`Splitting`] step, for explicit-SIMD builds of
+/// [`Scheme::step_lanes`], which must run the same operations on them in the same
+/// order (see `Splitting::step_lanes`).
+#[doc(hidden)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SplittingConstants {
+    /// `h / 2`.
+    pub half_dt: f64,
+    /// Linear stiffness `a`.
+    pub a: f64,
+    /// Cubic stiffness `c_e`.
+    pub c: f64,
+    /// Restitution `r`.
+    pub r: f64,
+    /// `e^{-b h}`.
+    pub damping: f64,
+    /// The Ornstein-Uhlenbeck noise amplitude `f sqrt((1 - e^{-2bh}) / (2b))`.
+    pub noise: f64,
+    /// The chatter rule's outgoing-speed threshold.
+    pub stick_speed: f64,
+}
+
+impl Splitting {
+    /// The constants of the step (for explicit-SIMD builds only).
+    #[doc(hidden)]
+    pub fn constants(&self) -> SplittingConstants {
+        SplittingConstants {
+            half_dt: self.half_dt,
+            a: self.a,
+            c: self.c,
+            r: self.r,
+            damping: self.damping,
+            noise: self.noise,
+            stick_speed: self.stick_speed,
+        }
+    }
+}
+
+/// The splitting step's per-lane state in a lockstep run: each lane's last kick
+/// `(h/2) x (a + c x^2)`. A step's closing kick is the next step's opening one, so a
+/// step that finds `x` unchanged (its bits equal to `kick_at`) reuses it, bit for bit
+/// the value it would compute.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KickCache<const L: usize> {
+    kick: [f64; L],
+    /// The bits of the `x` at which `kick` holds (all ones, a NaN, before any step).
+    kick_at: [u64; L],
+}
+
+impl<const L: usize> Default for KickCache<L> {
+    fn default() -> Self {
+        KickCache {
+            kick: [f64::NAN; L],
+            kick_at: [u64::MAX; L],
+        }
+    }
+}
+
+impl<const L: usize> KickCache<L> {
+    /// The kicks and the bits of the `x` they hold at, for an explicit-SIMD build of
+    /// the splitting step (the host's AVX-512 kernel), which must keep them exactly as
+    /// `Splitting::step_lanes` does: not an API for anything else.
+    #[doc(hidden)]
+    pub fn kernel_view(&mut self) -> (&mut [f64; L], &mut [u64; L]) {
+        (&mut self.kick, &mut self.kick_at)
+    }
+}
+
+/// All ones where `flag`, else zero.
+#[inline(always)]
+fn mask(flag: bool) -> u64 {
+    u64::from(flag).wrapping_neg()
+}
+
+/// `a` where `m` is all ones, `b` where it is zero.
+#[inline(always)]
+fn select(m: u64, a: f64, b: f64) -> f64 {
+    f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m))
+}
+
+impl Scheme for Splitting {
+    const NAME: &'static str = "splitting";
+    type LaneState<const L: usize> = KickCache<L>;
+
+    #[inline]
+    fn step(&self, s: &mut State, xi: f64) -> Step {
+        let mut step = Step::default();
+        self.kick(s);
+        self.drift(s, &mut step);
+        s.v = self.damping * s.v + self.noise * xi;
+        self.drift(s, &mut step);
+        self.kick(s);
+        step
+    }
+
+    fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// [`Scheme::step`] on `L` lanes without branches: every lane computes both the
+    /// free flight and the impact, and selects; the same operations in the same order
+    /// as the scalar step, so each lane's numbers are identical to it.
+    #[inline(always)]
+    fn step_lanes<const L: usize>(
+        &self,
+        x: &mut [f64; L],
+        v: &mut [f64; L],
+        xi: &[f64; L],
+        cache: &mut KickCache<L>,
+        tally: &mut LaneTally<L>,
+    ) {
+        // The opening kick is the last step's closing one where x is unchanged.
+        for k in 0..L {
+            let kick = if x[k].to_bits() == cache.kick_at[k] {
+                cache.kick[k]
+            } else {
+                self.kick_of(x[k])
+            };
+            v[k] -= kick;
+        }
+        let mut hit = [[0u64; L]; 2];
+        let mut stuck = [[0u64; L]; 2];
+        let mut speeds = [[0.0; L]; 2];
+        self.drift_lanes(x, v, &mut hit[0], &mut stuck[0], &mut speeds[0]);
+        for k in 0..L {
+            v[k] = self.damping * v[k] + self.noise * xi[k];
+        }
+        self.drift_lanes(x, v, &mut hit[1], &mut stuck[1], &mut speeds[1]);
+        for k in 0..L {
+            cache.kick[k] = self.kick_of(x[k]);
+            cache.kick_at[k] = x[k].to_bits();
+            v[k] -= cache.kick[k];
+        }
+        for slot in 0..2 {
+            let lanes_hit = hit[slot].iter().enumerate();
+            let mut lanes = lanes_hit.fold(0u64, |m, (k, &h)| m | ((h & 1) << k));
+            while lanes != 0 {
+                let k = lanes.trailing_zeros() as usize;
+                lanes &= lanes - 1;
+                tally.record(k, speeds[slot][k], stuck[slot][k] != 0);
+            }
+        }
+    }
+}
+
+impl Splitting {
+    /// [`Scheme::step`] with the increment `sign * xi`, where `sign` (`+1` or `-1`)
+    /// flips at every impact, before the O sub-step for an impact in the first free
+    /// flight: the step of the unfolded path (docs/theory.md, section 8). Each step's
+    /// sign depends only on the path's past, so `sign * xi` is a standard normal
+    /// independent of it and the path is exactly the scheme's.
+    pub fn step_unfolded(&self, s: &mut State, xi: f64, sign: &mut f64) -> Step {
+        let mut step = Step::default();
+        self.kick(s);
+        self.drift(s, &mut step);
+        if step.impacts == 1 {
+            *sign = -*sign;
+        }
+        s.v = self.damping * s.v + self.noise * (*sign * xi);
+        let before = step.impacts;
+        self.drift(s, &mut step);
+        if step.impacts > before {
+            *sign = -*sign;
+        }
+        self.kick(s);
+        step
+    }
+}
+
+impl Splitting {
+    /// B's velocity decrement `(h/2) x (a + c x^2)`.
+    #[inline(always)]
+    fn kick_of(&self, x: f64) -> f64 {
+        self.half_dt * x * (self.a + self.c * x * x)
+    }
+
+    /// The A sub-step on every lane, recording which lanes crossed the stop: both
+    /// outcomes computed and selected by masks (as [`impact`] does with branches, bit
+    /// for bit).
+    #[inline(always)]
+    fn drift_lanes<const L: usize>(
+        &self,
+        x: &mut [f64; L],
+        v: &mut [f64; L],
+        hit: &mut [u64; L],
+        stuck: &mut [u64; L],
+        speeds: &mut [f64; L],
+    ) {
+        for k in 0..L {
+            let flown = x[k] + self.half_dt * v[k];
+            // The complement of the scalar `x >= 0.0` test, so NaN counts as crossed there too.
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
+            let crossed = mask(!(flown >= 0.0));
+            let speed = f64::from_bits(v[k].to_bits() & !(1 << 63));
+            let outgoing = self.r * speed;
+            let rests = mask(outgoing < self.stick_speed);
+            x[k] = select(crossed, select(rests, 0.0, -self.r * flown), flown);
+            v[k] = select(crossed, select(rests, 0.0, outgoing), v[k]);
+            hit[k] = crossed;
+            stuck[k] = crossed & rests;
+            speeds[k] = speed;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{KickCache, Splitting};
+    use crate::model::Params;
+    use crate::sim::{Chatter, LaneTally, Scheme, State};
+
+    #[test]
+    fn lockstep_splitting_tallies_the_impacts_of_single_steps() {
+        // A lane near the stop moving fast towards it impacts in the first sub-step;
+        // the kick cache must not change any lane's numbers, whatever it holds.
+        let p = Params::new(1.0, 0.5, 1.0, 1.0, 0.7, 1.0).unwrap();
+        let scheme = Splitting::new(&p, 0.05, Chatter::default()).unwrap();
+        let mut x = [0.0, 0.01, 0.5, 1.0, 0.001, 0.3, 0.0, 2.0];
+        let mut v = [-1.0, -0.5, 0.2, -3.0, -0.001, 0.0, 0.0, -40.0];
+        let xi = [0.3, -1.2, 0.0, 2.5, -0.4, 1.0, -3.0, 0.1];
+        let mut tally = LaneTally::default();
+        let mut cache = KickCache::default();
+        let mut impacts = [0u64; 8];
+        for step in 0..3 {
+            let before = (x, v);
+            scheme.step_lanes(&mut x, &mut v, &xi, &mut cache, &mut tally);
+            for k in 0..8 {
+                let mut s = State {
+                    x: before.0[k],
+                    v: before.1[k],
+                };
+                let one = scheme.step(&mut s, xi[k]);
+                assert_eq!(
+                    (s.x.to_bits(), s.v.to_bits()),
+                    (x[k].to_bits(), v[k].to_bits()),
+                    "step {step} lane {k}"
+                );
+                impacts[k] += u64::from(one.impacts);
+            }
+            if step == 1 {
+                // Another caller's x: the cache no longer matches and must not be used.
+                x[2] = 0.75;
+            }
+        }
+        assert_eq!(*tally.impacts(), impacts);
+        assert!(impacts.iter().sum::<u64>() >= 3);
+    }
+}
