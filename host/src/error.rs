@@ -7,24 +7,54 @@ use std::fmt;
 pub struct CliError {
     /// What went wrong, naming the flag where the user can fix it.
     pub message: String,
-    /// 2 for bad input (the user's to fix), 1 for a failure of the tool itself.
+    /// 2 for bad input (the user's to fix), 1 for a failure of the tool itself, 130
+    /// for an interrupted run.
     pub status: i32,
+    /// What kind of failure, for callers that tell them apart (the Python package
+    /// raises a different exception for each).
+    pub kind: ErrorKind,
+}
+
+/// The kinds of [`CliError`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ErrorKind {
+    /// Bad input, named in the message (exit status 2).
+    Usage,
+    /// A Monte Carlo run whose state left the stable range (exit status 2: a smaller
+    /// step or another scheme fixes it).
+    Unstable,
+    /// A solver or quadrature that did not reach its tolerance, so no number.
+    NotConverged,
+    /// The run was asked to stop ([`crate::engine::interrupt`]).
+    Interrupted,
+    /// A failure of the tool itself (exit status 1).
+    Internal,
 }
 
 impl CliError {
     /// Bad input: exit status 2.
     pub fn usage(message: impl Into<String>) -> Self {
-        CliError {
-            message: message.into(),
-            status: 2,
-        }
+        Self::of_kind(ErrorKind::Usage, message)
     }
 
     /// A failure that is not the input's fault: exit status 1.
     pub fn internal(message: impl Into<String>) -> Self {
+        Self::of_kind(ErrorKind::Internal, message)
+    }
+
+    /// An error of `kind`, with that kind's exit status.
+    pub fn of_kind(kind: ErrorKind, message: impl Into<String>) -> Self {
+        let status = match kind {
+            ErrorKind::Usage | ErrorKind::Unstable => 2,
+            // A solver short of its tolerance is the input's limit when the exact
+            // law's grid is (ExactError::NotConverged): the caller sets 2 there.
+            ErrorKind::NotConverged | ErrorKind::Internal => 1,
+            ErrorKind::Interrupted => 130,
+        };
         CliError {
             message: message.into(),
-            status: 1,
+            status,
+            kind,
         }
     }
 
@@ -46,8 +76,10 @@ impl CliError {
             E::NotNormalisable { reason } => Self::usage(format!(
                 "no stationary density: {reason} (raise --b or lower --r)"
             )),
-            E::Unstable { .. } => Self::usage(err.to_string()),
-            E::QuadratureNotConverged { .. } => Self::internal(err.to_string()),
+            E::Unstable { .. } => Self::of_kind(ErrorKind::Unstable, err.to_string()),
+            E::QuadratureNotConverged { .. } => {
+                Self::of_kind(ErrorKind::NotConverged, err.to_string())
+            }
         }
     }
 }
@@ -70,7 +102,12 @@ impl From<crate::exact::ExactError> for CliError {
     fn from(err: crate::exact::ExactError) -> Self {
         use crate::exact::ExactError as E;
         match err {
-            E::Unsupported(_) | E::NotConverged { .. } => Self::usage(err.to_string()),
+            E::Unsupported(_) => Self::usage(err.to_string()),
+            // Exit status 2, as bad input: the message names the limit to change.
+            E::NotConverged { .. } => CliError {
+                status: 2,
+                ..Self::of_kind(ErrorKind::NotConverged, err.to_string())
+            },
             E::Solver(_) => Self::internal(format!("the exact solver failed: {err}")),
         }
     }
@@ -83,6 +120,7 @@ impl From<crate::engine::EngineError> for CliError {
             E::Core(err) => Self::from_core(err),
             E::Invalid(message) => Self::usage(message),
             E::Threads(message) => Self::internal(message),
+            E::Interrupted => Self::of_kind(ErrorKind::Interrupted, "interrupted"),
         }
     }
 }

@@ -7,8 +7,9 @@ pub mod engine;
 pub mod error;
 pub mod exact;
 mod io;
+pub mod law;
 
-pub use error::CliError;
+pub use error::{CliError, ErrorKind};
 pub use io::write_atomic;
 
 use cli::{Cli, Command};
@@ -32,6 +33,18 @@ pub fn run(cli: &Cli) -> Result<String, CliError> {
         Command::Completions(args) => Ok(completions(args.shell)),
         Command::Man => man(),
     }
+}
+
+/// [`run`], with the warnings it gives returned instead of printed on stderr (notes are
+/// dropped: what they say is in the output).
+pub fn run_capturing(cli: &Cli) -> (Result<String, CliError>, Vec<String>) {
+    capturing_warnings(|| run(cli))
+}
+
+/// Runs `f`, returning the warnings vibro gives on this thread meanwhile instead of
+/// printing them.
+pub fn capturing_warnings<T>(f: impl FnOnce() -> T) -> (T, Vec<String>) {
+    commands::guards::capturing(f)
 }
 
 /// The shell completion script for `shell`, from the clap definitions.

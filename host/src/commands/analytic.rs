@@ -5,11 +5,11 @@ use crate::cli::{
     parse_pairs, parse_points, PdfArgs, PdfKind, StatsArgs, StatsFormat, TableFormat,
 };
 use crate::commands::guards;
-use crate::commands::law::{exact_params_json, Law, Needs, RateAbove};
 use crate::engine::impact_speeds;
 use crate::error::CliError;
 use crate::exact::{Exact, Moments};
 use crate::io::{check_finite, format_number};
+use crate::law::{evaluate, exact_params_json, Law, Needs, RateAbove};
 use serde_json::{json, Value};
 use vibro_core::Params;
 
@@ -41,17 +41,6 @@ fn points(args: &PdfArgs, model: &Law) -> Result<Points, CliError> {
             return Ok(Points::Plane(parse_pairs(text)?));
         }
         let xs = parse_points(text)?;
-        if xs.iter().any(|&x| x < 0.0) {
-            match args.kind {
-                PdfKind::Energy => return Err(CliError::usage("--at: energies must be >= 0")),
-                PdfKind::Displacement => {
-                    return Err(CliError::usage(
-                        "--at: displacements must be >= 0 (the stop is at x = 0)",
-                    ))
-                }
-                _ => {}
-            }
-        }
         return Ok(Points::Line(xs));
     }
     let n = args.grid.unwrap_or(DEFAULT_GRID);
@@ -110,15 +99,7 @@ pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
     let kind_name = format!("{:?}", args.kind).to_lowercase();
     match points(args, &model)? {
         Points::Line(xs) => {
-            let pdf = xs
-                .iter()
-                .map(|&x| match args.kind {
-                    PdfKind::Energy => model.pdf_energy(x),
-                    PdfKind::Displacement => model.pdf_displacement(x),
-                    _ => model.pdf_velocity(x),
-                })
-                .collect::<Result<Vec<f64>, CliError>>()?;
-            check_finite(pdf.iter().copied())?;
+            let pdf = evaluate(&model, args.kind, &xs, "--at")?;
             Ok(match args.format {
                 TableFormat::Csv => {
                     let mut out = String::from("x,pdf\n");
@@ -136,11 +117,8 @@ pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
             })
         }
         Points::Plane(pairs) => {
-            let pdf = pairs
-                .iter()
-                .map(|&(x1, x2)| model.pdf_joint(x1, x2))
-                .collect::<Result<Vec<f64>, CliError>>()?;
-            check_finite(pdf.iter().copied())?;
+            let flat: Vec<f64> = pairs.iter().flat_map(|&(x1, x2)| [x1, x2]).collect();
+            let pdf = evaluate(&model, args.kind, &flat, "--at")?;
             Ok(match args.format {
                 TableFormat::Csv => {
                     let mut out = String::from("x1,x2,pdf\n");

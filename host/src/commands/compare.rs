@@ -2,7 +2,6 @@
 
 use crate::cli::{CompareArgs, SimFormat};
 use crate::commands::guards;
-use crate::commands::law::{Law, Needs};
 use crate::commands::simulate::{describe_run, planned_spec, record_plan, threads, to_json};
 use crate::engine::grouped::{l1_floor, run_grouped, Grouped, Pick, GROUPS};
 use crate::engine::impact_speeds;
@@ -10,6 +9,7 @@ use crate::engine::outputs::Outputs;
 use crate::engine::{self, Ensemble, EnsembleSpec, WithError};
 use crate::error::CliError;
 use crate::io::format_number;
+use crate::law::{Law, Needs};
 use serde_json::{json, Value};
 use vibro_core::sim::Histogram;
 use vibro_core::special::GK15;
@@ -349,7 +349,7 @@ pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
     let grouped = run_grouped(&spec, GROUPS, n_threads, outputs.observing())?;
     let run = &grouped.run;
     guards::emit(&guards::law_warnings(&theory, outputs.impact_rate));
-    guards::emit(&guards::run_warnings(run));
+    guards::emit(&guards::run_warnings(run, outputs.impact_rate));
     let cmp = compare_outputs(run, &theory, outputs)?;
     let noise = pdf_noise(&grouped);
     let report = Report {

@@ -5,9 +5,10 @@
 //! Monte Carlo's total impact count below `r = 0.7` (slow impacts). Never silent, never
 //! fatal.
 
-use crate::commands::law::Law;
 use crate::engine::impact_speeds;
 use crate::engine::{self, Ensemble, SchemeKind};
+use crate::law::Law;
+use std::cell::RefCell;
 use vibro_core::{Averaged, LossModel, Params};
 
 /// The splitting scheme's relative bias of `E[H]` is about `-STEP_BIAS (omega h)^2`
@@ -36,8 +37,8 @@ pub fn mean_energy_step_bias(run: &Ensemble) -> Option<f64> {
     splitting.then(|| -STEP_BIAS * omega_h * omega_h)
 }
 
-/// Warnings for a Monte Carlo run.
-pub fn run_warnings(run: &Ensemble) -> Vec<String> {
+/// Warnings for a Monte Carlo run; `impacts`: the command prints impact rates.
+pub fn run_warnings(run: &Ensemble, impacts: bool) -> Vec<String> {
     let mut out = Vec::new();
     let energy = run.mean_energy();
     // Without a standard error (one path) there is nothing to compare the bias with.
@@ -53,7 +54,7 @@ pub fn run_warnings(run: &Ensemble) -> Vec<String> {
             ));
         }
     }
-    if run.spec.params.r() < 0.7 {
+    if impacts && run.spec.params.r() < 0.7 {
         out.push(impact_count_note(&run.spec.params, run.spec.dt));
     }
     out
@@ -123,9 +124,34 @@ fn outside_measured_range(p: &Params) -> Option<String> {
     }
 }
 
-/// Prints each warning on stderr.
+thread_local! {
+    /// The warnings of the command running on this thread, when its caller collects
+    /// them ([`capturing`]) instead of having them printed.
+    static CAPTURED: RefCell<Option<Vec<String>>> = const { RefCell::new(None) };
+}
+
+/// Prints each warning on stderr, or hands it to the caller collecting them.
 pub fn emit(warnings: &[String]) {
-    for w in warnings {
-        eprintln!("warning: {w}");
-    }
+    CAPTURED.with_borrow_mut(|captured| match captured {
+        Some(list) => list.extend(warnings.iter().cloned()),
+        None => warnings.iter().for_each(|w| eprintln!("warning: {w}")),
+    });
+}
+
+/// Prints an informational note on stderr; a caller collecting warnings gets none
+/// (what a note says is in the output too).
+pub fn note(text: &str) {
+    CAPTURED.with_borrow(|captured| {
+        if captured.is_none() {
+            eprintln!("note: {text}");
+        }
+    });
+}
+
+/// Runs `f`, collecting the warnings it emits on this thread instead of printing them.
+pub fn capturing<T>(f: impl FnOnce() -> T) -> (T, Vec<String>) {
+    let outer = CAPTURED.replace(Some(Vec::new()));
+    let value = f();
+    let warnings = CAPTURED.replace(outer).unwrap_or_default();
+    (value, warnings)
 }

@@ -6,7 +6,6 @@ pub mod bench;
 pub mod compare;
 pub mod figure;
 pub mod guards;
-pub mod law;
 pub mod plot;
 pub mod simulate;
 pub mod validity;

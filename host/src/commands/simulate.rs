@@ -83,8 +83,8 @@ pub fn planned_spec(
     };
     let (chosen, plan) = accuracy::plan(&spec, tol, threads)?;
     vibro_core::sim::Schedule::new(chosen.dt, chosen.burn, chosen.time, chosen.sample_every)?;
-    eprintln!(
-        "note: --tol {tol}: dt = {:.4e}, time = {:.4e} per path, {:.1e} path-steps (pilot order {:.2}{}, projected bias {:.1e}, standard error {:.1e})",
+    guards::note(&format!(
+        "--tol {tol}: dt = {:.4e}, time = {:.4e} per path, {:.1e} path-steps (pilot order {:.2}{}, projected bias {:.1e}, standard error {:.1e})",
         plan.dt,
         plan.time,
         plan.path_steps,
@@ -92,7 +92,7 @@ pub fn planned_spec(
         if plan.order_measured { "" } else { " assumed" },
         plan.bias_estimate,
         plan.projected_stderr
-    );
+    ));
     if plan.path_steps > LONG_RUN_STEPS {
         guards::emit(&[format!(
             "--tol {tol} needs {:.1e} path-steps: hours or more at a few 1e8 per second per core; a looser --tol or --theory exact (vibro stats) is faster",
@@ -128,7 +128,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<String, CliError> {
             outputs.observing(),
         )?),
     };
-    guards::emit(&guards::run_warnings(&grouped.run));
+    guards::emit(&guards::run_warnings(&grouped.run, outputs.impact_rate));
     let mut value = finite_json(&grouped.run, n_threads)?;
     record_plan(&mut value, plan.as_ref(), &grouped.run);
     outputs.retain_json(&mut value);

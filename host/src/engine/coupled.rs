@@ -3,6 +3,7 @@
 //! [`crate::engine`]: path `i` draws from `path_rng(seed, i)` alone and every sum
 //! runs over per-path values in path order.
 
+use super::interrupt::Watch;
 use crate::engine::EngineError;
 use crate::engine::{PathTable, SchemeKind, WithError};
 use rayon::prelude::*;
@@ -154,12 +155,23 @@ fn run_with<S: Coupling + Sync>(
         .build()
         .map_err(|e| EngineError::Threads(format!("cannot start {threads} threads: {e}")))?;
     let began = Instant::now();
-    let pairs: Result<Vec<CoupledSummary>, vibro_core::Error> = pool.install(|| {
+    let watch = Watch::start();
+    let pairs: Result<Vec<CoupledSummary>, EngineError> = pool.install(|| {
         (0..spec.paths)
             .into_par_iter()
             .map(|i| {
+                if watch.stopped() {
+                    return Err(EngineError::Interrupted);
+                }
                 let mut rng = path_rng(spec.seed, i);
-                run_coupled(fine, coarse, &spec.params, &gauss, &mut rng, &schedule)
+                Ok(run_coupled(
+                    fine,
+                    coarse,
+                    &spec.params,
+                    &gauss,
+                    &mut rng,
+                    &schedule,
+                )?)
             })
             .collect()
     });

@@ -6,6 +6,7 @@
 use super::dispatch::{Blocks, EngineScheme};
 use super::estimate::{PathTable, WithError};
 use super::histograms::{Histograms, ImpactsOnly};
+use super::interrupt::Watch;
 use super::progress::Progress;
 use super::sources::{Normal, Replayed, ThreePoint};
 use super::spec::{EnsembleSpec, SchemeKind, HALF_LANES, LANES, QUARTER_LANES, SHORT_LANES};
@@ -217,6 +218,7 @@ pub(super) fn run_with<S: EngineScheme, K: Blocks>(
     // Paths run in lockstep groups (run_lanes); each path's numbers depend only on its
     // own stream, so the grouping changes no result.
     let groups = groups(start, end);
+    let watch = Watch::start();
     let context = RunContext {
         spec,
         scheme,
@@ -230,6 +232,9 @@ pub(super) fn run_with<S: EngineScheme, K: Blocks>(
             .try_fold(
                 || (empty.clone(), Vec::new()),
                 |(mut hist, mut rows), &(first, size)| {
+                    if watch.stopped() {
+                        return Err(EngineError::Interrupted);
+                    }
                     let (h, r) = (hist.as_mut(), &mut rows);
                     match size {
                         LANES => run_group::<S, K, { LANES as usize }>(&context, first, h, r)?,

@@ -1,5 +1,5 @@
-//! The engine's errors: what the core refused, a run the engine cannot make, or a
-//! thread pool that would not start. The command line turns them into its own
+//! The engine's errors: what the core refused, a run the engine cannot make, a
+//! thread pool that would not start, or a run asked to stop. The command line turns them into its own
 //! messages and exit statuses.
 
 use std::fmt;
@@ -13,6 +13,8 @@ pub enum EngineError {
     Invalid(String),
     /// The worker threads could not be started or did not finish (not the input's fault).
     Threads(String),
+    /// The run stopped early because [`super::interrupt`] asked it to.
+    Interrupted,
 }
 
 impl fmt::Display for EngineError {
@@ -20,6 +22,7 @@ impl fmt::Display for EngineError {
         match self {
             EngineError::Core(err) => err.fmt(f),
             EngineError::Invalid(message) | EngineError::Threads(message) => f.write_str(message),
+            EngineError::Interrupted => f.write_str("interrupted"),
         }
     }
 }

@@ -11,6 +11,7 @@ mod estimate;
 pub(crate) mod grouped;
 mod histograms;
 pub mod impact_speeds;
+mod interrupt;
 pub mod outputs;
 mod progress;
 #[cfg(target_arch = "x86_64")]
@@ -25,6 +26,7 @@ pub use ensemble::{run, run_observing, threads_default, Ensemble};
 pub use error::EngineError;
 pub use estimate::{PathTable, WithError};
 pub use histograms::Histograms;
+pub use interrupt::interrupt;
 pub use outputs::Observing;
 pub use progress::{set_progress, ProgressMode};
 

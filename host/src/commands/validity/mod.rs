@@ -17,7 +17,6 @@ mod report;
 
 use crate::cli::ValidityArgs;
 use crate::commands::compare::{bin_shares, compare_run, distances};
-use crate::commands::law::{Law, Needs};
 use crate::engine::accuracy;
 use crate::engine::impact_speeds;
 use crate::engine::threads_default;
@@ -26,6 +25,7 @@ use crate::error::CliError;
 use crate::exact::Moments;
 use crate::io::{draw_tmp, write_atomic};
 use crate::io::{prepare_out_dir, register_font};
+use crate::law::{Law, Needs};
 use judge::Reference;
 use std::fmt::Write as _;
 use vibro_core::sim::{Chatter, Histogram};

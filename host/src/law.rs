@@ -1,11 +1,12 @@
 //! The stationary law a command evaluates: one of the averaged theories of the core, or
 //! the exact solution of the impacting system's Fokker-Planck equation
-//! ([`crate::exact`]). `vibro pdf` and `vibro stats` take either through `--theory`.
+//! ([`crate::exact`]). `vibro pdf` and `vibro stats` take either through `--theory`;
+//! the Python package builds one per model and evaluates it on arrays.
 
-use crate::cli::{ModelArgs, Theory};
+use crate::cli::{ModelArgs, PdfKind, Theory};
 use crate::error::CliError;
 use crate::exact::{Exact, Target, DEFAULT_TOL};
-use crate::io::{params_json, params_json_of};
+use crate::io::{check_finite, params_json, params_json_of};
 use serde_json::{json, Value};
 use vibro_core::{Averaged, Params};
 
@@ -229,4 +230,53 @@ pub fn exact_params_json(exact: &Exact, theory: Theory) -> Value {
     let mut v = params_json_of(exact.params());
     v["theory"] = json!(theory.name());
     v
+}
+
+/// The density `kind` of `law` at `points`: one value per point, or (`joint`) one per
+/// `(x1, x2)` pair of consecutive values. `source` names where the points came from in
+/// messages (`--at`, `x`).
+///
+/// # Errors
+/// A usage error for a non-finite point, a negative energy or displacement, or an odd
+/// count of joint values; the law's own errors; a non-finite density.
+pub fn evaluate(
+    law: &Law,
+    kind: PdfKind,
+    points: &[f64],
+    source: &str,
+) -> Result<Vec<f64>, CliError> {
+    check_points(kind, points, source)?;
+    let density: Result<Vec<f64>, CliError> = match kind {
+        PdfKind::Energy => points.iter().map(|&h| law.pdf_energy(h)).collect(),
+        PdfKind::Displacement => points.iter().map(|&x| law.pdf_displacement(x)).collect(),
+        PdfKind::Velocity => points.iter().map(|&v| law.pdf_velocity(v)).collect(),
+        PdfKind::Joint => (points.chunks_exact(2))
+            .map(|pair| law.pdf_joint(pair[0], pair[1]))
+            .collect(),
+    };
+    let density: Vec<f64> = density?;
+    check_finite(density.iter().copied())?;
+    Ok(density)
+}
+
+/// The points a density of `kind` is defined at (see [`evaluate`]).
+fn check_points(kind: PdfKind, points: &[f64], source: &str) -> Result<(), CliError> {
+    if points.iter().any(|x| !x.is_finite()) {
+        return Err(CliError::usage(format!(
+            "{source}: every point must be a finite number"
+        )));
+    }
+    let negative = points.iter().any(|&x| x < 0.0);
+    match kind {
+        PdfKind::Energy if negative => {
+            Err(CliError::usage(format!("{source}: energies must be >= 0")))
+        }
+        PdfKind::Displacement if negative => Err(CliError::usage(format!(
+            "{source}: displacements must be >= 0 (the stop is at x = 0)"
+        ))),
+        PdfKind::Joint if !points.len().is_multiple_of(2) => Err(CliError::usage(format!(
+            "{source}: the joint density takes (x1, x2) pairs"
+        ))),
+        _ => Ok(()),
+    }
 }
