@@ -1,0 +1,388 @@
+"""vibro: the stationary response of the noisy vibro-impact Duffing oscillator.
+
+The oscillator ``x'' + eps*b x' + a x + eps*c x^3 = sqrt(eps) f xi(t)`` with a rigid stop
+at ``x = 0`` and restitution ``r`` (``v -> -r v`` at every impact), under Gaussian white
+noise ``xi``. This package is a thin layer over vibro's Rust library: every number is
+the one ``vibro`` prints on the command line for the same settings, bit for bit.
+
+- :func:`pdf` and :func:`stats`: an averaged theory (``paper``, ``corrected``, ...) or the
+  exact stationary law (``theory="exact"``, a Fokker-Planck solver), as NumPy arrays;
+- :func:`simulate`: a Monte Carlo of the impacting system itself, on all cores, with
+  the GIL released (Ctrl-C interrupts it);
+- :func:`compare`: a Monte Carlo and a theory side by side;
+- :class:`Model`: the parameters validated once, for many evaluations.
+
+Example::
+
+    >>> import numpy as np, vibro
+    >>> h = np.linspace(0.0, 1.0, 5)
+    >>> p = vibro.pdf("energy", h, r=0.9)
+    >>> p.shape
+    (5,)
+
+Bad input raises :class:`ValueError` with the command line's message (naming the
+parameter and its allowed range); a run that turned unstable raises
+:class:`UnstableError`, a solver that did not converge :class:`NotConvergedError`.
+Warnings about a theory's or a run's validity are issued as :class:`VibroWarning`.
+"""
+
+from __future__ import annotations
+
+import json
+import warnings
+from typing import Any, Dict, Iterable, List, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _native
+from ._native import NotConvergedError, UnstableError, VibroError
+
+__all__ = [
+    "Model",
+    "NotConvergedError",
+    "UnstableError",
+    "VibroError",
+    "VibroWarning",
+    "compare",
+    "pdf",
+    "simulate",
+    "stats",
+    "__version__",
+]
+
+__version__: str = _native.__version__
+
+THEORIES = ("paper", "corrected", "linear-exact", "calibrated", "exact")
+KINDS = ("energy", "displacement", "velocity", "joint")
+
+
+class VibroWarning(UserWarning):
+    """A warning vibro gives about a theory's or a run's validity (the command line's
+    ``warning:`` lines)."""
+
+
+def _flag(name: str) -> str:
+    return "--" + name.replace("_", "-")
+
+
+def _value(value: Any) -> str:
+    """A flag's value as the command line reads it: floats by ``repr`` (the shortest
+    text that reads back as the same double), sequences comma-separated."""
+    if isinstance(value, bool):
+        raise TypeError("a boolean is not a number")
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value))
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, str):
+        return value
+    if isinstance(value, range):
+        return f"{value.start}..{value.stop}"
+    return ",".join(_value(v) for v in value)
+
+
+def _argv(command: str, settings: Dict[str, Any]) -> List[str]:
+    argv = [command]
+    for name, value in settings.items():
+        if value is not None:
+            argv += [_flag(name), _value(value)]
+    return argv
+
+
+def _run(argv: List[str]) -> Dict[str, Any]:
+    out, notes = _native.run(argv)
+    _warn(notes)
+    return _arrays(json.loads(out))
+
+
+def _warn(notes: Iterable[str]) -> None:
+    for note in notes:
+        warnings.warn(note, VibroWarning, stacklevel=3)
+
+
+def _numeric(items: list) -> bool:
+    return all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in items)
+
+
+def _arrays(value: Any) -> Any:
+    """The command line's JSON with every list of numbers (and list of equal-length
+    lists of numbers) as a NumPy array: int64 for counts, float64 otherwise."""
+    if isinstance(value, dict):
+        return {k: _arrays(v) for k, v in value.items()}
+    if isinstance(value, list) and value:
+        if _numeric(value):
+            ints = all(isinstance(v, int) for v in value)
+            return np.array(value, dtype=np.int64 if ints else np.float64)
+        if all(isinstance(v, list) and _numeric(v) for v in value):
+            if len({len(v) for v in value}) == 1:
+                ints = all(isinstance(x, int) for v in value for x in v)
+                return np.array(value, dtype=np.int64 if ints else np.float64)
+        return [_arrays(v) for v in value]
+    return value
+
+
+def _model_settings(a, b, c, f, r, eps) -> Dict[str, Any]:
+    return {"a": a, "b": b, "c": c, "f": f, "r": r, "eps": eps}
+
+
+class Model:
+    """The model ``(a, b, c, f, r, eps)`` and a theory, validated once.
+
+    ``theory`` is one of ``paper``, ``corrected`` (the default, as on the command
+    line: the averaged theory closest to the exact law), ``linear-exact``,
+    ``calibrated`` or ``exact`` (the impacting system's Fokker-Planck equation, solved
+    to the relative tolerance ``tol``, default 1e-4, on first use and kept).
+
+    Example::
+
+        >>> import numpy as np, vibro
+        >>> m = vibro.Model(r=0.7, theory="paper")
+        >>> m.pdf("displacement", np.array([0.0, 0.5, 1.0])).shape
+        (3,)
+        >>> s = m.stats()
+        >>> round(s["mean_energy"], 6), round(s["impact_rate"], 4)
+        (0.024868, 0.3184)
+    """
+
+    def __init__(
+        self,
+        *,
+        a: float = 1.0,
+        b: float = 1.0,
+        c: float = 1.0,
+        f: float = 1.0,
+        r: float = 0.9,
+        eps: float = 0.01,
+        theory: str = "corrected",
+        tol: Optional[float] = None,
+    ) -> None:
+        self._settings = _model_settings(a, b, c, f, r, eps)
+        self.theory = theory
+        self.tol = tol
+        self._law = _native.Law(
+            float(a), float(b), float(c), float(f), float(r), float(eps), theory, tol
+        )
+
+    def __repr__(self) -> str:
+        s = ", ".join(f"{k}={v!r}" for k, v in self._settings.items())
+        return f"Model({s}, theory={self.theory!r})"
+
+    @property
+    def params(self) -> Dict[str, float]:
+        """The parameters and their effective values (``b_eff = eps b``, ...)."""
+        return json.loads(self._law.params_json())
+
+    def pdf(self, kind: str, x: Union[Sequence[float], np.ndarray]) -> np.ndarray:
+        """The stationary density ``kind`` (``energy``, ``displacement``, ``velocity`` or
+        ``joint``) at the points ``x``: a float64 array of ``x``'s shape (``joint``:
+        ``x`` of shape ``(n, 2)`` holding ``(x1, x2)`` pairs, result of shape ``(n,)``).
+
+        Example::
+
+            >>> import vibro
+            >>> vibro.Model().pdf("joint", [[0.1, 0.0], [0.2, -0.1]]).shape
+            (2,)
+        """
+        points = np.ascontiguousarray(x, dtype=np.float64)
+        if kind == "joint":
+            if points.ndim != 2 or points.shape[1] != 2:
+                raise ValueError(
+                    f"x: the joint density takes points of shape (n, 2), not {points.shape}"
+                )
+        elif kind not in KINDS:
+            raise ValueError(f"kind: expected one of {', '.join(KINDS)}, not {kind!r}")
+        out, notes = self._law.pdf(kind, points)
+        _warn(notes)
+        return out
+
+    def stats(self, *, impact_speeds: Optional[Sequence[float]] = None) -> Dict[str, Any]:
+        """As :func:`stats`, for this model and theory."""
+        settings = dict(self._settings, theory=self.theory, tol=self.tol)
+        return stats(**settings, impact_speeds=impact_speeds)
+
+    def simulate(self, **run: Any) -> Dict[str, Any]:
+        """As :func:`simulate`, for this model (the keyword arguments are the run's)."""
+        return simulate(**self._settings, **run)
+
+    def compare(self, **run: Any) -> Dict[str, Any]:
+        """As :func:`compare`, for this model and theory."""
+        return compare(**self._settings, theory=self.theory, **run)
+
+
+def pdf(
+    kind: str,
+    x: Union[Sequence[float], np.ndarray],
+    *,
+    a: float = 1.0,
+    b: float = 1.0,
+    c: float = 1.0,
+    f: float = 1.0,
+    r: float = 0.9,
+    eps: float = 0.01,
+    theory: str = "corrected",
+    tol: Optional[float] = None,
+) -> np.ndarray:
+    """The stationary density ``kind`` at the points ``x``, as ``vibro pdf KIND --at``.
+
+    ``kind``: ``energy`` (``p(H)``, ``x >= 0``), ``displacement`` (``p_X1``, ``x >= 0``),
+    ``velocity`` (``p_X2``) or ``joint`` (``p(x1, x2)``, ``x`` of shape ``(n, 2)``).
+    Returns a float64 array (shape ``x.shape``; ``(n,)`` for ``joint``). The model
+    and ``theory`` as :class:`Model`.
+
+    Example (the energy density at r = 0.5, as in the paper's Fig. 1)::
+
+        >>> import numpy as np, vibro
+        >>> h = np.linspace(0.0, 0.5, 101)
+        >>> p = vibro.pdf("energy", h, r=0.5, theory="paper")
+        >>> bool(np.all(p >= 0))
+        True
+    """
+    model = Model(a=a, b=b, c=c, f=f, r=r, eps=eps, theory=theory, tol=tol)
+    return model.pdf(kind, x)
+
+
+def stats(
+    *,
+    a: float = 1.0,
+    b: float = 1.0,
+    c: float = 1.0,
+    f: float = 1.0,
+    r: float = 0.9,
+    eps: float = 0.01,
+    theory: str = "corrected",
+    tol: Optional[float] = None,
+    impact_speeds: Optional[Sequence[float]] = None,
+) -> Dict[str, Any]:
+    """The stationary moments and impact statistics: the dict of ``vibro stats --format
+    json`` (``mean_energy``, ``mean_displacement``, ``velocity_variance``,
+    ``impact_rate``, ``impacts``, ...; with ``theory="exact"`` also ``error_estimate``
+    and ``solver``).
+
+    Example::
+
+        >>> import vibro
+        >>> s = vibro.stats(r=0.9, theory="exact")
+        >>> s["mean_energy"] > 0 and s["error_estimate"]["mean_energy"] < 1e-4
+        True
+    """
+    settings = _model_settings(a, b, c, f, r, eps)
+    settings.update(theory=theory, tol=tol, impact_speeds=impact_speeds, format="json")
+    return _run(_argv("stats", settings))
+
+
+def _sim_settings(**run: Any) -> Dict[str, Any]:
+    progress = run.pop("progress")
+    run["progress"] = "always" if progress else "never"
+    if run["tol"] is not None:
+        # --tol chooses the step and the time itself.
+        run["dt"] = run["time"] = None
+    return run
+
+
+def simulate(
+    *,
+    a: float = 1.0,
+    b: float = 1.0,
+    c: float = 1.0,
+    f: float = 1.0,
+    r: float = 0.9,
+    eps: float = 0.01,
+    scheme: str = "splitting",
+    dt: float = 0.01,
+    paths: int = 200,
+    burn: float = 300.0,
+    time: float = 2000.0,
+    seed: int = 1,
+    threads: Optional[int] = None,
+    bins: int = 100,
+    joint_bins: int = 0,
+    tol: Optional[float] = None,
+    outputs: Optional[Sequence[str]] = None,
+    stick: float = 0.1,
+    sample_every: Union[int, str] = "auto",
+    range: float = 8.0,
+    impact_speeds: Optional[Sequence[float]] = None,
+    path_range: Optional[Any] = None,
+    progress: bool = False,
+) -> Dict[str, Any]:
+    """A Monte Carlo of the impacting system: the dict of ``vibro simulate --format
+    json`` for the same settings, bit for bit, with every histogram's ``edges``,
+    ``density`` and ``counts`` and every per-path table as NumPy arrays. Scalars come
+    with their standard errors: ``result["mean_energy"]["value"]``, ``["stderr"]``.
+
+    ``scheme``: ``splitting`` (second order, exact impacts), ``splitting-3pt`` or
+    ``euler``; ``tol``: choose ``dt`` and ``time`` so that |bias| + 2 se of the mean
+    energy is at most ``tol`` times it; ``outputs``: what to compute (``mean_energy``,
+    ``impact_rate``, ``moments``, ``histograms`` or single histograms, ``joint``,
+    ``paths``), everything by default; ``path_range``: ``range(start, end)`` runs only
+    those paths of the study (as ``--path-range``). The run uses ``threads`` cores (all
+    by default) with the GIL released; Ctrl-C stops it (``KeyboardInterrupt``).
+
+    Example::
+
+        >>> import vibro
+        >>> run = vibro.simulate(paths=8, time=200.0, outputs=["mean_energy"])
+        >>> run["mean_energy"]["stderr"] > 0
+        True
+    """
+    settings = _model_settings(a, b, c, f, r, eps)
+    settings.update(
+        _sim_settings(
+            scheme=scheme, dt=dt, tol=tol, paths=paths, burn=burn, time=time,
+            seed=seed, threads=threads, bins=bins, joint_bins=joint_bins,
+            path_range=path_range, sample_every=sample_every, stick=stick,
+            outputs=outputs, progress=progress, range=range,
+            impact_speeds=impact_speeds,
+        )
+    )
+    settings["format"] = "json"
+    return _run(_argv("simulate", settings))
+
+
+def compare(
+    *,
+    a: float = 1.0,
+    b: float = 1.0,
+    c: float = 1.0,
+    f: float = 1.0,
+    r: float = 0.9,
+    eps: float = 0.01,
+    theory: str = "corrected",
+    scheme: str = "splitting",
+    dt: float = 0.01,
+    paths: int = 200,
+    burn: float = 300.0,
+    time: float = 2000.0,
+    seed: int = 1,
+    threads: Optional[int] = None,
+    bins: int = 100,
+    tol: Optional[float] = None,
+    outputs: Optional[Sequence[str]] = None,
+    stick: float = 0.1,
+    sample_every: Union[int, str] = "auto",
+    range: float = 8.0,
+    impact_speeds: Optional[Sequence[float]] = None,
+    progress: bool = False,
+) -> Dict[str, Any]:
+    """A Monte Carlo and a theory side by side: the dict of ``vibro compare --format
+    json`` (per quantity the simulated value with its standard error, the theory's,
+    and their difference), with the settings of :func:`simulate`.
+
+    Example::
+
+        >>> import vibro
+        >>> c = vibro.compare(paths=8, time=200.0, theory="paper")
+        >>> "mean_energy" in c
+        True
+    """
+    settings = _model_settings(a, b, c, f, r, eps)
+    settings.update(
+        _sim_settings(
+            scheme=scheme, dt=dt, tol=tol, paths=paths, burn=burn, time=time,
+            seed=seed, threads=threads, bins=bins, sample_every=sample_every,
+            stick=stick, outputs=outputs, progress=progress, range=range,
+            impact_speeds=impact_speeds,
+        )
+    )
+    settings.update(theory=theory, format="json")
+    return _run(_argv("compare", settings))
