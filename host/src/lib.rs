@@ -47,6 +47,12 @@ pub fn capturing_warnings<T>(f: impl FnOnce() -> T) -> (T, Vec<String>) {
     commands::guards::capturing(f)
 }
 
+/// The warnings `vibro pdf` gives about `law`: an averaged theory far from the corrected
+/// one here, or a model outside the range the corrected theory was measured on.
+pub fn density_warnings(law: &law::Law) -> Vec<String> {
+    commands::guards::law_warnings(law, false)
+}
+
 /// The shell completion script for `shell`, from the clap definitions.
 fn completions(shell: clap_complete::Shell) -> String {
     let mut out = Vec::new();

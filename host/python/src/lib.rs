@@ -127,13 +127,12 @@ impl Law {
         let theory = <Theory as clap::ValueEnum>::from_str(theory, false)
             .map_err(|_| PyValueError::new_err(unknown_theory(theory)))?;
         let model = ModelArgs { a, b, c, f, r, eps };
-        let (built, warnings) = detached(py, || {
-            vibro::capturing_warnings(|| HostLaw::new(&model, theory, tol, Needs::Bulk))
-        })?;
+        let law = detached(py, || HostLaw::new(&model, theory, tol, Needs::Bulk))?;
+        let law = law.map_err(to_py)?;
         Ok(Law {
-            law: built.map_err(to_py)?,
+            warnings: vibro::density_warnings(&law),
+            law,
             theory,
-            warnings,
         })
     }
 

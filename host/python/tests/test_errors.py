@@ -59,9 +59,16 @@ def test_an_unstable_run_raises_unstable_error(cli):
     assert isinstance(err.value, vibro.VibroError)
 
 
-def test_warnings_are_python_warnings():
+def test_warnings_are_python_warnings(cli):
     with pytest.warns(vibro.VibroWarning, match="impact rate"):
         vibro.stats(r=0.5, theory="paper")
+    # The density's warnings are those of vibro pdf.
+    done = cli.run("pdf", "energy", "--at", "0.1", "--theory", "paper", "--r", "0.5")
+    expected = [l.removeprefix("warning: ") for l in done.stderr.splitlines()]
+    assert expected and all("differs from 'corrected'" in e for e in expected)
+    with pytest.warns(vibro.VibroWarning) as seen:
+        vibro.pdf("energy", [0.1], theory="paper", r=0.5)
+    assert [str(w.message) for w in seen] == expected
 
 
 def test_long_runs_release_the_gil():
