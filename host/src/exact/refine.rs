@@ -44,9 +44,9 @@ pub struct Target {
     /// The most cells one level may have (the LU's memory grows with it).
     pub max_cells: usize,
     /// Speeds (model units) whose rates of faster impacts the refinement also aims
-    /// at: it goes on refining while one misses the tolerance and the budget allows,
-    /// but does not fail for them (slow speeds at small `r` may never converge; their
-    /// estimates say so).
+    /// at: it goes on refining while one's printed estimate misses the tolerance and
+    /// the budget allows, but does not fail for them (slow speeds at small `r` may
+    /// never converge; their estimates say so).
     pub impact_speeds: Vec<f64>,
     /// Whether it also aims, in the same way, at the totals over all impacts (the
     /// rate and the mean speed, limits in depth: [`super::Exact::total_impact_rate`]).
@@ -147,11 +147,14 @@ pub(crate) fn refine(scaling: &Scaling, target: &Target) -> Result<Refined, Exac
         (0..5).all(|q| !target.required[q] || meets(&output(levels, q), target.tol))
     };
     let speed = scaling.rate * scaling.length;
+    // The rates above a speed converge erratically (the speed's threshold falls at a
+    // different place in each grid's cells), so their extrapolation often fails and
+    // `meets` would ask ten times the tolerance of the plain estimate: refining on for
+    // them ran every run to the cell budget. They are aimed at as they are printed:
+    // by the estimate that marks them converged.
     let rates_met = |solutions: &[Solution]| {
-        target
-            .impact_speeds
-            .iter()
-            .all(|&u| meets(&impacts::rate_levels(solutions, u / speed), target.tol))
+        (target.impact_speeds.iter())
+            .all(|&u| impacts::rate_above_levels(solutions, u / speed).1 <= target.tol)
     };
     let totals_met = |solutions: &[Solution]| {
         !target.impact_totals
