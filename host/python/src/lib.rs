@@ -124,8 +124,7 @@ impl Law {
         theory: &str,
         tol: Option<f64>,
     ) -> PyResult<Self> {
-        let theory = <Theory as clap::ValueEnum>::from_str(theory, false)
-            .map_err(|_| PyValueError::new_err(unknown_theory(theory)))?;
+        let theory = value_of::<Theory>("theory", theory)?;
         let model = ModelArgs { a, b, c, f, r, eps };
         let law = detached(py, || HostLaw::new(&model, theory, tol, Needs::Bulk))?;
         let law = law.map_err(to_py)?;
@@ -136,16 +135,20 @@ impl Law {
         })
     }
 
-    /// The density `kind` at `points` (`joint`: shape `(n, 2)`), with the theory's
-    /// warnings.
+    /// The warnings `vibro pdf` gives for this model and theory.
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.warnings.clone()
+    }
+
+    /// The density `kind` at `points` (`joint`: shape `(n, 2)`).
     fn pdf<'py>(
         &self,
         py: Python<'py>,
         kind: &str,
         points: PyReadonlyArrayDyn<'py, f64>,
-    ) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Vec<String>)> {
-        let kind = <PdfKind as clap::ValueEnum>::from_str(kind, false)
-            .map_err(|_| PyValueError::new_err(format!("kind: unknown density {kind:?}")))?;
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let kind = value_of::<PdfKind>("kind", kind)?;
         let view = points.as_array();
         let shape = view.shape().to_vec();
         let values: Vec<f64> = view.iter().copied().collect();
@@ -158,7 +161,7 @@ impl Law {
         };
         let array = numpy::ndarray::ArrayD::from_shape_vec(out_shape, density)
             .map_err(|e| VibroError::new_err(format!("density of the wrong shape: {e}")))?;
-        Ok((array.into_pyarray(py), self.warnings.clone()))
+        Ok(array.into_pyarray(py))
     }
 
     /// The `params` object of the command line's JSON, as text.
@@ -167,15 +170,18 @@ impl Law {
     }
 }
 
-fn unknown_theory(name: &str) -> String {
-    let names: Vec<String> = <Theory as clap::ValueEnum>::value_variants()
-        .iter()
-        .filter_map(|t| clap::ValueEnum::to_possible_value(t).map(|v| v.get_name().to_string()))
-        .collect();
-    format!(
-        "theory: unknown theory {name:?} (expected one of {})",
-        names.join(", ")
-    )
+/// The value of the command-line enum `E` named `name`, or a `ValueError` naming the
+/// keyword `what` and the names it takes.
+fn value_of<E: clap::ValueEnum>(what: &str, name: &str) -> PyResult<E> {
+    E::from_str(name, false).map_err(|_| {
+        let names: Vec<String> = (E::value_variants().iter())
+            .filter_map(|v| v.to_possible_value().map(|p| p.get_name().to_string()))
+            .collect();
+        PyValueError::new_err(format!(
+            "{what}: unknown value {name:?} (expected one of {})",
+            names.join(", ")
+        ))
+    })
 }
 
 #[pymodule]

@@ -52,9 +52,6 @@ __all__ = [
 
 __version__: str = _native.__version__
 
-THEORIES = ("paper", "corrected", "linear-exact", "calibrated", "exact")
-KINDS = ("energy", "displacement", "velocity", "joint")
-
 
 class VibroWarning(UserWarning):
     """A warning vibro gives about a theory's or a run's validity (the command line's
@@ -162,6 +159,8 @@ class Model:
         self._law = _native.Law(
             float(a), float(b), float(c), float(f), float(r), float(eps), theory, tol
         )
+        # The warnings of vibro pdf for this model and theory, once.
+        _warn(self._law.warnings)
 
     def __repr__(self) -> str:
         s = ", ".join(f"{k}={v!r}" for k, v in self._settings.items())
@@ -189,11 +188,7 @@ class Model:
                 raise ValueError(
                     f"x: the joint density takes points of shape (n, 2), not {points.shape}"
                 )
-        elif kind not in KINDS:
-            raise ValueError(f"kind: expected one of {', '.join(KINDS)}, not {kind!r}")
-        out, notes = self._law.pdf(kind, points)
-        _warn(notes)
-        return out
+        return self._law.pdf(kind, points)
 
     def stats(self, *, impact_speeds: Optional[Sequence[float]] = None) -> Dict[str, Any]:
         """As :func:`stats`, for this model and theory."""
