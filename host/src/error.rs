@@ -109,6 +109,7 @@ impl From<crate::exact::ExactError> for CliError {
                 ..Self::of_kind(ErrorKind::NotConverged, err.to_string())
             },
             E::Solver(_) => Self::internal(format!("the exact solver failed: {err}")),
+            E::Interrupted => Self::of_kind(ErrorKind::Interrupted, "interrupted"),
         }
     }
 }

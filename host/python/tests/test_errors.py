@@ -95,6 +95,18 @@ def test_ctrl_c_interrupts_a_long_simulation():
     assert vibro.simulate(paths=2, time=10.0)["mean_energy"]["value"] > 0
 
 
+def test_ctrl_c_interrupts_an_exact_solve_between_grids():
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    began = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        # Eight grids, about 15 s, were it not stopped; at 0.5 s the grid in progress
+        # takes about a second.
+        vibro.stats(theory="exact", tol=1e-6)
+    assert time.perf_counter() - began < 5.0
+    assert vibro.stats(theory="exact", tol=1e-2)["mean_energy"] > 0
+
+
 def test_a_run_warns_only_about_what_it_computes():
     import warnings
 

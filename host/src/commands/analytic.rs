@@ -295,7 +295,7 @@ fn exact_stats(
                 "exact stationary law (Fokker-Planck, {} levels, finest {} cells, {:.2} s)\n",
                 exact.levels().len(),
                 exact.levels().last().map_or(0, |l| l.cells),
-                exact.levels().iter().map(|l| l.seconds).sum::<f64>()
+                exact.seconds()
             );
             for (k, label) in labels.iter().enumerate() {
                 let value = (exact.converged((m.values()[k], estimate[k])))
@@ -323,7 +323,7 @@ fn solver_json(exact: &Exact, tol: Option<f64>) -> Value {
         "tol": tol.unwrap_or(crate::exact::DEFAULT_TOL),
         "levels": levels,
         "cells": exact.levels().last().map_or(0, |l| l.cells),
-        "seconds": exact.levels().iter().map(|l| l.seconds).sum::<f64>(),
+        "seconds": exact.seconds(),
         "peak_memory_bytes": crate::io::peak_memory_bytes(),
     })
 }

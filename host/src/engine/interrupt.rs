@@ -7,26 +7,30 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// started after an interrupt is not stopped by it.
 static INTERRUPTS: AtomicU64 = AtomicU64::new(0);
 
-/// Asks every ensemble running now to stop: each finishes the path group it is in and
-/// returns [`EngineError::Interrupted`](super::EngineError::Interrupted).
+/// Asks every ensemble and exact solve running now to stop: an ensemble finishes the
+/// path group it is in and returns
+/// [`EngineError::Interrupted`](super::EngineError::Interrupted), an exact solve the
+/// grid it is on and returns
+/// [`ExactError::Interrupted`](crate::exact::ExactError::Interrupted).
 pub fn interrupt() {
     INTERRUPTS.fetch_add(1, Ordering::Relaxed);
 }
 
-/// What a run checks between path groups.
+/// What a run checks between path groups (and the exact solver between grids).
 #[derive(Debug, Clone, Copy)]
-pub(super) struct Watch {
+pub(crate) struct Watch {
     counter: &'static AtomicU64,
     at: u64,
 }
 
 impl Watch {
     /// Watches for calls of [`interrupt`] from now on.
-    pub(super) fn start() -> Self {
+    pub(crate) fn start() -> Self {
         Self::on(&INTERRUPTS)
     }
 
-    fn on(counter: &'static AtomicU64) -> Self {
+    /// Watches `counter` (tests give each run a counter of its own).
+    pub(crate) fn on(counter: &'static AtomicU64) -> Self {
         Watch {
             counter,
             at: counter.load(Ordering::Relaxed),
@@ -34,7 +38,7 @@ impl Watch {
     }
 
     /// Whether an interrupt came since the watch started.
-    pub(super) fn stopped(self) -> bool {
+    pub(crate) fn stopped(self) -> bool {
         self.counter.load(Ordering::Relaxed) != self.at
     }
 }

@@ -27,6 +27,7 @@ pub use error::EngineError;
 pub use estimate::{PathTable, WithError};
 pub use histograms::Histograms;
 pub use interrupt::interrupt;
+pub(crate) use interrupt::Watch;
 pub use outputs::Observing;
 pub use progress::{set_progress, ProgressMode};
 

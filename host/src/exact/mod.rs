@@ -77,12 +77,15 @@ pub enum ExactError {
     },
     /// The linear algebra failed.
     Solver(String),
+    /// [`crate::engine::interrupt`] was called during the refinement.
+    Interrupted,
 }
 
 impl std::fmt::Display for ExactError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             ExactError::Unsupported(m) | ExactError::Solver(m) => f.write_str(m),
+            ExactError::Interrupted => f.write_str("interrupted"),
             ExactError::NotConverged {
                 quantity,
                 estimate,
@@ -127,7 +130,8 @@ impl Exact {
     /// # Errors
     /// [`ExactError::Unsupported`] for `r < 0.2`, or for `b = 0` with `r = 1` (no
     /// stationary law); [`ExactError::NotConverged`] when the cell budget ends first;
-    /// [`ExactError::Solver`] when the linear algebra fails.
+    /// [`ExactError::Solver`] when the linear algebra fails; [`ExactError::Interrupted`]
+    /// when [`crate::engine::interrupt`] is called (checked between grids).
     pub fn solve(params: &Params, target: &Target) -> Result<Self, ExactError> {
         Self::check(params, target)?;
         Self::refined_by(params, target.tol, |scaling| {
@@ -267,6 +271,11 @@ impl Exact {
     /// Every grid solved, coarsest first.
     pub fn levels(&self) -> &[Level] {
         &self.refined.levels
+    }
+
+    /// Wall seconds of the refinement: its levels and the checks between them.
+    pub fn seconds(&self) -> f64 {
+        self.refined.seconds
     }
 
     // The densities below are clamped at zero: second-order upwinding can undershoot by

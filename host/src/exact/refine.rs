@@ -19,6 +19,7 @@ use super::moments::{self, Moments};
 use super::scaling::{Scaling, ENERGY_SPAN};
 use super::solve::{solve, Solution};
 use super::ExactError;
+use crate::engine::Watch;
 use std::time::Instant;
 
 /// Displacement cells of the first level.
@@ -75,6 +76,8 @@ pub(crate) struct Refined {
     pub solutions: Vec<Solution>,
     pub moments: Moments,
     pub estimate: [f64; 5],
+    /// Wall seconds of the whole refinement (the levels and the checks between them).
+    pub seconds: f64,
 }
 
 impl Refined {
@@ -141,7 +144,8 @@ pub(crate) fn extrapolate_values(values: &[f64]) -> Option<(f64, f64)> {
 ///
 /// # Errors
 /// [`ExactError::NotConverged`] naming the first output that missed it when the next
-/// level would exceed the cell budget; [`ExactError::Solver`] from a solve.
+/// level would exceed the cell budget; [`ExactError::Solver`] from a solve;
+/// [`ExactError::Interrupted`] as [`solve_levels`].
 pub(crate) fn refine(scaling: &Scaling, target: &Target) -> Result<Refined, ExactError> {
     let met = |levels: &[Level]| {
         (0..5).all(|q| !target.required[q] || meets(&output(levels, q), target.tol))
@@ -164,36 +168,48 @@ pub(crate) fn refine(scaling: &Scaling, target: &Target) -> Result<Refined, Exac
     let done = |levels: &[Level], solutions: &[Solution]| {
         met(levels) && rates_met(solutions) && totals_met(solutions)
     };
-    let (levels, solutions) = solve_levels(scaling, target.max_cells, done)?;
+    let (levels, solutions, seconds) =
+        solve_levels(scaling, target.max_cells, Watch::start(), done)?;
     if solutions.is_empty() || !met(&levels) {
         return Err(not_converged(&levels, target));
     }
-    Ok(refined(levels, solutions))
+    Ok(refined(levels, solutions, seconds))
 }
 
 /// Solves every level the cell budget allows and returns the extrapolated outputs with
 /// their estimates, whatever they are (for tables that record their own accuracy).
 ///
 /// # Errors
-/// [`ExactError::Solver`] from a solve.
+/// [`ExactError::Solver`] from a solve; [`ExactError::Interrupted`] as [`solve_levels`].
 pub(crate) fn refine_to_budget(scaling: &Scaling, max_cells: usize) -> Result<Refined, ExactError> {
-    let (levels, solutions) = solve_levels(scaling, max_cells, |_, _| false)?;
+    let (levels, solutions, seconds) =
+        solve_levels(scaling, max_cells, Watch::start(), |_, _| false)?;
     if solutions.is_empty() {
         return Err(ExactError::Solver("the cell budget allows no level".into()));
     }
-    Ok(refined(levels, solutions))
+    Ok(refined(levels, solutions, seconds))
 }
 
 /// Solves level after level until `done(levels)` says so or the next level would exceed
-/// `max_cells`; returns the levels solved and their solutions.
+/// `max_cells`; returns the levels solved and their solutions, and the wall seconds.
+///
+/// # Errors
+/// [`ExactError::Solver`] from a solve; [`ExactError::Interrupted`] when `watch` sees
+/// [`crate::engine::interrupt`] called (checked before each level: a level at the
+/// budget takes about 10 s, so Ctrl-C from Python waits at most that long).
 fn solve_levels(
     scaling: &Scaling,
     max_cells: usize,
+    watch: Watch,
     done: impl Fn(&[Level], &[Solution]) -> bool,
-) -> Result<(Vec<Level>, Vec<Solution>), ExactError> {
+) -> Result<(Vec<Level>, Vec<Solution>, f64), ExactError> {
+    let begun = Instant::now();
     let mut levels: Vec<Level> = Vec::new();
     let mut solutions = Vec::new();
     for n in (0..).map(cells_at).take_while(|&n| 2 * n * n <= max_cells) {
+        if watch.stopped() {
+            return Err(ExactError::Interrupted);
+        }
         let start = Instant::now();
         let solution = solve(grid(n, scaling), scaling)?;
         let reduced = moments::reduced(&solution);
@@ -208,14 +224,14 @@ fn solve_levels(
             break;
         }
     }
-    Ok((levels, solutions))
+    Ok((levels, solutions, begun.elapsed().as_secs_f64()))
 }
 
 /// The outputs of `levels` extrapolated, beside the finest solution. An output that
 /// cannot be extrapolated keeps the finest level's value, with the larger of its last
 /// two differences as the estimate (a sequence that does not shrink steadily is at
 /// least that far from its limit), or none with fewer than three levels.
-fn refined(levels: Vec<Level>, solutions: Vec<Solution>) -> Refined {
+fn refined(levels: Vec<Level>, solutions: Vec<Solution>, seconds: f64) -> Refined {
     let results: [(f64, f64); 5] = core::array::from_fn(|q| {
         extrapolate(&levels, q).unwrap_or_else(|| unextrapolated(&levels, q))
     });
@@ -224,6 +240,7 @@ fn refined(levels: Vec<Level>, solutions: Vec<Solution>) -> Refined {
         estimate: results.map(|r| r.1),
         levels,
         solutions,
+        seconds,
     }
 }
 
@@ -269,5 +286,32 @@ fn not_converged(levels: &[Level], target: &Target) -> ExactError {
         estimate,
         tol: target.tol,
         cells: levels.last().map_or(0, |l| l.cells),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{solve_levels, Scaling};
+    use crate::engine::Watch;
+    use crate::exact::ExactError;
+    use std::sync::atomic::{AtomicU64, Ordering};
+
+    /// On a counter of its own (the global one would stop the other tests' runs): an
+    /// interrupt before a level stops the refinement there; without one it runs to
+    /// `done`.
+    #[test]
+    fn an_interrupt_stops_the_refinement_between_levels() {
+        static COUNTER: AtomicU64 = AtomicU64::new(0);
+        let params = vibro_core::Params::new(1.0, 1.0, 1.0, 1.0, 0.9, 0.01).unwrap();
+        let scaling = Scaling::new(&params);
+        let one_level = |levels: &[_], _: &[_]| levels.len() == 1;
+        let (levels, _, seconds) =
+            solve_levels(&scaling, 10_000, Watch::on(&COUNTER), one_level).unwrap();
+        assert_eq!(levels.len(), 1);
+        assert!(seconds >= levels[0].seconds);
+        let watch = Watch::on(&COUNTER);
+        COUNTER.fetch_add(1, Ordering::Relaxed);
+        let stopped = solve_levels(&scaling, 10_000, watch, one_level);
+        assert!(matches!(stopped, Err(ExactError::Interrupted)));
     }
 }

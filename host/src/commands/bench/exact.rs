@@ -106,7 +106,7 @@ fn cost(tol: f64) -> Result<Cost, CliError> {
     Ok(Cost {
         tol,
         levels: exact.levels().iter().map(LevelRow::from).collect(),
-        seconds: exact.levels().iter().map(|l| l.seconds).sum(),
+        seconds: exact.seconds(),
         peak_memory_bytes: crate::io::peak_memory_bytes(),
         estimate: exact.error_estimate(),
     })
