@@ -283,6 +283,51 @@ fn hard_cases_converge_and_tiny_or_huge_noise_only_rescales() {
     }
 }
 
+/// A spring so stiff (c_e = 1e4) that the displacement domain is a fortieth of the
+/// linear one: the pinned cell must stay inside the bulk (pinned at the far edge, where
+/// the Gibbs weight is exp(-22), the LU gave no finite density for c_e >= 1e4). The
+/// bulk moments against a seeded splitting Monte Carlo (400 paths of 1000 time units,
+/// dt = 0.001, omega dt <= 0.02 over the bulk; standard errors 0.04-0.12 %), each
+/// within 3.5 standard errors.
+#[test]
+fn a_very_stiff_spring_solves_and_agrees_with_the_monte_carlo() {
+    use vibro::engine::{self, EnsembleSpec, Ranges, SchemeKind};
+    use vibro_core::sim::Chatter;
+    let p = params(1.0, 0.1, 1e4, 1.0, 0.5, 1.0);
+    let exact = solve(&p, 1e-4, BULK).moments();
+    let spec = EnsembleSpec {
+        params: p,
+        scheme: SchemeKind::Splitting,
+        dt: 0.001,
+        chatter: Chatter::default(),
+        burn: 50.0,
+        time: 1000.0,
+        sample_every: 8,
+        paths: 400,
+        path_range: (0, 400),
+        seed: 11,
+        bins: 20,
+        joint_bins: 0,
+        ranges: Ranges::automatic(&p, 8.0).unwrap(),
+        impact_speeds: engine::impact_speeds::default_speeds(&p).unwrap(),
+    };
+    let run = engine::run(&spec, 2).unwrap();
+    for (name, mc, value) in [
+        ("E[H]", run.mean_energy(), exact.mean_energy),
+        ("E[x]", run.mean_displacement(), exact.mean_displacement),
+        ("E[v^2]", run.velocity_variance(), exact.velocity_variance),
+    ] {
+        let se = mc.stderr.unwrap();
+        let z = (mc.value - value) / se;
+        assert!(
+            z.abs() < 3.5,
+            "{name}: exact {value}, Monte Carlo {} +- {se} (z = {z:.2})",
+            mc.value
+        );
+        assert!(se < 2e-3 * value, "{name}: the run resolves 0.2 %");
+    }
+}
+
 #[test]
 fn a_budget_too_small_is_reported_not_hidden() {
     let target = Target {

@@ -32,7 +32,10 @@ impl Solution {
 }
 
 /// The cell whose balance is replaced: the one nearest `(X, V) = (0.5, 0)`, well
-/// inside the bulk, so that its pinned value is far from zero.
+/// inside the bulk, so that its pinned value is far from zero; for a stiff spring,
+/// whose domain ends before `X = 0.5`, nearest `0.3 x_max` instead (pinned at the far
+/// edge, where the Gibbs weight is `exp(-22)`, the LU gave no finite density at
+/// `r < 1` for `c_e >= 1e4`).
 fn pin(grid: &Grid) -> usize {
     let nearest = |centres: &[f64], at: f64| {
         centres
@@ -41,7 +44,11 @@ fn pin(grid: &Grid) -> usize {
             .min_by(|a, b| (a.1 - at).abs().total_cmp(&(b.1 - at).abs()))
             .map_or(0, |(k, _)| k)
     };
-    grid.cell(nearest(&grid.x.centres, 0.5), nearest(&grid.v.centres, 0.0))
+    let x_max = grid.x.faces[grid.x.len()];
+    grid.cell(
+        nearest(&grid.x.centres, 0.5f64.min(0.3 * x_max)),
+        nearest(&grid.v.centres, 0.0),
+    )
 }
 
 /// Solves the stationary problem on `grid`.
