@@ -291,25 +291,14 @@ fn hard_cases_converge_and_tiny_or_huge_noise_only_rescales() {
 /// within 3.5 standard errors.
 #[test]
 fn a_very_stiff_spring_solves_and_agrees_with_the_monte_carlo() {
-    use vibro::engine::{self, EnsembleSpec, Ranges, SchemeKind};
-    use vibro_core::sim::Chatter;
+    use vibro::engine::{self, EnsembleSpec};
     let p = params(1.0, 0.1, 1e4, 1.0, 0.5, 1.0);
     let exact = solve(&p, 1e-4, BULK).moments();
     let spec = EnsembleSpec {
-        params: p,
-        scheme: SchemeKind::Splitting,
         dt: 0.001,
-        chatter: Chatter::default(),
         burn: 50.0,
-        time: 1000.0,
-        sample_every: 8,
-        paths: 400,
-        path_range: (0, 400),
         seed: 11,
-        bins: 20,
-        joint_bins: 0,
-        ranges: Ranges::automatic(&p, 8.0).unwrap(),
-        impact_speeds: engine::impact_speeds::default_speeds(&p).unwrap(),
+        ..vibro_suite::ensemble_spec(p, 400)
     };
     let run = engine::run(&spec, 2).unwrap();
     for (name, mc, value) in [

@@ -8,10 +8,10 @@
 //! about 1, velocity scale about 0.6), so that a few hundred paths mix fast.
 
 use vibro::engine::impact_speeds::is_resolved;
-use vibro::engine::{self, Ensemble, EnsembleSpec, Ranges, SchemeKind};
+use vibro::engine::{self, Ensemble, EnsembleSpec};
 use vibro::exact::{slow_impact_exponent, Exact, Target};
-use vibro_core::sim::Chatter;
 use vibro_core::Params;
+use vibro_suite::ensemble_spec;
 
 fn model(r: f64) -> Params {
     Params::new(1.0, 1.0, 1.0, 1.0, r, 1.0).unwrap()
@@ -19,20 +19,9 @@ fn model(r: f64) -> Params {
 
 fn run(params: Params, dt: f64, speeds: &[f64]) -> Ensemble {
     let spec = EnsembleSpec {
-        params,
-        scheme: SchemeKind::Splitting,
         dt,
-        chatter: Chatter::default(),
-        burn: 20.0,
-        time: 1000.0,
-        sample_every: 8,
-        paths: 256,
-        path_range: (0, 256),
-        seed: 7,
-        bins: 20,
-        joint_bins: 0,
-        ranges: Ranges::automatic(&params, 8.0).unwrap(),
         impact_speeds: speeds.to_vec(),
+        ..ensemble_spec(params, 256)
     };
     engine::run(&spec, 2).unwrap()
 }
