@@ -271,6 +271,13 @@ fn core_inputs_give_typed_errors() {
         Schedule::new(0.01, 1.0, 0.0, 1),
         Err(Error::OutOfRange { param: "time", .. })
     ));
+    // A step of zero or below is named as the step, not as the burn-in it divides.
+    for dt in [0.0, -1.0] {
+        assert!(matches!(
+            Schedule::new(dt, 1.0, 1.0, 1),
+            Err(Error::OutOfRange { param: "dt", .. })
+        ));
+    }
     assert!(matches!(
         Schedule::new(0.01, 1.0, 1.0, 0),
         Err(Error::OutOfRange {

@@ -17,9 +17,12 @@ impl Schedule {
     /// Steps for burn-in time `burn` and sampling time `time` at step `dt`.
     ///
     /// # Errors
-    /// [`Error::NonFinite`] / [`Error::OutOfRange`] naming `burn`, `time` or `sample-every`.
+    /// [`Error::NonFinite`] / [`Error::OutOfRange`] naming `dt` (as the schemes check it),
+    /// `burn`, `time` or `sample-every`.
     pub fn new(dt: f64, burn: f64, time: f64, sample_every: u64) -> Result<Self, Error> {
-        for (param, value) in [("dt", dt), ("burn", burn), ("time", time)] {
+        // The step first: the step counts below divide by it.
+        let dt = super::scheme::check_dt(dt)?;
+        for (param, value) in [("burn", burn), ("time", time)] {
             if !value.is_finite() {
                 return Err(Error::NonFinite { param });
             }
@@ -31,10 +34,10 @@ impl Schedule {
             });
         }
         let max_steps = 1e15;
-        if dt <= 0.0 || burn / dt > max_steps {
+        if burn / dt > max_steps {
             return Err(Error::OutOfRange {
                 param: "burn",
-                allowed: "at most 1e15 steps of --dt",
+                allowed: "[0, 1e15 steps of --dt]",
             });
         }
         if time <= 0.0 || time / dt > max_steps {
