@@ -34,6 +34,13 @@ def test_bad_input_is_a_value_error_with_the_cli_message(cli, kwargs, flags):
     assert str(err.value) == cli_message(cli, "simulate", "--paths", "4", "--time", "10.0", *flags)
 
 
+def test_a_negative_count_is_named_as_a_bad_value_of_its_flag(cli):
+    with pytest.raises(ValueError) as err:
+        vibro.simulate(paths=-1)
+    assert str(err.value).startswith("invalid value '-1' for '--paths <PATHS>'")
+    assert cli.run("simulate", "--paths=-1").stderr.startswith(f"error: {err.value}")
+
+
 def test_bad_model_names_the_parameter():
     with pytest.raises(ValueError, match=r"--r must lie in"):
         vibro.pdf("energy", [0.1], r=0.0)

@@ -161,9 +161,10 @@ fn tmp_path(path: &Path) -> PathBuf {
 
 /// Writes a file through a temporary name.
 pub fn write_atomic(path: &Path, text: &str) -> Result<(), CliError> {
+    // The message names the file asked for: the temporary name is ours, not the user's.
     draw_tmp(path, |tmp| {
         std::fs::write(tmp, text)
-            .map_err(|e| CliError::usage(format!("cannot write {}: {e}", tmp.display())))
+            .map_err(|e| CliError::usage(format!("cannot write {}: {e}", path.display())))
     })
 }
 

@@ -79,10 +79,12 @@ def _value(value: Any) -> str:
 
 
 def _argv(command: str, settings: Dict[str, Any]) -> List[str]:
+    # ``--flag=value``: a value that starts with '-' (paths=-1) is then read as the
+    # flag's (bad) value, not as an unknown flag.
     argv = [command]
     for name, value in settings.items():
         if value is not None:
-            argv += [_flag(name), _value(value)]
+            argv.append(f"{_flag(name)}={_value(value)}")
     return argv
 
 
