@@ -5,7 +5,7 @@ use super::increments::IncrementLanes;
 use super::observer::{Observer, PathSummary};
 use super::schedule::Schedule;
 use super::scheme::Scheme;
-use super::tally::LaneTally;
+use super::tally::ImpactTally;
 use super::ziggurat::Ziggurat;
 use crate::error::Error;
 use crate::model::Params;
@@ -80,7 +80,7 @@ where
 }
 
 /// Runs `L` independent paths in lockstep, path `k` drawing only from lane `k` of
-/// `rngs` (`[G; L]` of any generators, or [`XoshiroLanes`] for the vectorised draws).
+/// `rngs` (`[G; L]` of any generators, or [`XoshiroLanes`](super::XoshiroLanes) for the vectorised draws).
 ///
 /// One path's step is a chain of dependent multiply-adds; interleaving independent
 /// paths lets the processor overlap their chains, and the lanes' state is kept as
@@ -118,7 +118,7 @@ where
     let check =
         |x: &[f64; L], v: &[f64; L], step: u64| check_lanes::<S, L>(params, dt, limit, x, v, step);
 
-    let mut tally = LaneTally::default();
+    let mut tally = O::Tally::<L>::default();
     let mut lanes = S::LaneState::<L>::default();
     let mut done = 0;
     while done < schedule.burn_steps {

@@ -2,9 +2,14 @@
 //! scalar [`PathSummary`].
 
 use super::scheme::State;
+use super::tally::{ImpactTally, LaneTally, NoTally};
 
 /// What a path hands to its observer.
 pub trait Observer {
+    /// Where the run keeps its impacts: [`LaneTally`] to count them (and hand their
+    /// speeds to [`Observer::impact`]), [`NoTally`] for a run that needs no impact
+    /// statistic (its [`PathSummary`] impact counts stay zero, at no cost per step).
+    type Tally<const L: usize>: ImpactTally<L>;
     /// A sampled state with its energy.
     fn sample(&mut self, state: &State, energy: f64);
     /// An impact of lane `lane` (0 for a single path) during the sampled time, with
@@ -22,6 +27,21 @@ pub trait Observer {
 
 /// Observes nothing: for runs that need only the scalar summaries.
 impl Observer for () {
+    type Tally<const L: usize> = LaneTally<L>;
+    #[inline]
+    fn sample(&mut self, _: &State, _: f64) {}
+    #[inline]
+    fn impact(&mut self, _: usize, _: f64) {}
+}
+
+/// Observes nothing and counts no impacts: for runs that need only the sampled means
+/// (energy, displacement, squared velocity) of [`PathSummary`], whose `impacts` and
+/// `sticks` it leaves at zero.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MeansOnly;
+
+impl Observer for MeansOnly {
+    type Tally<const L: usize> = NoTally;
     #[inline]
     fn sample(&mut self, _: &State, _: f64) {}
     #[inline]

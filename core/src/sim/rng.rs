@@ -101,7 +101,7 @@ impl<const L: usize> XoshiroLanes<L> {
     }
 }
 
-/// One lane of [`XoshiroLanes`] as an [`Rng`].
+/// One lane of [`XoshiroLanes`] as an [`Rng`](rand_core::Rng).
 #[derive(Debug)]
 pub struct Lane<'a, const L: usize> {
     lanes: &'a mut XoshiroLanes<L>,

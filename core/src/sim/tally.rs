@@ -9,11 +9,67 @@ pub const TALLY_SPEEDS: usize = 256;
 #[doc(hidden)]
 pub const TALLY_SLACK: usize = 8;
 
+/// Where a lockstep step puts its impacts: a [`LaneTally`] keeps them, a [`NoTally`]
+/// (for runs that output no impact statistic) drops them, so that such a run does no
+/// impact bookkeeping at all (its impact physics is unchanged). Chosen at compile time
+/// by the run's observer ([`Observer::Tally`](super::Observer::Tally)).
+pub trait ImpactTally<const L: usize>: Default {
+    /// Whether it keeps anything: a step skips its impact bookkeeping where not.
+    const KEEPS: bool;
+    /// Records an impact of lane `k` with incoming speed `speed`.
+    fn record(&mut self, k: usize, speed: f64, stuck: bool);
+    /// True when the next step might not find room for its speeds: drain first.
+    fn needs_drain(&self) -> bool;
+    /// Hands every buffered `(lane, speed)` to `f` and empties the buffer.
+    fn drain(&mut self, f: impl FnMut(usize, f64));
+    /// Forgets every impact (counts and speeds): for the end of the burn-in.
+    fn reset(&mut self);
+    /// Impacts of each lane since the counts were last reset (zero for a
+    /// [`NoTally`]).
+    fn impacts(&self) -> [u64; L];
+    /// Of those, impacts that left the lane at rest (the [`Chatter`](super::Chatter)
+    /// rule).
+    fn sticks(&self) -> [u64; L];
+    /// Every part of the tally, for an explicit-SIMD build of the splitting step (the
+    /// host's AVX-512 kernel), which must keep them exactly as `Splitting::step_lanes`
+    /// does; `None` where nothing is kept. Not an API for anything else.
+    #[doc(hidden)]
+    fn kernel_view(&mut self) -> Option<KernelTally<'_, L>>;
+}
+
+/// Keeps no impacts: every record is dropped and the counts read zero.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct NoTally;
+
+impl<const L: usize> ImpactTally<L> for NoTally {
+    const KEEPS: bool = false;
+    #[inline(always)]
+    fn record(&mut self, _: usize, _: f64, _: bool) {}
+    #[inline(always)]
+    fn needs_drain(&self) -> bool {
+        false
+    }
+    #[inline(always)]
+    fn drain(&mut self, _: impl FnMut(usize, f64)) {}
+    #[inline(always)]
+    fn reset(&mut self) {}
+    fn impacts(&self) -> [u64; L] {
+        [0; L]
+    }
+    fn sticks(&self) -> [u64; L] {
+        [0; L]
+    }
+    #[inline(always)]
+    fn kernel_view(&mut self) -> Option<KernelTally<'_, L>> {
+        None
+    }
+}
+
 /// The impacts of `L` lanes, kept by [`Scheme::step_lanes`](super::Scheme::step_lanes)
 /// without branches on the lanes hit: counts per lane and a buffer of incoming speeds, each with its lane (of
 /// all lanes, in no particular order), that the caller empties into its observer
 /// every so often
-/// ([`LaneTally::needs_drain`]). A branch per hit lane, taken at random, would throw
+/// ([`ImpactTally::needs_drain`]). A branch per hit lane, taken at random, would throw
 /// away the work the processor has in flight on the other lanes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LaneTally<const L: usize> {
@@ -39,10 +95,10 @@ impl<const L: usize> Default for LaneTally<L> {
     }
 }
 
-impl<const L: usize> LaneTally<L> {
-    /// Records an impact of lane `k` with incoming speed `speed`.
+impl<const L: usize> ImpactTally<L> for LaneTally<L> {
+    const KEEPS: bool = true;
     #[inline]
-    pub fn record(&mut self, k: usize, speed: f64, stuck: bool) {
+    fn record(&mut self, k: usize, speed: f64, stuck: bool) {
         self.impacts[k % L] += 1;
         self.sticks[k % L] += u64::from(stuck);
         // The caller drains before the buffer can fill; a full one keeps the count
@@ -56,14 +112,12 @@ impl<const L: usize> LaneTally<L> {
         }
     }
 
-    /// True when the next step might not find room for its speeds: drain first.
     #[inline(always)]
-    pub fn needs_drain(&self) -> bool {
+    fn needs_drain(&self) -> bool {
         self.len + 2 * L + TALLY_SLACK > TALLY_SPEEDS
     }
 
-    /// Hands every buffered `(lane, speed)` to `f` and empties the buffer.
-    pub fn drain(&mut self, mut f: impl FnMut(usize, f64)) {
+    fn drain(&mut self, mut f: impl FnMut(usize, f64)) {
         let len = self.len.min(TALLY_SPEEDS);
         // Explicit-SIMD steps buffer the incoming velocities (negative); |v| is the speed.
         // A lane index out of range (never written by a correct step) is folded in
@@ -74,39 +128,33 @@ impl<const L: usize> LaneTally<L> {
         self.len = 0;
     }
 
-    /// Forgets every impact (counts and speeds): for the end of the burn-in.
-    pub fn reset(&mut self) {
+    fn reset(&mut self) {
         self.impacts = [0; L];
         self.sticks = [0; L];
         self.len = 0;
     }
 
-    /// Impacts of each lane since the counts were last reset.
-    pub fn impacts(&self) -> &[u64; L] {
-        &self.impacts
+    fn impacts(&self) -> [u64; L] {
+        self.impacts
     }
 
-    /// Of those, impacts that left the lane at rest (the [`Chatter`](super::Chatter) rule).
-    pub fn sticks(&self) -> &[u64; L] {
-        &self.sticks
+    fn sticks(&self) -> [u64; L] {
+        self.sticks
     }
 
-    /// Every part of the tally, for an explicit-SIMD build of the splitting step
-    /// (the host's AVX-512 kernel), which must keep them exactly as
-    /// `Splitting::step_lanes` does: not an API for anything else.
-    #[doc(hidden)]
-    pub fn kernel_view(&mut self) -> KernelTally<'_, L> {
-        KernelTally {
+    #[inline(always)]
+    fn kernel_view(&mut self) -> Option<KernelTally<'_, L>> {
+        Some(KernelTally {
             impacts: &mut self.impacts,
             sticks: &mut self.sticks,
             speeds: &mut self.speeds,
             lanes: &mut self.lanes,
             len: &mut self.len,
-        }
+        })
     }
 }
 
-/// A [`LaneTally`] opened for an explicit-SIMD step ([`LaneTally::kernel_view`]). The
+/// A [`LaneTally`] opened for an explicit-SIMD step ([`ImpactTally::kernel_view`]). The
 /// step may append incoming speeds or velocities (the sign is dropped on draining)
 /// with their lanes, and may write up to [`TALLY_SLACK`] values past the fill, which
 /// the next append overwrites.
@@ -121,7 +169,7 @@ pub struct KernelTally<'a, const L: usize> {
 
 #[cfg(test)]
 mod tests {
-    use super::{LaneTally, TALLY_SLACK, TALLY_SPEEDS};
+    use super::{ImpactTally, LaneTally, NoTally, TALLY_SLACK, TALLY_SPEEDS};
 
     #[test]
     fn tally_counts_drains_and_never_overflows() {
@@ -166,5 +214,16 @@ mod tests {
         tally.reset();
         assert_eq!(tally.impacts, [0; 32]);
         assert!(!tally.needs_drain());
+    }
+
+    #[test]
+    fn no_tally_keeps_nothing() {
+        let mut tally = NoTally;
+        ImpactTally::<4>::record(&mut tally, 1, 2.0, true);
+        assert_eq!(ImpactTally::<4>::impacts(&tally), [0; 4]);
+        assert_eq!(ImpactTally::<4>::sticks(&tally), [0; 4]);
+        assert!(!ImpactTally::<4>::needs_drain(&tally));
+        ImpactTally::<4>::drain(&mut tally, |_, _| panic!("nothing to drain"));
+        assert!(ImpactTally::<4>::kernel_view(&mut tally).is_none());
     }
 }

@@ -14,7 +14,7 @@ use crate::engine::outputs::Observing;
 use crate::engine::EngineError;
 use rayon::prelude::*;
 use std::time::Instant;
-use vibro_core::sim::{Euler, PathSummary, Schedule, Splitting, Ziggurat};
+use vibro_core::sim::{Euler, MeansOnly, PathSummary, Schedule, Splitting, Ziggurat};
 
 /// A finished ensemble (or slice of one).
 #[derive(Debug, Clone, PartialEq)]
@@ -186,7 +186,7 @@ pub(super) fn run_group<S: EngineScheme, K: Blocks, const L: usize>(
             scheme.run_block::<K, _, L>(p, gauss, &mut rngs, schedule, impacts)?
         }
         Observing::Nothing => {
-            scheme.run_block::<K, _, L>(p, gauss, &mut rngs, schedule, &mut ())?
+            scheme.run_block::<K, _, L>(p, gauss, &mut rngs, schedule, &mut MeansOnly)?
         }
     };
     let above = hist.ladder.take(L);

@@ -3,7 +3,7 @@
 use super::spec::{EnsembleSpec, MAX_BINS, MAX_JOINT_BINS};
 use crate::engine::impact_speeds::SpeedLadder;
 use crate::engine::EngineError;
-use vibro_core::sim::{Histogram, Histogram2, Observer, State};
+use vibro_core::sim::{Histogram, Histogram2, LaneTally, Observer, State};
 
 /// The histograms a run fills.
 #[derive(Debug, Clone, PartialEq)]
@@ -58,6 +58,8 @@ impl Histograms {
 }
 
 impl Observer for Histograms {
+    type Tally<const L: usize> = LaneTally<L>;
+
     #[inline]
     fn sample(&mut self, s: &State, energy: f64) {
         self.energy.push(energy);
@@ -92,6 +94,8 @@ impl Observer for Histograms {
 pub(super) struct ImpactsOnly<'a>(pub(super) &'a mut Histograms);
 
 impl Observer for ImpactsOnly<'_> {
+    type Tally<const L: usize> = LaneTally<L>;
+
     #[inline]
     fn sample(&mut self, _: &State, _: f64) {}
 

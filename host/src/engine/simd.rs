@@ -15,8 +15,8 @@
 
 use std::arch::x86_64::*;
 use vibro_core::sim::{
-    run_lanes, IncrementLanes, KickCache, LaneTally, Observer, PathSummary, Schedule, Scheme,
-    Splitting, SplittingConstants, State, Step, XoshiroLanes, Ziggurat,
+    run_lanes, ImpactTally, IncrementLanes, KernelTally, KickCache, Observer, PathSummary,
+    Schedule, Scheme, Splitting, SplittingConstants, State, Step, XoshiroLanes, Ziggurat,
 };
 use vibro_core::{Error, Params};
 
@@ -165,13 +165,13 @@ impl Scheme for FastSplitting<'_> {
     }
 
     #[inline(always)]
-    fn step_lanes<const L: usize>(
+    fn step_lanes<T: ImpactTally<L>, const L: usize>(
         &self,
         x: &mut [f64; L],
         v: &mut [f64; L],
         xi: &[f64; L],
         cache: &mut KickCache<L>,
-        tally: &mut LaneTally<L>,
+        tally: &mut T,
     ) {
         if !L.is_multiple_of(WIDTH) || L > 64 {
             return self.scheme.step_lanes(x, v, xi, cache, tally);
@@ -305,13 +305,13 @@ fn count_lanes(counts: &mut [u64; WIDTH], masks: [u8; 2]) {
 #[inline]
 // Each stage indexes several per-chunk arrays (and the lane arrays) by chunk number.
 #[allow(clippy::needless_range_loop)]
-fn splitting_lanes<const L: usize>(
+fn splitting_lanes<T: ImpactTally<L>, const L: usize>(
     k: &SplittingConstants,
     x: &mut [f64; L],
     v: &mut [f64; L],
     xi: &[f64; L],
     cache: &mut KickCache<L>,
-    tally: &mut LaneTally<L>,
+    tally: &mut T,
 ) {
     // Whole registers only (the caller checks).
     debug_assert!(L.is_multiple_of(WIDTH) && L <= 64);
@@ -388,10 +388,13 @@ fn splitting_lanes<const L: usize>(
         store_pd(chunk_mut(kicks, i), closing);
         store_u64(chunk_mut(kicked_at, i), _mm512_castpd_si512(xs[i]));
     }
-    tally_hits(tally, &incoming, &hit, &stuck, n);
+    // A tally that keeps nothing (a run without impact statistics) skips it all.
+    if let Some(t) = tally.kernel_view() {
+        tally_hits(t, &incoming, &hit, &stuck, n);
+    }
 }
 
-/// Adds the impacts of one step to `tally`: for each free-flight sub-step (`slot`) and
+/// Adds the impacts of one step to the tally `t`: for each free-flight sub-step (`slot`) and
 /// register `i` of the `n`, the lanes hit (`hit[slot][i]`), those left at rest
 /// (`stuck`), and the incoming velocities (`incoming`), as `Splitting::step_lanes`
 /// records them.
@@ -399,13 +402,12 @@ fn splitting_lanes<const L: usize>(
 #[inline]
 #[allow(clippy::needless_range_loop)]
 fn tally_hits<const L: usize>(
-    tally: &mut LaneTally<L>,
+    t: KernelTally<'_, L>,
     incoming: &[[__m512d; REGISTERS]; 2],
     hit: &[[u8; REGISTERS]; 2],
     stuck: &[[u8; REGISTERS]; 2],
     n: usize,
 ) {
-    let t = tally.kernel_view();
     let mut any_stuck = 0u8;
     for i in 0..n {
         count_lanes(chunk_mut(t.impacts, i), [hit[0][i], hit[1][i]]);
@@ -451,7 +453,7 @@ fn tally_hits<const L: usize>(
 #[cfg(test)]
 mod tests {
     use super::{Avx512, FastSplitting};
-    use vibro_core::sim::{Chatter, KickCache, LaneTally, Scheme, Splitting};
+    use vibro_core::sim::{Chatter, ImpactTally, KickCache, LaneTally, NoTally, Scheme, Splitting};
     use vibro_core::Params;
 
     /// A reproducible number in [0, 1) for lane `k` at step `n` (SplitMix64's mix).
@@ -474,7 +476,8 @@ mod tests {
 
     /// The AVX-512 splitting step against the portable one, lane by lane and bit for
     /// bit: positions, velocities, impact and stick counts, the buffered incoming
-    /// speeds with their lanes, and the kick cache, over steps from random states
+    /// speeds with their lanes, and the kick cache (and, without a tally, the same
+    /// positions and velocities), over steps from random states
     /// (lanes at rest on the stop, lanes flying into it fast and slow) with noise
     /// large enough that every step has impacts and sticks.
     fn kernel_matches_portable<const L: usize>(cpu: Avx512) {
@@ -492,15 +495,21 @@ mod tests {
         });
         let mut v: [f64; L] = std::array::from_fn(|k| 6.0 * uniform(0, k, 2) - 3.0);
         let (mut x2, mut v2) = (x, v);
+        // The kernel again with a tally that keeps nothing: the states are the same.
+        let (mut x3, mut v3) = (x, v);
         let (mut portable, mut kernel) = (LaneTally::<L>::default(), LaneTally::<L>::default());
         let (mut cache, mut cache2) = (KickCache::<L>::default(), KickCache::<L>::default());
+        let mut cache3 = KickCache::<L>::default();
         for n in 1..=400 {
             let xi: [f64; L] = std::array::from_fn(|k| 4.0 * uniform(n, k, 3) - 2.0);
             scheme.step_lanes(&mut x, &mut v, &xi, &mut cache, &mut portable);
             fast.step_lanes(&mut x2, &mut v2, &xi, &mut cache2, &mut kernel);
+            fast.step_lanes(&mut x3, &mut v3, &xi, &mut cache3, &mut NoTally);
             for k in 0..L {
                 assert_eq!(x[k].to_bits(), x2[k].to_bits(), "x, step {n}, lane {k}");
                 assert_eq!(v[k].to_bits(), v2[k].to_bits(), "v, step {n}, lane {k}");
+                assert_eq!(x[k].to_bits(), x3[k].to_bits(), "x, no tally, step {n}");
+                assert_eq!(v[k].to_bits(), v3[k].to_bits(), "v, no tally, step {n}");
             }
             assert_eq!(portable.impacts(), kernel.impacts(), "impacts, step {n}");
             assert_eq!(portable.sticks(), kernel.sticks(), "sticks, step {n}");

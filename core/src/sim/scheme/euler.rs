@@ -27,7 +27,7 @@ impl Euler {
     /// The scheme for `params` with step `dt`.
     ///
     /// # Errors
-    /// As [`Splitting::new`].
+    /// As [`Splitting::new`](super::Splitting::new).
     pub fn new(params: &Params, dt: f64, chatter: Chatter) -> Result<Self, Error> {
         let dt = check_dt(dt)?;
         let chatter = check_chatter(chatter)?;

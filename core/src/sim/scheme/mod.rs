@@ -11,7 +11,7 @@ mod splitting;
 pub use euler::Euler;
 pub use splitting::{KickCache, Splitting, SplittingConstants};
 
-use super::tally::LaneTally;
+use super::tally::ImpactTally;
 use crate::error::Error;
 
 /// Position and velocity of one path; `x >= 0` after every step.
@@ -82,17 +82,17 @@ pub trait Scheme {
 
     /// Advances `L <= 64` independent paths (positions `x`, velocities `v`) by one step
     /// each, exactly as [`Scheme::step`] would one by one, and adds their impacts to
-    /// `tally`, which must have room for them ([`LaneTally::needs_drain`] false).
+    /// `tally`, which must have room for them ([`ImpactTally::needs_drain`] false).
     /// `lanes` is the scheme's per-lane state, carried from the last call. Schemes
     /// override it with a form the compiler can vectorise.
     #[inline(always)]
-    fn step_lanes<const L: usize>(
+    fn step_lanes<T: ImpactTally<L>, const L: usize>(
         &self,
         x: &mut [f64; L],
         v: &mut [f64; L],
         xi: &[f64; L],
         _lanes: &mut Self::LaneState<L>,
-        tally: &mut LaneTally<L>,
+        tally: &mut T,
     ) {
         for k in 0..L {
             let mut s = State { x: x[k], v: v[k] };

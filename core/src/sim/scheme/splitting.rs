@@ -3,7 +3,7 @@
 use super::{check_chatter, check_dt, impact, Chatter, Scheme, State, Step};
 use crate::error::Error;
 use crate::model::Params;
-use crate::sim::tally::LaneTally;
+use crate::sim::tally::ImpactTally;
 
 /// BAOAB splitting with exact impacts in the free-flight sub-steps.
 ///
@@ -176,13 +176,13 @@ impl Scheme for Splitting {
     /// free flight and the impact, and selects; the same operations in the same order
     /// as the scalar step, so each lane's numbers are identical to it.
     #[inline(always)]
-    fn step_lanes<const L: usize>(
+    fn step_lanes<T: ImpactTally<L>, const L: usize>(
         &self,
         x: &mut [f64; L],
         v: &mut [f64; L],
         xi: &[f64; L],
         cache: &mut KickCache<L>,
-        tally: &mut LaneTally<L>,
+        tally: &mut T,
     ) {
         // The opening kick is the last step's closing one where x is unchanged.
         for k in 0..L {
@@ -205,6 +205,9 @@ impl Scheme for Splitting {
             cache.kick[k] = self.kick_of(x[k]);
             cache.kick_at[k] = x[k].to_bits();
             v[k] -= cache.kick[k];
+        }
+        if !T::KEEPS {
+            return;
         }
         for slot in 0..2 {
             let lanes_hit = hit[slot].iter().enumerate();
@@ -282,7 +285,7 @@ impl Splitting {
 mod tests {
     use super::{KickCache, Splitting};
     use crate::model::Params;
-    use crate::sim::{Chatter, LaneTally, Scheme, State};
+    use crate::sim::{Chatter, ImpactTally, LaneTally, Scheme, State};
 
     #[test]
     fn lockstep_splitting_tallies_the_impacts_of_single_steps() {
@@ -293,7 +296,7 @@ mod tests {
         let mut x = [0.0, 0.01, 0.5, 1.0, 0.001, 0.3, 0.0, 2.0];
         let mut v = [-1.0, -0.5, 0.2, -3.0, -0.001, 0.0, 0.0, -40.0];
         let xi = [0.3, -1.2, 0.0, 2.5, -0.4, 1.0, -3.0, 0.1];
-        let mut tally = LaneTally::default();
+        let mut tally = LaneTally::<8>::default();
         let mut cache = KickCache::default();
         let mut impacts = [0u64; 8];
         for step in 0..3 {
@@ -317,7 +320,7 @@ mod tests {
                 x[2] = 0.75;
             }
         }
-        assert_eq!(*tally.impacts(), impacts);
+        assert_eq!(tally.impacts(), impacts);
         assert!(impacts.iter().sum::<u64>() >= 3);
     }
 }
