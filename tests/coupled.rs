@@ -7,8 +7,7 @@
 //! The bench's model: `a = 1, b_e = 0.25, c_e = 0.5, f_e = 0.6`.
 
 use vibro::engine::coupled::{self, CoupledSpec, Quantity};
-use vibro::engine::{self, EnsembleSpec, Ranges, SchemeKind, WithError};
-use vibro_core::sim::Chatter;
+use vibro::engine::{self, EnsembleSpec, SchemeKind, WithError};
 use vibro_core::Params;
 
 fn model(r: f64) -> Params {
@@ -32,20 +31,14 @@ fn pairs(r: f64, coarse: f64, paths: u64, time: f64) -> coupled::CoupledRun {
 fn independent(r: f64, dt: f64, seed: u64) -> WithError {
     let p = model(r);
     let spec = EnsembleSpec {
-        params: p,
-        scheme: SchemeKind::Splitting,
         dt,
-        chatter: Chatter::default(),
         burn: 40.0,
         time: 20_000.0,
         sample_every: 1,
-        paths: 2048,
-        path_range: (0, 2048),
         seed,
         bins: 10,
-        joint_bins: 0,
-        ranges: Ranges::automatic(&p, 8.0).unwrap(),
         impact_speeds: Vec::new(),
+        ..vibro_suite::ensemble_spec(p, 2048)
     };
     engine::run(&spec, 2).unwrap().mean_energy()
 }

@@ -2,7 +2,7 @@
 //! exact or reference value, or a typed error naming the cause.
 //! The long Monte Carlo runs are `#[ignore]`d: `cargo test --release --test hard_cases -- --ignored`.
 
-use vibro::engine::{self, EngineError, EnsembleSpec, Ranges, SchemeKind};
+use vibro::engine::{self, EngineError, EnsembleSpec};
 use vibro_core::sim::{path_rng, run_path, Chatter, CompensatedSum, Schedule, Splitting, Ziggurat};
 use vibro_core::special::complete_elliptic;
 use vibro_core::{Averaged, Error, LossModel, Params};
@@ -169,20 +169,12 @@ fn a_million_point_grid_in_seconds() {
 
 fn spec(params: Params, dt: f64, paths: u64, time: f64) -> EnsembleSpec {
     EnsembleSpec {
-        params,
-        scheme: SchemeKind::Splitting,
         dt,
-        chatter: Chatter::default(),
         burn: 10.0,
         time,
         sample_every: 1,
-        paths,
-        path_range: (0, paths),
         seed: 9,
-        bins: 20,
-        joint_bins: 0,
-        ranges: Ranges::automatic(&params, 8.0).unwrap(),
-        impact_speeds: vibro::engine::impact_speeds::default_speeds(&params).unwrap(),
+        ..vibro_suite::ensemble_spec(params, paths)
     }
 }
 

@@ -1,9 +1,9 @@
 //! The Monte Carlo against exact results, with stated standard errors and fixed seeds.
 
-use vibro::engine::{self, EnsembleSpec, Ranges, SchemeKind, WithError};
+use vibro::engine::{self, EnsembleSpec, SchemeKind, WithError};
 use vibro_core::sim::{path_rng, run_path, Chatter, Euler, Schedule, Splitting, Ziggurat};
 use vibro_core::{Error, Params};
-use vibro_suite::read_table;
+use vibro_suite::{ensemble_spec, read_table};
 
 const GIBBS: &str = include_str!("reference/gibbs.txt");
 
@@ -69,20 +69,14 @@ fn spec(
     seed: u64,
 ) -> EnsembleSpec {
     EnsembleSpec {
-        params,
         scheme,
         dt,
-        chatter: Chatter::default(),
         burn,
         time,
         sample_every: 2,
-        paths,
-        path_range: (0, paths),
         seed,
         bins: 50,
-        joint_bins: 0,
-        ranges: Ranges::automatic(&params, 8.0).unwrap(),
-        impact_speeds: vibro::engine::impact_speeds::default_speeds(&params).unwrap(),
+        ..ensemble_spec(params, paths)
     }
 }
 

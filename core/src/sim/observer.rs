@@ -25,7 +25,8 @@ pub trait Observer {
     }
 }
 
-/// Observes nothing: for runs that need only the scalar summaries.
+/// Observes nothing but counts impacts: for runs that need only the scalar summaries
+/// ([`MeansOnly`] counts none).
 impl Observer for () {
     type Tally<const L: usize> = LaneTally<L>;
     #[inline]
