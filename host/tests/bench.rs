@@ -150,6 +150,20 @@ fn quick_bench_writes_the_report() {
     assert_eq!(outputs["identical"], true, "{outputs}");
     let speedup = outputs["speedup"].as_f64().unwrap();
     assert!(speedup.is_finite() && speedup > 0.0, "{outputs}");
+    // Ensemble sizes: 1, 2, 4, 8 and 32 paths, each target min(P, 8) / 8 of the
+    // 32-path rate (timings, not bounded).
+    let sizes = v["ensemble_sizes"]["rows"].as_array().unwrap();
+    let paths: Vec<u64> = sizes.iter().map(|r| r["paths"].as_u64().unwrap()).collect();
+    assert_eq!(paths, [1, 2, 4, 8, 32]);
+    let full = sizes[4]["path_steps_per_second"].as_f64().unwrap();
+    for row in sizes {
+        let (p, target) = (
+            row["paths"].as_u64().unwrap(),
+            row["target"].as_f64().unwrap(),
+        );
+        assert_eq!(target, full * p.min(8) as f64 / 8.0, "{row}");
+        assert!(row["step_alone"].as_f64().unwrap() > 0.0, "{row}");
+    }
     // Least times: a step exactly when a time (Monte Carlo), every r and target.
     let reach = v["time_to_error"].as_array().unwrap();
     assert_eq!(reach.len(), 3 * (3 + 1) * 2);

@@ -7,12 +7,13 @@
 //! (`a = 1, b_e = 0.25, c_e = 0.5, f_e = 0.6`, relaxation time about 4) at `r = 1`,
 //! `0.9` and `0.5`, every bias against the exact stationary law of its `r`
 //! ([`reference`]). The files of this module, in the order the bench runs them:
-//! [`reference`], [`throughput`], [`runs`] (independent runs of every scheme),
+//! [`reference`], [`throughput`], [`ensemble_sizes`], [`runs`] (independent runs of every scheme),
 //! [`coupled_ladder`] (the splitting scheme's bias, resolved), [`work_precision`]
 //! and [`plot`], [`analytic`], [`report`], [`exact`].
 
 mod analytic;
 mod coupled_ladder;
+mod ensemble_sizes;
 mod exact;
 mod plot;
 mod reference;
@@ -138,6 +139,7 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
     let defaults = throughput::simulate_defaults(budget.quick)?;
     let scaling = throughput::parallel_scaling(&defaults, threads)?;
     let outputs = throughput::outputs_speed(&defaults)?;
+    let sizes = ensemble_sizes::measure(budget.quick)?;
     let ladders = coupled_ladders(&budget, &references, threads)?;
     let bench = Bench {
         references: &references,
@@ -155,6 +157,7 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
         single_core: single,
         parallel_scaling: scaling,
         outputs,
+        ensemble_sizes: sizes,
         runs: (rungs.iter())
             .map(|g| Ok(g.row(bench.reference_of(g.r)?)))
             .collect::<Result<_, CliError>>()?,

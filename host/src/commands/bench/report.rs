@@ -3,6 +3,7 @@
 
 use super::analytic::{self, AnalyticAccuracy, AnalyticCosts};
 use super::coupled_ladder::{self, FittedOrder, Ladder, LadderRow};
+use super::ensemble_sizes::{self, EnsembleSizes};
 use super::runs::{self, RunRow};
 use super::throughput::{self, GaussianFloor, OutputsSpeed, ParallelScaling, SingleCore};
 use super::work_precision::{self, Point, Reach};
@@ -23,6 +24,8 @@ pub struct Report {
     pub parallel_scaling: ParallelScaling,
     /// `E[H]` alone against every output.
     pub outputs: OutputsSpeed,
+    /// Runs of 1 to 8 paths against one of 32.
+    pub ensemble_sizes: EnsembleSizes,
     /// The independent runs.
     pub runs: Vec<RunRow>,
     /// The coupled ladders' rows, every `r` together.
@@ -65,6 +68,7 @@ impl Report {
         ));
         s.push_str(&throughput::scaling_markdown(&self.parallel_scaling));
         s.push_str(&throughput::outputs_markdown(&self.outputs));
+        s.push_str(&ensemble_sizes::markdown(&self.ensemble_sizes));
         s.push_str(&runs::markdown(&self.runs));
         s.push_str(&coupled_ladder::markdown(&self.ladders));
         s.push_str(chain_checks);
