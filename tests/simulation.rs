@@ -345,20 +345,20 @@ fn lane_generators_are_the_scalar_streams_bit_for_bit() {
     assert!(slow > 50, "the tail was exercised ({slow} draws)");
 }
 
-/// Runs eight paths in lockstep and each alone with its own stream; returns the lockstep
+/// Runs `L` paths in lockstep and each alone with its own stream; returns the lockstep
 /// summaries after checking that they are the single paths' exactly.
-fn lockstep_equals_single_paths<S: vibro_core::sim::Scheme>(
+fn lockstep_equals_single_paths<S: vibro_core::sim::Scheme, const L: usize>(
     scheme: &S,
     params: &Params,
     schedule: &Schedule,
-) -> [vibro_core::sim::PathSummary; 8] {
+) -> [vibro_core::sim::PathSummary; L] {
     use vibro_core::sim::{run_lanes, XoshiroLanes};
     let gauss = Ziggurat::new();
     let lanes = run_lanes(
         scheme,
         params,
         &gauss,
-        &mut XoshiroLanes::<8>::new(5, 40),
+        &mut XoshiroLanes::<L>::new(5, 40),
         schedule,
         &mut (),
     )
@@ -380,9 +380,12 @@ fn lockstep_lanes_reproduce_single_paths_exactly() {
         let params = Params::new(1.0, 1.0, 1.0, 1.0, r, 0.1).unwrap();
         let schedule = Schedule::new(dt, 20.0, 400.0, 3).unwrap();
         let split = Splitting::new(&params, dt, Chatter::default()).unwrap();
-        let lanes = lockstep_equals_single_paths(&split, &params, &schedule);
+        // Eight lanes take the few-lane form of the splitting step (a branch on whether
+        // any lane crossed), 32 the branch-free one: both must be the single paths.
+        let lanes = lockstep_equals_single_paths::<_, 8>(&split, &params, &schedule);
+        lockstep_equals_single_paths::<_, 32>(&split, &params, &schedule);
         let euler = Euler::new(&params, dt.min(0.01), Chatter::default()).unwrap();
-        lockstep_equals_single_paths(&euler, &params, &schedule);
+        lockstep_equals_single_paths::<_, 8>(&euler, &params, &schedule);
         if r < 0.1 {
             assert!(
                 lanes.iter().any(|s| s.sticks > 0),

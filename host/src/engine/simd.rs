@@ -332,25 +332,27 @@ fn splitting_lanes<T: ImpactTally<L>, const L: usize>(
     // A: free flight, or the exact flight through the stop (x -> -r x, v -> -r v), or
     // rest at the stop; returns the crossing and resting masks. Where it crosses,
     // v < 0 (x >= 0 before), so -r v is the scalar step's r |v| exactly.
-    // The rebound velocity and whether it would rest depend on v alone, so they are
-    // formed while the flight is still being computed; the crossing then only picks
-    // (one masked move): eight lanes are one chain of dependent operations per step,
-    // and this takes seven cycles off each free flight in it.
     let drift = |x: &mut __m512d, v: &mut __m512d| {
-        let rebound_v = _mm512_mul_pd(minus_r, *v);
-        let would_rest = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(rebound_v, stick_speed);
-        let landed_v = _mm512_mask_mov_pd(rebound_v, would_rest, zero);
         let flown = _mm512_add_pd(*x, _mm512_mul_pd(half_dt, *v));
         // !(flown >= 0), true for NaN, as the scalar test.
         let crossed = _mm512_cmp_pd_mask::<_CMP_NGE_UQ>(flown, zero);
-        let rests = crossed & would_rest;
-        let landed_x = _mm512_mask_mov_pd(_mm512_mul_pd(minus_r, flown), would_rest, zero);
-        *x = _mm512_mask_mov_pd(flown, crossed, landed_x);
-        *v = _mm512_mask_mov_pd(*v, crossed, landed_v);
+        // Most flights of a register cross nothing (one branch, predicted): then
+        // nothing is selected under masks, whose latency would otherwise lie on the
+        // step's chain of dependent operations (the whole cost of a register of eight
+        // paths, which has no other chain to overlap with).
+        if crossed == 0 {
+            *x = flown;
+            return (0, 0);
+        }
+        let bounced_x = _mm512_mask_mul_pd(flown, crossed, minus_r, flown);
+        let bounced_v = _mm512_mask_mul_pd(*v, crossed, minus_r, *v);
+        let rests = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(crossed, bounced_v, stick_speed);
+        *x = _mm512_mask_mov_pd(bounced_x, rests, zero);
+        *v = _mm512_mask_mov_pd(bounced_v, rests, zero);
         (crossed, rests)
     };
-    // All chunks stage by stage in one block without branches, so that their
-    // independent chains interleave in the instruction stream.
+    // All chunks stage by stage in one block (no branch on which lanes were hit), so
+    // that their independent chains interleave in the instruction stream.
     let n = L / WIDTH;
     let mut xs = [zero; REGISTERS];
     let mut vs = [zero; REGISTERS];

@@ -141,6 +141,9 @@ impl<const L: usize> KickCache<L> {
     }
 }
 
+/// The widest group whose free flights branch on whether any lane crossed.
+const FEW_LANES: usize = 8;
+
 /// All ones where `flag`, else zero.
 #[inline(always)]
 fn mask(flag: bool) -> u64 {
@@ -252,9 +255,10 @@ impl Splitting {
         self.half_dt * x * (self.a + self.c * x * x)
     }
 
-    /// The A sub-step on every lane, recording which lanes crossed the stop: both
-    /// outcomes computed and selected by masks (as [`impact`] does with branches, bit
-    /// for bit).
+    /// The A sub-step on every lane, recording which lanes crossed the stop (`hit`,
+    /// `stuck` and `speeds` are left as they are, zero, on a flight without one):
+    /// both outcomes computed and selected by masks (as [`impact`] does with
+    /// branches, bit for bit).
     #[inline(always)]
     fn drift_lanes<const L: usize>(
         &self,
@@ -264,8 +268,17 @@ impl Splitting {
         stuck: &mut [u64; L],
         speeds: &mut [f64; L],
     ) {
+        let flown: [f64; L] = core::array::from_fn(|k| x[k] + self.half_dt * v[k]);
+        // A few lanes are one chain of dependent operations per step, with no other
+        // to overlap with: where none crosses (one branch, predicted), nothing is
+        // selected, and the selection's latency leaves the chain. Wider groups keep
+        // the branch-free form (their chains overlap; impacts are common among many).
+        if L <= FEW_LANES && flown.iter().all(|&f| f >= 0.0) {
+            *x = flown;
+            return;
+        }
         for k in 0..L {
-            let flown = x[k] + self.half_dt * v[k];
+            let flown = flown[k];
             // The complement of the scalar `x >= 0.0` test, so NaN counts as crossed there too.
             #[allow(clippy::neg_cmp_op_on_partial_ord)]
             let crossed = mask(!(flown >= 0.0));
