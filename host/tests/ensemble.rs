@@ -148,7 +148,7 @@ fn simulate_rejects_bad_input_with_status_2() {
 
 #[test]
 fn every_simd_level_prints_the_same_numbers() {
-    // 77 paths: two lockstep groups of 32, one of 8 and five single paths; r = 0.05 for
+    // 77 paths: two lockstep groups of 32, one of 8, one of 4 and one single path; r = 0.05 for
     // sticking and chatter, r = 0.7 for ordinary impacts; the splitting kernel and
     // Euler on the vectorised variates. Levels above the processor's are capped, so
     // on a machine without AVX-512 the avx512 run repeats the avx2 one.

@@ -4,7 +4,7 @@
 #[cfg(target_arch = "x86_64")]
 use super::simd;
 use super::sources::{sum_fills, Normal, Replayed, ReplayedLanes, SourceKind, ThreePoint};
-use super::spec::{LANES, SHORT_LANES};
+use super::spec::{HALF_LANES, LANES, SHORT_LANES};
 use vibro_core::sim::{
     run_lanes, Euler, IncrementLanes, Observer, PathSummary, Schedule, Scheme, Splitting,
     XoshiroLanes, Ziggurat,
@@ -191,10 +191,11 @@ impl Blocks for Replayed {
 }
 
 /// The AVX-512 token for a group of `L` paths: when that level is in use and the
-/// group fills whole registers of eight.
+/// group fills whole registers of eight, or is a group of four (whose variates are
+/// drawn in one 256-bit register; its step is the core's).
 #[cfg(target_arch = "x86_64")]
 fn avx512_for<const L: usize>() -> Option<simd::Avx512> {
-    avx512().filter(|_| L.is_multiple_of(SHORT_LANES as usize))
+    avx512().filter(|_| L.is_multiple_of(SHORT_LANES as usize) || L == HALF_LANES as usize)
 }
 
 /// [`run_lanes`] compiled for AVX2 where the processor has it, else as is.

@@ -1,5 +1,6 @@
 //! AVX-512 builds of the two hot loops of the Monte Carlo, eight lanes to a register:
-//! the normal variates of [`XoshiroLanes`] and the splitting step.
+//! the normal variates of [`XoshiroLanes`] and the splitting step (and the variates of
+//! a group of four in one 256-bit register).
 //!
 //! The core's lockstep code is written to vectorise, and LLVM does vectorise most of
 //! it, but not well enough: it leaves Xoshiro256++'s 64-bit rotation scalar, spreads
@@ -10,8 +11,8 @@
 //! bit (a test runs both and compares the printed JSON). The code has no multiply-add
 //! that could fuse: IEEE multiplication and addition round alike in any register.
 //!
-//! Everything unsafe about it is that the processor must have AVX-512 F and DQ: the
-//! [`Avx512`] token exists only where it does, and every entry point takes one.
+//! Everything unsafe about it is that the processor must have AVX-512 F, DQ and VL:
+//! the [`Avx512`] token exists only where it does, and every entry point takes one.
 
 use std::arch::x86_64::*;
 use vibro_core::sim::{
@@ -20,7 +21,8 @@ use vibro_core::sim::{
 };
 use vibro_core::{Error, Params};
 
-/// Proof that this processor has AVX-512 F and DQ (and POPCNT); only [`Avx512::detect`] makes one.
+/// Proof that this processor has AVX-512 F, DQ and VL (and POPCNT); only
+/// [`Avx512::detect`] makes one.
 #[derive(Debug, Clone, Copy)]
 pub struct Avx512(());
 
@@ -29,6 +31,7 @@ impl Avx512 {
     pub fn detect() -> Option<Self> {
         (is_x86_feature_detected!("avx512f")
             && is_x86_feature_detected!("avx512dq")
+            && is_x86_feature_detected!("avx512vl")
             && is_x86_feature_detected!("popcnt"))
         .then_some(Avx512(()))
     }
@@ -222,6 +225,23 @@ fn store_u64(a: &mut [u64; WIDTH], value: __m512i) {
     unsafe { _mm512_storeu_si512(a.as_mut_ptr().cast(), value) }
 }
 
+/// One Xoshiro256++ step (`XoshiroLanes::next_u64s`) on the state words `s0 .. s3`
+/// of a register of lanes, with the register width's add, xor, shift and rotate:
+/// updates them and gives the outputs.
+macro_rules! xoshiro_step {
+    ([$s0:ident, $s1:ident, $s2:ident, $s3:ident], $add:ident, $xor:ident, $shl:ident, $rol:ident) => {{
+        let out = $add($rol::<23>($add($s0, $s3)), $s0);
+        let t = $shl::<17>($s1);
+        $s2 = $xor($s2, $s0);
+        $s3 = $xor($s3, $s1);
+        $s1 = $xor($s1, $s2);
+        $s0 = $xor($s0, $s3);
+        $s2 = $xor($s2, t);
+        $s3 = $rol::<45>($s3);
+        out
+    }};
+}
+
 /// One Xoshiro256++ step on lanes `WIDTH c ..` of `words` (as
 /// `XoshiroLanes::next_u64s`): the outputs.
 #[target_feature(enable = "avx512f")]
@@ -234,14 +254,13 @@ fn next_words<const L: usize>(words: &mut [[u64; L]; 4], c: usize) -> __m512i {
         load_u64(chunk(w2, c)),
         load_u64(chunk(w3, c)),
     );
-    let out = _mm512_add_epi64(_mm512_rol_epi64::<23>(_mm512_add_epi64(s0, s3)), s0);
-    let t = _mm512_slli_epi64::<17>(s1);
-    s2 = _mm512_xor_si512(s2, s0);
-    s3 = _mm512_xor_si512(s3, s1);
-    s1 = _mm512_xor_si512(s1, s2);
-    s0 = _mm512_xor_si512(s0, s3);
-    s2 = _mm512_xor_si512(s2, t);
-    s3 = _mm512_rol_epi64::<45>(s3);
+    let out = xoshiro_step!(
+        [s0, s1, s2, s3],
+        _mm512_add_epi64,
+        _mm512_xor_si512,
+        _mm512_slli_epi64,
+        _mm512_rol_epi64
+    );
     store_u64(chunk_mut(w0, c), s0);
     store_u64(chunk_mut(w1, c), s1);
     store_u64(chunk_mut(w2, c), s2);
@@ -255,6 +274,12 @@ fn next_words<const L: usize>(words: &mut [[u64; L]; 4], c: usize) -> __m512i {
 #[target_feature(enable = "avx512f,avx512dq,popcnt")]
 #[inline]
 fn fill_normals<const L: usize>(lanes: &mut XoshiroLanes<L>, gauss: &Ziggurat, out: &mut [f64; L]) {
+    if L == QUARTER {
+        // SAFETY: the caller's token proves AVX-512 VL too (`Avx512::detect`). A call,
+        // not inlined: VL enabled in the loops themselves made the groups of 32 slower
+        // (measured, 10 %).
+        return unsafe { fill_quarter(lanes, gauss, out) };
+    }
     if !L.is_multiple_of(WIDTH) || L > 64 {
         // Not whole registers (or more lanes than the rejection mask has bits).
         return lanes.fill(gauss, out);
@@ -279,6 +304,62 @@ fn fill_normals<const L: usize>(lanes: &mut XoshiroLanes<L>, gauss: &Ziggurat, o
         store_pd(chunk_mut(out, c), _mm512_mul_pd(u, edge));
         missed |= u64::from(!inside) << (WIDTH * c);
     }
+    while missed != 0 {
+        let k = missed.trailing_zeros() as usize;
+        out[k] = gauss.slow_path(bits[k], &mut lanes.lane(k));
+        missed &= missed - 1;
+    }
+}
+
+/// Lanes in a group of four, drawn in one 256-bit register.
+const QUARTER: usize = 4;
+
+/// [`fill_normals`] for a group of four lanes in one 256-bit register (AVX-512 VL):
+/// the same Xoshiro256++ step, fast path and slow path, so the same variates bit for
+/// bit. Drawn lane by lane instead, four paths spent more on their variates than on
+/// their steps.
+#[target_feature(enable = "avx512f,avx512dq,avx512vl")]
+fn fill_quarter<const L: usize>(lanes: &mut XoshiroLanes<L>, gauss: &Ziggurat, out: &mut [f64; L]) {
+    assert!(L == QUARTER, "four lanes, one register");
+    let (edges, ratios) = gauss.tables();
+    let words = lanes.words_mut();
+    // SAFETY: each array holds the four words (32 bytes) read or written.
+    let load = |w: &[u64; L]| unsafe { _mm256_loadu_si256(w.as_ptr().cast()) };
+    let (mut s0, mut s1, mut s2, mut s3) = (
+        load(&words[0]),
+        load(&words[1]),
+        load(&words[2]),
+        load(&words[3]),
+    );
+    let word = xoshiro_step!(
+        [s0, s1, s2, s3],
+        _mm256_add_epi64,
+        _mm256_xor_si256,
+        _mm256_slli_epi64,
+        _mm256_rol_epi64
+    );
+    for (w, s) in words.iter_mut().zip([s0, s1, s2, s3]) {
+        // SAFETY: as `load`.
+        unsafe { _mm256_storeu_si256(w.as_mut_ptr().cast(), s) };
+    }
+    let mut bits = [0u64; L];
+    // SAFETY: `bits` holds the four words written.
+    unsafe { _mm256_storeu_si256(bits.as_mut_ptr().cast(), word) };
+    let layer = _mm256_and_si256(word, _mm256_set1_epi64x(0xff));
+    let unit = _mm256_set1_pd(1.0 / (1u64 << 52) as f64);
+    let u = _mm256_mul_pd(_mm256_cvtepi64_pd(_mm256_srai_epi64::<11>(word)), unit);
+    // SAFETY: every index is below 256, and both tables have at least 256 entries.
+    let (edge, ratio) = unsafe {
+        (
+            _mm256_i64gather_pd::<8>(edges.as_ptr(), layer),
+            _mm256_i64gather_pd::<8>(ratios.as_ptr(), layer),
+        )
+    };
+    let magnitude = _mm256_andnot_pd(_mm256_set1_pd(-0.0), u);
+    let inside = _mm256_cmp_pd_mask::<_CMP_LT_OQ>(magnitude, ratio);
+    // SAFETY: `out` holds the four values written.
+    unsafe { _mm256_storeu_pd(out.as_mut_ptr(), _mm256_mul_pd(u, edge)) };
+    let mut missed = !inside & 0x0f;
     while missed != 0 {
         let k = missed.trailing_zeros() as usize;
         out[k] = gauss.slow_path(bits[k], &mut lanes.lane(k));
@@ -536,6 +617,32 @@ mod tests {
         let sticks: u64 = portable.sticks().iter().sum();
         eprintln!("{L} lanes: {impacts} impacts, {sticks} sticks");
         assert!(impacts - sticks > 10 * L as u64 && sticks > 4 * L as u64);
+    }
+
+    /// Four lanes drawn in one 256-bit register are the core's draws bit for bit, slow
+    /// paths (wedges and tail, about 1.5 % of draws) included.
+    #[test]
+    fn four_lanes_draw_the_cores_variates_bit_for_bit() {
+        let Some(cpu) = Avx512::detect() else {
+            eprintln!("no AVX-512 on this processor: the draws are not run here");
+            return;
+        };
+        let gauss = vibro_core::sim::Ziggurat::new();
+        let mut fast = vibro_core::sim::XoshiroLanes::<4>::new(7, 12);
+        let mut core = fast.clone();
+        let _ = cpu;
+        let (mut a, mut b) = ([0.0; 4], [0.0; 4]);
+        let mut slow = 0;
+        for _ in 0..50_000 {
+            // SAFETY: the token proves AVX-512 F, DQ and VL.
+            unsafe { super::fill_quarter(&mut fast, &gauss, &mut a) };
+            vibro_core::sim::IncrementLanes::fill(&mut core, &gauss, &mut b);
+            assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
+            // Beyond the base layer's edge: only the slow path draws these.
+            slow += b.iter().filter(|z| z.abs() > 3.654_152_885_361_009).count();
+        }
+        // 2e5 draws, 2.6e-4 of them in the tail: about 52 expected.
+        assert!(slow > 20, "the tail was drawn ({slow} variates)");
     }
 
     #[test]
