@@ -3,7 +3,7 @@
 //! like the moments, and the totals over all impacts, slow ones included, as limits in
 //! the depth of velocity resolved (docs/theory.md, section 7).
 
-use super::moments::rate_above;
+use super::moments::{rate_above, CutCell};
 use super::refine::estimate_values;
 use super::solve::Solution;
 
@@ -36,15 +36,17 @@ pub fn slow_impact_exponent(r: f64) -> Option<f64> {
 /// velocity cell.
 const DEPTH_RUNGS: i32 = 16;
 
-/// The rate above the reduced speed `u` on each level, coarsest first.
-pub(crate) fn rate_levels(solutions: &[Solution], u: f64) -> Vec<f64> {
-    solutions.iter().map(|s| rate_above(s, u)).collect()
+/// The rate above the reduced speed `u` on each level, coarsest first, the cell its
+/// threshold cuts counted as `cut` says.
+fn rate_levels(solutions: &[Solution], u: f64, cut: CutCell) -> Vec<f64> {
+    solutions.iter().map(|s| rate_above(s, u, cut)).collect()
 }
 
 /// The rate above the reduced speed `u` extrapolated over the levels, with its
-/// estimated relative error.
+/// estimated relative error: `q` linear across the cell the threshold cuts, so that
+/// the rate converges steadily from grid to grid (docs/theory.md, section 6).
 pub(crate) fn rate_above_levels(solutions: &[Solution], u: f64) -> (f64, f64) {
-    estimate_values(&rate_levels(solutions, u))
+    estimate_values(&rate_levels(solutions, u, CutCell::Linear))
 }
 
 /// The total impact rate as the limit of the rates above ever smaller speeds: the rate
@@ -58,7 +60,9 @@ pub(crate) fn rate_above_levels(solutions: &[Solution], u: f64) -> (f64, f64) {
 pub(crate) fn total_rate(solutions: &[Solution], r: f64) -> Option<(f64, f64)> {
     let theta = slow_impact_exponent(r)?;
     let rates: Vec<(f64, f64)> = (0..DEPTH_RUNGS)
-        .map(|k| rate_above_levels(solutions, 0.5f64.powi(k)))
+        // The cut cells keep `q` constant here: down at the corner's boundary layer a
+        // slope from the neighbours overshoots (the limit's estimate at r = 0.3 doubled).
+        .map(|k| estimate_values(&rate_levels(solutions, 0.5f64.powi(k), CutCell::Constant)))
         .collect();
     let gain = 1.0 / (2f64.powf(theta) - 1.0);
     let limits: Vec<(f64, f64)> = rates

@@ -5,6 +5,7 @@
 use super::assemble::{at_wall, Mesh};
 use super::scaling::Scaling;
 use super::solve::Solution;
+use super::weights::cell_integral;
 
 /// Moments of the stationary law, and the impact statistics of the flux into the stop.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -66,7 +67,7 @@ pub(crate) fn reduced(solution: &Solution) -> Moments {
             speed_sq += q * gx.mass[i] * gv.first[j];
         }
     }
-    let rate = rate_above(solution, 0.0);
+    let rate = rate_above(solution, 0.0, CutCell::Constant);
     let speed_flux = speed_flux(solution);
     Moments {
         mean_energy: energy,
@@ -96,24 +97,55 @@ pub(crate) fn speed_flux(solution: &Solution) -> f64 {
         .sum()
 }
 
+/// How the velocity cell cut by a speed's threshold counts its part of the flux.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum CutCell {
+    /// `q` constant in it, the scheme's own cell model.
+    Constant,
+    /// `q` linear across it ([`cut_cell_flux`]).
+    Linear,
+}
+
 /// Impacts per unit time faster than the reduced speed `u >= 0`: the flux into the stop
 /// over incoming velocities `V < -u`, `int g_x(0) q(0, V) V exp(-V^2 / 2) dV`, with `q`
-/// constant in each cell (the scheme's own model) so that a cell cut by `-u` counts
-/// the exact integral of its part, `exp(-lo^2 / 2) - exp(-u^2 / 2)`.
-pub(crate) fn rate_above(solution: &Solution, u: f64) -> f64 {
+/// constant in each whole cell (the scheme's own model) and the cell cut by `-u`
+/// counted as `cut` says.
+pub(crate) fn rate_above(solution: &Solution, u: f64, cut: CutCell) -> f64 {
     let Mesh { grid, gx, gv } = &solution.mesh;
     let faces = &grid.v.faces;
     (0..grid.v.len())
         .filter(|&j| faces[j] < -u)
         .map(|j| {
             let flux = if faces[j + 1] <= -u {
-                gv.flux[j]
+                -gv.flux[j] * wall_q(solution, j)
+            } else if cut == CutCell::Linear {
+                cut_cell_flux(solution, j, -u)
             } else {
-                (-0.5 * faces[j] * faces[j]).exp() - (-0.5 * u * u).exp()
+                let part = (-0.5 * faces[j] * faces[j]).exp() - (-0.5 * u * u).exp();
+                -part * wall_q(solution, j)
             };
-            -flux * gx.at_face[0] * wall_q(solution, j)
+            flux * gx.at_face[0]
         })
         .sum()
+}
+
+/// The part below `V = top` of velocity cell `j`'s flux into the stop, `int -V q(0, V)
+/// exp(-V^2 / 2) dV` from its lower face, with `q` linear across the cell (its slope
+/// from the neighbouring cells). With `q` constant there, the rate above a speed moved
+/// by O(h^2) from grid to grid with where the speed fell in each grid's cells, which
+/// the extrapolation over the levels could not follow: a stiff spring's rate above its
+/// largest default speed ran the refinement to the cell budget (15 s instead of 1 s).
+fn cut_cell_flux(solution: &Solution, j: usize, top: f64) -> f64 {
+    let axis = &solution.mesh.grid.v;
+    let (below, above) = (j.saturating_sub(1), (j + 1).min(axis.len() - 1));
+    let slope = (wall_q(solution, above) - wall_q(solution, below))
+        / (axis.centres[above] - axis.centres[below]);
+    let (q, centre) = (wall_q(solution, j), axis.centres[j]);
+    cell_integral(
+        |v| -v * (-0.5 * v * v).exp() * (q + slope * (v - centre)),
+        axis.faces[j],
+        top,
+    )
 }
 
 /// The moments in the model's own units.

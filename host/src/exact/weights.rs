@@ -30,7 +30,7 @@ pub(crate) struct AxisWeights {
 
 /// One cell's integral of `f` by the 15-point Kronrod rule (the factor is smooth and
 /// a cell is a small part of its scale: the rule is exact to rounding).
-fn cell_integral(f: impl Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
+pub(crate) fn cell_integral(f: impl Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
     GK15.panel(&mut |x| Ok(f(x)), lo, hi)
         .map_or(f64::NAN, |e| e.value)
 }
