@@ -116,15 +116,15 @@ pub(crate) fn rate_above(solution: &Solution, u: f64, cut: CutCell) -> f64 {
     (0..grid.v.len())
         .filter(|&j| faces[j] < -u)
         .map(|j| {
+            if cut == CutCell::Linear && faces[j + 1] > -u {
+                return cut_cell_flux(solution, j, -u) * gx.at_face[0];
+            }
             let flux = if faces[j + 1] <= -u {
-                -gv.flux[j] * wall_q(solution, j)
-            } else if cut == CutCell::Linear {
-                cut_cell_flux(solution, j, -u)
+                gv.flux[j]
             } else {
-                let part = (-0.5 * faces[j] * faces[j]).exp() - (-0.5 * u * u).exp();
-                -part * wall_q(solution, j)
+                (-0.5 * faces[j] * faces[j]).exp() - (-0.5 * u * u).exp()
             };
-            flux * gx.at_face[0]
+            -flux * gx.at_face[0] * wall_q(solution, j)
         })
         .sum()
 }
@@ -134,7 +134,8 @@ pub(crate) fn rate_above(solution: &Solution, u: f64, cut: CutCell) -> f64 {
 /// from the neighbouring cells). With `q` constant there, the rate above a speed moved
 /// by O(h^2) from grid to grid with where the speed fell in each grid's cells, which
 /// the extrapolation over the levels could not follow: a stiff spring's rate above its
-/// largest default speed ran the refinement to the cell budget (15 s instead of 1 s).
+/// largest default speed ran the refinement to the cell budget (`--c 1e4 --eps 1`:
+/// 8 levels and 15-24 s, against 7 levels and 4.6 s).
 fn cut_cell_flux(solution: &Solution, j: usize, top: f64) -> f64 {
     let axis = &solution.mesh.grid.v;
     let (below, above) = (j.saturating_sub(1), (j + 1).min(axis.len() - 1));
