@@ -304,11 +304,7 @@ fn fill_normals<const L: usize>(lanes: &mut XoshiroLanes<L>, gauss: &Ziggurat, o
         store_pd(chunk_mut(out, c), _mm512_mul_pd(u, edge));
         missed |= u64::from(!inside) << (WIDTH * c);
     }
-    while missed != 0 {
-        let k = missed.trailing_zeros() as usize;
-        out[k] = gauss.slow_path(bits[k], &mut lanes.lane(k));
-        missed &= missed - 1;
-    }
+    redraw_missed(lanes, gauss, &bits, missed, out);
 }
 
 /// Lanes in a group of four, drawn in one 256-bit register.
@@ -359,7 +355,19 @@ fn fill_quarter<const L: usize>(lanes: &mut XoshiroLanes<L>, gauss: &Ziggurat, o
     let inside = _mm256_cmp_pd_mask::<_CMP_LT_OQ>(magnitude, ratio);
     // SAFETY: `out` holds the four values written.
     unsafe { _mm256_storeu_pd(out.as_mut_ptr(), _mm256_mul_pd(u, edge)) };
-    let mut missed = !inside & 0x0f;
+    redraw_missed(lanes, gauss, &bits, u64::from(!inside & 0x0f), out);
+}
+
+/// The ziggurat's slow path, lane by lane, for the lanes set in `missed` (those whose
+/// fast-path draw `bits[k]` missed its rectangle), from their own streams.
+#[inline]
+fn redraw_missed<const L: usize>(
+    lanes: &mut XoshiroLanes<L>,
+    gauss: &Ziggurat,
+    bits: &[u64; L],
+    mut missed: u64,
+    out: &mut [f64; L],
+) {
     while missed != 0 {
         let k = missed.trailing_zeros() as usize;
         out[k] = gauss.slow_path(bits[k], &mut lanes.lane(k));
