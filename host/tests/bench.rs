@@ -81,7 +81,25 @@ fn quick_bench_writes_the_report() {
             "{row}"
         );
         assert_eq!(row["scheme"], "splitting");
+        assert!(["chained", "direct"].contains(&row["estimate"].as_str().unwrap()));
     }
+    // At r = 0.5 the scheme misses slow impacts (a total impact rate 1-2 % low at the
+    // finest step, converging like h^0.5): the chain's tail below the ladder is as
+    // uncertain as that, so the rung's own run against the exact rate measures it (to
+    // about 4e-3 on the quick budget, 4e-4 on the full one).
+    let slow = coupled
+        .iter()
+        .find(|x| x["r"] == 0.5 && x["h"] == 0.00625 && x["quantity"] == "impact_rate")
+        .unwrap();
+    let (bias, se) = (
+        slow["bias"].as_f64().unwrap(),
+        slow["bias_se"].as_f64().unwrap(),
+    );
+    assert_eq!(slow["estimate"], "direct", "{slow}");
+    assert!(
+        bias < 0.0 && bias > -0.03 && bias.abs() > 2.0 * se,
+        "{slow}"
+    );
     for r in [1.0, 0.9, 0.5] {
         let coarsest = coupled
             .iter()

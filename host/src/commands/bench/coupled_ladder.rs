@@ -27,8 +27,12 @@ pub struct LadderRow {
     pub quantity: &'static str,
     /// `(E_h - exact) / exact`, chained from the coupled differences below `h`.
     pub bias: f64,
-    /// Its standard error (the differences' and the tail's, in quadrature).
+    /// Its standard error (the differences' and the tail's, in quadrature; or the
+    /// run's and the exact value's).
     pub bias_se: f64,
+    /// How `bias` was measured: `chained` from the coupled differences, or `direct`,
+    /// the rung's own run against the exact value, whichever has the smaller error.
+    pub estimate: &'static str,
     /// The coupled difference `(E_h - E_{h/2}) / exact` at this rung, with its error.
     pub difference: f64,
     pub difference_se: f64,
@@ -74,6 +78,7 @@ pub fn ladder(
 ) -> Result<Ladder, CliError> {
     let (r, p) = (reference.r, reference.params);
     let exact = [reference.mean_energy, reference.impact_rate];
+    let reference_errors = reference.errors;
     let runs = COARSE_STEPS
         .iter()
         .map(|&h| {
@@ -102,21 +107,29 @@ pub fn ladder(
         let order = fit_order(&COARSE_STEPS, &diffs);
         let (t, t_se) = tail_below(diffs.last(), order.0);
         tail[k] = t;
+        let direct = runs
+            .iter()
+            .map(|run| direct_bias(run.coarse(q), reference, reference_errors[k]));
         rows.extend(
             chain(&diffs, (t, t_se))
                 .into_iter()
+                .zip(direct)
                 .zip(COARSE_STEPS)
                 .zip(&diffs)
-                .map(|(((bias, bias_se), h), d)| LadderRow {
-                    scheme: SchemeKind::Splitting.name(),
-                    r,
-                    h,
-                    quantity: q.name(),
-                    bias,
-                    bias_se,
-                    difference: d.value,
-                    difference_se: d.stderr.unwrap_or(f64::INFINITY),
-                    meets_target: bias_se <= (2e-5f64).max(bias.abs() / 5.0),
+                .map(|(((chained, direct), h), d)| {
+                    let (bias, bias_se, estimate) = better_of(chained, direct);
+                    LadderRow {
+                        scheme: SchemeKind::Splitting.name(),
+                        r,
+                        h,
+                        quantity: q.name(),
+                        bias,
+                        bias_se,
+                        estimate,
+                        difference: d.value,
+                        difference_se: d.stderr.unwrap_or(f64::INFINITY),
+                        meets_target: bias_se <= (2e-5f64).max(bias.abs() / 5.0),
+                    }
                 }),
         );
         orders.push(FittedOrder {
@@ -147,8 +160,10 @@ pub fn markdown(ladders: &[Ladder]) -> String {
          Each row's bias is the sum of the coupled differences `E_h - E_h/2` from its step \
          down, each from pairs of paths at `h` and `h/2` on the same (unfolded) noise, plus \
          the tail below the finest step (the last difference continued geometrically at the \
-         fitted order, counted in full as its own error). Relative to the exact value; the \
-         target is a standard error of at most `max(2e-5, |bias| / 5)`.\n\n\
+         fitted order, counted in full as its own error); a se marked `d` is the rung's own \
+         run against the exact value instead, where that is the smaller error (biases too \
+         large for the tail to be known). Relative to the exact value; the target is a \
+         standard error of at most `max(2e-5, |bias| / 5)`.\n\n\
          | r | h | E[H] bias | se | target | rate bias | se | target |\n|---|---|---|---|---|---|---|---|\n",
     );
     for l in ladders {
@@ -160,14 +175,16 @@ pub fn markdown(ladders: &[Ladder]) -> String {
             let mark = |ok: bool| if ok { "met" } else { "missed" };
             let _ = writeln!(
                 s,
-                "| {} | {} | {:+.3e} | {:.1e} | {} | {:+.3e} | {:.1e} | {} |",
+                "| {} | {} | {:+.3e} | {:.1e}{} | {} | {:+.3e} | {:.1e}{} | {} |",
                 l.r,
                 h,
                 e.bias,
                 e.bias_se,
+                direct_mark(e),
                 mark(e.meets_target),
                 rate.bias,
                 rate.bias_se,
+                direct_mark(rate),
                 mark(rate.meets_target),
             );
         }
@@ -185,6 +202,15 @@ pub fn markdown(ladders: &[Ladder]) -> String {
     }
     s.push('\n');
     s
+}
+
+/// ` d` after a directly measured bias's se.
+fn direct_mark(row: &LadderRow) -> &'static str {
+    if row.estimate == "direct" {
+        " d"
+    } else {
+        ""
+    }
 }
 
 /// The fitted orders as a markdown table.
@@ -224,6 +250,26 @@ fn chain(diffs: &[WithError], (tail, tail_se): (f64, f64)) -> Vec<(f64, f64)> {
         out[k] = (sum, var.sqrt());
     }
     out
+}
+
+/// A rung's bias measured directly: its coarse paths' mean against the exact value,
+/// `(bias, se)` relative, the exact value's estimated error counted in the se.
+fn direct_bias(mean: WithError, exact: f64, exact_error: f64) -> (f64, f64) {
+    let se = mean.stderr.map_or(f64::INFINITY, |s| s / exact);
+    (mean.value / exact - 1.0, se.hypot(exact_error))
+}
+
+/// Of a rung's chained and direct bias, `(bias, se)` each, the one with the smaller
+/// error, and which. The chain resolves small biases far better (the pairs' common
+/// noise cancels); the direct estimate needs no tail below the ladder, which is
+/// uncertain wherever the differences shrink slowly (the total impact rate at small r,
+/// like `h^(theta / 2)`, docs/theory.md section 7).
+fn better_of(chained: (f64, f64), direct: (f64, f64)) -> (f64, f64, &'static str) {
+    if direct.1 < chained.1 {
+        (direct.0, direct.1, "direct")
+    } else {
+        (chained.0, chained.1, "chained")
+    }
 }
 
 /// The rest of the chain below the finest pair, `D q / (1 - q)` with `q = 2^-p` (a
