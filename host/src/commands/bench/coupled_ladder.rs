@@ -25,19 +25,28 @@ pub struct LadderRow {
     pub r: f64,
     pub h: f64,
     pub quantity: &'static str,
-    /// `(E_h - exact) / exact`, chained from the coupled differences below `h`.
+    /// `(E_h - exact) / exact`, measured as `estimate` says.
     pub bias: f64,
     /// Its standard error (the differences' and the tail's, in quadrature; or the
     /// run's and the exact value's).
     pub bias_se: f64,
-    /// How `bias` was measured: `chained` from the coupled differences, or `direct`,
-    /// the rung's own run against the exact value, whichever has the smaller error.
-    pub estimate: &'static str,
+    /// How `bias` was measured: whichever of the two estimates has the smaller error.
+    pub estimate: BiasEstimate,
     /// The coupled difference `(E_h - E_{h/2}) / exact` at this rung, with its error.
     pub difference: f64,
     pub difference_se: f64,
     /// Whether `bias_se` meets the target: at most `max(2e-5, |bias| / 5)`.
     pub meets_target: bool,
+}
+
+/// How a rung's bias was measured.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BiasEstimate {
+    /// The sum of the coupled differences from the rung down, plus the tail.
+    Chained,
+    /// The rung's own coarse paths against the exact value.
+    Direct,
 }
 
 /// The weak order fitted to the coupled differences, `|D(h)| ~ C h^p`, with its 95 %
@@ -78,7 +87,7 @@ pub fn ladder(
 ) -> Result<Ladder, CliError> {
     let (r, p) = (reference.r, reference.params);
     let exact = [reference.mean_energy, reference.impact_rate];
-    let reference_errors = reference.errors;
+    let exact_errors = reference.errors;
     let runs = COARSE_STEPS
         .iter()
         .map(|&h| {
@@ -109,7 +118,7 @@ pub fn ladder(
         tail[k] = t;
         let direct = runs
             .iter()
-            .map(|run| direct_bias(run.coarse(q), reference, reference_errors[k]));
+            .map(|run| direct_bias(run.coarse(q), reference, exact_errors[k]));
         rows.extend(
             chain(&diffs, (t, t_se))
                 .into_iter()
@@ -206,10 +215,9 @@ pub fn markdown(ladders: &[Ladder]) -> String {
 
 /// ` d` after a directly measured bias's se.
 fn direct_mark(row: &LadderRow) -> &'static str {
-    if row.estimate == "direct" {
-        " d"
-    } else {
-        ""
+    match row.estimate {
+        BiasEstimate::Direct => " d",
+        BiasEstimate::Chained => "",
     }
 }
 
@@ -264,11 +272,11 @@ fn direct_bias(mean: WithError, exact: f64, exact_error: f64) -> (f64, f64) {
 /// noise cancels); the direct estimate needs no tail below the ladder, which is
 /// uncertain wherever the differences shrink slowly (the total impact rate at small r,
 /// like `h^(theta / 2)`, docs/theory.md section 7).
-fn better_of(chained: (f64, f64), direct: (f64, f64)) -> (f64, f64, &'static str) {
+fn better_of(chained: (f64, f64), direct: (f64, f64)) -> (f64, f64, BiasEstimate) {
     if direct.1 < chained.1 {
-        (direct.0, direct.1, "direct")
+        (direct.0, direct.1, BiasEstimate::Direct)
     } else {
-        (chained.0, chained.1, "chained")
+        (chained.0, chained.1, BiasEstimate::Chained)
     }
 }
 
