@@ -20,7 +20,6 @@ use super::scaling::{Scaling, ENERGY_SPAN};
 use super::solve::{solve, Solution};
 use super::ExactError;
 use crate::engine::Watch;
-use std::sync::mpsc::{self, Receiver};
 use std::time::Instant;
 
 /// Displacement cells of the first level.
@@ -35,15 +34,6 @@ const GRADING_V: f64 = 2.0;
 const TRUNCATION: f64 = (1.0 + ENERGY_SPAN) * 2.789_468_092_868_925e-10;
 /// The slowest convergence per level that still yields an estimate.
 const SLOWEST_RATIO: f64 = 0.95;
-/// The level a second core solves from the start, beside the first three: no
-/// refinement stops before three levels (the extrapolation needs them), and the fourth
-/// (25 538 cells) costs about as much as those three together and is where `1e-4`
-/// stops at the paper's defaults. A level is the same solve on either thread, so every
-/// result is the one the levels in turn would give; where the refinement stops
-/// earlier (near-elastic models at loose tolerances), the level ahead is left to
-/// finish unused. At `r = 1` it is never started: the Gibbs law is exact on every grid
-/// and three levels always suffice.
-const AHEAD: usize = 3;
 
 /// What the refinement aims for.
 #[derive(Debug, Clone, PartialEq)]
@@ -214,30 +204,19 @@ fn solve_levels(
     done: impl Fn(&[Level], &[Solution]) -> bool,
 ) -> Result<(Vec<Level>, Vec<Solution>, f64), ExactError> {
     let begun = Instant::now();
-    let sizes: Vec<usize> = (0..)
-        .map(cells_at)
-        .take_while(|&n| 2 * n * n <= max_cells)
-        .collect();
-    let mut ahead = (sizes.get(AHEAD))
-        .filter(|_| scaling.r < 1.0)
-        .and_then(|&n| start_ahead(n, scaling));
     let mut levels: Vec<Level> = Vec::new();
     let mut solutions = Vec::new();
-    for (k, &n) in sizes.iter().enumerate() {
+    for n in (0..).map(cells_at).take_while(|&n| 2 * n * n <= max_cells) {
         if watch.stopped() {
             return Err(ExactError::Interrupted);
         }
-        let (solution, seconds) = match ahead.take_if(|_| k == AHEAD) {
-            Some(pending) => pending.recv().map_err(|_| {
-                ExactError::Solver("the thread solving a level ahead stopped".into())
-            })??,
-            None => timed_solve(n, scaling)?,
-        };
+        let start = Instant::now();
+        let solution = solve(grid(n, scaling), scaling)?;
         let reduced = moments::reduced(&solution);
         levels.push(Level {
             n,
             cells: 2 * n * n,
-            seconds,
+            seconds: start.elapsed().as_secs_f64(),
             moments: moments::to_model_units(&reduced, scaling),
         });
         solutions.push(solution);
@@ -246,33 +225,6 @@ fn solve_levels(
         }
     }
     Ok((levels, solutions, begun.elapsed().as_secs_f64()))
-}
-
-/// A level's solution and the wall seconds it took.
-type TimedSolution = Result<(Solution, f64), ExactError>;
-
-fn timed_solve(n: usize, scaling: &Scaling) -> TimedSolution {
-    let start = Instant::now();
-    let solution = solve(grid(n, scaling), scaling)?;
-    Ok((solution, start.elapsed().as_secs_f64()))
-}
-
-/// Starts solving level `n` on a thread of its own where the machine has a second
-/// core and the caller is not one of a parallel loop's workers, which keep the cores
-/// busy already ([`AHEAD`]); `None` otherwise, or where the thread cannot start.
-fn start_ahead(n: usize, scaling: &Scaling) -> Option<Receiver<TimedSolution>> {
-    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
-    if cores < 2 || rayon::current_thread_index().is_some() {
-        return None;
-    }
-    let (sender, receiver) = mpsc::channel();
-    let scaling = *scaling;
-    std::thread::Builder::new()
-        .name("vibro-exact-ahead".into())
-        // The receiver is gone when the refinement stopped before this level.
-        .spawn(move || sender.send(timed_solve(n, &scaling)).unwrap_or(()))
-        .ok()?;
-    Some(receiver)
 }
 
 /// The outputs of `levels` extrapolated, beside the finest solution. An output that
