@@ -14,6 +14,7 @@
 //! Everything unsafe about it is that the processor must have AVX-512 F, DQ and VL:
 //! the [`Avx512`] token exists only where it does, and every entry point takes one.
 
+use super::spec::HALF_LANES;
 use std::arch::x86_64::*;
 use vibro_core::sim::{
     run_lanes, ImpactTally, IncrementLanes, KernelTally, KickCache, Observer, PathSummary,
@@ -274,7 +275,7 @@ fn next_words<const L: usize>(words: &mut [[u64; L]; 4], c: usize) -> __m512i {
 #[target_feature(enable = "avx512f,avx512dq,popcnt")]
 #[inline]
 fn fill_normals<const L: usize>(lanes: &mut XoshiroLanes<L>, gauss: &Ziggurat, out: &mut [f64; L]) {
-    if L == QUARTER {
+    if L == HALF_LANES as usize {
         // SAFETY: the caller's token proves AVX-512 VL too (`Avx512::detect`). A call,
         // not inlined: VL enabled in the loops themselves made the groups of 32 slower
         // (measured, 10 %).
@@ -307,16 +308,13 @@ fn fill_normals<const L: usize>(lanes: &mut XoshiroLanes<L>, gauss: &Ziggurat, o
     redraw_missed(lanes, gauss, &bits, missed, out);
 }
 
-/// Lanes in a group of four, drawn in one 256-bit register.
-const QUARTER: usize = 4;
-
 /// [`fill_normals`] for a group of four lanes in one 256-bit register (AVX-512 VL):
 /// the same Xoshiro256++ step, fast path and slow path, so the same variates bit for
 /// bit. Drawn lane by lane instead, four paths spent more on their variates than on
 /// their steps.
 #[target_feature(enable = "avx512f,avx512dq,avx512vl")]
 fn fill_quarter<const L: usize>(lanes: &mut XoshiroLanes<L>, gauss: &Ziggurat, out: &mut [f64; L]) {
-    assert!(L == QUARTER, "four lanes, one register");
+    assert!(L == HALF_LANES as usize, "four lanes, one register");
     let (edges, ratios) = gauss.tables();
     let words = lanes.words_mut();
     // SAFETY: each array holds the four words (32 bytes) read or written.
