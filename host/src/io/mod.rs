@@ -32,12 +32,20 @@ pub fn params_json(model: &Averaged, theory: Theory) -> Value {
     v
 }
 
-/// The peak resident memory of this process so far (Linux `VmHWM`), if known.
+/// The peak resident memory of this process so far (Linux `VmHWM`), if known: since
+/// its start, or since the last [`reset_peak_memory`].
 pub fn peak_memory_bytes() -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
     let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kib * 1024)
+}
+
+/// Restarts [`peak_memory_bytes`] from the memory resident now (Linux: `5` written to
+/// `/proc/self/clear_refs`), so that a measurement inside a long process, such as one
+/// solve within `vibro bench`, is not its predecessors' peak. Whether it could.
+pub fn reset_peak_memory() -> bool {
+    std::fs::write("/proc/self/clear_refs", "5").is_ok()
 }
 
 /// The model parameters without a loss model (the Monte Carlo has none).

@@ -24,6 +24,8 @@ struct Cost {
     tol: f64,
     levels: Vec<LevelRow>,
     seconds: f64,
+    /// The bench process's peak resident memory during the solve: what the solve
+    /// needs, plus what the process held before it (an upper bound).
     peak_memory_bytes: Option<u64>,
     estimate: [f64; 5],
 }
@@ -102,12 +104,15 @@ fn solve(params: &Params, tol: f64, required: [bool; 5]) -> Result<Exact, CliErr
 
 fn cost(tol: f64) -> Result<Cost, CliError> {
     let params = Params::new(1.0, 1.0, 1.0, 1.0, 0.9, 0.01)?;
+    // Without a restart the process's peak is the bench's earlier stages' (1.8 GB
+    // before the `1e-4` solve, whose own process needs 0.1 GB): then no number.
+    let restarted = crate::io::reset_peak_memory();
     let exact = solve(&params, tol, [true; 5])?;
     Ok(Cost {
         tol,
         levels: exact.levels().iter().map(LevelRow::from).collect(),
         seconds: exact.seconds(),
-        peak_memory_bytes: crate::io::peak_memory_bytes(),
+        peak_memory_bytes: crate::io::peak_memory_bytes().filter(|_| restarted),
         estimate: exact.error_estimate(),
     })
 }
@@ -301,7 +306,7 @@ fn markdown(r: &Report) -> String {
     for c in &r.default_costs {
         let _ = writeln!(
             s,
-            "- `--tol {:e}`: {:.2} s in {} levels, finest {} cells, peak memory {}; estimates {:.1e} (E[H]) ... {:.1e}",
+            "- `--tol {:e}`: {:.2} s in {} levels, finest {} cells, peak memory {} (of the bench process during the solve: an upper bound); estimates {:.1e} (E[H]) ... {:.1e}",
             c.tol,
             c.seconds,
             c.levels.len(),
