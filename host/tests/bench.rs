@@ -2,6 +2,8 @@
 
 mod common;
 
+use serde_json::Value;
+
 #[test]
 fn quick_bench_writes_the_report() {
     let dir = common::run_into_temp_dir("bench", &["bench", "--quick"]);
@@ -14,8 +16,26 @@ fn quick_bench_writes_the_report() {
     ] {
         assert!(dir.join(file).metadata().unwrap().len() > 1000, "{file}");
     }
-    let v: serde_json::Value =
+    let v: Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("bench.json")).unwrap()).unwrap();
+    let md = std::fs::read_to_string(dir.join("bench.md")).unwrap();
+    check_runs(&v);
+    check_rates(&v, &md);
+    check_scaling(&v);
+    check_coupled_ladder(&v);
+    check_weak_orders(&v);
+    check_work_precision(&v);
+    check_l1_noise(&v);
+    assert!(v["provenance"].as_str().unwrap().contains("commit"));
+    check_outputs_and_sizes(&v);
+    check_time_to_error(&v);
+    check_analytic_accuracy(&v);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The independent runs: every scheme at every r and step, Euler unstable where it
+/// is, the splitting scheme's bias small.
+fn check_runs(v: &Value) {
     let ladder = v["runs"].as_array().unwrap();
     assert_eq!(
         ladder.len(),
@@ -37,6 +57,10 @@ fn quick_bench_writes_the_report() {
         let se = row["mean_energy"]["stderr"].as_f64().unwrap();
         assert!(se > 0.0 && bias.abs() < 0.02 + 4.0 * se, "{row}");
     }
+}
+
+/// The single-core rates and the report's text.
+fn check_rates(v: &Value, md: &str) {
     assert!(v["gaussian_floor"]["one_core"].as_f64().unwrap() > 1e6);
     // Single-core rates, including the step measured alone on replayed variates:
     // positive and finite (timings, so no bound on their values).
@@ -51,9 +75,12 @@ fn quick_bench_writes_the_report() {
         let rate = v["single_core"][k].as_f64().unwrap();
         assert!(rate.is_finite() && rate > 1e5, "{k}: {rate}");
     }
-    let md = std::fs::read_to_string(dir.join("bench.md")).unwrap();
     assert!(md.contains("the step and impact tally alone"), "{md}");
     assert!(!md.contains("NaN") && !md.contains(" inf"), "{md}");
+}
+
+/// The parallel scaling section.
+fn check_scaling(v: &Value) {
     // The scaling section: three positive rates and efficiencies that are their ratios
     // (no bound on the values themselves: they are timings).
     let sc = &v["parallel_scaling"];
@@ -69,6 +96,10 @@ fn quick_bench_writes_the_report() {
     }
     let ratio = get("ensemble_on_all_threads") / (threads * get("one_thread"));
     assert!((get("efficiency") - ratio).abs() < 1e-12);
+}
+
+/// The coupled ladder of bias estimates.
+fn check_coupled_ladder(v: &Value) {
     // The coupled ladder: six steps x two quantities at each r, every bias with a
     // positive finite standard error, relative to the exact value; at the coarsest step
     // the splitting scheme's E[H] bias is resolved and negative (about -1 %).
@@ -114,6 +145,10 @@ fn quick_bench_writes_the_report() {
             "{coarsest}"
         );
     }
+}
+
+/// The fitted weak orders.
+fn check_weak_orders(v: &Value) {
     // Fitted orders: an interval exactly when an order, around it.
     for o in v["weak_orders"].as_array().unwrap() {
         assert_eq!(o["order"].is_null(), o["interval"].is_null(), "{o}");
@@ -125,6 +160,10 @@ fn quick_bench_writes_the_report() {
             );
         }
     }
+}
+
+/// The work-precision diagrams' points.
+fn check_work_precision(v: &Value) {
     // Work-precision points: positive finite seconds and errors, every method present.
     let work = v["work_precision"].as_array().unwrap();
     for method in ["splitting", "euler", "exact", "theory corrected"] {
@@ -147,9 +186,14 @@ fn quick_bench_writes_the_report() {
             }
         }
     }
+}
+
+/// The L1 distances of the histograms, split into noise and bias.
+fn check_l1_noise(v: &Value) {
     // The histograms' L1 distances split into noise and bias: Euler's large bias at
     // r = 0.5, h = 0.2 (L1 about 0.19) stands far above its noise (about 5e-3); the
     // splitting scheme's at h = 0.05 is within a factor two of its noise either way.
+    let ladder = v["runs"].as_array().unwrap();
     let l1 = |scheme: &str, r: f64, dt: f64| {
         let row = ladder
             .iter()
@@ -162,7 +206,10 @@ fn quick_bench_writes_the_report() {
     assert!(euler_l1 > 10.0 * euler_noise && euler_noise > 0.0);
     let (split_l1, split_noise) = l1("splitting", 1.0, 0.05);
     assert!(split_l1 < 2.0 * split_noise && split_l1 > 0.5 * split_noise);
-    assert!(v["provenance"].as_str().unwrap().contains("commit"));
+}
+
+/// The E[H]-only run beside the full one, and the cost at every ensemble size.
+fn check_outputs_and_sizes(v: &Value) {
     // E[H] alone: the same numbers as the full run (a timing beside it, not bounded).
     let outputs = &v["outputs"];
     assert_eq!(outputs["identical"], true, "{outputs}");
@@ -182,12 +229,20 @@ fn quick_bench_writes_the_report() {
         assert_eq!(target, full * p.min(8) as f64 / 8.0, "{row}");
         assert!(row["step_alone"].as_f64().unwrap() > 0.0, "{row}");
     }
+}
+
+/// The least times to a target error.
+fn check_time_to_error(v: &Value) {
     // Least times: a step exactly when a time (Monte Carlo), every r and target.
     let reach = v["time_to_error"].as_array().unwrap();
     assert_eq!(reach.len(), 3 * (3 + 1) * 2);
     for t in reach.iter().filter(|t| t["method"] != "exact") {
         assert_eq!(t["h"].is_null(), t["seconds"].is_null(), "{t}");
     }
+}
+
+/// The analytic path's accuracy tables.
+fn check_analytic_accuracy(v: &Value) {
     // The analytic accuracy tables, against the tests' mpmath references: the AGM's
     // error falls with each step and the default reaches a few ulp; the defaults of
     // T4 and R, p(H) and p_X1 are within the tests' budgets; a tolerance under the
@@ -229,5 +284,4 @@ fn quick_bench_writes_the_report() {
         floor["failed"].as_u64().unwrap() > 0 && floor["error"].is_null(),
         "{floor}"
     );
-    std::fs::remove_dir_all(&dir).ok();
 }

@@ -12,9 +12,9 @@ use crate::commands::compare::{
     EXACT_PANELS_MARGINAL,
 };
 use crate::engine::accuracy;
-use crate::engine::grouped::{run_grouped, share_stderr};
+use crate::engine::grouped::{run_grouped, share_stderr, Grouped};
 use crate::engine::threads_default;
-use crate::engine::{self, Ensemble, EnsembleSpec, Ranges, SchemeKind};
+use crate::engine::{self, Ensemble, EnsembleSpec, JointHistogram, Ranges, SchemeKind};
 use crate::error::CliError;
 use crate::exact::{Exact, Target};
 use crate::io::plot_error;
@@ -28,6 +28,9 @@ use std::fmt::Write as _;
 use std::path::Path;
 use vibro_core::sim::{Chatter, Histogram};
 use vibro_core::{Averaged, LossModel, Params};
+
+/// Values on the joint histogram's bins, `[x bin][v bin]`.
+type Grid2 = Vec<Vec<f64>>;
 
 /// Restitution coefficients of the `r` families (Figs 1, 2(a), 3(a)).
 pub const R_FAMILY: [f64; 4] = [0.6, 0.8, 0.9, 0.99];
@@ -105,7 +108,50 @@ pub(crate) fn run_setting(
     threads: usize,
 ) -> Result<Setting, CliError> {
     let theory = Averaged::new(params, loss)?;
-    let mean_h = theory.mean_energy()?;
+    let spec = setting_spec(params, theory.mean_energy()?, budget, joint)?;
+    let (spec, plan) = match budget {
+        McBudget::Tol(tol) => {
+            let (chosen, plan) = accuracy::plan(&spec, tol, threads)?;
+            (chosen, Some(plan))
+        }
+        _ => (spec, None),
+    };
+    // Run in GROUPS slices (merged exactly as one run) to get per-bin errors.
+    let grouped = run_grouped(&spec, GROUPS, threads, engine::Observing::Everything)?;
+    let errors = [
+        grouped.bin_stderr(|e: &Ensemble| &e.histograms.energy),
+        grouped.bin_stderr(|e: &Ensemble| &e.histograms.displacement),
+        grouped.bin_stderr(|e: &Ensemble| &e.histograms.velocity),
+    ];
+    let joint_errors = joint_bin_stderr(&grouped);
+    // 1e-3 in the bulk moments: ten times below what a figure can show (the Monte
+    // Carlo's L1 floor is about 2e-3 here) at a fraction of the default's cost.
+    let target = Target {
+        tol: FIGURE_TOL,
+        required: [true, true, true, false, false],
+        ..Target::default()
+    };
+    let exact = Exact::solve(&params, &target).map_err(|e| e.to_string());
+    Ok(Setting {
+        params,
+        label,
+        theory,
+        exact,
+        run: grouped.run,
+        errors,
+        joint_errors,
+        plan,
+    })
+}
+
+/// The Monte Carlo of one setting at the default or `--quick` budget: histogram ranges
+/// to six times the theory's mean energy, 50 relaxation times per path.
+fn setting_spec(
+    params: Params,
+    mean_h: f64,
+    budget: McBudget,
+    joint: bool,
+) -> Result<EnsembleSpec, CliError> {
     let h_max = 6.0 * mean_h;
     let ranges = Ranges {
         energy_max: h_max,
@@ -121,11 +167,10 @@ pub(crate) fn run_setting(
     let time = 50.0 * tau;
     let per_group = ((samples * tau / time) / GROUPS as f64).ceil().max(1.0) as u64;
     let paths = per_group * GROUPS;
-    let dt = if params.eps() >= 0.1 { 0.01 } else { 0.02 };
-    let spec = EnsembleSpec {
+    Ok(EnsembleSpec {
         params,
         scheme: SchemeKind::Splitting,
-        dt,
+        dt: if params.eps() >= 0.1 { 0.01 } else { 0.02 },
         chatter: Chatter::default(),
         burn: 5.0 * tau,
         time,
@@ -137,63 +182,30 @@ pub(crate) fn run_setting(
         joint_bins: if joint { JOINT_BINS } else { 0 },
         ranges,
         impact_speeds: crate::engine::impact_speeds::default_speeds(&params)?,
-    };
-    let (spec, plan) = match budget {
-        McBudget::Tol(tol) => {
-            let (chosen, plan) = accuracy::plan(&spec, tol, threads)?;
-            (chosen, Some(plan))
-        }
-        _ => (spec, None),
-    };
-    // Run in GROUPS slices (merged exactly as one run) to get per-bin errors.
-    let grouped = run_grouped(&spec, GROUPS, threads, engine::Observing::Everything)?;
-    let errors = [
-        grouped.bin_stderr(|e: &Ensemble| &e.histograms.energy),
-        grouped.bin_stderr(|e: &Ensemble| &e.histograms.displacement),
-        grouped.bin_stderr(|e: &Ensemble| &e.histograms.velocity),
-    ];
-    let joint_errors = grouped.run.histograms.joint.as_ref().map(|j| {
-        let (bx, by) = j.shape();
-        let joints: Vec<_> = grouped
-            .slices
-            .iter()
-            .filter_map(|g| g.histograms.joint.as_ref())
-            .collect();
-        (0..bx)
-            .map(|i| {
-                (0..by)
-                    .map(|k| {
-                        let parts: Vec<(f64, f64)> = joints
-                            .iter()
-                            .map(|h| (h.count(i, k) as f64, h.total() as f64))
-                            .collect();
-                        let (x0, v0) = j.edges(i, k);
-                        let (x1, v1) = j.edges(i + 1, k + 1);
-                        share_stderr(&parts).map_or(f64::NAN, |se| se / ((x1 - x0) * (v1 - v0)))
-                    })
-                    .collect()
-            })
-            .collect()
-    });
-    let run = grouped.run;
-    // 1e-3 in the bulk moments: ten times below what a figure can show (the Monte
-    // Carlo's L1 floor is about 2e-3 here) at a fraction of the default's cost.
-    let target = Target {
-        tol: FIGURE_TOL,
-        required: [true, true, true, false, false],
-        ..Target::default()
-    };
-    let exact = Exact::solve(&params, &target).map_err(|e| e.to_string());
-    Ok(Setting {
-        params,
-        label,
-        theory,
-        exact,
-        run,
-        errors,
-        joint_errors,
-        plan,
     })
+}
+
+/// The standard error of each joint-histogram bin's density, from the spread of its
+/// share over the run's slices (`None` without a joint histogram).
+fn joint_bin_stderr(grouped: &Grouped) -> Option<Vec<Vec<f64>>> {
+    let j = grouped.run.histograms.joint.as_ref()?;
+    let (bx, by) = j.shape();
+    let joints: Vec<_> = (grouped.slices.iter())
+        .filter_map(|g| g.histograms.joint.as_ref())
+        .collect();
+    let bin = |i: usize, k: usize| {
+        let parts: Vec<(f64, f64)> = (joints.iter())
+            .map(|h| (h.count(i, k) as f64, h.total() as f64))
+            .collect();
+        let (x0, v0) = j.edges(i, k);
+        let (x1, v1) = j.edges(i + 1, k + 1);
+        share_stderr(&parts).map_or(f64::NAN, |se| se / ((x1 - x0) * (v1 - v0)))
+    };
+    Some(
+        (0..bx)
+            .map(|i| (0..by).map(|k| bin(i, k)).collect())
+            .collect(),
+    )
 }
 
 /// Which density a panel shows.
@@ -496,25 +508,15 @@ where
 
 /// Fig. 4(b): the joint density as heat maps, theory beside Monte Carlo, one colour scale.
 fn draw_joint(path: &Path, s: &Setting) -> Result<Value, CliError> {
-    let j = s
-        .run
-        .histograms
-        .joint
-        .as_ref()
+    let j = (s.run.histograms.joint.as_ref())
         .ok_or_else(|| CliError::internal("no joint histogram"))?;
     let (bx, by) = j.shape();
-    let mut theory = vec![vec![0.0; by]; bx];
-    let mut mc = vec![vec![0.0; by]; bx];
-    let mut peak: f64 = 0.0;
-    for i in 0..bx {
-        for k in 0..by {
-            let (x0, v0) = j.edges(i, k);
-            let (x1, v1) = j.edges(i + 1, k + 1);
-            theory[i][k] = s.theory.pdf_joint(0.5 * (x0 + x1), 0.5 * (v0 + v1))?;
-            mc[i][k] = j.density(i, k);
-            peak = peak.max(theory[i][k]).max(mc[i][k]);
-        }
-    }
+    let (theory, mc) = joint_grids(j, &s.theory)?;
+    let peak = theory
+        .iter()
+        .chain(&mc)
+        .flatten()
+        .fold(0.0f64, |m, &d| m.max(d));
     let root = SVGBackend::new(path, (1100, 520)).into_drawing_area();
     root.fill(&WHITE).map_err(plot_error)?;
     let title = format!(
@@ -525,43 +527,12 @@ fn draw_joint(path: &Path, s: &Setting) -> Result<Value, CliError> {
         .titled(&title, ("sans-serif", 20))
         .map_err(plot_error)?;
     let (left, right) = root.split_horizontally(520);
+    draw_joint_panel(&left, "averaged theory", j, &theory, peak)?;
+    draw_joint_panel(&right, "Monte Carlo (splitting)", j, &mc, peak)?;
+    root.present().map_err(plot_error)?;
     let (x_hi, _) = j.edges(bx, 0);
     let (_, v_lo) = j.edges(0, 0);
     let (_, v_hi) = j.edges(0, by);
-    for (area, grid, name) in [
-        (&left, &theory, "averaged theory"),
-        (&right, &mc, "Monte Carlo (splitting)"),
-    ] {
-        let mut chart = ChartBuilder::on(area)
-            .caption(name, ("sans-serif", 16))
-            .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0.0..x_hi, v_lo..v_hi)
-            .map_err(plot_error)?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc("displacement x1 (model units)")
-            .y_desc("velocity x2 (model units)")
-            .axis_desc_style(("sans-serif", 14))
-            .label_style(("sans-serif", 12))
-            .draw()
-            .map_err(plot_error)?;
-        chart
-            .draw_series(
-                (0..bx)
-                    .flat_map(|i| (0..by).map(move |k| (i, k)))
-                    .map(|(i, k)| {
-                        let (x0, v0) = j.edges(i, k);
-                        let (x1, v1) = j.edges(i + 1, k + 1);
-                        let color = ViridisRGB::get_color_normalized(grid[i][k], 0.0, peak);
-                        Rectangle::new([(x0, v0), (x1, v1)], color.filled())
-                    }),
-            )
-            .map_err(plot_error)?;
-    }
-    root.present().map_err(plot_error)?;
     let l1: f64 = theory
         .iter()
         .flatten()
@@ -580,6 +551,63 @@ fn draw_joint(path: &Path, s: &Setting) -> Result<Value, CliError> {
         "l1_on_grid": l1,
         "colour_scale": "viridis, 0 to the larger peak of the two",
     }))
+}
+
+/// The joint density on the histogram's bins: the theory at each bin's centre and the
+/// Monte Carlo's bin density.
+fn joint_grids(j: &JointHistogram, theory: &Averaged) -> Result<(Grid2, Grid2), CliError> {
+    let (bx, by) = j.shape();
+    let mut at_centres = vec![vec![0.0; by]; bx];
+    let mut mc = vec![vec![0.0; by]; bx];
+    for i in 0..bx {
+        for k in 0..by {
+            let (x0, v0) = j.edges(i, k);
+            let (x1, v1) = j.edges(i + 1, k + 1);
+            at_centres[i][k] = theory.pdf_joint(0.5 * (x0 + x1), 0.5 * (v0 + v1))?;
+            mc[i][k] = j.density(i, k);
+        }
+    }
+    Ok((at_centres, mc))
+}
+
+/// One heat map of Fig. 4(b): `grid` on the bins of `j`, viridis from 0 to `peak`.
+fn draw_joint_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    name: &str,
+    j: &JointHistogram,
+    grid: &Grid2,
+    peak: f64,
+) -> Result<(), CliError> {
+    let (bx, by) = j.shape();
+    let (x_hi, _) = j.edges(bx, 0);
+    let (_, v_lo) = j.edges(0, 0);
+    let (_, v_hi) = j.edges(0, by);
+    let mut chart = ChartBuilder::on(area)
+        .caption(name, ("sans-serif", 16))
+        .margin(12)
+        .x_label_area_size(44)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..x_hi, v_lo..v_hi)
+        .map_err(plot_error)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("displacement x1 (model units)")
+        .y_desc("velocity x2 (model units)")
+        .axis_desc_style(("sans-serif", 14))
+        .label_style(("sans-serif", 12))
+        .draw()
+        .map_err(plot_error)?;
+    let cells = (0..bx).flat_map(|i| (0..by).map(move |k| (i, k)));
+    chart
+        .draw_series(cells.map(|(i, k)| {
+            let (x0, v0) = j.edges(i, k);
+            let (x1, v1) = j.edges(i + 1, k + 1);
+            let color = ViridisRGB::get_color_normalized(grid[i][k], 0.0, peak);
+            Rectangle::new([(x0, v0), (x1, v1)], color.filled())
+        }))
+        .map_err(plot_error)?;
+    Ok(())
 }
 
 fn curve_json(c: &Curve) -> Value {

@@ -5,6 +5,9 @@ use crate::engine::impact_speeds::SpeedLadder;
 use crate::engine::EngineError;
 use vibro_core::sim::{Histogram, Histogram2, LaneTally, Observer, State};
 
+/// The joint `(x, v)` histogram of a run.
+pub type JointHistogram = Histogram2<MAX_JOINT_BINS, MAX_JOINT_BINS>;
+
 /// The histograms a run fills.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Histograms {
@@ -17,7 +20,7 @@ pub struct Histograms {
     /// Incoming speed at impacts.
     pub impact_speed: Histogram<MAX_BINS>,
     /// Joint `(x, v)`, when asked for.
-    pub joint: Option<Box<Histogram2<MAX_JOINT_BINS, MAX_JOINT_BINS>>>,
+    pub joint: Option<Box<JointHistogram>>,
     /// Impacts faster than each speed of the ladder, per lane of the group running
     /// (handed to its paths after each group, so never merged).
     pub ladder: SpeedLadder,

@@ -25,7 +25,7 @@ pub(crate) use ensemble::replayed_splitting_rate;
 pub use ensemble::{run, run_observing, threads_default, Ensemble};
 pub use error::EngineError;
 pub use estimate::{PathTable, WithError};
-pub use histograms::Histograms;
+pub use histograms::{Histograms, JointHistogram};
 pub use interrupt::interrupt;
 pub(crate) use interrupt::Watch;
 pub use outputs::Observing;

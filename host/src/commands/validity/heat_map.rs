@@ -20,92 +20,120 @@ fn colour(value: f64, relative: bool) -> RGBColor {
     RGBColor(r as u8, g as u8, b as u8)
 }
 
+/// Pixel sizes of the heat map: one cell, the margins of a panel, a whole panel.
+struct Layout {
+    cell_w: i32,
+    cell_h: i32,
+    left: i32,
+    top: i32,
+    panel_w: i32,
+    panel_h: i32,
+}
+
+impl Layout {
+    fn new() -> Self {
+        let (cell_w, cell_h, left, top) = (78, 44, 70, 70);
+        Layout {
+            cell_w,
+            cell_h,
+            left,
+            top,
+            panel_w: left + cell_w * R_GRID.len() as i32 + 20,
+            panel_h: top + cell_h * EPS_GRID.len() as i32 + 50,
+        }
+    }
+
+    /// The height of the panels, two across.
+    fn panels_height(&self) -> i32 {
+        self.panel_h * ((LossModel::ALL.len() as i32 + 1) / 2)
+    }
+}
+
+type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
+
+fn text(s: String, x: i32, y: i32, size: u32) -> Text<'static, (i32, i32), String> {
+    Text::new(s, (x, y), ("sans-serif", size).into_font())
+}
+
 /// One heat map: a panel per loss model, `r` across, `eps` down, the value in each cell.
 pub(super) fn draw(path: &std::path::Path, q: Quantity, cells: &[Cell]) -> Result<(), CliError> {
-    let qi = Quantity::ALL.iter().position(|&x| x == q).unwrap_or(0);
-    let (cell_w, cell_h) = (78i32, 44i32);
-    let (left, top) = (70i32, 70i32);
-    let panel_w = left + cell_w * R_GRID.len() as i32 + 20;
-    let panel_h = top + cell_h * EPS_GRID.len() as i32 + 50;
-    let panels = LossModel::ALL.len() as i32;
-    let root = SVGBackend::new(
-        path,
-        (
-            (panel_w * 2) as u32,
-            (panel_h * ((panels + 1) / 2) + 70) as u32,
-        ),
-    )
-    .into_drawing_area();
+    let layout = Layout::new();
+    let size = (layout.panel_w * 2, layout.panels_height() + 70);
+    let root = SVGBackend::new(path, (size.0 as u32, size.1 as u32)).into_drawing_area();
     root.fill(&WHITE).map_err(plot_error)?;
     let title = format!(
         "{}{} against the exact law (a = b = c = f = 1)",
         q.title(),
         if q.is_relative() { " in %" } else { "" }
     );
-    root.draw(&Text::new(title, (20, 12), ("sans-serif", 20).into_font()))
-        .map_err(plot_error)?;
+    root.draw(&text(title, 20, 12, 20)).map_err(plot_error)?;
     let scale = if q.is_relative() {
         "colour: |value| on a log scale, white at 0.01 % or less, red at 100 %"
     } else {
         "colour: L1 on a log scale, white at 0.001 or less, red at 1"
     };
-    root.draw(&Text::new(
-        scale,
-        (20, panel_h * ((panels + 1) / 2) + 45),
-        ("sans-serif", 14).into_font(),
-    ))
-    .map_err(plot_error)?;
-    let text = |s: String, x: i32, y: i32, size: u32| {
-        Text::new(s, (x, y), ("sans-serif", size).into_font())
-    };
-    for (k, model) in LossModel::ALL.iter().enumerate() {
-        let ox = (k as i32 % 2) * panel_w;
-        let oy = 40 + (k as i32 / 2) * panel_h;
-        root.draw(&text(
-            format!("theory: {}", theory_label(*model)),
-            ox + left,
-            oy + 10,
-            16,
-        ))
+    root.draw(&text(scale.into(), 20, layout.panels_height() + 45, 14))
         .map_err(plot_error)?;
-        for (i, r) in R_GRID.iter().enumerate() {
-            root.draw(&text(
-                format!("r = {r}"),
-                ox + left + cell_w * i as i32 + 14,
-                oy + top - 22,
-                13,
-            ))
-            .map_err(plot_error)?;
-        }
-        for (j, eps) in EPS_GRID.iter().enumerate() {
-            let y0 = oy + top + cell_h * j as i32;
-            root.draw(&text(format!("eps = {eps}"), ox + 4, y0 + 15, 12))
-                .map_err(plot_error)?;
-            for (i, r) in R_GRID.iter().enumerate() {
-                let Some(c) = cells.iter().find(|c| c.eps == *eps && c.r == *r) else {
-                    continue;
-                };
-                let v = c.theories[k].values[qi];
-                let x0 = ox + left + cell_w * i as i32;
-                root.draw(&Rectangle::new(
-                    [(x0, y0), (x0 + cell_w, y0 + cell_h)],
-                    colour(v, q.is_relative()).filled(),
-                ))
-                .map_err(plot_error)?;
-                root.draw(&Rectangle::new(
-                    [(x0, y0), (x0 + cell_w, y0 + cell_h)],
-                    BLACK.mix(0.3).stroke_width(1),
-                ))
-                .map_err(plot_error)?;
-                let label = if q.is_relative() {
-                    percent(v)
-                } else {
-                    format!("{v:.4}")
-                };
-                root.draw(&text(label, x0 + 14, y0 + 14, 14))
-                    .map_err(plot_error)?;
-            }
-        }
+    for k in 0..LossModel::ALL.len() {
+        draw_panel(&root, &layout, k, q, cells)?;
     }
     root.present().map_err(plot_error)
+}
+
+/// The panel of loss model `k`: its title, the `r` and `eps` labels and the cells.
+fn draw_panel(
+    root: &Area,
+    layout: &Layout,
+    k: usize,
+    q: Quantity,
+    cells: &[Cell],
+) -> Result<(), CliError> {
+    let ox = (k as i32 % 2) * layout.panel_w;
+    let oy = 40 + (k as i32 / 2) * layout.panel_h;
+    let label = format!("theory: {}", theory_label(LossModel::ALL[k]));
+    root.draw(&text(label, ox + layout.left, oy + 10, 16))
+        .map_err(plot_error)?;
+    for (i, r) in R_GRID.iter().enumerate() {
+        let x = ox + layout.left + layout.cell_w * i as i32 + 14;
+        root.draw(&text(format!("r = {r}"), x, oy + layout.top - 22, 13))
+            .map_err(plot_error)?;
+    }
+    for (j, eps) in EPS_GRID.iter().enumerate() {
+        let y0 = oy + layout.top + layout.cell_h * j as i32;
+        root.draw(&text(format!("eps = {eps}"), ox + 4, y0 + 15, 12))
+            .map_err(plot_error)?;
+        for (i, r) in R_GRID.iter().enumerate() {
+            let Some(c) = cells.iter().find(|c| c.eps == *eps && c.r == *r) else {
+                continue;
+            };
+            let x0 = ox + layout.left + layout.cell_w * i as i32;
+            draw_cell(root, layout, (x0, y0), c.theories[k].values[q.index()], q)?;
+        }
+    }
+    Ok(())
+}
+
+/// One cell at `corner`: its colour, a frame and the value written in it.
+fn draw_cell(
+    root: &Area,
+    layout: &Layout,
+    (x0, y0): (i32, i32),
+    v: f64,
+    q: Quantity,
+) -> Result<(), CliError> {
+    let corners = [(x0, y0), (x0 + layout.cell_w, y0 + layout.cell_h)];
+    root.draw(&Rectangle::new(
+        corners,
+        colour(v, q.is_relative()).filled(),
+    ))
+    .map_err(plot_error)?;
+    root.draw(&Rectangle::new(corners, BLACK.mix(0.3).stroke_width(1)))
+        .map_err(plot_error)?;
+    let label = if q.is_relative() {
+        percent(v)
+    } else {
+        format!("{v:.4}")
+    };
+    root.draw(&text(label, x0 + 14, y0 + 14, 14))
+        .map_err(plot_error)
 }

@@ -73,6 +73,11 @@ impl Quantity {
         Quantity::RateAbove,
     ];
 
+    /// Its position in [`Quantity::ALL`] and in every cell's `values`.
+    fn index(self) -> usize {
+        Self::ALL.iter().position(|&x| x == self).unwrap_or(0)
+    }
+
     fn key(self) -> &'static str {
         match self {
             Quantity::MeanEnergy => "mean_energy",

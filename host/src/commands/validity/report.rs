@@ -133,14 +133,14 @@ impl Tables<'_> {
     }
 
     /// A section of one row per `eps` and theory.
-    fn theory_grid(&mut self, qi: usize, q: Quantity) {
+    fn theory_grid(&mut self, q: Quantity) {
         let unit = if q.is_relative() { " (%)" } else { "" };
         let _ = writeln!(self.md, "## {} against the exact law{unit}\n", q.title());
         self.header("eps, theory");
         for eps in EPS_GRID {
             for (k, model) in LossModel::ALL.iter().enumerate() {
                 let entry = |c: &Cell| {
-                    let v = c.theories[k].values[qi];
+                    let v = c.theories[k].values[q.index()];
                     if q.is_relative() {
                         percent(v)
                     } else {
@@ -201,8 +201,8 @@ pub(super) fn map_md(cells: &[Cell], quick: bool) -> String {
         &|c| format!("{:.4}", c.exact.velocity_asymmetry),
     );
     monte_carlo_tables(&mut t);
-    for (qi, q) in Quantity::ALL.iter().enumerate() {
-        t.theory_grid(qi, *q);
+    for q in Quantity::ALL {
+        t.theory_grid(q);
     }
     let _ = writeln!(
         t.md,
