@@ -30,6 +30,9 @@ fn quick_bench_writes_the_report() {
     check_outputs_and_sizes(&v);
     check_time_to_error(&v);
     check_analytic_accuracy(&v);
+    let exact: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("exact.json")).unwrap()).unwrap();
+    check_exact_memory(&exact);
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -284,4 +287,17 @@ fn check_analytic_accuracy(v: &Value) {
         floor["failed"].as_u64().unwrap() > 0 && floor["error"].is_null(),
         "{floor}"
     );
+}
+
+/// The exact solver's peak memory at `1e-4` is its own solve's (`vibro pdf --theory
+/// exact` at the defaults peaks at 0.1 GB as a process), not what the bench's other
+/// stages left resident (0.38 GB on the quick budget, 0.7 GB on the full one).
+fn check_exact_memory(exact: &Value) {
+    let cost = &exact["default_costs"][0];
+    assert_eq!(cost["tol"], 1e-4, "{cost}");
+    let peak = cost["peak_memory_bytes"].as_f64();
+    if cfg!(target_os = "linux") {
+        let peak = peak.unwrap();
+        assert!(peak > 3e7 && peak < 2.5e8, "{cost}");
+    }
 }

@@ -24,8 +24,8 @@ struct Cost {
     tol: f64,
     levels: Vec<LevelRow>,
     seconds: f64,
-    /// The bench process's peak resident memory during the solve: what the solve
-    /// needs, plus what the process held before it (an upper bound).
+    /// The process's peak resident memory during the solve (the bench's first stage, so
+    /// about what the solve alone needs).
     peak_memory_bytes: Option<u64>,
     estimate: [f64; 5],
 }
@@ -104,8 +104,7 @@ fn solve(params: &Params, tol: f64, required: [bool; 5]) -> Result<Exact, CliErr
 
 fn cost(tol: f64) -> Result<Cost, CliError> {
     let params = Params::new(1.0, 1.0, 1.0, 1.0, 0.9, 0.01)?;
-    // Without a restart the process's peak is the bench's earlier stages' (1.8 GB
-    // before the `1e-4` solve, whose own process needs 0.1 GB): then no number.
+    // Without a restart the peak would be the previous solve's: then no number.
     let restarted = crate::io::reset_peak_memory();
     let exact = solve(&params, tol, [true; 5])?;
     Ok(Cost {
@@ -268,13 +267,38 @@ fn agreement(
     })
 }
 
+/// The tolerances the exact solver's part measures at.
+fn tols(quick: bool) -> &'static [f64] {
+    if quick {
+        &[1e-4]
+    } else {
+        &[1e-4, 1e-6]
+    }
+}
+
+/// The exact solver's cost at the paper's defaults, at each tolerance. Measured before
+/// the rest of the bench runs: its peak memory is then the solve's, not what the
+/// earlier stages left resident (0.7 GB, where the `1e-4` solve needs 0.1 GB).
+pub(crate) struct DefaultCosts(Vec<Cost>);
+
+impl DefaultCosts {
+    pub(crate) fn measure(quick: bool) -> Result<Self, CliError> {
+        Ok(DefaultCosts(
+            (tols(quick).iter())
+                .map(|&t| cost(t))
+                .collect::<Result<_, _>>()?,
+        ))
+    }
+}
+
 /// Runs the exact solver's part of the bench into `out` and returns its markdown.
-pub(crate) fn run(out: &std::path::Path, quick: bool) -> Result<String, CliError> {
-    let tols: &[f64] = if quick { &[1e-4] } else { &[1e-4, 1e-6] };
-    let default_costs = tols
-        .iter()
-        .map(|&t| cost(t))
-        .collect::<Result<Vec<_>, _>>()?;
+pub(crate) fn run(
+    out: &std::path::Path,
+    quick: bool,
+    costs: DefaultCosts,
+) -> Result<String, CliError> {
+    let tols = tols(quick);
+    let default_costs = costs.0;
     let gibbs = tols
         .iter()
         .map(|&t| gibbs(t))
@@ -306,7 +330,7 @@ fn markdown(r: &Report) -> String {
     for c in &r.default_costs {
         let _ = writeln!(
             s,
-            "- `--tol {:e}`: {:.2} s in {} levels, finest {} cells, peak memory {} (of the bench process during the solve: an upper bound); estimates {:.1e} (E[H]) ... {:.1e}",
+            "- `--tol {:e}`: {:.2} s in {} levels, finest {} cells, peak memory {}; estimates {:.1e} (E[H]) ... {:.1e}",
             c.tol,
             c.seconds,
             c.levels.len(),

@@ -130,6 +130,7 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
     let threads = threads_default();
     let budget = Budget::new(args.quick);
     let started = Instant::now();
+    let exact_costs = exact::DefaultCosts::measure(budget.quick)?;
     let references = (RESTITUTIONS.iter())
         .map(|&r| Reference::new(r, budget.reference_tol))
         .collect::<Result<Vec<_>, CliError>>()?;
@@ -177,7 +178,7 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
     for (measure, file) in FIGURES {
         plot::plot(&args.out.join(file), &report.work_precision, measure)?;
     }
-    let exact = exact::run(&args.out, budget.quick)?;
+    let exact = exact::run(&args.out, budget.quick, exact_costs)?;
     Ok(format!("{md}\n{exact}"))
 }
 
