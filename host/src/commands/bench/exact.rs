@@ -106,7 +106,16 @@ fn cost(tol: f64) -> Result<Cost, CliError> {
     let params = Params::new(1.0, 1.0, 1.0, 1.0, 0.9, 0.01)?;
     // Without a restart the peak would be the previous solve's: then no number.
     let restarted = crate::io::reset_peak_memory();
-    let exact = solve(&params, tol, [true; 5])?;
+    // The fastest of three below `1e-5` (a second or less; one run's time moves by up
+    // to 2x on this VM), one run above it (12 s).
+    let runs = if tol >= 1e-5 { 3 } else { 1 };
+    let mut exact = solve(&params, tol, [true; 5])?;
+    for _ in 1..runs {
+        let again = solve(&params, tol, [true; 5])?;
+        if again.seconds() < exact.seconds() {
+            exact = again;
+        }
+    }
     Ok(Cost {
         tol,
         levels: exact.levels().iter().map(LevelRow::from).collect(),
@@ -326,7 +335,7 @@ fn markdown(r: &Report) -> String {
         "# vibro bench: the exact solver\n\n{}\n\n",
         crate::io::provenance()
     );
-    s.push_str("Cost per refinement level at the paper's defaults (a = b = c = f = 1, r = 0.9, eps = 0.01):\n\n");
+    s.push_str("Cost per refinement level at the paper's defaults (a = b = c = f = 1, r = 0.9, eps = 0.01), measured first (so the peak memory is the solve's), the fastest of three runs at `1e-4`:\n\n");
     for c in &r.default_costs {
         let _ = writeln!(
             s,
