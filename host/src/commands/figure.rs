@@ -530,9 +530,7 @@ fn draw_joint(path: &Path, s: &Setting) -> Result<Value, CliError> {
     draw_joint_panel(&left, "averaged theory", j, &theory, peak)?;
     draw_joint_panel(&right, "Monte Carlo (splitting)", j, &mc, peak)?;
     root.present().map_err(plot_error)?;
-    let (x_hi, _) = j.edges(bx, 0);
-    let (_, v_lo) = j.edges(0, 0);
-    let (_, v_hi) = j.edges(0, by);
+    let (x_hi, v_lo, v_hi) = joint_extent(j);
     let l1: f64 = theory
         .iter()
         .flatten()
@@ -551,6 +549,12 @@ fn draw_joint(path: &Path, s: &Setting) -> Result<Value, CliError> {
         "l1_on_grid": l1,
         "colour_scale": "viridis, 0 to the larger peak of the two",
     }))
+}
+
+/// The joint histogram's range: its largest displacement and its velocity interval.
+fn joint_extent(j: &JointHistogram) -> (f64, f64, f64) {
+    let (bx, by) = j.shape();
+    (j.edges(bx, 0).0, j.edges(0, 0).1, j.edges(0, by).1)
 }
 
 /// The joint density on the histogram's bins: the theory at each bin's centre and the
@@ -579,9 +583,7 @@ fn draw_joint_panel<DB: DrawingBackend>(
     peak: f64,
 ) -> Result<(), CliError> {
     let (bx, by) = j.shape();
-    let (x_hi, _) = j.edges(bx, 0);
-    let (_, v_lo) = j.edges(0, 0);
-    let (_, v_hi) = j.edges(0, by);
+    let (x_hi, v_lo, v_hi) = joint_extent(j);
     let mut chart = ChartBuilder::on(area)
         .caption(name, ("sans-serif", 16))
         .margin(12)
