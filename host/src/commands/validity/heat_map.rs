@@ -1,6 +1,5 @@
 //! One SVG heat map per quantity: a panel per loss model, `r` across, `eps` down.
 
-use super::report::percent;
 use super::{theory_label, Cell, Quantity, EPS_GRID, R_GRID};
 use crate::error::CliError;
 use crate::io::plot_error;
@@ -129,11 +128,6 @@ fn draw_cell(
     .map_err(plot_error)?;
     root.draw(&Rectangle::new(corners, BLACK.mix(0.3).stroke_width(1)))
         .map_err(plot_error)?;
-    let label = if q.is_relative() {
-        percent(v)
-    } else {
-        format!("{v:.4}")
-    };
-    root.draw(&text(label, x0 + 14, y0 + 14, 14))
+    root.draw(&text(q.format(v), x0 + 14, y0 + 14, 14))
         .map_err(plot_error)
 }

@@ -109,6 +109,16 @@ impl Quantity {
             Quantity::MeanEnergy | Quantity::ImpactRate | Quantity::RateAbove
         )
     }
+
+    /// A value as the tables and heat maps print it: a signed percentage for the
+    /// moments, four decimals for the distances.
+    fn format(self, v: f64) -> String {
+        if self.is_relative() {
+            report::percent(v)
+        } else {
+            format!("{v:.4}")
+        }
+    }
 }
 
 /// The exact law of one cell.

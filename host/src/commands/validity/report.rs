@@ -139,14 +139,7 @@ impl Tables<'_> {
         self.header("eps, theory");
         for eps in EPS_GRID {
             for (k, model) in LossModel::ALL.iter().enumerate() {
-                let entry = |c: &Cell| {
-                    let v = c.theories[k].values[q.index()];
-                    if q.is_relative() {
-                        percent(v)
-                    } else {
-                        format!("{v:.4}")
-                    }
-                };
+                let entry = |c: &Cell| q.format(c.theories[k].values[q.index()]);
                 self.row(&format!("{eps}, {}", theory_label(*model)), eps, &entry);
             }
         }
