@@ -108,17 +108,17 @@ pub fn ladder(
     let mut orders = Vec::new();
     let mut tail = [0.0; 2];
     for (k, q) in QUANTITIES.into_iter().enumerate() {
-        let reference = exact[k];
+        let exact_value = exact[k];
         let diffs: Vec<WithError> = runs
             .iter()
-            .map(|run| run.difference(q).relative_to(reference))
+            .map(|run| run.difference(q).relative_to(exact_value))
             .collect();
         let order = fit_order(&COARSE_STEPS, &diffs);
         let (t, t_se) = tail_below(diffs.last(), order.0);
         tail[k] = t;
         let direct = runs
             .iter()
-            .map(|run| direct_bias(run.coarse(q), reference, exact_errors[k]));
+            .map(|run| direct_bias(run.coarse(q), exact_value, exact_errors[k]));
         rows.extend(
             chain(&diffs, (t, t_se))
                 .into_iter()
@@ -153,7 +153,7 @@ pub fn ladder(
     Ok(Ladder {
         r,
         exact,
-        exact_error: reference.errors,
+        exact_error: exact_errors,
         rows,
         orders,
         tail,
