@@ -14,7 +14,7 @@ device=$(mktemp)
 host=$(mktemp)
 timeout 300 qemu-system-arm -cpu cortex-m3 -machine lm3s6965evb -nographic \
   -semihosting-config enable=on,target=native -kernel "$elf" > "$device" 2>/dev/null
-(cd "$root" && cargo run --release --quiet --example embedded_reference) > "$host"
+(cd "$root" && cargo run --profile opt-test --quiet --example embedded_reference) > "$host"
 cat "$device"
 echo "# code size (bytes):"
 size -A "$elf" | awk '$1 ~ /^\.(vector_table|text|rodata|data|bss)$/ { printf "#   %-14s %8d\n", $1, $2 }'

@@ -13,7 +13,7 @@ command -v chromium >/dev/null || { apt-get update -qq && apt-get install -y -qq
 wasm="$here/target/wasm32-unknown-unknown/release/vibro_wasm.wasm"
 work=$(mktemp -d)
 node "$here/run.mjs" "$wasm" > "$work/wasm.txt"
-(cd "$root" && cargo run --release --quiet --example embedded_reference) > "$work/host.txt"
+(cd "$root" && cargo run --profile opt-test --quiet --example embedded_reference) > "$work/host.txt"
 cat "$work/wasm.txt"
 python3 "$root/examples/compare_outputs.py" "$work/host.txt" "$work/wasm.txt" "wasm"
 

@@ -108,7 +108,7 @@ impl Agm {
 
 /// `K(m)` and `E(m)` for `0 <= m < 1`, given `m` and `m1 = 1 - m`.
 ///
-/// Accuracy (tests/elliptic.rs against mpmath at 50 digits): within 4 ulp for
+/// Accuracy (tests/suite/elliptic.rs against mpmath at 50 digits): within 4 ulp for
 /// `m` in `[0, 0.9]`, within 8 ulp up to `m = 1 - 1e-15`.
 ///
 /// # Errors

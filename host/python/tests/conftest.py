@@ -1,5 +1,6 @@
 """The `vibro` command line the tests compare the package with: `VIBRO_CLI`, or the
-workspace's release build (built here if it is missing)."""
+workspace's test build (`--profile opt-test`, built here if it is missing; every
+number is the release build's)."""
 
 import json
 import os
@@ -14,10 +15,12 @@ ROOT = pathlib.Path(__file__).resolve().parents[3]
 def _cli_path() -> pathlib.Path:
     if "VIBRO_CLI" in os.environ:
         return pathlib.Path(os.environ["VIBRO_CLI"])
-    path = ROOT / "target" / "release" / "vibro"
+    path = ROOT / "target" / "opt-test" / "vibro"
     if not path.exists():
         subprocess.run(
-            ["cargo", "build", "--release", "-p", "vibro", "--quiet"], cwd=ROOT, check=True
+            ["cargo", "build", "--profile", "opt-test", "-p", "vibro", "--quiet"],
+            cwd=ROOT,
+            check=True,
         )
     return path
 

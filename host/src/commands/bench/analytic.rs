@@ -285,10 +285,10 @@ fn orbit_rows() -> Result<Vec<OrbitRow>, CliError> {
         .collect())
 }
 
-/// A model of tests/averaged.rs and its mpmath points `(argument, value)` of p(H) and p_X1.
+/// A model of tests/suite/averaged.rs and its mpmath points `(argument, value)` of p(H) and p_X1.
 type DensityPoints = (Averaged, Vec<(f64, f64)>, Vec<(f64, f64)>);
 
-/// The four models of tests/averaged.rs with the paper's loss, and their points.
+/// The four models of tests/suite/averaged.rs with the paper's loss, and their points.
 fn density_models() -> Result<Vec<DensityPoints>, CliError> {
     let lines = averaged_lines();
     let mut models = Vec::new();
@@ -503,7 +503,7 @@ pub fn accuracy_markdown(acc: &AnalyticAccuracy) -> String {
         );
     }
     s.push_str(
-        "\np(H), 24 energies on the four models of tests/averaged.rs, the inner integral of \
+        "\np(H), 24 energies on the four models of tests/suite/averaged.rs, the inner integral of \
          lambda by adaptive G10K21:\n\n\
          | tolerance | evaluations | error | ns per value |\n|---|---|---|---|\n",
     );

@@ -1,7 +1,7 @@
 //! Criterion benchmarks of the analytic path (issue 2 targets: K and E < 30 ns,
 //! p(H) at one point < 1 us, a 200-point p_X1 grid < 2 ms).
 //!
-//! Run: `cargo bench -p vibro --bench analytic`
+//! Run: `cargo bench -p vibro-benches --bench analytic`
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;

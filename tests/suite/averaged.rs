@@ -5,11 +5,11 @@ use vibro_core::special::{integrate, Tolerance, GK21};
 use vibro_core::{Averaged, Error, LossModel, Params};
 use vibro_suite::{assert_rel, read_table};
 
-const ORBIT: &str = include_str!("reference/orbit.txt");
-const GIBBS: &str = include_str!("reference/gibbs.txt");
-const AVERAGED: &str = include_str!("reference/averaged.txt");
-const LINEAR_FPK: &str = include_str!("reference/linear_fpk.txt");
-const CUBIC_FPK: &str = include_str!("reference/cubic_fpk.txt");
+const ORBIT: &str = include_str!("../reference/orbit.txt");
+const GIBBS: &str = include_str!("../reference/gibbs.txt");
+const AVERAGED: &str = include_str!("../reference/averaged.txt");
+const LINEAR_FPK: &str = include_str!("../reference/linear_fpk.txt");
+const CUBIC_FPK: &str = include_str!("../reference/cubic_fpk.txt");
 
 /// Effective coefficients given directly: eps = 1.
 fn model(a: f64, b: f64, c: f64, f: f64, r: f64, loss: LossModel) -> Averaged {

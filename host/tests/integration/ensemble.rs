@@ -1,8 +1,6 @@
 //! Determinism of `vibro simulate` across thread counts and slices merged by `vibro merge`.
 
-mod common;
-
-use common::vibro;
+use crate::common::vibro;
 use serde_json::Value;
 use std::process::Command;
 

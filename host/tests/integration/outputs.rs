@@ -1,7 +1,7 @@
 //! `vibro simulate --outputs`: a run computes and writes what it is asked for, and what it
 //! writes is bit for bit what the full run writes for the same flags.
 
-mod common;
+use crate::common;
 
 use serde_json::Value;
 

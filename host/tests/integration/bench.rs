@@ -1,10 +1,11 @@
 //! `vibro bench --quick` writes its three files with the speed/error report.
 
-mod common;
+use crate::common;
 
 use serde_json::Value;
 
 #[test]
+#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
 fn quick_bench_writes_the_report() {
     let dir = common::run_into_temp_dir("bench", &["bench", "--quick"]);
     for file in [

@@ -1,6 +1,6 @@
 //! Hard cases (issue 6): every one gives a correct finite result checked against an
 //! exact or reference value, or a typed error naming the cause.
-//! The long Monte Carlo runs are `#[ignore]`d: `cargo test --release --test hard_cases -- --ignored`.
+//! The long Monte Carlo runs are in the slow tier (`#[ignore]`d; .ci/run runs them).
 
 use vibro::engine::{self, EngineError, EnsembleSpec};
 use vibro_core::sim::{path_rng, run_path, Chatter, CompensatedSum, Schedule, Splitting, Ziggurat};
@@ -231,15 +231,17 @@ fn compensated_sums_keep_their_digits() {
     );
 }
 
+/// More path-steps than a 32-bit counter holds (5e9 > 2^32), each path 5e7 steps long
+/// (its sums compensated), against the Gibbs law's velocity variance.
 #[test]
-#[ignore = "1e10 path-steps: 157 s on this 2-core machine; run with --ignored"]
-fn ten_billion_path_steps_without_overflow_or_drift() {
+#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
+fn five_billion_path_steps_without_overflow_or_drift() {
     let p = Params::new(1.0, 25.0, 50.0, 0.6, 1.0, 0.01).unwrap();
     // b_e = 0.25, c_e = 0.5, f_e = 0.06, r = 1: Gibbs law, E[x2^2] = f_e^2 / (2 b_e).
-    let mut s = spec(p, 0.05, 200, 2.5e6);
+    let mut s = spec(p, 0.05, 100, 2.5e6);
     s.sample_every = 10;
     let run = engine::run(&s, 2).unwrap();
-    assert!(run.path_steps >= 10_000_000_000);
+    assert!(run.path_steps >= 5_000_000_000);
     let v = run.velocity_variance();
     let exact = 0.06f64.powi(2) / 0.5;
     assert!(

@@ -41,17 +41,14 @@ fn exact(params: Params, tol: f64, speeds: &[f64], totals: bool) -> Exact {
 /// Speeds resolved at both steps used (at least 4 f_e sqrt(dt) = 0.4 at dt = 0.01).
 const RESOLVED: [f64; 3] = [0.4, 0.8, 1.6];
 
-/// At r = 0.2, 0.3, 0.5, 0.9 the splitting Monte Carlo's rates above resolved speeds
-/// agree with the exact law's within 4 standard errors at dt = 0.01 and 0.005 (24
-/// comparisons: noise alone crosses 4 in any of them with probability 0.15 %; each
-/// standard error 0.3-1.5 % of its rate, from the spread of 256 paths; the exact
-/// values converged to 1e-4), while at small r its total count does not.
-#[test]
-fn rates_above_resolved_speeds_agree_with_the_exact_law() {
-    for r in [0.2, 0.3, 0.5, 0.9] {
+/// The splitting Monte Carlo's rates above the resolved speeds against the exact law's
+/// (converged to 1e-4) at each of `restitutions` and `steps`: within 4 standard errors,
+/// each standard error under 2 % of its rate (from the spread of 256 paths).
+fn check_rates_above(restitutions: &[f64], steps: &[f64]) {
+    for &r in restitutions {
         let law = exact(model(r), 1e-4, &RESOLVED, false);
         let expected = law.rates_above(&RESOLVED);
-        for dt in [0.01, 0.005] {
+        for &dt in steps {
             let mc = run(model(r), dt, &RESOLVED);
             for ((u, got), (want, estimate)) in RESOLVED.iter().zip(mc.rates_above()).zip(&expected)
             {
@@ -71,6 +68,21 @@ fn rates_above_resolved_speeds_agree_with_the_exact_law() {
             }
         }
     }
+}
+
+/// At r = 0.2, 0.3, 0.5, 0.9 and dt = 0.01, 0.005 (24 comparisons: noise alone crosses
+/// 4 in any of them with probability 0.15 %; each standard error 0.3-1.5 % of its
+/// rate), while at small r the total count does not agree.
+#[test]
+#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
+fn rates_above_resolved_speeds_agree_with_the_exact_law() {
+    check_rates_above(&[0.2, 0.3, 0.5, 0.9], &[0.01, 0.005]);
+}
+
+/// The same at r = 0.3 (where most impacts are slow) and 0.9, dt = 0.01 only.
+#[test]
+fn rates_above_resolved_speeds_agree_with_the_exact_law_at_two_restitutions() {
+    check_rates_above(&[0.3, 0.9], &[0.01]);
 }
 
 /// At a speed the step does not resolve the rate above it is biased high (slow bounces
@@ -94,15 +106,11 @@ fn the_rate_above_a_speed_converges_as_the_step_resolves_it() {
     assert!(fine.abs() < 3.0, "dt = 0.00125: {fine:+.1} se");
 }
 
-/// The total count misses the impacts slower than about f_e sqrt(dt), whose rate
-/// vanishes like (f_e sqrt(dt))^theta: so its deficit from the exact total shrinks like
-/// dt^(theta / 2), 0.20 at r = 0.3 and 0.052 at r = 0.2 (the slow creep users see as
-/// they refine the step). The log-log slope of the deficit over dt = 0.02 to 0.00125
-/// (five runs, standard errors 0.3-0.4 % of each count) within 0.05 of theta / 2.
-#[test]
-fn the_total_count_converges_only_like_dt_to_the_half_theta() {
-    let steps = [0.02, 0.01, 0.005, 0.0025, 0.00125];
-    for r in [0.3, 0.2] {
+/// The log-log slope of the total count's deficit from the exact total over `steps`
+/// at each of `restitutions`, within `slack` of theta / 2 (standard errors 0.3-0.4 %
+/// of each count).
+fn check_total_count_slope(restitutions: &[f64], steps: &[f64], slack: f64) {
+    for &r in restitutions {
         let (total, estimate) = exact(model(r), 1e-4, &[], false).total_impact_rate();
         assert!(estimate < 0.02, "r = {r}: exact total estimate {estimate}");
         let points: Vec<(f64, f64)> = steps
@@ -115,11 +123,28 @@ fn the_total_count_converges_only_like_dt_to_the_half_theta() {
             .collect();
         let slope = least_squares_slope(&points);
         let half_theta = 0.5 * slow_impact_exponent(r).unwrap();
+        eprintln!("r = {r}: slope {slope:.4} vs theta/2 = {half_theta:.4}");
         assert!(
-            (slope - half_theta).abs() < 0.05,
+            (slope - half_theta).abs() < slack,
             "r = {r}: slope {slope:.3} vs theta/2 = {half_theta:.3}"
         );
     }
+}
+
+/// The total count misses the impacts slower than about f_e sqrt(dt), whose rate
+/// vanishes like (f_e sqrt(dt))^theta: so its deficit from the exact total shrinks like
+/// dt^(theta / 2), 0.20 at r = 0.3 and 0.052 at r = 0.2 (the slow creep users see as
+/// they refine the step). Five steps from 0.02 to 0.00125, the slope within 0.05.
+#[test]
+#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
+fn the_total_count_converges_only_like_dt_to_the_half_theta() {
+    check_total_count_slope(&[0.3, 0.2], &[0.02, 0.01, 0.005, 0.0025, 0.00125], 0.05);
+}
+
+/// The same over the three coarsest steps (a quarter of the cost).
+#[test]
+fn the_total_count_converges_only_like_dt_to_the_half_theta_over_coarse_steps() {
+    check_total_count_slope(&[0.3, 0.2], &[0.02, 0.01, 0.005], 0.05);
 }
 
 fn least_squares_slope(points: &[(f64, f64)]) -> f64 {

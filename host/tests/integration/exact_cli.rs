@@ -1,9 +1,7 @@
 //! `--theory exact` on the command line: agreement with seeded Monte Carlo runs of the
 //! impacting system, and bad input refused with exit status 2 and nothing on stdout.
 
-mod common;
-
-use common::vibro;
+use crate::common::vibro;
 use serde_json::Value;
 
 fn json(args: &[&str]) -> Value {
@@ -12,32 +10,34 @@ fn json(args: &[&str]) -> Value {
     serde_json::from_str(&out).expect("JSON")
 }
 
-/// Bulk moments of the exact law against the splitting Monte Carlo (seed 11, 400 paths
-/// of 1000 time units, a step whose bias is far below the standard error): each within
-/// 3.5 standard errors (the runs' standard errors are 0.1-0.3 % of the values).
-#[test]
-fn bulk_moments_agree_with_seeded_monte_carlo() {
-    let models: [[&str; 12]; 3] = [
-        // b = 0: impacts alone remove energy.
-        [
-            "--a", "1", "--b", "0", "--c", "1", "--f", "1", "--r", "0.5", "--eps", "1",
-        ],
-        // stiff: c_e = 100.
-        [
-            "--a", "1", "--b", "0.1", "--c", "100", "--f", "1", "--r", "0.5", "--eps", "1",
-        ],
-        // a user's own model.
-        [
-            "--a", "4", "--b", "0.3", "--c", "2", "--f", "0.8", "--r", "0.6", "--eps", "1",
-        ],
-    ];
-    for model in models {
-        let mut stats = vec!["stats", "--theory", "exact", "--format", "json"];
+/// Three models: b = 0 (impacts alone remove energy), a stiff spring (c_e = 100) and a
+/// user's own.
+const MODELS: [[&str; 12]; 3] = [
+    [
+        "--a", "1", "--b", "0", "--c", "1", "--f", "1", "--r", "0.5", "--eps", "1",
+    ],
+    [
+        "--a", "1", "--b", "0.1", "--c", "100", "--f", "1", "--r", "0.5", "--eps", "1",
+    ],
+    [
+        "--a", "4", "--b", "0.3", "--c", "2", "--f", "0.8", "--r", "0.6", "--eps", "1",
+    ],
+];
+
+/// Bulk moments of the exact law against the splitting Monte Carlo (seed 11, `paths`
+/// paths of `time` time units after 50 of burn-in at step `dt`, whose bias is far below
+/// the standard error): each within 3.5 standard errors, each standard error below
+/// `resolves` of its value; the exact law to `tol`.
+fn check_bulk_moments(tol: &str, paths: &str, time: &str, dt: &str, resolves: f64) {
+    for model in MODELS {
+        let mut stats = vec![
+            "stats", "--theory", "exact", "--tol", tol, "--format", "json",
+        ];
         stats.extend(model);
         let exact = json(&stats);
         let mut sim = vec![
-            "simulate", "--paths", "400", "--time", "1000", "--burn", "50", "--dt", "0.002",
-            "--seed", "11", "--format", "json",
+            "simulate", "--paths", paths, "--time", time, "--burn", "50", "--dt", dt, "--seed",
+            "11", "--format", "json",
         ];
         sim.extend(model);
         let mc = json(&sim);
@@ -52,9 +52,24 @@ fn bulk_moments_agree_with_seeded_monte_carlo() {
                 z.abs() < 3.5,
                 "{model:?} {key}: exact {theory}, Monte Carlo {value} +- {se} (z = {z:.2})"
             );
-            assert!(se < 4e-3 * value, "{key}: the run resolves 0.4 %");
+            assert!(se < resolves * value, "{key}: the run resolves {resolves}");
         }
     }
+}
+
+/// The exact law at its default tolerance (1e-4), 400 paths of 1000 time units at
+/// dt = 0.002 (standard errors 0.1-0.3 %).
+#[test]
+#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
+fn bulk_moments_agree_with_seeded_monte_carlo() {
+    check_bulk_moments("1e-4", "400", "1000", "0.002", 4e-3);
+}
+
+/// A fortieth of the Monte Carlo: 100 paths of 500 time units at dt = 0.005 (standard
+/// errors 0.3-1 %), the exact law to 1e-3 (a third of the smallest standard error).
+#[test]
+fn bulk_moments_agree_with_a_short_seeded_monte_carlo() {
+    check_bulk_moments("1e-3", "100", "500", "0.005", 1.2e-2);
 }
 
 #[test]
@@ -122,6 +137,7 @@ fn bad_input_exits_2_with_a_message_and_no_output() {
 /// densities sit at the Monte Carlo's own noise floor where the corrected averaged
 /// theory's do not (seed 1, 200 paths of 500 time units: L1 floor about 0.01).
 #[test]
+#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
 fn compare_with_the_exact_law_beats_the_averaged_densities() {
     let run = |theory: &str| {
         json(&[

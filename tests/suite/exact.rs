@@ -8,8 +8,8 @@ use vibro_core::special::GK15;
 use vibro_core::Params;
 use vibro_suite::{assert_rel, read_table, rel_error};
 
-const GIBBS: &str = include_str!("reference/gibbs.txt");
-const LINEAR_FPK: &str = include_str!("reference/linear_fpk.txt");
+const GIBBS: &str = include_str!("../reference/gibbs.txt");
+const LINEAR_FPK: &str = include_str!("../reference/linear_fpk.txt");
 
 fn params(a: f64, b: f64, c: f64, f: f64, r: f64, eps: f64) -> Params {
     Params::new(a, b, c, f, r, eps).unwrap()
@@ -67,13 +67,12 @@ fn elastic_impacts_give_the_gibbs_law_at_the_default_and_at_1e_minus_6() {
     }
 }
 
-#[test]
-fn the_linear_oscillator_matches_the_independent_finite_volume_references() {
-    // Each reference carries its own estimated error (about 1.5e-4 relative); the two
-    // solvers must agree within the sum of both estimates.
+/// Each reference carries its own estimated error (about 1.5e-4 relative); the two
+/// solvers must agree within the sum of both estimates, on the rows `take` keeps.
+fn check_linear_references(take: impl Fn(f64, f64) -> bool) {
     let rows = read_table(LINEAR_FPK);
     assert_eq!(rows.len(), 6);
-    for row in rows {
+    for row in rows.into_iter().filter(|row| take(row[0], row[1])) {
         let (r, b, g, g_err) = (row[0], row[1], row[2], row[3]);
         let exact = solve(
             &params(1.0, b, 0.0, 1.0, r, 1.0),
@@ -87,6 +86,19 @@ fn the_linear_oscillator_matches_the_independent_finite_volume_references() {
             "r = {r}, b = {b}: {ours} against {g} +- {g_err}"
         );
     }
+}
+
+#[test]
+#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
+fn the_linear_oscillator_matches_the_independent_finite_volume_references() {
+    check_linear_references(|_, _| true);
+}
+
+/// All but the row at r = 0.33, b = 0.005 (light damping at small r: eight levels, most
+/// of the full test's time).
+#[test]
+fn the_linear_oscillator_matches_the_references_away_from_light_damping_at_small_r() {
+    check_linear_references(|r, b| !(r < 0.4 && b < 0.01));
 }
 
 /// `x -> s x` (f -> s f, c -> c / s^2) and `t -> t / w` (a -> w^2 a, b -> w b,
@@ -153,8 +165,11 @@ fn integral(f: impl Fn(f64) -> f64, lo: f64, hi: f64, panels: usize) -> f64 {
         .sum()
 }
 
-#[test]
-fn densities_are_normalised_nonnegative_and_consistent_with_the_moments() {
+/// The densities at r = 0.9 and 0.5 integrate to 1 (p_X1, p_X2 to 1e-4, p(H) to 1e-3),
+/// their first and second moments are the solver's, and the joint density is finite and
+/// non-negative on a 41 x 41 grid; the integrals of p(H) on `energy_panels` panels (its
+/// points cost a quadrature along the orbit each, the others a few interpolations).
+fn check_densities(energy_panels: usize) {
     for r in [0.9, 0.5] {
         let p = params(1.0, 1.0, 1.0, 1.0, r, 0.01);
         let exact = solve(&p, 1e-4, BULK);
@@ -178,7 +193,7 @@ fn densities_are_normalised_nonnegative_and_consistent_with_the_moments() {
         );
         assert_rel(
             &format!("{what} int p(H)"),
-            integral(|h| exact.pdf_energy(h), 0.0, h_max, n),
+            integral(|h| exact.pdf_energy(h), 0.0, h_max, energy_panels),
             1.0,
             1e-3,
         );
@@ -210,6 +225,18 @@ fn densities_are_normalised_nonnegative_and_consistent_with_the_moments() {
             }
         }
     }
+}
+
+#[test]
+#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
+fn densities_are_normalised_nonnegative_and_consistent_with_the_moments() {
+    check_densities(2000);
+}
+
+/// The same with p(H) on 100 panels (its integral then within 3.1e-4 of 1 at r = 0.5).
+#[test]
+fn densities_are_normalised_with_a_coarse_energy_quadrature() {
+    check_densities(100);
 }
 
 #[test]

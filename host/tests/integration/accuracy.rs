@@ -1,9 +1,9 @@
 //! `--tol`: runs to a requested accuracy of E[H], on models the bench does not tune on,
 //! checked against the exact stationary law (`vibro::exact`, itself
-//! checked against the Gibbs law in tests/exact.rs): the run's total error bound meets
+//! checked against the Gibbs law in tests/suite/exact.rs): the run's total error bound meets
 //! the tolerance and so does its actual error. Fixed seeds.
 
-mod common;
+use crate::common;
 
 /// The JSON a successful `vibro ARGS` prints.
 fn json(args: &[&str]) -> serde_json::Value {
@@ -39,9 +39,10 @@ const MODELS: [&str; 3] = [
     "--a 2 --b 0.2 --c 1 --f 0.7 --r 0.7 --eps 1",
 ];
 
-#[test]
-fn a_tol_run_meets_its_tolerance_against_the_exact_law() {
-    let tol = 2e-3;
+/// Each model's `--tol` run: the plan's step is the run's, its bound and its actual
+/// error meet the tolerance, the cost announced is the cost run, and the pilot measured
+/// an order near the splitting scheme's 2.
+fn check_tol_runs(tol: f64) {
     for model in MODELS {
         let flags: Vec<&str> = model.split(' ').collect();
         let exact = exact_mean_energy(&flags);
@@ -73,6 +74,18 @@ fn a_tol_run_meets_its_tolerance_against_the_exact_law() {
             "{plan}"
         );
     }
+}
+
+#[test]
+#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
+fn a_tol_run_meets_its_tolerance_against_the_exact_law() {
+    check_tol_runs(2e-3);
+}
+
+/// The same at a tolerance five times looser (a twenty-fifth of the path-steps).
+#[test]
+fn a_loose_tol_run_meets_its_tolerance_against_the_exact_law() {
+    check_tol_runs(1e-2);
 }
 
 #[test]

@@ -6,7 +6,7 @@ use vibro_core::special::{
 use vibro_core::Error;
 use vibro_suite::{read_table, ulp_distance};
 
-const TABLE: &str = include_str!("reference/elliptic.txt");
+const TABLE: &str = include_str!("../reference/elliptic.txt");
 
 #[test]
 fn k_and_e_within_budget_of_mpmath() {

@@ -2,7 +2,7 @@
 //! with all histograms on (issue 3 targets: splitting >= 1.5e8 path-steps/s per core,
 //! >= 90 % parallel efficiency on two cores).
 //!
-//! Run: `cargo bench -p vibro --bench monte_carlo`
+//! Run: `cargo bench -p vibro-benches --bench monte_carlo`
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use vibro::engine::{self, EnsembleSpec, Ranges, SchemeKind};

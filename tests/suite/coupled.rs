@@ -28,49 +28,68 @@ fn pairs(r: f64, coarse: f64, paths: u64, time: f64) -> coupled::CoupledRun {
     coupled::run(&spec, 2).unwrap()
 }
 
-fn independent(r: f64, dt: f64, seed: u64) -> WithError {
+fn independent(r: f64, dt: f64, paths: u64, time: f64, seed: u64) -> WithError {
     let p = model(r);
     let spec = EnsembleSpec {
         dt,
         burn: 40.0,
-        time: 20_000.0,
+        time,
         sample_every: 1,
         seed,
         bins: 10,
         impact_speeds: Vec::new(),
-        ..vibro_suite::ensemble_spec(p, 2048)
+        ..vibro_suite::ensemble_spec(p, paths)
     };
     engine::run(&spec, 2).unwrap().mean_energy()
 }
 
-/// `E_0.2[H] - E_0.1[H]` from pairs against the same from two independent runs (all
-/// 4.1e7 path-time; the runs' standard error about 4e-4 of E[H]): within four combined
-/// standard errors, at r = 1 (smooth unfolding) and r = 0.5 (dissipative impacts).
+/// `E_2h[H] - E_h[H]` from pairs against the same from two independent runs of the
+/// same path-time: within four combined standard errors; the change resolved by both
+/// (more than six standard errors, so the comparison means something); and the pairs'
+/// standard error under a quarter of the independent runs'.
+fn check_pair_against_independent(r: f64, coarse: f64, paths: u64, time: f64) {
+    let pair = pairs(r, coarse, paths, time).difference(Quantity::MeanEnergy);
+    let (coarse_run, fine_run) = (
+        independent(r, coarse, paths, time, 1),
+        independent(r, 0.5 * coarse, paths, time, 2),
+    );
+    let plain = coarse_run.value - fine_run.value;
+    let plain_se = coarse_run.stderr.unwrap().hypot(fine_run.stderr.unwrap());
+    let pair_se = pair.stderr.unwrap();
+    let z = (pair.value - plain) / plain_se.hypot(pair_se);
+    eprintln!("r = {r}, h = {coarse}: pair {:.4e} +- {pair_se:.2e}, independent {plain:.4e} +- {plain_se:.2e}, z = {z:.2}", pair.value);
+    assert!(
+        z.abs() < 4.0,
+        "r = {r}: pair {pair:?}, independent {plain} +- {plain_se}"
+    );
+    assert!(
+        plain.abs() > 6.0 * plain_se,
+        "r = {r}: {plain} +- {plain_se}"
+    );
+    assert!(
+        pair_se < 0.25 * plain_se,
+        "r = {r}: {pair_se} vs {plain_se}"
+    );
+}
+
+/// At r = 1 (smooth unfolding) and r = 0.5 (dissipative impacts), h = 0.2 against 0.1
+/// on 2048 paths of 20 000 time units (4.1e7 path-time; the runs' standard error about
+/// 4e-4 of E[H]; the pairs' error measured a twelfth of the independent runs' at r = 1,
+/// an eighth at r = 0.5).
 #[test]
+#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
 fn a_pair_difference_is_the_difference_of_independent_runs() {
     for r in [1.0, 0.5] {
-        let pair = pairs(r, 0.2, 2048, 20_000.0).difference(Quantity::MeanEnergy);
-        let (coarse, fine) = (independent(r, 0.2, 1), independent(r, 0.1, 2));
-        let plain = coarse.value - fine.value;
-        let plain_se = coarse.stderr.unwrap().hypot(fine.stderr.unwrap());
-        let pair_se = pair.stderr.unwrap();
-        let z = (pair.value - plain) / plain_se.hypot(pair_se);
-        eprintln!("r = {r}: pair {:.4e} +- {pair_se:.2e}, independent {plain:.4e} +- {plain_se:.2e}, z = {z:.2}", pair.value);
-        assert!(
-            z.abs() < 4.0,
-            "r = {r}: pair {pair:?}, independent {plain} +- {plain_se}"
-        );
-        // The change is resolved by both (so the comparison means something) ...
-        assert!(
-            plain.abs() > 6.0 * plain_se,
-            "r = {r}: {plain} +- {plain_se}"
-        );
-        // ... and the pairs, on the same path-time, with under a quarter of the
-        // independent runs' error (measured: a twelfth at r = 1, an eighth at r = 0.5).
-        assert!(
-            pair_se < 0.25 * plain_se,
-            "r = {r}: {pair_se} vs {plain_se}"
-        );
+        check_pair_against_independent(r, 0.2, 2048, 20_000.0);
+    }
+}
+
+/// The same checks on a sixteenth of the path-time at twice the step (h = 0.4 against
+/// 0.2, where the change is four times larger: resolved by 12 and 21 standard errors).
+#[test]
+fn a_pair_difference_is_the_difference_of_independent_runs_at_a_coarse_step() {
+    for r in [1.0, 0.5] {
+        check_pair_against_independent(r, 0.4, 512, 5_000.0);
     }
 }
 

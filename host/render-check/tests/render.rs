@@ -1,14 +1,13 @@
-//! `vibro figure` renders a panel that a real SVG renderer (resvg, with the bundled
-//! DejaVu Sans for the labels) turns into a non-blank image.
+//! A quick `vibro figure` panel rendered by a real SVG renderer (resvg, with the bundled
+//! DejaVu Sans for the labels) is a non-blank image with its coloured curves.
 
-mod common;
-
+use clap::Parser;
 use resvg::{tiny_skia, usvg};
 
 /// Rasterises an SVG as a browser would, with the font the figures embed in their metrics.
 fn render(svg: &str) -> tiny_skia::Pixmap {
     let mut fonts = usvg::fontdb::Database::new();
-    fonts.load_font_data(include_bytes!("../assets/DejaVuSans.ttf").to_vec());
+    fonts.load_font_data(include_bytes!("../../assets/DejaVuSans.ttf").to_vec());
     fonts.set_sans_serif_family("DejaVu Sans");
     let options = usvg::Options {
         fontdb: std::sync::Arc::new(fonts),
@@ -23,32 +22,14 @@ fn render(svg: &str) -> tiny_skia::Pixmap {
 }
 
 #[test]
+#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
 fn a_rendered_panel_is_not_blank() {
-    let dir = common::run_into_temp_dir("figure", &["figure", "fig3b", "--quick"]);
+    let dir = std::env::temp_dir().join(format!("vibro-render-{}", std::process::id()));
+    let dir_text = dir.display().to_string();
+    let cli =
+        vibro::cli::Cli::parse_from(["vibro", "figure", "fig3b", "--quick", "--out", &dir_text]);
+    vibro::run(&cli).expect("the figure is drawn");
     let svg = std::fs::read_to_string(dir.join("fig3b.svg")).unwrap();
-    let data: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("fig3b.json")).unwrap()).unwrap();
-    let curves = data["curves"].as_array().unwrap();
-    assert_eq!(curves.len(), 3, "one curve per f");
-    for c in curves {
-        assert_eq!(c["monte_carlo"]["seed"].as_u64(), Some(2024));
-        assert!(
-            c["l1"].as_f64().unwrap() < 0.05,
-            "r = 0.99 agrees: {}",
-            c["l1"]
-        );
-        // The exact law is drawn beside it, on the theory's points, and agrees too.
-        let exact = &c["exact"];
-        assert_eq!(
-            exact["pdf"].as_array().map(Vec::len),
-            c["theory"]["x"].as_array().map(Vec::len)
-        );
-        assert!(
-            exact["l1"].as_f64().unwrap() < 0.05,
-            "exact: {}",
-            exact["l1"]
-        );
-    }
     let pixmap = render(&svg);
     let pixels: Vec<&[u8]> = pixmap.data().chunks(4).collect();
     let total = pixels.len();

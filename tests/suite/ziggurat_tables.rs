@@ -2,14 +2,14 @@
 //! their generator prints: regenerate with
 //! `cargo run --example gen_ziggurat_tables > core/src/sim/ziggurat_tables.rs`.
 
-#[path = "../examples/gen_ziggurat_tables.rs"]
+#[path = "../../examples/gen_ziggurat_tables.rs"]
 mod generator;
 
 use vibro_core::sim::Ziggurat;
 
 #[test]
 fn committed_tables_are_the_generators_output() {
-    let committed = include_str!("../core/src/sim/ziggurat_tables.rs");
+    let committed = include_str!("../../core/src/sim/ziggurat_tables.rs");
     let generated = generator::tables_source();
     let first_difference = committed
         .lines()

@@ -5,7 +5,7 @@ use vibro_core::sim::{path_rng, run_path, Chatter, Euler, Schedule, Splitting, Z
 use vibro_core::{Error, Params};
 use vibro_suite::{ensemble_spec, read_table};
 
-const GIBBS: &str = include_str!("reference/gibbs.txt");
+const GIBBS: &str = include_str!("../reference/gibbs.txt");
 
 /// Standard normal tail `P(|Z| > t)`.
 fn two_sided_tail(t: f64) -> f64 {

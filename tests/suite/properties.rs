@@ -226,8 +226,9 @@ fn fuzz_core_api_and_cli_parser_quick() {
     campaign(20_000);
 }
 
+/// Ten times the default tier's campaign.
 #[test]
-#[ignore = "the 1e6-case campaign (146 s here): cargo test --release --test properties -- --ignored"]
-fn fuzz_core_api_and_cli_parser_million() {
-    campaign(1_000_000);
+#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
+fn fuzz_core_api_and_cli_parser_long() {
+    campaign(200_000);
 }

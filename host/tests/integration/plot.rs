@@ -1,6 +1,6 @@
 //! `vibro plot`: the paper's kind of figure for the user's own model.
 
-mod common;
+use crate::common;
 
 use serde_json::Value;
 

@@ -2,7 +2,7 @@
 //! agrees with the Monte Carlo within its standard errors, and the theories' distances
 //! from the exact law obey what must hold.
 
-mod common;
+use crate::common;
 
 use serde_json::Value;
 
@@ -11,6 +11,7 @@ fn number(v: &Value) -> f64 {
 }
 
 #[test]
+#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
 fn quick_map_covers_the_grid_and_judges_against_the_exact_law() {
     let dir = common::run_into_temp_dir("validity", &["validity", "--quick"]);
     for name in [

@@ -1,0 +1,1 @@
+//! Nothing: the package holds the slow tier's render check (`tests/render.rs`).
