@@ -1,5 +1,6 @@
 //! The one error type of the core.
 
+use crate::param::Param;
 use core::fmt;
 
 /// What went wrong, naming the parameter or quantity at fault.
@@ -9,20 +10,20 @@ use core::fmt;
 pub enum Error {
     /// A parameter or argument is NaN or infinite.
     NonFinite {
-        /// The parameter's name as the user spells it (`"r"`, `"x1"`, ...).
-        param: &'static str,
+        /// The parameter.
+        param: Param,
     },
     /// A parameter or argument lies outside its allowed range.
     OutOfRange {
-        /// The parameter's name.
-        param: &'static str,
+        /// The parameter.
+        param: Param,
         /// The allowed range, as text for messages (`"(0, 1]"`).
         allowed: &'static str,
     },
     /// A finite value in range that this version does not model.
     Unsupported {
-        /// The parameter's name.
-        param: &'static str,
+        /// The parameter.
+        param: Param,
         /// Why, for the message.
         reason: &'static str,
     },
@@ -64,18 +65,10 @@ impl fmt::Display for Error {
                 dt,
                 reason,
                 time,
-            } => {
-                // The splitting schemes are the stable ones: only a smaller step helps them.
-                let advice = if scheme.starts_with("splitting") {
-                    "use a smaller --dt"
-                } else {
-                    "use a smaller --dt or the splitting scheme"
-                };
-                write!(
-                    f,
-                    "scheme {scheme} with step {dt} is unstable here: {reason} at t = {time:.6e}; {advice}"
-                )
-            }
+            } => write!(
+                f,
+                "scheme {scheme} with step {dt} is unstable here: {reason} at t = {time:.6e}"
+            ),
             Error::QuadratureNotConverged { what } => {
                 write!(f, "quadrature of {what} did not converge")
             }
@@ -86,36 +79,10 @@ impl fmt::Display for Error {
 impl core::error::Error for Error {}
 
 /// Checks that `value` is finite, naming `param` otherwise.
-pub(crate) fn finite(param: &'static str, value: f64) -> Result<f64, Error> {
+pub(crate) fn finite(param: Param, value: f64) -> Result<f64, Error> {
     if value.is_finite() {
         Ok(value)
     } else {
         Err(Error::NonFinite { param })
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    extern crate std;
-    use std::string::ToString;
-
-    /// The advice names the splitting scheme only to users of another scheme.
-    #[test]
-    fn unstable_advice_fits_the_scheme() {
-        let unstable = |scheme| Error::Unstable {
-            scheme,
-            dt: 1.0,
-            reason: "non-finite state",
-            time: 2.0,
-        };
-        assert!(unstable("euler")
-            .to_string()
-            .ends_with("; use a smaller --dt or the splitting scheme"));
-        for scheme in ["splitting", "splitting-3pt"] {
-            assert!(unstable(scheme)
-                .to_string()
-                .ends_with("; use a smaller --dt"));
-        }
     }
 }

@@ -29,9 +29,11 @@
 pub mod averaging;
 pub mod error;
 pub mod model;
+pub mod param;
 pub mod sim;
 pub mod special;
 
 pub use averaging::{Averaged, LossModel, Moments};
 pub use error::Error;
 pub use model::Params;
+pub use param::Param;

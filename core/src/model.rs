@@ -10,6 +10,7 @@
 //! `b_e = eps b`, `c_e = eps c`, `f_e = sqrt(eps) f` that every formula uses.
 
 use crate::error::{finite, Error};
+use crate::param::Param;
 
 /// Validated model parameters. Construct with [`Params::new`]; after that every value
 /// is finite and in range, so hot loops need no checks.
@@ -42,49 +43,49 @@ impl Params {
     /// potentials are not modelled yet).
     pub fn new(a: f64, b: f64, c: f64, f: f64, r: f64, eps: f64) -> Result<Self, Error> {
         for (name, value) in [
-            ("a", a),
-            ("b", b),
-            ("c", c),
-            ("f", f),
-            ("r", r),
-            ("eps", eps),
+            (Param::A, a),
+            (Param::B, b),
+            (Param::C, c),
+            (Param::F, f),
+            (Param::R, r),
+            (Param::Eps, eps),
         ] {
             finite(name, value)?;
         }
         if a <= 0.0 {
             return Err(Error::Unsupported {
-                param: "a",
+                param: Param::A,
                 reason:
                     "a <= 0 (softening or double-well potential) is not supported yet; use a > 0",
             });
         }
         if c < 0.0 {
             return Err(Error::Unsupported {
-                param: "c",
+                param: Param::C,
                 reason: "c < 0 (softening cubic stiffness) is not supported yet; use c >= 0",
             });
         }
         if b < 0.0 {
             return Err(Error::OutOfRange {
-                param: "b",
+                param: Param::B,
                 allowed: "[0, inf)",
             });
         }
         if f <= 0.0 {
             return Err(Error::OutOfRange {
-                param: "f",
+                param: Param::F,
                 allowed: "(0, inf)",
             });
         }
         if !(r > 0.0 && r <= 1.0) {
             return Err(Error::OutOfRange {
-                param: "r",
+                param: Param::R,
                 allowed: "(0, 1]",
             });
         }
         if eps <= 0.0 {
             return Err(Error::OutOfRange {
-                param: "eps",
+                param: Param::Eps,
                 allowed: "(0, inf)",
             });
         }
@@ -94,7 +95,7 @@ impl Params {
         let f2 = f_eff * f_eff;
         if !(b_eff.is_finite() && c_eff.is_finite() && f2.is_finite() && f2 >= f64::MIN_POSITIVE) {
             return Err(Error::OutOfRange {
-                param: "eps",
+                param: Param::Eps,
                 allowed: "a range where eps*b, eps*c and eps*f^2 are normal binary64 numbers",
             });
         }

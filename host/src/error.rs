@@ -1,6 +1,7 @@
 //! Errors of the host: one line for the user, and an exit status.
 
 use std::fmt;
+use vibro_core::Param;
 
 /// A failed command: a one-line message and the process exit status.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -58,13 +59,10 @@ impl CliError {
         }
     }
 
-    /// A core error, with the parameter named as its command-line flag.
+    /// A core error, with the parameter named as its command-line flag and, for an
+    /// unstable run, the advice that fits its scheme.
     pub fn from_core(err: vibro_core::Error) -> Self {
         use vibro_core::Error as E;
-        let flag = |param: &str| match param {
-            "H" | "x1" | "x2" => format!("--at ({param})"),
-            other => format!("--{other}"),
-        };
         match err {
             E::NonFinite { param } => {
                 Self::usage(format!("{} must be a finite number", flag(param)))
@@ -76,11 +74,57 @@ impl CliError {
             E::NotNormalisable { reason } => Self::usage(format!(
                 "no stationary density: {reason} (raise --b or lower --r)"
             )),
-            E::Unstable { .. } => Self::of_kind(ErrorKind::Unstable, err.to_string()),
+            E::Unstable { scheme, .. } => Self::of_kind(
+                ErrorKind::Unstable,
+                format!("{err}; {}", unstable_advice(scheme)),
+            ),
             E::QuadratureNotConverged { .. } => {
                 Self::of_kind(ErrorKind::NotConverged, err.to_string())
             }
         }
+    }
+}
+
+/// The flag that sets `param`, as messages name it (a density's argument by the flag
+/// its points come from).
+pub fn flag(param: Param) -> String {
+    match param {
+        Param::Energy | Param::Displacement | Param::Velocity => {
+            format!("--at ({})", param.name())
+        }
+        Param::Points => "--at".into(),
+        Param::File => "--out".into(),
+        Param::Folder => "--out-dir".into(),
+        Param::ExactTol => "--tol".into(),
+        other => format!("--{}", other.name()),
+    }
+}
+
+/// A message about `param`: its flag, then `reason`, with the other parameters it names
+/// in backquotes spelled as flags too.
+pub fn about(param: Param, reason: &str) -> String {
+    format!("{} {}", flag(param), with_flags(reason))
+}
+
+/// `text` with each backquoted parameter name (`` `joint-bins` ``) spelled as its flag.
+fn with_flags(text: &str) -> String {
+    let mut out = String::new();
+    let mut parts = text.split('`');
+    out.push_str(parts.next().unwrap_or(""));
+    while let Some(quoted) = parts.next() {
+        out.push_str(&format!("--{quoted}"));
+        out.push_str(parts.next().unwrap_or(""));
+    }
+    out
+}
+
+/// What fixes an unstable run: the splitting schemes are the stable ones, so only a
+/// smaller step helps them.
+fn unstable_advice(scheme: &str) -> &'static str {
+    if scheme.starts_with("splitting") {
+        "use a smaller --dt"
+    } else {
+        "use a smaller --dt or the splitting scheme"
     }
 }
 
@@ -101,13 +145,20 @@ impl From<vibro_core::Error> for CliError {
 impl From<crate::exact::ExactError> for CliError {
     fn from(err: crate::exact::ExactError) -> Self {
         use crate::exact::ExactError as E;
-        match err {
-            E::Unsupported(_) => Self::usage(err.to_string()),
+        match &err {
+            E::Unsupported { param, reason } => Self::usage(about(*param, reason)),
             // Exit status 2, as bad input: the message names the limit to change.
-            E::NotConverged { .. } => CliError {
-                status: 2,
-                ..Self::of_kind(ErrorKind::NotConverged, err.to_string())
-            },
+            E::NotConverged { .. } => {
+                let advice = if err.missed_an_impact_statistic() {
+                    "at small r slow impacts keep the impact statistics from converging: vibro pdf and vibro compare need only the bulk moments, or raise --tol"
+                } else {
+                    "raise --tol"
+                };
+                CliError {
+                    status: 2,
+                    ..Self::of_kind(ErrorKind::NotConverged, format!("{err}; {advice}"))
+                }
+            }
             E::Solver(_) => Self::internal(format!("the exact solver failed: {err}")),
             E::Interrupted => Self::of_kind(ErrorKind::Interrupted, "interrupted"),
         }
@@ -119,9 +170,32 @@ impl From<crate::engine::EngineError> for CliError {
         use crate::engine::EngineError as E;
         match err {
             E::Core(err) => Self::from_core(err),
-            E::Invalid(message) => Self::usage(message),
+            E::Invalid { param, reason } => Self::usage(about(param, &reason)),
             E::Threads(message) => Self::internal(message),
             E::Interrupted => Self::of_kind(ErrorKind::Interrupted, "interrupted"),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The advice names the splitting scheme only to users of another scheme.
+    #[test]
+    fn unstable_advice_fits_the_scheme() {
+        let unstable = |scheme| {
+            CliError::from_core(vibro_core::Error::Unstable {
+                scheme,
+                dt: 1.0,
+                reason: "non-finite state",
+                time: 2.0,
+            })
+            .message
+        };
+        assert!(unstable("euler").ends_with("; use a smaller --dt or the splitting scheme"));
+        for scheme in ["splitting", "splitting-3pt"] {
+            assert!(unstable(scheme).ends_with("; use a smaller --dt"));
         }
     }
 }

@@ -4,6 +4,7 @@ use vibro_core::special::{
     complete_elliptic, complete_elliptic_steps, integrate, Tolerance, GK15, GK21,
 };
 use vibro_core::Error;
+use vibro_core::Param;
 use vibro_suite::{read_table, ulp_distance};
 
 const TABLE: &str = include_str!("../reference/elliptic.txt");
@@ -69,14 +70,16 @@ fn each_agm_step_buys_what_quadratic_convergence_promises() {
         assert_eq!(
             complete_elliptic_steps(0.3, 0.7, bad),
             Err(Error::OutOfRange {
-                param: "steps",
+                param: Param::Steps,
                 allowed: "[1, 16]"
             })
         );
     }
     assert_eq!(
         complete_elliptic_steps(f64::NAN, 1.0, 4),
-        Err(Error::NonFinite { param: "m" })
+        Err(Error::NonFinite {
+            param: Param::EllipticM
+        })
     );
 }
 
@@ -84,19 +87,30 @@ fn each_agm_step_buys_what_quadratic_convergence_promises() {
 fn elliptic_rejects_bad_arguments() {
     assert_eq!(
         complete_elliptic(f64::NAN, 1.0),
-        Err(Error::NonFinite { param: "m" })
+        Err(Error::NonFinite {
+            param: Param::EllipticM
+        })
     );
     assert!(matches!(
         complete_elliptic(-0.1, 1.1),
-        Err(Error::OutOfRange { param: "m", .. })
+        Err(Error::OutOfRange {
+            param: Param::EllipticM,
+            ..
+        })
     ));
     assert!(matches!(
         complete_elliptic(1.0, 0.0),
-        Err(Error::OutOfRange { param: "m", .. })
+        Err(Error::OutOfRange {
+            param: Param::EllipticM,
+            ..
+        })
     ));
     assert!(matches!(
         complete_elliptic(0.5, 0.6),
-        Err(Error::OutOfRange { param: "m1", .. })
+        Err(Error::OutOfRange {
+            param: Param::EllipticM1,
+            ..
+        })
     ));
 }
 

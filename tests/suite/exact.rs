@@ -356,7 +356,7 @@ fn a_budget_too_small_is_reported_not_hidden() {
     let err = Exact::solve(&params(1.0, 0.3, 1.0, 1.0, 0.2, 1.0), &target).unwrap_err();
     let text = err.to_string();
     assert!(
-        text.contains("did not reach --tol 1e-4") && text.contains("cells"),
+        text.contains("did not reach its tolerance 1e-4") && text.contains("cells"),
         "{text}"
     );
 }

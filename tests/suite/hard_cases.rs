@@ -5,6 +5,7 @@
 use vibro::engine::{self, EngineError, EnsembleSpec};
 use vibro_core::sim::{path_rng, run_path, Chatter, CompensatedSum, Schedule, Splitting, Ziggurat};
 use vibro_core::special::complete_elliptic;
+use vibro_core::Param;
 use vibro_core::{Averaged, Error, LossModel, Params};
 use vibro_suite::assert_rel;
 
@@ -255,27 +256,36 @@ fn core_inputs_give_typed_errors() {
     let p = Params::paper_default();
     assert!(matches!(
         Splitting::new(&p, f64::INFINITY, Chatter::default()),
-        Err(Error::NonFinite { param: "dt" })
+        Err(Error::NonFinite { param: Param::Dt })
     ));
     assert!(matches!(
         Splitting::new(&p, 0.01, Chatter { factor: f64::NAN }),
-        Err(Error::OutOfRange { param: "stick", .. })
+        Err(Error::OutOfRange {
+            param: Param::Stick,
+            ..
+        })
     ));
     assert!(matches!(
         Schedule::new(0.01, 1.0, 0.0, 1),
-        Err(Error::OutOfRange { param: "time", .. })
+        Err(Error::OutOfRange {
+            param: Param::Time,
+            ..
+        })
     ));
     // A step of zero or below is named as the step, not as the burn-in it divides.
     for dt in [0.0, -1.0] {
         assert!(matches!(
             Schedule::new(dt, 1.0, 1.0, 1),
-            Err(Error::OutOfRange { param: "dt", .. })
+            Err(Error::OutOfRange {
+                param: Param::Dt,
+                ..
+            })
         ));
     }
     assert!(matches!(
         Schedule::new(0.01, 1.0, 1.0, 0),
         Err(Error::OutOfRange {
-            param: "sample-every",
+            param: Param::SampleEvery,
             ..
         })
     ));

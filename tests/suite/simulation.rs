@@ -2,6 +2,7 @@
 
 use vibro::engine::{self, EnsembleSpec, SchemeKind, WithError};
 use vibro_core::sim::{path_rng, run_path, Chatter, Euler, Schedule, Splitting, Ziggurat};
+use vibro_core::Param;
 use vibro_core::{Error, Params};
 use vibro_suite::{ensemble_spec, read_table};
 
@@ -296,15 +297,21 @@ fn unstable_steps_are_typed_errors_found_early() {
     );
     assert!(matches!(
         Splitting::new(&params, f64::NAN, Chatter::default()),
-        Err(Error::NonFinite { param: "dt" })
+        Err(Error::NonFinite { param: Param::Dt })
     ));
     assert!(matches!(
         Euler::new(&params, 0.0, Chatter::default()),
-        Err(Error::OutOfRange { param: "dt", .. })
+        Err(Error::OutOfRange {
+            param: Param::Dt,
+            ..
+        })
     ));
     assert!(matches!(
         Schedule::new(0.01, -1.0, 10.0, 1),
-        Err(Error::OutOfRange { param: "burn", .. })
+        Err(Error::OutOfRange {
+            param: Param::Burn,
+            ..
+        })
     ));
 }
 

@@ -28,6 +28,7 @@ use kernel::{kernel_m, LossKernel};
 
 use crate::error::{finite, Error};
 use crate::model::Params;
+use crate::param::Param;
 use crate::special::elliptic::{agm, quarter_area_integral, Agm};
 use crate::special::quadrature::{integrate, integrate_split, Estimate, Tolerance, GK15, GK21};
 use core::f64::consts::{FRAC_PI_2, PI, SQRT_2};
@@ -45,10 +46,10 @@ const TOL_MARGINAL: f64 = Averaged::MARGINAL_TOLERANCE;
 /// A relative tolerance a caller asks of the analytic path's quadratures: between the
 /// panels' round-off floor and a tenth.
 fn check_tolerance(rel_tol: f64) -> Result<Tolerance, Error> {
-    finite("rel_tol", rel_tol)?;
+    finite(Param::RelTol, rel_tol)?;
     if !(1e-15..=0.1).contains(&rel_tol) {
         return Err(Error::OutOfRange {
-            param: "rel_tol",
+            param: Param::RelTol,
             allowed: "[1e-15, 0.1]",
         });
     }
@@ -239,10 +240,10 @@ impl Averaged {
     }
 
     fn check_energy(h: f64) -> Result<f64, Error> {
-        finite("H", h)?;
+        finite(Param::Energy, h)?;
         if h < 0.0 {
             return Err(Error::OutOfRange {
-                param: "H",
+                param: Param::Energy,
                 allowed: "[0, inf)",
             });
         }
@@ -503,7 +504,7 @@ impl Averaged {
     /// (the stop is at `x = 0`).
     pub fn pdf_joint(&self, x1: f64, x2: f64) -> Result<f64, Error> {
         check_displacement(x1)?;
-        finite("x2", x2)?;
+        finite(Param::Velocity, x2)?;
         let h = self.params.energy(x1, x2);
         if !h.is_finite() {
             return Ok(0.0);
@@ -557,7 +558,7 @@ impl Averaged {
     /// # Errors
     /// [`Error::NonFinite`] for a non-finite `x2`.
     pub fn pdf_velocity(&self, x2: f64) -> Result<f64, Error> {
-        finite("x2", x2)?;
+        finite(Param::Velocity, x2)?;
         self.marginal(Marginal::Velocity, 0.5 * x2 * x2, TOL_MARGINAL, &mut 0)
     }
 
@@ -660,12 +661,12 @@ impl Averaged {
     pub fn impact_rate_above(&self, speed: f64) -> Result<f64, Error> {
         if !speed.is_finite() {
             return Err(Error::NonFinite {
-                param: "impact-speeds",
+                param: Param::ImpactSpeeds,
             });
         }
         if speed < 0.0 {
             return Err(Error::OutOfRange {
-                param: "impact-speeds",
+                param: Param::ImpactSpeeds,
                 allowed: "[0, inf)",
             });
         }
@@ -727,10 +728,10 @@ enum Marginal {
 }
 
 fn check_displacement(x1: f64) -> Result<f64, Error> {
-    finite("x1", x1)?;
+    finite(Param::Displacement, x1)?;
     if x1 < 0.0 {
         return Err(Error::OutOfRange {
-            param: "x1",
+            param: Param::Displacement,
             allowed: "[0, inf) (the stop is at x = 0)",
         });
     }

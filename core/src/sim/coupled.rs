@@ -13,6 +13,7 @@ use super::scheme::{Scheme, Splitting, State, Step};
 use super::ziggurat::Ziggurat;
 use crate::error::Error;
 use crate::model::Params;
+use crate::param::Param;
 use rand_core::Rng;
 
 /// A scheme whose step at `2h` can be driven by the noise of two of its steps at `h`,
@@ -157,7 +158,7 @@ pub fn run_coupled<S: Coupling, G: Rng>(
 ) -> Result<CoupledSummary, Error> {
     if coarse.dt() != 2.0 * fine.dt() {
         return Err(Error::OutOfRange {
-            param: "dt",
+            param: Param::Dt,
             allowed: "a coarse step of exactly twice the fine step",
         });
     }

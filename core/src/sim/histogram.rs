@@ -3,6 +3,7 @@
 //! const generics.
 
 use crate::error::Error;
+use crate::param::Param;
 
 /// A histogram of at most `N` equal bins on `[lo, hi)`, with under- and overflow counts.
 #[derive(Debug, Clone)]
@@ -40,13 +41,7 @@ impl<const N: usize> PartialEq for Histogram<N> {
     }
 }
 
-fn check_range(
-    lo: f64,
-    hi: f64,
-    bins: usize,
-    capacity: usize,
-    param: &'static str,
-) -> Result<(), Error> {
+fn check_range(lo: f64, hi: f64, bins: usize, capacity: usize, param: Param) -> Result<(), Error> {
     if !(lo.is_finite() && hi.is_finite()) {
         return Err(Error::NonFinite { param });
     }
@@ -58,7 +53,7 @@ fn check_range(
     }
     if bins == 0 || bins > capacity {
         return Err(Error::OutOfRange {
-            param: "bins",
+            param: Param::Bins,
             allowed: "1 to the histogram's capacity",
         });
     }
@@ -71,7 +66,7 @@ impl<const N: usize> Histogram<N> {
     /// # Errors
     /// [`Error::OutOfRange`] for an empty range or a bin count of 0 or above `N`.
     pub fn new(lo: f64, hi: f64, bins: usize) -> Result<Self, Error> {
-        check_range(lo, hi, bins, N, "histogram range")?;
+        check_range(lo, hi, bins, N, Param::Range)?;
         Ok(Histogram {
             lo,
             hi,
@@ -154,7 +149,7 @@ impl<const N: usize> Histogram<N> {
     pub fn merge(&mut self, other: &Self) -> Result<(), Error> {
         if (self.lo, self.hi, self.bins) != (other.lo, other.hi, other.bins) {
             return Err(Error::OutOfRange {
-                param: "histogram range",
+                param: Param::Range,
                 allowed: "the same bins in both histograms",
             });
         }
@@ -232,8 +227,8 @@ impl<const NX: usize, const NY: usize> Histogram2<NX, NY> {
     /// # Errors
     /// As [`Histogram::new`].
     pub fn new(x0: f64, x1: f64, bx: usize, y0: f64, y1: f64, by: usize) -> Result<Self, Error> {
-        check_range(x0, x1, bx, NX, "joint histogram range")?;
-        check_range(y0, y1, by, NY, "joint histogram range")?;
+        check_range(x0, x1, bx, NX, Param::Range)?;
+        check_range(y0, y1, by, NY, Param::Range)?;
         Ok(Histogram2 {
             x: (x0, x1, bx, bx as f64 / (x1 - x0)),
             y: (y0, y1, by, by as f64 / (y1 - y0)),
@@ -262,7 +257,7 @@ impl<const NX: usize, const NY: usize> Histogram2<NX, NY> {
         for (i, row) in rows.enumerate() {
             if row.len() != by {
                 return Err(Error::OutOfRange {
-                    param: "joint histogram range",
+                    param: Param::Range,
                     allowed: "rows of equal length",
                 });
             }
@@ -293,7 +288,7 @@ impl<const NX: usize, const NY: usize> Histogram2<NX, NY> {
     pub fn merge(&mut self, other: &Self) -> Result<(), Error> {
         if self.x != other.x || self.y != other.y {
             return Err(Error::OutOfRange {
-                param: "joint histogram range",
+                param: Param::Range,
                 allowed: "the same bins in both histograms",
             });
         }

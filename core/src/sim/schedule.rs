@@ -1,6 +1,7 @@
 //! How long each path runs and how often it is sampled.
 
 use crate::error::Error;
+use crate::param::Param;
 
 /// How long each path runs and how often it is sampled.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -22,41 +23,41 @@ impl Schedule {
     pub fn new(dt: f64, burn: f64, time: f64, sample_every: u64) -> Result<Self, Error> {
         // The step first: the step counts below divide by it.
         let dt = super::scheme::check_dt(dt)?;
-        for (param, value) in [("burn", burn), ("time", time)] {
+        for (param, value) in [(Param::Burn, burn), (Param::Time, time)] {
             if !value.is_finite() {
                 return Err(Error::NonFinite { param });
             }
         }
         if burn < 0.0 {
             return Err(Error::OutOfRange {
-                param: "burn",
+                param: Param::Burn,
                 allowed: "[0, inf)",
             });
         }
         let max_steps = 1e15;
         if burn / dt > max_steps {
             return Err(Error::OutOfRange {
-                param: "burn",
-                allowed: "[0, 1e15 steps of --dt]",
+                param: Param::Burn,
+                allowed: "[0, 1e15 steps of dt]",
             });
         }
         if time <= 0.0 || time / dt > max_steps {
             return Err(Error::OutOfRange {
-                param: "time",
-                allowed: "(0, 1e15 steps of --dt]",
+                param: Param::Time,
+                allowed: "(0, 1e15 steps of dt]",
             });
         }
         if sample_every == 0 {
             return Err(Error::OutOfRange {
-                param: "sample-every",
+                param: Param::SampleEvery,
                 allowed: "[1, inf)",
             });
         }
         let sample_steps = (libm::ceil(time / dt) as u64).max(1);
         if sample_steps < sample_every {
             return Err(Error::OutOfRange {
-                param: "time",
-                allowed: "at least sample-every steps of --dt",
+                param: Param::Time,
+                allowed: "at least sample-every steps of dt",
             });
         }
         Ok(Schedule {

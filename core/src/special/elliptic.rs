@@ -21,6 +21,7 @@
 //! `quarter_area_integral` needs when `m` is tiny).
 
 use crate::error::{finite, Error};
+use crate::param::Param;
 use core::f64::consts::PI;
 
 /// `K(m)` and `E(m)` together.
@@ -137,17 +138,17 @@ fn assemble(m: f64, m1: f64, iterations: usize, by_series: bool) -> CompleteElli
 
 /// The checks of [`complete_elliptic`] on `m` and `m1`.
 fn check_parameter(m: f64, m1: f64) -> Result<(), Error> {
-    finite("m", m)?;
-    finite("m1", m1)?;
+    finite(Param::EllipticM, m)?;
+    finite(Param::EllipticM1, m1)?;
     if !(0.0..1.0).contains(&m) {
         return Err(Error::OutOfRange {
-            param: "m",
+            param: Param::EllipticM,
             allowed: "[0, 1)",
         });
     }
     if !(m1 > 0.0 && m1 <= 1.0) || libm::fabs((m + m1) - 1.0) > 4e-16 {
         return Err(Error::OutOfRange {
-            param: "m1",
+            param: Param::EllipticM1,
             allowed: "(0, 1] with m + m1 = 1",
         });
     }
@@ -163,7 +164,7 @@ fn check_parameter(m: f64, m1: f64) -> Result<(), Error> {
 pub fn complete_elliptic_steps(m: f64, m1: f64, steps: usize) -> Result<CompleteElliptic, Error> {
     if !(1..=MAX_STEPS).contains(&steps) {
         return Err(Error::OutOfRange {
-            param: "steps",
+            param: Param::Steps,
             allowed: "[1, 16]",
         });
     }

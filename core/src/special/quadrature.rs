@@ -11,6 +11,7 @@
 #![allow(clippy::excessive_precision)]
 
 use crate::error::Error;
+use crate::param::Param;
 
 /// A Gauss-Kronrod rule on `[-1, 1]`: the non-negative Kronrod nodes in descending
 /// order (the last is 0), their weights, and the weights of the embedded Gauss rule
@@ -174,7 +175,9 @@ impl Rule {
             abs_error = floor;
         }
         if !value.is_finite() || !abs_error.is_finite() {
-            return Err(Error::NonFinite { param: "integrand" });
+            return Err(Error::NonFinite {
+                param: Param::Integrand,
+            });
         }
         Ok(Estimate { value, abs_error })
     }

@@ -16,6 +16,7 @@ use crate::engine::EngineError;
 use crate::engine::{relaxation_time, typical_frequency, EnsembleSpec, SchemeKind, WithError};
 use serde::Serialize;
 use std::time::Instant;
+use vibro_core::Param;
 
 /// Pilot pairs.
 const PILOT_PATHS: u64 = 256;
@@ -79,14 +80,18 @@ pub fn plan(
     threads: usize,
 ) -> Result<(EnsembleSpec, Plan), EngineError> {
     if spec.scheme != SchemeKind::Splitting {
-        return Err(EngineError::Invalid(format!(
-            "--tol needs --scheme splitting (the step is chosen from a coupled pilot, which only the splitting scheme has); got {}",
-            spec.scheme.name()
-        )));
+        return Err(EngineError::invalid(
+            Param::Tol,
+            format!(
+                "needs `scheme` splitting (the step is chosen from a coupled pilot, which only the splitting scheme has); got {}",
+                spec.scheme.name()
+            ),
+        ));
     }
     if !(1e-5..=0.5).contains(&tol) {
-        return Err(EngineError::Invalid(
-            "--tol must lie in [1e-5, 0.5] (a relative error of E[H])".into(),
+        return Err(EngineError::invalid(
+            Param::Tol,
+            "must lie in [1e-5, 0.5] (a relative error of E[H])",
         ));
     }
     let began = Instant::now();

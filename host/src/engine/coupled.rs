@@ -135,10 +135,13 @@ pub fn run(spec: &CoupledSpec, threads: usize) -> Result<CoupledRun, EngineError
         // Euler's impact, located inside the step with the step's whole noise on both
         // sides of it, has no unfolded form; two three-point increments do not sum to
         // one. Their biases are large enough for independent runs to resolve.
-        SchemeKind::Euler | SchemeKind::SplittingThreePoint => Err(EngineError::Invalid(format!(
-            "scheme {} has no coupling of steps h and 2h; use splitting",
-            spec.scheme.name()
-        ))),
+        SchemeKind::Euler | SchemeKind::SplittingThreePoint => Err(EngineError::invalid(
+            vibro_core::Param::Scheme,
+            format!(
+                "{} has no coupling of steps h and 2h; use splitting",
+                spec.scheme.name()
+            ),
+        )),
     }
 }
 

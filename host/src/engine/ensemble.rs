@@ -64,10 +64,16 @@ impl Ensemble {
     /// so the result is exactly the run over both slices.
     pub fn append(&mut self, other: &Ensemble) -> Result<(), EngineError> {
         if other.spec.path_range.0 != self.spec.path_range.1 {
-            return Err(EngineError::Invalid(format!(
-                "paths {}..{} do not continue {}..{}; slices must tile the paths without gaps or overlap",
-                other.spec.path_range.0, other.spec.path_range.1, self.spec.path_range.0, self.spec.path_range.1
-            )));
+            return Err(EngineError::invalid(
+                vibro_core::Param::PathRange,
+                format!(
+                    "paths {}..{} do not continue paths {}..{}; slices must tile the paths without gaps or overlap",
+                    other.spec.path_range.0,
+                    other.spec.path_range.1,
+                    self.spec.path_range.0,
+                    self.spec.path_range.1
+                ),
+            ));
         }
         self.histograms.merge(&other.histograms)?;
         let (a, b) = (&mut self.paths, &other.paths);

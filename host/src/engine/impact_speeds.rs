@@ -50,7 +50,7 @@ fn round3(x: f64) -> f64 {
 /// Checks a ladder given on the command line: 1 to [`MAX_IMPACT_SPEEDS`] finite
 /// positive speeds, strictly increasing.
 pub fn check_speeds(speeds: &[f64]) -> Result<(), EngineError> {
-    let bad = |why: &str| EngineError::Invalid(format!("--impact-speeds {why}"));
+    let bad = |why: &str| EngineError::invalid(vibro_core::Param::ImpactSpeeds, why);
     if speeds.is_empty() || speeds.len() > MAX_IMPACT_SPEEDS {
         return Err(bad(&format!(
             "needs 1 to {MAX_IMPACT_SPEEDS} speeds, got {}",
@@ -220,7 +220,16 @@ mod tests {
         assert!(check_speeds(&[0.1, 0.2]).is_ok());
         for bad in [vec![], vec![0.2, 0.1], vec![0.0], vec![f64::NAN]] {
             let e = check_speeds(&bad).unwrap_err();
-            assert!(e.to_string().contains("--impact-speeds"), "{e}");
+            assert!(
+                matches!(
+                    e,
+                    EngineError::Invalid {
+                        param: vibro_core::Param::ImpactSpeeds,
+                        ..
+                    }
+                ),
+                "{e}"
+            );
         }
         assert!(check_speeds(&[1.0; 33]).is_err());
     }

@@ -7,6 +7,7 @@
 
 use crate::engine::EngineError;
 use serde_json::Value;
+use vibro_core::Param;
 
 /// The outputs of a run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -112,19 +113,22 @@ impl Outputs {
                 _ => match NAMES.iter().position(|&n| n == name) {
                     Some(k) => flags[k] = true,
                     None => {
-                        return Err(EngineError::Invalid(format!(
-                            "--outputs: unknown output '{name}'; the outputs are {} and histograms (the four one-dimensional ones)",
-                            NAMES.join(", ")
-                        )))
+                        return Err(EngineError::invalid(
+                            Param::Outputs,
+                            format!(
+                                "lists an unknown output '{name}'; the outputs are {} and histograms (the four one-dimensional ones)",
+                                NAMES.join(", ")
+                            ),
+                        ))
                     }
                 },
             }
         }
         let outputs = Self::from_flags(flags);
         if outputs.joint && joint_bins == 0 {
-            return Err(EngineError::Invalid(
-                "--outputs joint needs --joint-bins N (N > 0): the joint histogram's bins per axis"
-                    .into(),
+            return Err(EngineError::invalid(
+                Param::Outputs,
+                "joint needs `joint-bins` N (N > 0): the joint histogram's bins per axis",
             ));
         }
         Ok(outputs)
@@ -241,6 +245,6 @@ mod tests {
             .to_string();
         assert!(e.contains("unknown output 'energies'"), "{e}");
         let e = Outputs::parse("joint", 0).unwrap_err().to_string();
-        assert!(e.contains("--joint-bins"), "{e}");
+        assert!(e.contains("`joint-bins`"), "{e}");
     }
 }

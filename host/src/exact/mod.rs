@@ -30,7 +30,7 @@ pub use refine::{Level, Target};
 
 use refine::Refined;
 use scaling::Scaling;
-use vibro_core::Params;
+use vibro_core::{Param, Params};
 
 /// The smallest restitution the solver accepts: below it the slow impacts of the
 /// corner dominate (`theta = 0.105` at `r = 0.2`) and toward `r_c = 0.163` the mass
@@ -61,8 +61,14 @@ impl Default for Target {
 /// Why the exact solver gave no number.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ExactError {
-    /// The model lies outside what the solver handles (the message says why).
-    Unsupported(String),
+    /// The model or the target lies outside what the solver handles: the parameter,
+    /// and why (a phrase that follows its name).
+    Unsupported {
+        /// The parameter at fault.
+        param: Param,
+        /// Why.
+        reason: String,
+    },
     /// The refinement ran out of its cell budget before an output met the tolerance.
     NotConverged {
         /// The output that missed it (a key of [`Moments::NAMES`]).
@@ -84,7 +90,8 @@ pub enum ExactError {
 impl std::fmt::Display for ExactError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            ExactError::Unsupported(m) | ExactError::Solver(m) => f.write_str(m),
+            ExactError::Unsupported { param, reason } => write!(f, "{param} {reason}"),
+            ExactError::Solver(m) => f.write_str(m),
             ExactError::Interrupted => f.write_str("interrupted"),
             ExactError::NotConverged {
                 quantity,
@@ -98,17 +105,20 @@ impl std::fmt::Display for ExactError {
                 );
                 write!(
                     f,
-                    "the exact solver did not reach --tol {tol:e} for {quantity}: {got} on the finest grid the cell budget allows ({cells} cells)"
-                )?;
-                if quantity.starts_with("impact") || *quantity == "mean_impact_speed" {
-                    // The slow impacts of small r (docs/theory.md, section 7).
-                    f.write_str("; at small r slow impacts keep the impact statistics from converging: vibro pdf and vibro compare need only the bulk moments, or raise --tol")?;
-                } else {
-                    f.write_str("; raise --tol")?;
-                }
-                Ok(())
+                    "the exact solver did not reach its tolerance {tol:e} for {quantity}: {got} on the finest grid the cell budget allows ({cells} cells)"
+                )
             }
         }
+    }
+}
+
+impl ExactError {
+    /// For [`ExactError::NotConverged`]: whether the output that missed is an impact
+    /// statistic, which the slow impacts of small r keep from converging
+    /// (docs/theory.md, section 7), rather than a bulk moment.
+    pub fn missed_an_impact_statistic(&self) -> bool {
+        matches!(self, ExactError::NotConverged { quantity, .. }
+            if quantity.starts_with("impact") || *quantity == "mean_impact_speed")
     }
 }
 
@@ -170,20 +180,27 @@ impl Exact {
     /// a tolerance outside `[MIN_TOL, 1)`.
     fn check(params: &Params, target: &Target) -> Result<(), ExactError> {
         if params.r() < MIN_RESTITUTION {
-            return Err(ExactError::Unsupported(format!(
-                "--r {} is below {MIN_RESTITUTION}, where the exact solver stops: slow impacts dominate and below r_c = 0.163 the mass rests at the stop",
-                params.r()
-            )));
+            return Err(ExactError::Unsupported {
+                param: Param::R,
+                reason: format!(
+                    "{} is below {MIN_RESTITUTION}, where the exact solver stops: slow impacts dominate and below r_c = 0.163 the mass rests at the stop",
+                    params.r()
+                ),
+            });
         }
         if params.b_eff() == 0.0 && params.r() == 1.0 {
-            return Err(ExactError::Unsupported(
-                "no stationary law with --b 0 and --r 1: nothing removes energy".into(),
-            ));
+            return Err(ExactError::Unsupported {
+                param: Param::B,
+                reason: "0 with `r` 1 leaves no stationary law: nothing removes energy".into(),
+            });
         }
         if !(target.tol >= MIN_TOL && target.tol < 1.0) {
-            return Err(ExactError::Unsupported(format!(
-                "--tol must lie in [{MIN_TOL:e}, 1) (the domain ends where the Gibbs weight is exp(-22): no grid resolves less)"
-            )));
+            return Err(ExactError::Unsupported {
+                param: Param::ExactTol,
+                reason: format!(
+                    "must lie in [{MIN_TOL:e}, 1) (the domain ends where the Gibbs weight is exp(-22): no grid resolves less)"
+                ),
+            });
         }
         Ok(())
     }

@@ -13,6 +13,7 @@ pub use splitting::{KickCache, Splitting, SplittingConstants};
 
 use super::tally::ImpactTally;
 use crate::error::Error;
+use crate::param::Param;
 
 /// Position and velocity of one path; `x >= 0` after every step.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -108,11 +109,11 @@ pub trait Scheme {
 /// Validates a step size.
 pub(super) fn check_dt(dt: f64) -> Result<f64, Error> {
     if !dt.is_finite() {
-        return Err(Error::NonFinite { param: "dt" });
+        return Err(Error::NonFinite { param: Param::Dt });
     }
     if dt <= 0.0 || dt > 10.0 {
         return Err(Error::OutOfRange {
-            param: "dt",
+            param: Param::Dt,
             allowed: "(0, 10]",
         });
     }
@@ -123,7 +124,7 @@ pub(super) fn check_dt(dt: f64) -> Result<f64, Error> {
 pub(super) fn check_chatter(chatter: Chatter) -> Result<Chatter, Error> {
     if !chatter.factor.is_finite() || chatter.factor < 0.0 || chatter.factor > 10.0 {
         return Err(Error::OutOfRange {
-            param: "stick",
+            param: Param::Stick,
             allowed: "[0, 10]",
         });
     }
