@@ -3,12 +3,148 @@
 //! ([`crate::exact`]). `vibro pdf` and `vibro stats` take either through `--theory`;
 //! the Python package builds one per model and evaluates it on arrays.
 
-use crate::cli::{ModelArgs, PdfKind, Theory};
 use crate::error::CliError;
 use crate::exact::{Exact, Target, DEFAULT_TOL};
 use crate::io::{check_finite, params_json, params_json_of};
+use crate::named::Named;
 use serde_json::{json, Value};
-use vibro_core::{Averaged, Params};
+use vibro_core::{Averaged, LossModel, Params};
+
+/// A stationary law by name: one of the averaged theories, or the exact one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Theory {
+    /// The paper as published (misprints fixed): kappa = 1 - r, eq. 20.
+    Paper,
+    /// Ivanov-type transformation: kappa = 2 (1 - r) / (1 + r).
+    Ivanov,
+    /// Exact energy lost per impact, spread over the half period: kappa = (1 - r^2) / 2.
+    Energy,
+    /// Sawtooth time average of the energy between impacts: kappa = (1 - r^2) / (1 + r^2).
+    Sawtooth,
+    /// Periodic jumps H -> r^2 H one half period apart, damping and noise between them
+    /// (the sawtooth with damping; docs/fidelity.md).
+    Jump,
+    /// The loss factor with which the theory has the exact mean energy of the linear
+    /// impact oscillator (its Fokker-Planck equation solved numerically; docs/fidelity.md).
+    LinearExact,
+    /// linear-exact with a correction for the cubic stiffness fitted to the exact
+    /// Fokker-Planck solutions (docs/fidelity.md).
+    Calibrated,
+    /// The best of these on the validity map (docs/fidelity.md): today `calibrated`.
+    Corrected,
+    /// No averaging: the stationary Fokker-Planck equation of the impacting system
+    /// itself, solved on refined grids to a tolerance (docs/theory.md).
+    Exact,
+}
+
+impl Theory {
+    /// The loss model of an averaged theory; `None` for `exact`.
+    pub fn loss_model(self) -> Option<LossModel> {
+        Some(match self {
+            Theory::Paper => LossModel::Paper,
+            Theory::Ivanov => LossModel::Ivanov,
+            Theory::Energy => LossModel::EnergyJump,
+            Theory::Sawtooth => LossModel::Sawtooth,
+            Theory::Jump => LossModel::Jump,
+            Theory::LinearExact => LossModel::LinearExact,
+            Theory::Calibrated => LossModel::Calibrated,
+            Theory::Corrected => LossModel::CORRECTED,
+            Theory::Exact => return None,
+        })
+    }
+}
+
+impl Named for Theory {
+    const ALL: &'static [Self] = &[
+        Theory::Paper,
+        Theory::Ivanov,
+        Theory::Energy,
+        Theory::Sawtooth,
+        Theory::Jump,
+        Theory::LinearExact,
+        Theory::Calibrated,
+        Theory::Corrected,
+        Theory::Exact,
+    ];
+
+    /// The loss model's name, but for the two theories that are not one loss model by
+    /// name.
+    fn name(self) -> &'static str {
+        match (self, self.loss_model()) {
+            (Theory::Corrected, _) => "corrected",
+            (_, Some(model)) => model.name(),
+            (_, None) => "exact",
+        }
+    }
+
+    fn help(self) -> &'static str {
+        match self {
+            Theory::Paper => "The paper as published (misprints fixed): kappa = 1 - r, eq. 20",
+            Theory::Ivanov => "Ivanov-type transformation: kappa = 2 (1 - r) / (1 + r)",
+            Theory::Energy => {
+                "Exact energy lost per impact, spread over the half period: kappa = (1 - r^2) / 2"
+            }
+            Theory::Sawtooth => {
+                "Sawtooth time average of the energy between impacts: kappa = (1 - r^2) / (1 + r^2)"
+            }
+            Theory::Jump => {
+                "Periodic jumps H -> r^2 H one half period apart, damping and noise between them (the sawtooth with damping; docs/fidelity.md)"
+            }
+            Theory::LinearExact => {
+                "The loss factor with which the theory has the exact mean energy of the linear impact oscillator (its Fokker-Planck equation solved numerically; docs/fidelity.md)"
+            }
+            Theory::Calibrated => {
+                "linear-exact with a correction for the cubic stiffness fitted to the exact Fokker-Planck solutions (docs/fidelity.md)"
+            }
+            Theory::Corrected => {
+                "The best of these on the validity map (docs/fidelity.md): today `calibrated`"
+            }
+            Theory::Exact => {
+                "No averaging: the stationary Fokker-Planck equation of the impacting system itself, solved on refined grids to --tol (docs/theory.md). pdf, stats and compare"
+            }
+        }
+    }
+}
+
+/// Which stationary density.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PdfKind {
+    /// p(H), eqs. 27-29: at energies H >= 0.
+    Energy,
+    /// p_X1(x1), eq. 33: at displacements x1 >= 0.
+    Displacement,
+    /// p_X2(x2), eq. 34: at velocities.
+    Velocity,
+    /// pbar(x1, x2), eq. 32: at (x1, x2) pairs.
+    Joint,
+}
+
+impl Named for PdfKind {
+    const ALL: &'static [Self] = &[
+        PdfKind::Energy,
+        PdfKind::Displacement,
+        PdfKind::Velocity,
+        PdfKind::Joint,
+    ];
+
+    fn name(self) -> &'static str {
+        match self {
+            PdfKind::Energy => "energy",
+            PdfKind::Displacement => "displacement",
+            PdfKind::Velocity => "velocity",
+            PdfKind::Joint => "joint",
+        }
+    }
+
+    fn help(self) -> &'static str {
+        match self {
+            PdfKind::Energy => "p(H), eqs. 27-29; points are energies H >= 0",
+            PdfKind::Displacement => "p_X1(x1), eq. 33; points are displacements x1 >= 0",
+            PdfKind::Velocity => "p_X2(x2), eq. 34; points are velocities",
+            PdfKind::Joint => "pbar(x1, x2), eq. 32; points are x1:x2 pairs",
+        }
+    }
+}
 
 /// Which outputs of the exact solver must meet the tolerance.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -61,30 +197,29 @@ pub enum Law {
 }
 
 impl Law {
-    /// Builds the law `theory` names for `model`; `tol` is the exact solver's tolerance and
-    /// `needs` the outputs it must meet it for.
+    /// Builds the law `theory` names for `params`; `exact_tol` is the exact solver's
+    /// tolerance (default [`DEFAULT_TOL`]) and `needs` the outputs it must meet it for.
     ///
     /// # Errors
-    /// A usage error for invalid parameters, for `--tol` with an averaged theory, and
-    /// when the exact solver does not support the model or does not converge.
+    /// A tolerance given to an averaged theory (it has no grid to refine); the core's
+    /// refusal of an averaged theory; the exact solver's refusal or failure to converge.
     pub fn new(
-        model: &ModelArgs,
+        params: &Params,
         theory: Theory,
-        tol: Option<f64>,
+        exact_tol: Option<f64>,
         needs: Needs,
     ) -> Result<Self, CliError> {
-        let params = model.params()?;
         match theory.loss_model() {
             Some(loss) => {
-                if tol.is_some() {
+                if exact_tol.is_some() {
                     return Err(CliError::usage(format!(
                         "--tol applies to --theory exact only (the averaged theory '{}' has no grid to refine)",
                         theory.name()
                     )));
                 }
-                Ok(Law::Averaged(Box::new(Averaged::new(params, loss)?)))
+                Ok(Law::Averaged(Box::new(Averaged::new(*params, loss)?)))
             }
-            None => Self::exact(&params, tol.unwrap_or(DEFAULT_TOL), needs),
+            None => Self::exact(params, exact_tol.unwrap_or(DEFAULT_TOL), needs),
         }
     }
 

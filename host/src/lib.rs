@@ -8,9 +8,11 @@ pub mod error;
 pub mod exact;
 mod io;
 pub mod law;
+pub mod named;
 
 pub use error::{CliError, ErrorKind};
 pub use io::write_atomic;
+pub use vibro_core::{Param, Params};
 
 use cli::{Cli, Command};
 use commands::{analytic, bench, compare, figure, plot, simulate, validity};

@@ -1,6 +1,7 @@
 //! The Monte Carlo against exact results, with stated standard errors and fixed seeds.
 
 use vibro::engine::{self, EnsembleSpec, SchemeKind, WithError};
+use vibro::named::Named;
 use vibro_core::sim::{path_rng, run_path, Chatter, Euler, Schedule, Splitting, Ziggurat};
 use vibro_core::Param;
 use vibro_core::{Error, Params};

@@ -9,8 +9,9 @@ use numpy::{IntoPyArray, PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use std::time::Duration;
-use vibro::cli::{Cli, ModelArgs, PdfKind, Theory};
-use vibro::law::{Law as HostLaw, Needs};
+use vibro::cli::Cli;
+use vibro::law::{Law as HostLaw, Needs, PdfKind, Theory};
+use vibro::named::Named;
 use vibro::{CliError, ErrorKind};
 
 pyo3::create_exception!(
@@ -125,8 +126,8 @@ impl Law {
         tol: Option<f64>,
     ) -> PyResult<Self> {
         let theory = value_of::<Theory>("theory", theory)?;
-        let model = ModelArgs { a, b, c, f, r, eps };
-        let law = detached(py, || HostLaw::new(&model, theory, tol, Needs::Bulk))?;
+        let params = vibro_core_params(a, b, c, f, r, eps)?;
+        let law = detached(py, || HostLaw::new(&params, theory, tol, Needs::Bulk))?;
         let law = law.map_err(to_py)?;
         Ok(Law {
             warnings: vibro::density_warnings(&law),
@@ -170,18 +171,20 @@ impl Law {
     }
 }
 
-/// The value of the command-line enum `E` named `name`, or a `ValueError` naming the
-/// keyword `what` and the names it takes.
-fn value_of<E: clap::ValueEnum>(what: &str, name: &str) -> PyResult<E> {
-    E::from_str(name, false).map_err(|_| {
-        let names: Vec<String> = (E::value_variants().iter())
-            .filter_map(|v| v.to_possible_value().map(|p| p.get_name().to_string()))
-            .collect();
+/// The value of the choice `E` named `name`, or a `ValueError` naming the keyword
+/// `what` and the names it takes.
+fn value_of<E: Named>(what: &str, name: &str) -> PyResult<E> {
+    E::from_name(name).ok_or_else(|| {
         PyValueError::new_err(format!(
             "{what}: unknown value {name:?} (expected one of {})",
-            names.join(", ")
+            E::names()
         ))
     })
+}
+
+/// The model's parameters, validated (a `ValueError` naming the first one refused).
+fn vibro_core_params(a: f64, b: f64, c: f64, f: f64, r: f64, eps: f64) -> PyResult<vibro::Params> {
+    vibro::Params::new(a, b, c, f, r, eps).map_err(|e| to_py(CliError::from(e)))
 }
 
 #[pymodule]

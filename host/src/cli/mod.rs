@@ -2,8 +2,11 @@
 
 use crate::engine::{impact_speeds, SchemeKind};
 use crate::error::CliError;
+pub use crate::law::{PdfKind, Theory};
+use crate::named::Named;
+use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use vibro_core::{LossModel, Params};
+use vibro_core::Params;
 
 /// Random vibration of a Duffing oscillator against a one-sided rigid stop.
 #[derive(Debug, Parser)]
@@ -132,7 +135,7 @@ pub struct LawArgs {
     /// 0.1 % on the whole map, r >= 0.3, eps <= 0.3; docs/fidelity.md). `paper`
     /// reproduces the paper (eq. 20 loss factor 1 - r: up to 14 % high); `exact` solves
     /// the impacting system's Fokker-Planck equation. `--loss` is an alias.
-    #[arg(long, alias = "loss", value_enum, default_value_t = Theory::Corrected)]
+    #[arg(long, alias = "loss", value_parser = choice::<Theory>(), default_value = "corrected")]
     pub theory: Theory,
 }
 
@@ -152,73 +155,6 @@ impl ModelArgs {
             self.a, self.b, self.c, self.f, self.r, self.eps,
         )?)
     }
-}
-
-/// The averaged theory on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Theory {
-    /// The paper as published (misprints fixed): kappa = 1 - r, eq. 20.
-    Paper,
-    /// Ivanov-type transformation: kappa = 2 (1 - r) / (1 + r).
-    Ivanov,
-    /// Exact energy lost per impact, spread over the half period: kappa = (1 - r^2) / 2.
-    Energy,
-    /// Sawtooth time average of the energy between impacts: kappa = (1 - r^2) / (1 + r^2).
-    Sawtooth,
-    /// Periodic jumps H -> r^2 H one half period apart, damping and noise between them
-    /// (the sawtooth with damping; docs/fidelity.md).
-    Jump,
-    /// The loss factor with which the theory has the exact mean energy of the linear
-    /// impact oscillator (its Fokker-Planck equation solved numerically; docs/fidelity.md).
-    LinearExact,
-    /// linear-exact with a correction for the cubic stiffness fitted to the exact
-    /// Fokker-Planck solutions (docs/fidelity.md).
-    Calibrated,
-    /// The best of these on the validity map (docs/fidelity.md): today `calibrated`.
-    Corrected,
-    /// No averaging: the stationary Fokker-Planck equation of the impacting system
-    /// itself, solved on refined grids to --tol (docs/theory.md). pdf, stats and compare.
-    Exact,
-}
-
-impl Theory {
-    /// The name on the command line and in output: the loss model's, but for the
-    /// two theories that are not one loss model by name.
-    pub fn name(self) -> &'static str {
-        match (self, self.loss_model()) {
-            (Theory::Corrected, _) => "corrected",
-            (_, Some(model)) => model.name(),
-            (_, None) => "exact",
-        }
-    }
-
-    /// The loss model of an averaged theory; `None` for `exact`.
-    pub fn loss_model(self) -> Option<LossModel> {
-        Some(match self {
-            Theory::Paper => LossModel::Paper,
-            Theory::Ivanov => LossModel::Ivanov,
-            Theory::Energy => LossModel::EnergyJump,
-            Theory::Sawtooth => LossModel::Sawtooth,
-            Theory::Jump => LossModel::Jump,
-            Theory::LinearExact => LossModel::LinearExact,
-            Theory::Calibrated => LossModel::Calibrated,
-            Theory::Corrected => LossModel::CORRECTED,
-            Theory::Exact => return None,
-        })
-    }
-}
-
-/// Which density `vibro pdf` evaluates.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum PdfKind {
-    /// p(H), eqs. 27-29; points are energies H >= 0.
-    Energy,
-    /// p_X1(x1), eq. 33; points are displacements x1 >= 0.
-    Displacement,
-    /// p_X2(x2), eq. 34; points are velocities.
-    Velocity,
-    /// pbar(x1, x2), eq. 32; points are x1:x2 pairs.
-    Joint,
 }
 
 /// Output formats of `vibro pdf`.
@@ -243,7 +179,7 @@ pub enum StatsFormat {
 #[derive(Debug, Args)]
 pub struct PdfArgs {
     /// The density to evaluate.
-    #[arg(value_enum)]
+    #[arg(value_parser = choice::<PdfKind>())]
     pub kind: PdfKind,
     #[command(flatten)]
     pub model: ModelArgs,
@@ -292,6 +228,15 @@ pub struct StatsArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t = StatsFormat::Text)]
     pub format: StatsFormat,
+}
+
+/// A value parser for a library choice: its names, each with its help line.
+fn choice<T: Named + Send + Sync>() -> impl TypedValueParser<Value = T> {
+    let values = T::ALL
+        .iter()
+        .map(|v| PossibleValue::new(v.name()).help(v.help()));
+    PossibleValuesParser::new(values)
+        .map(|name| T::from_name(&name).expect("clap checked the name against the list"))
 }
 
 /// Parses `--at` for one-variable densities.
@@ -406,7 +351,7 @@ pub struct SimArgs {
     #[command(flatten)]
     pub model: ModelArgs,
     /// Scheme.
-    #[arg(long, value_enum, default_value_t = SchemeKind::Splitting)]
+    #[arg(long, value_parser = choice::<SchemeKind>(), default_value = "splitting")]
     pub scheme: SchemeKind,
     /// Step size h in model time.
     #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
@@ -460,7 +405,7 @@ pub struct SimArgs {
     pub outputs: Option<String>,
     /// Progress on stderr: `auto` (a bar on a terminal, for runs over a second), `always`
     /// (a bar on a terminal; in a log, a line every ten seconds), `never`.
-    #[arg(long, value_enum, default_value_t = crate::engine::ProgressMode::Auto)]
+    #[arg(long, value_parser = choice::<crate::engine::ProgressMode>(), default_value = "auto")]
     pub progress: crate::engine::ProgressMode,
     /// Histograms extend to this many energy scales f_e^2 / (2 b_e + 4 sqrt(a)(1-r)/pi).
     #[arg(long, default_value_t = 8.0, allow_hyphen_values = true)]

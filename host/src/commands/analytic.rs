@@ -10,6 +10,7 @@ use crate::error::CliError;
 use crate::exact::{Exact, Moments};
 use crate::io::{check_finite, format_number};
 use crate::law::{evaluate, exact_params_json, Law, Needs, RateAbove};
+use crate::named::Named;
 use serde_json::{json, Value};
 use vibro_core::Params;
 
@@ -94,7 +95,12 @@ fn default_max(kind: PdfKind, model: &Law) -> Result<f64, CliError> {
 
 /// Runs `vibro pdf` and returns what goes to stdout.
 pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
-    let model = Law::new(&args.model, args.law.theory, args.tol, Needs::Bulk)?;
+    let model = Law::new(
+        &args.model.params()?,
+        args.law.theory,
+        args.tol,
+        Needs::Bulk,
+    )?;
     guards::emit(&guards::law_warnings(&model, false));
     let kind_name = format!("{:?}", args.kind).to_lowercase();
     match points(args, &model)? {
@@ -151,12 +157,7 @@ pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
 pub fn stats(args: &StatsArgs) -> Result<String, CliError> {
     let params = args.model.params()?;
     let speeds = crate::cli::impact_speeds(args.impact_speeds.as_deref(), &params)?;
-    let law = Law::new(
-        &args.model,
-        args.law.theory,
-        args.tol,
-        Needs::Impacts(&speeds),
-    )?;
+    let law = Law::new(&params, args.law.theory, args.tol, Needs::Impacts(&speeds))?;
     guards::emit(&guards::law_warnings(&law, true));
     let rates = law.rates_above(&speeds)?;
     let impacts = impacts_json(&law, &rates);

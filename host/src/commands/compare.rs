@@ -10,6 +10,7 @@ use crate::engine::{self, Ensemble, EnsembleSpec, WithError};
 use crate::error::CliError;
 use crate::io::format_number;
 use crate::law::{Law, Needs};
+use crate::named::Named;
 use serde_json::{json, Value};
 use vibro_core::sim::Histogram;
 use vibro_core::special::GK15;
@@ -343,7 +344,7 @@ pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
     } else {
         Needs::Bulk
     };
-    let theory = Law::new(&args.sim.model, args.law.theory, None, needs)?;
+    let theory = Law::new(&spec.params, args.law.theory, None, needs)?;
     // In slices, merged exactly into the whole run, for each bin's standard error and
     // the L1 distance that noise alone would give.
     let grouped = run_grouped(&spec, GROUPS, n_threads, outputs.observing())?;

@@ -19,6 +19,7 @@ use crate::error::CliError;
 use crate::exact::{Exact, Target};
 use crate::io::plot_error;
 use crate::io::{draw_tmp, write_atomic};
+use crate::named::Named;
 use plotters::coord::ranged1d::ValueFormatter;
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;

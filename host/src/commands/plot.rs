@@ -10,6 +10,7 @@ use crate::commands::figure::{
 use crate::engine::threads_default;
 use crate::error::CliError;
 use crate::io::{prepare_out_dir, provenance, register_font, write_atomic};
+use crate::named::Named;
 
 /// One colour per curve.
 const MAX_CURVES: usize = 6;

@@ -12,6 +12,7 @@ use crate::engine::{self, Ensemble, EnsembleSpec, Ranges, WithError, MAX_BINS, M
 use crate::error::CliError;
 use crate::io::run_file::RunFile;
 use crate::io::{check_finite, format_number, json_numbers, params_json_of, round_significant};
+use crate::named::Named;
 use serde_json::{json, Value};
 use vibro_core::sim::{Chatter, Histogram};
 

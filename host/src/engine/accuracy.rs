@@ -14,6 +14,7 @@
 use crate::engine::coupled::{self, CoupledSpec, Quantity};
 use crate::engine::EngineError;
 use crate::engine::{relaxation_time, typical_frequency, EnsembleSpec, SchemeKind, WithError};
+use crate::named::Named;
 use serde::Serialize;
 use std::time::Instant;
 use vibro_core::Param;

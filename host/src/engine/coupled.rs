@@ -6,6 +6,7 @@
 use super::interrupt::Watch;
 use crate::engine::EngineError;
 use crate::engine::{PathTable, SchemeKind, WithError};
+use crate::named::Named;
 use rayon::prelude::*;
 use std::time::Instant;
 use vibro_core::sim::{

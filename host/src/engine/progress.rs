@@ -6,8 +6,8 @@ use std::sync::atomic::{AtomicU8, Ordering};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-/// When a run reports its progress on stderr (`--progress`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+/// When a run reports its progress on stderr.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ProgressMode {
     /// A bar on a terminal, for runs over a second; nothing in logs.
     Auto,
@@ -15,6 +15,32 @@ pub enum ProgressMode {
     Always,
     /// Nothing.
     Never,
+}
+
+impl crate::named::Named for ProgressMode {
+    const ALL: &'static [Self] = &[
+        ProgressMode::Auto,
+        ProgressMode::Always,
+        ProgressMode::Never,
+    ];
+
+    fn name(self) -> &'static str {
+        match self {
+            ProgressMode::Auto => "auto",
+            ProgressMode::Always => "always",
+            ProgressMode::Never => "never",
+        }
+    }
+
+    fn help(self) -> &'static str {
+        match self {
+            ProgressMode::Auto => "A bar on a terminal, for runs over a second; nothing in logs",
+            ProgressMode::Always => {
+                "A bar on a terminal from the start; in logs, a line every ten seconds"
+            }
+            ProgressMode::Never => "Nothing",
+        }
+    }
 }
 
 /// The mode of every later run of this process (the commands set it from `--progress`).

@@ -2,6 +2,7 @@
 //! group sizes of the lockstep loop.
 
 use crate::engine::EngineError;
+use crate::named::Named;
 use vibro_core::sim::{energy_scale, Chatter};
 use vibro_core::Params;
 
@@ -22,22 +23,26 @@ pub const MAX_BINS: usize = 1000;
 /// Largest bin count per axis of the joint histogram.
 pub const MAX_JOINT_BINS: usize = 100;
 
-/// Which scheme to run (on the command line: `--scheme`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+/// Which scheme a run steps with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SchemeKind {
-    /// BAOAB splitting with exact impacts in the free-flight sub-steps (default).
+    /// BAOAB splitting with exact impacts in the free-flight sub-steps (the default).
     Splitting,
     /// Euler-Maruyama with the impact located by interpolation.
     Euler,
-    /// The splitting scheme driven by three-point increments (+-sqrt(3) with probability
-    /// 1/6 each, else 0: the first five moments of a normal), cheaper than normal variates.
-    #[value(name = "splitting-3pt")]
+    /// The splitting scheme driven by three-point increments (+-sqrt(3) with
+    /// probability 1/6 each, else 0: the first five moments of a normal).
     SplittingThreePoint,
 }
 
-impl SchemeKind {
-    /// The name on the command line and in output.
-    pub fn name(self) -> &'static str {
+impl Named for SchemeKind {
+    const ALL: &'static [Self] = &[
+        SchemeKind::Splitting,
+        SchemeKind::Euler,
+        SchemeKind::SplittingThreePoint,
+    ];
+
+    fn name(self) -> &'static str {
         match self {
             SchemeKind::Splitting => "splitting",
             SchemeKind::Euler => "euler",
@@ -45,15 +50,16 @@ impl SchemeKind {
         }
     }
 
-    /// The scheme of this name, if any.
-    pub fn from_name(name: &str) -> Option<Self> {
-        [
-            SchemeKind::Splitting,
-            SchemeKind::Euler,
-            SchemeKind::SplittingThreePoint,
-        ]
-        .into_iter()
-        .find(|s| s.name() == name)
+    fn help(self) -> &'static str {
+        match self {
+            SchemeKind::Splitting => {
+                "BAOAB splitting with exact impacts in the free-flight sub-steps (default)"
+            }
+            SchemeKind::Euler => "Euler-Maruyama with the impact located by interpolation",
+            SchemeKind::SplittingThreePoint => {
+                "The splitting scheme driven by three-point increments (+-sqrt(3) with probability 1/6 each, else 0: the first five moments of a normal), cheaper than normal variates"
+            }
+        }
     }
 }
 

@@ -4,6 +4,7 @@ pub mod run_file;
 
 use crate::cli::Theory;
 use crate::error::CliError;
+use crate::named::Named;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use vibro_core::Averaged;

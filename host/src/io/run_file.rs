@@ -5,6 +5,7 @@ use crate::engine::impact_speeds::{self, SpeedLadder};
 use crate::engine::outputs::Outputs;
 use crate::engine::{Ensemble, EnsembleSpec, Histograms, PathTable, Ranges, SchemeKind, MAX_BINS};
 use crate::error::CliError;
+use crate::named::Named;
 use serde::Deserialize;
 use std::path::Path;
 use vibro_core::sim::{Chatter, Histogram, Histogram2};

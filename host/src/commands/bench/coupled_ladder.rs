@@ -9,6 +9,7 @@ use super::reference::Reference;
 use crate::engine::coupled::{self, CoupledRun, CoupledSpec, Quantity};
 use crate::engine::{EngineError, SchemeKind, WithError};
 use crate::error::CliError;
+use crate::named::Named;
 use serde::Serialize;
 use std::fmt::Write as _;
 

@@ -29,6 +29,7 @@ use crate::engine::threads_default;
 use crate::engine::{EnsembleSpec, Ranges, SchemeKind};
 use crate::error::CliError;
 use crate::io::write_atomic;
+use crate::named::Named;
 use coupled_ladder::{FittedOrder, Ladder};
 use reference::Reference;
 use runs::Rung;

@@ -11,6 +11,7 @@ use crate::commands::compare::distances;
 use crate::engine::coupled::Quantity;
 use crate::engine::{self, Ensemble, SchemeKind, WithError, MAX_BINS};
 use crate::error::CliError;
+use crate::named::Named;
 use serde::Serialize;
 use std::fmt::Write as _;
 use vibro_core::sim::Histogram;

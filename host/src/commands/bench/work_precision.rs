@@ -21,6 +21,7 @@ use super::{Bench, SCHEMES};
 use crate::commands::compare::bin_probabilities;
 use crate::engine::coupled::Quantity;
 use crate::error::CliError;
+use crate::named::Named;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::time::Instant;
