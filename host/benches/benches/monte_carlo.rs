@@ -6,6 +6,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use vibro::engine::{self, EnsembleSpec, Ranges, SchemeKind};
+use vibro::named::Named;
 use vibro_core::sim::Chatter;
 use vibro_core::Params;
 
