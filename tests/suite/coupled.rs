@@ -7,7 +7,7 @@
 //! The bench's model: `a = 1, b_e = 0.25, c_e = 0.5, f_e = 0.6`.
 
 use vibro::engine::coupled::{self, CoupledSpec, Quantity};
-use vibro::engine::{self, EnsembleSpec, SchemeKind, WithError};
+use vibro::engine::{self, SchemeKind, WithError};
 use vibro_core::Params;
 
 fn model(r: f64) -> Params {
@@ -30,16 +30,16 @@ fn pairs(r: f64, coarse: f64, paths: u64, time: f64) -> coupled::CoupledRun {
 
 fn independent(r: f64, dt: f64, paths: u64, time: f64, seed: u64) -> WithError {
     let p = model(r);
-    let spec = EnsembleSpec {
-        dt,
-        burn: 40.0,
-        time,
-        sample_every: 1,
-        seed,
-        bins: 10,
-        impact_speeds: Vec::new(),
-        ..vibro_suite::ensemble_spec(p, paths)
-    };
+    let spec = vibro_suite::ensemble(p, paths)
+        .dt(dt)
+        .burn(40.0)
+        .time(time)
+        .sample_every(1)
+        .seed(seed)
+        .bins(10)
+        .impact_speeds(Vec::new())
+        .build()
+        .unwrap();
     engine::run(&spec, 2).unwrap().mean_energy()
 }
 

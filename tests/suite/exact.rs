@@ -318,15 +318,15 @@ fn hard_cases_converge_and_tiny_or_huge_noise_only_rescales() {
 /// within 3.5 standard errors.
 #[test]
 fn a_very_stiff_spring_solves_and_agrees_with_the_monte_carlo() {
-    use vibro::engine::{self, EnsembleSpec};
+    use vibro::engine;
     let p = params(1.0, 0.1, 1e4, 1.0, 0.5, 1.0);
     let exact = solve(&p, 1e-4, BULK).moments();
-    let spec = EnsembleSpec {
-        dt: 0.001,
-        burn: 50.0,
-        seed: 11,
-        ..vibro_suite::ensemble_spec(p, 400)
-    };
+    let spec = vibro_suite::ensemble(p, 400)
+        .dt(0.001)
+        .burn(50.0)
+        .seed(11)
+        .build()
+        .unwrap();
     let run = engine::run(&spec, 2).unwrap();
     for (name, mc, value) in [
         ("E[H]", run.mean_energy(), exact.mean_energy),

@@ -2,7 +2,7 @@
 //! exact or reference value, or a typed error naming the cause.
 //! The long Monte Carlo runs are in the slow tier (`#[ignore]`d; .ci/run runs them).
 
-use vibro::engine::{self, EngineError, EnsembleSpec};
+use vibro::engine::{self, EngineError, EnsembleBuilder};
 use vibro_core::sim::{path_rng, run_path, Chatter, CompensatedSum, Schedule, Splitting, Ziggurat};
 use vibro_core::special::complete_elliptic;
 use vibro_core::Param;
@@ -168,25 +168,23 @@ fn a_million_point_grid_in_seconds() {
     assert_rel("trapezoid sum of p(H) on [0, 2]", sum * h, 1.0, 1e-9);
 }
 
-fn spec(params: Params, dt: f64, paths: u64, time: f64) -> EnsembleSpec {
-    EnsembleSpec {
-        dt,
-        burn: 10.0,
-        time,
-        sample_every: 1,
-        seed: 9,
-        ..vibro_suite::ensemble_spec(params, paths)
-    }
+fn spec(params: Params, dt: f64, paths: u64, time: f64) -> EnsembleBuilder {
+    vibro_suite::ensemble(params, paths)
+        .dt(dt)
+        .burn(10.0)
+        .time(time)
+        .sample_every(1)
+        .seed(9)
 }
 
 #[test]
 fn monte_carlo_hard_cases() {
     // A step comparable to the period: stable (omega h < 2), finite, just inaccurate.
     let p = Params::new(1.0, 1.0, 1.0, 1.0, 0.9, 0.01).unwrap();
-    let run = engine::run(&spec(p, 1.5, 8, 2000.0), 2).unwrap();
+    let run = engine::run(&spec(p, 1.5, 8, 2000.0).build().unwrap(), 2).unwrap();
     assert!(run.mean_energy().value.is_finite());
     // Beyond: a typed error, found within the first check.
-    match engine::run(&spec(p, 2.5, 8, 2000.0), 2) {
+    match engine::run(&spec(p, 2.5, 8, 2000.0).build().unwrap(), 2) {
         Err(e) => {
             assert!(
                 matches!(e, EngineError::Core(Error::Unstable { .. })),
@@ -203,11 +201,11 @@ fn monte_carlo_hard_cases() {
     // Grazing: the mass released at rest on the stop with tiny noise makes many
     // impacts at tiny speeds; the counts and energies stay finite.
     let graze = Params::new(1.0, 1.0, 1.0, 1e-6, 0.5, 0.01).unwrap();
-    let run = engine::run(&spec(graze, 0.01, 4, 100.0), 1).unwrap();
+    let run = engine::run(&spec(graze, 0.01, 4, 100.0).build().unwrap(), 1).unwrap();
     assert!(run.impact_rate().value > 0.0 && run.mean_energy().value < 1e-9);
     // r at its smallest positive value: the chatter rule leaves the mass at rest.
     let dead = Params::new(1.0, 1.0, 1.0, 1.0, 5e-324, 0.01).unwrap();
-    let run = engine::run(&spec(dead, 0.01, 4, 100.0), 1).unwrap();
+    let run = engine::run(&spec(dead, 0.01, 4, 100.0).build().unwrap(), 1).unwrap();
     assert!(run.stick_rate().value > 0.0 && run.mean_energy().value.is_finite());
 }
 
@@ -239,8 +237,7 @@ fn compensated_sums_keep_their_digits() {
 fn five_billion_path_steps_without_overflow_or_drift() {
     let p = Params::new(1.0, 25.0, 50.0, 0.6, 1.0, 0.01).unwrap();
     // b_e = 0.25, c_e = 0.5, f_e = 0.06, r = 1: Gibbs law, E[x2^2] = f_e^2 / (2 b_e).
-    let mut s = spec(p, 0.05, 100, 2.5e6);
-    s.sample_every = 10;
+    let s = spec(p, 0.05, 100, 2.5e6).sample_every(10).build().unwrap();
     let run = engine::run(&s, 2).unwrap();
     assert!(run.path_steps >= 5_000_000_000);
     let v = run.velocity_variance();

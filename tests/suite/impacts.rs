@@ -8,21 +8,21 @@
 //! about 1, velocity scale about 0.6), so that a few hundred paths mix fast.
 
 use vibro::engine::impact_speeds::is_resolved;
-use vibro::engine::{self, Ensemble, EnsembleSpec};
+use vibro::engine::{self, Ensemble};
 use vibro::exact::{slow_impact_exponent, Exact, Target};
 use vibro_core::Params;
-use vibro_suite::ensemble_spec;
+use vibro_suite::ensemble;
 
 fn model(r: f64) -> Params {
     Params::new(1.0, 1.0, 1.0, 1.0, r, 1.0).unwrap()
 }
 
 fn run(params: Params, dt: f64, speeds: &[f64]) -> Ensemble {
-    let spec = EnsembleSpec {
-        dt,
-        impact_speeds: speeds.to_vec(),
-        ..ensemble_spec(params, 256)
-    };
+    let spec = ensemble(params, 256)
+        .dt(dt)
+        .impact_speeds(speeds.to_vec())
+        .build()
+        .unwrap();
     engine::run(&spec, 2).unwrap()
 }
 

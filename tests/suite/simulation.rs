@@ -5,7 +5,7 @@ use vibro::named::Named;
 use vibro_core::sim::{path_rng, run_path, Chatter, Euler, Schedule, Splitting, Ziggurat};
 use vibro_core::Param;
 use vibro_core::{Error, Params};
-use vibro_suite::{ensemble_spec, read_table};
+use vibro_suite::{ensemble, read_table};
 
 const GIBBS: &str = include_str!("../reference/gibbs.txt");
 
@@ -70,16 +70,16 @@ fn spec(
     time: f64,
     seed: u64,
 ) -> EnsembleSpec {
-    EnsembleSpec {
-        scheme,
-        dt,
-        burn,
-        time,
-        sample_every: 2,
-        seed,
-        bins: 50,
-        ..ensemble_spec(params, paths)
-    }
+    ensemble(params, paths)
+        .scheme(scheme)
+        .dt(dt)
+        .burn(burn)
+        .time(time)
+        .sample_every(2)
+        .seed(seed)
+        .bins(50)
+        .build()
+        .unwrap()
 }
 
 fn se(w: WithError) -> f64 {
@@ -231,8 +231,11 @@ fn chatter_rule_threshold_does_not_matter_at_small_steps() {
     let params = Params::new(1.0, 1.0, 1.0, 1.0, 0.05, 0.1).unwrap();
     let mut runs = Vec::new();
     for factor in [0.02, 1.0] {
-        let mut s = spec(params, SchemeKind::Splitting, 0.002, 64, 20.0, 200.0, 5);
-        s.chatter = Chatter { factor };
+        let s = spec(params, SchemeKind::Splitting, 0.002, 64, 20.0, 200.0, 5)
+            .rebuild()
+            .stick(factor)
+            .build()
+            .unwrap();
         runs.push(engine::run(&s, 2).unwrap());
     }
     for pick in [

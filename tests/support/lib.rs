@@ -1,31 +1,20 @@
 //! Shared helpers for the cross-crate tests in `tests/`: tolerances in one place, and
 //! the Monte Carlo run the tests vary one field of at a time.
 
-use vibro::engine::{EnsembleSpec, Ranges, SchemeKind};
-use vibro_core::sim::Chatter;
+use vibro::engine::{EnsembleBuilder, EnsembleSpec};
 use vibro_core::Params;
 
 /// A splitting run of `paths` paths of 1000 time units (20 of burn-in) at `dt = 0.01`,
 /// a sample every 8th step, seed 7, 20 bins on the automatic ranges and the default
-/// impact speeds: tests change what they vary with `..ensemble_spec(...)`.
-pub fn ensemble_spec(params: Params, paths: u64) -> EnsembleSpec {
-    EnsembleSpec {
-        params,
-        scheme: SchemeKind::Splitting,
-        dt: 0.01,
-        chatter: Chatter::default(),
-        burn: 20.0,
-        time: 1000.0,
-        sample_every: 8,
-        paths,
-        path_range: (0, paths),
-        seed: 7,
-        bins: 20,
-        joint_bins: 0,
-        ranges: Ranges::automatic(&params, 8.0).expect("a valid model has ranges"),
-        impact_speeds: vibro::engine::impact_speeds::default_speeds(&params)
-            .expect("a valid model has impact speeds"),
-    }
+/// impact speeds: tests change what they vary before building it.
+pub fn ensemble(params: Params, paths: u64) -> EnsembleBuilder {
+    EnsembleSpec::builder(params)
+        .burn(20.0)
+        .time(1000.0)
+        .sample_every(8)
+        .paths(paths)
+        .seed(7)
+        .bins(20)
 }
 
 /// Distance in units in the last place between two finite binary64 numbers.

@@ -5,29 +5,20 @@
 //! Run: `cargo bench -p vibro-benches --bench monte_carlo`
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use vibro::engine::{self, EnsembleSpec, Ranges, SchemeKind};
+use vibro::engine::{self, EnsembleSpec, SchemeKind};
 use vibro::named::Named;
-use vibro_core::sim::Chatter;
 use vibro_core::Params;
 
 fn spec(scheme: SchemeKind) -> EnsembleSpec {
-    let params = Params::paper_default();
-    EnsembleSpec {
-        params,
-        scheme,
-        dt: 0.01,
-        chatter: Chatter::default(),
-        burn: 0.0,
-        time: 500.0,
-        sample_every: 4,
-        paths: 64,
-        path_range: (0, 64),
-        seed: 1,
-        bins: 100,
-        joint_bins: 50,
-        ranges: Ranges::automatic(&params, 8.0).unwrap(),
-        impact_speeds: vibro::engine::impact_speeds::default_speeds(&params).unwrap(),
-    }
+    EnsembleSpec::builder(Params::paper_default())
+        .scheme(scheme)
+        .burn(0.0)
+        .time(500.0)
+        .sample_every(4)
+        .paths(64)
+        .joint_bins(50)
+        .build()
+        .unwrap()
 }
 
 fn benches(c: &mut Criterion) {

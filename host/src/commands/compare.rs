@@ -336,7 +336,7 @@ pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
     // The exact law at its default tolerance, its bulk moments converged (the impact
     // rate is compared as the same grids give it, where it is asked for).
     engine::set_progress(args.sim.progress);
-    let n_threads = threads(&args.sim);
+    let n_threads = threads(&args.sim)?;
     let (spec, plan) = planned_spec(&args.sim, n_threads)?;
     let outputs = Outputs::of(args.sim.outputs.as_deref(), spec.joint_bins)?;
     let needs = if outputs.impact_rate {

@@ -14,7 +14,7 @@ use crate::commands::compare::{
 use crate::engine::accuracy;
 use crate::engine::grouped::{run_grouped, share_stderr, Grouped};
 use crate::engine::threads_default;
-use crate::engine::{self, Ensemble, EnsembleSpec, JointHistogram, Ranges, SchemeKind};
+use crate::engine::{self, Ensemble, EnsembleSpec, JointHistogram, Ranges};
 use crate::error::CliError;
 use crate::exact::{Exact, Target};
 use crate::io::plot_error;
@@ -27,7 +27,7 @@ use serde_json::{json, Value};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
-use vibro_core::sim::{Chatter, Histogram};
+use vibro_core::sim::Histogram;
 use vibro_core::{Averaged, LossModel, Params};
 
 /// Values on the joint histogram's bins, `[x bin][v bin]`.
@@ -153,12 +153,7 @@ fn setting_spec(
     budget: McBudget,
     joint: bool,
 ) -> Result<EnsembleSpec, CliError> {
-    let h_max = 6.0 * mean_h;
-    let ranges = Ranges {
-        energy_max: h_max,
-        x_max: params.amplitude_sq(h_max).sqrt(),
-        v_max: (2.0 * h_max).sqrt(),
-    };
+    let ranges = Ranges::up_to_energy(&params, 6.0 * mean_h);
     let tau = engine::relaxation_time(&params);
     let samples = if budget == McBudget::Quick {
         SAMPLES / 10.0
@@ -168,22 +163,17 @@ fn setting_spec(
     let time = 50.0 * tau;
     let per_group = ((samples * tau / time) / GROUPS as f64).ceil().max(1.0) as u64;
     let paths = per_group * GROUPS;
-    Ok(EnsembleSpec {
-        params,
-        scheme: SchemeKind::Splitting,
-        dt: if params.eps() >= 0.1 { 0.01 } else { 0.02 },
-        chatter: Chatter::default(),
-        burn: 5.0 * tau,
-        time,
-        sample_every: 5,
-        paths,
-        path_range: (0, paths),
-        seed: SEED,
-        bins: BINS,
-        joint_bins: if joint { JOINT_BINS } else { 0 },
-        ranges,
-        impact_speeds: crate::engine::impact_speeds::default_speeds(&params)?,
-    })
+    Ok(EnsembleSpec::builder(params)
+        .dt(if params.eps() >= 0.1 { 0.01 } else { 0.02 })
+        .burn(5.0 * tau)
+        .time(time)
+        .sample_every(5)
+        .paths(paths)
+        .seed(SEED)
+        .bins(BINS)
+        .joint_bins(if joint { JOINT_BINS } else { 0 })
+        .ranges(ranges)
+        .build()?)
 }
 
 /// The standard error of each joint-histogram bin's density, from the spread of its

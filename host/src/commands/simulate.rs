@@ -7,69 +7,45 @@ use crate::engine::accuracy;
 use crate::engine::grouped::{run_grouped, Grouped, Pick, GROUPS};
 use crate::engine::impact_speeds;
 use crate::engine::outputs::Outputs;
-use crate::engine::threads_default;
-use crate::engine::{self, Ensemble, EnsembleSpec, Ranges, WithError, MAX_BINS, MAX_JOINT_BINS};
+use crate::engine::{self, Ensemble, EnsembleSpec, Sampling, WithError};
 use crate::error::CliError;
 use crate::io::run_file::RunFile;
 use crate::io::{check_finite, format_number, json_numbers, params_json_of, round_significant};
 use crate::named::Named;
 use serde_json::{json, Value};
-use vibro_core::sim::{Chatter, Histogram};
+use vibro_core::sim::Histogram;
 
 /// Validates the Monte Carlo flags into a run specification.
 pub fn spec(args: &SimArgs) -> Result<EnsembleSpec, CliError> {
     let params = args.model.params()?;
-    if args.paths == 0 {
-        return Err(CliError::usage("--paths must be at least 1"));
+    let mut builder = EnsembleSpec::builder(params)
+        .scheme(args.scheme)
+        .dt(args.dt)
+        .stick(args.stick)
+        .burn(args.burn)
+        .time(args.time)
+        .sampling(match args.sample_every {
+            SampleEvery::Steps(n) => Sampling::Every(n),
+            SampleEvery::Auto => Sampling::Auto,
+        })
+        .paths(args.paths)
+        .seed(args.seed)
+        .bins(args.bins)
+        .joint_bins(args.joint_bins)
+        .range_factor(args.range);
+    if let Some(text) = &args.path_range {
+        let (start, end) = parse_range(text, args.paths)?;
+        builder = builder.path_range(start, end);
     }
-    if args.bins == 0 || args.bins > MAX_BINS {
-        return Err(CliError::usage(format!(
-            "--bins must lie in [1, {MAX_BINS}]"
-        )));
+    if let Some(text) = &args.impact_speeds {
+        builder = builder.impact_speeds(crate::cli::parse_numbers("--impact-speeds", text)?);
     }
-    if args.joint_bins > MAX_JOINT_BINS {
-        return Err(CliError::usage(format!(
-            "--joint-bins must lie in [0, {MAX_JOINT_BINS}]"
-        )));
-    }
-    if !(args.range.is_finite() && args.range > 0.0 && args.range <= 1e6) {
-        return Err(CliError::usage("--range must lie in (0, 1e6]"));
-    }
-    if args.threads == Some(0) || args.threads.is_some_and(|t| t > 1024) {
-        return Err(CliError::usage("--threads must lie in [1, 1024]"));
-    }
-    let path_range = match &args.path_range {
-        Some(text) => parse_range(text, args.paths)?,
-        None => (0, args.paths),
-    };
-    let spec = EnsembleSpec {
-        params,
-        scheme: args.scheme,
-        dt: args.dt,
-        chatter: Chatter { factor: args.stick },
-        burn: args.burn,
-        time: args.time,
-        sample_every: match args.sample_every {
-            SampleEvery::Steps(n) => n,
-            SampleEvery::Auto => crate::engine::auto_sample_every(&params, args.dt, args.time),
-        },
-        paths: args.paths,
-        path_range,
-        seed: args.seed,
-        bins: args.bins,
-        joint_bins: args.joint_bins,
-        ranges: Ranges::automatic(&params, args.range)?,
-        impact_speeds: crate::cli::impact_speeds(args.impact_speeds.as_deref(), &params)?,
-    };
-    // Validate the schedule and scheme now, before any thread starts.
-    vibro_core::sim::Schedule::new(spec.dt, spec.burn, spec.time, spec.sample_every)?;
-    vibro_core::sim::Splitting::new(&params, spec.dt, spec.chatter)?;
-    Ok(spec)
+    Ok(builder.build()?)
 }
 
 /// The thread count: the flag, or every core.
-pub fn threads(args: &SimArgs) -> usize {
-    args.threads.unwrap_or_else(threads_default)
+pub fn threads(args: &SimArgs) -> Result<usize, CliError> {
+    Ok(engine::checked_threads(args.threads)?)
 }
 
 /// The run's spec, with the step and path time `--tol` chose (and its plan) where it
@@ -117,7 +93,7 @@ pub fn record_plan(value: &mut Value, plan: Option<&accuracy::Plan>, run: &Ensem
 /// Runs `vibro simulate`.
 pub fn simulate(args: &SimulateArgs) -> Result<String, CliError> {
     engine::set_progress(args.sim.progress);
-    let n_threads = threads(&args.sim);
+    let n_threads = threads(&args.sim)?;
     let (spec, plan) = planned_spec(&args.sim, n_threads)?;
     let outputs = Outputs::of(args.sim.outputs.as_deref(), spec.joint_bins)?;
     // CSV runs in slices merged exactly into the whole run, for its per-bin errors.

@@ -47,13 +47,13 @@ fn round3(x: f64) -> f64 {
     super::round_significant(x, 3)
 }
 
-/// Checks a ladder given on the command line: 1 to [`MAX_IMPACT_SPEEDS`] finite
-/// positive speeds, strictly increasing.
+/// Checks a ladder: at most [`MAX_IMPACT_SPEEDS`] finite positive speeds, strictly
+/// increasing (none: a run that counts no rate above a speed).
 pub fn check_speeds(speeds: &[f64]) -> Result<(), EngineError> {
     let bad = |why: &str| EngineError::invalid(vibro_core::Param::ImpactSpeeds, why);
-    if speeds.is_empty() || speeds.len() > MAX_IMPACT_SPEEDS {
+    if speeds.len() > MAX_IMPACT_SPEEDS {
         return Err(bad(&format!(
-            "needs 1 to {MAX_IMPACT_SPEEDS} speeds, got {}",
+            "needs at most {MAX_IMPACT_SPEEDS} speeds, got {}",
             speeds.len()
         )));
     }
@@ -217,8 +217,8 @@ mod tests {
 
     #[test]
     fn bad_ladders_are_refused_by_name() {
-        assert!(check_speeds(&[0.1, 0.2]).is_ok());
-        for bad in [vec![], vec![0.2, 0.1], vec![0.0], vec![f64::NAN]] {
+        assert!(check_speeds(&[0.1, 0.2]).is_ok() && check_speeds(&[]).is_ok());
+        for bad in [vec![0.2, 0.1], vec![0.0], vec![f64::NAN]] {
             let e = check_speeds(&bad).unwrap_err();
             assert!(
                 matches!(

@@ -32,8 +32,8 @@ pub use outputs::Observing;
 pub use progress::{set_progress, ProgressMode};
 
 pub use spec::{
-    auto_sample_every, relaxation_time, typical_frequency, EnsembleSpec, Ranges, SchemeKind, LANES,
-    MAX_BINS, MAX_JOINT_BINS, SHORT_LANES,
+    auto_sample_every, checked_threads, relaxation_time, typical_frequency, EnsembleBuilder,
+    EnsembleSpec, Ranges, Sampling, SchemeKind, LANES, MAX_BINS, MAX_JOINT_BINS, SHORT_LANES,
 };
 
 /// `x` rounded to `digits` significant digits (zero and non-finite values unchanged).

@@ -1,14 +1,14 @@
 //! A run read back from the JSON of `vibro simulate` (for `vibro merge`): the file's
 //! shape as typed structs, then checked and turned into the engine's [`Ensemble`].
 
-use crate::engine::impact_speeds::{self, SpeedLadder};
+use crate::engine::impact_speeds::SpeedLadder;
 use crate::engine::outputs::Outputs;
 use crate::engine::{Ensemble, EnsembleSpec, Histograms, PathTable, Ranges, SchemeKind, MAX_BINS};
 use crate::error::CliError;
 use crate::named::Named;
 use serde::Deserialize;
 use std::path::Path;
-use vibro_core::sim::{Chatter, Histogram, Histogram2};
+use vibro_core::sim::{Histogram, Histogram2};
 use vibro_core::Params;
 
 /// The keys of a simulate JSON that a merge reads (the rest is derived from them).
@@ -133,24 +133,22 @@ impl RunFile {
         let (p, s) = (&self.params, &self.sim);
         let scheme = SchemeKind::from_name(&s.scheme)
             .ok_or_else(|| CliError::usage(format!("{name}: unknown sim.scheme {:?}", s.scheme)))?;
-        impact_speeds::check_speeds(&s.impact_speeds)
-            .map_err(|e| CliError::usage(format!("{name}: sim.impact_speeds: {e}")))?;
-        Ok(EnsembleSpec {
-            params: Params::new(p.a, p.b, p.c, p.f, p.r, p.eps)?,
-            scheme,
-            dt: s.dt,
-            chatter: Chatter { factor: s.stick },
-            burn: s.burn,
-            time: s.time,
-            sample_every: s.sample_every,
-            paths: s.paths,
-            path_range: (s.path_range[0], s.path_range[1]),
-            seed: s.seed,
-            bins: s.bins,
-            joint_bins: s.joint_bins,
-            ranges: s.ranges,
-            impact_speeds: s.impact_speeds.clone(),
-        })
+        EnsembleSpec::builder(Params::new(p.a, p.b, p.c, p.f, p.r, p.eps)?)
+            .scheme(scheme)
+            .dt(s.dt)
+            .stick(s.stick)
+            .burn(s.burn)
+            .time(s.time)
+            .sample_every(s.sample_every)
+            .paths(s.paths)
+            .path_range(s.path_range[0], s.path_range[1])
+            .seed(s.seed)
+            .bins(s.bins)
+            .joint_bins(s.joint_bins)
+            .ranges(s.ranges)
+            .impact_speeds(s.impact_speeds.clone())
+            .build()
+            .map_err(|e| CliError::usage(format!("{name}: {}", CliError::from(e).message)))
     }
 }
 

@@ -2,9 +2,7 @@
 //! runs of 1 to 8 paths against a run of 32 (one lockstep group), on a lightly damped
 //! model with few impacts, where the step itself dominates; and each size's step alone.
 
-use super::throughput::simulate_defaults;
-use crate::engine::impact_speeds::default_speeds;
-use crate::engine::{self, EnsembleSpec, Ranges};
+use crate::engine::{self, EnsembleSpec};
 use crate::error::CliError;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -45,16 +43,12 @@ fn spec(paths: u64, path_steps: f64) -> Result<EnsembleSpec, CliError> {
     let params = Params::new(1.0, 0.01, 0.01, 0.1, 0.9, 1.0)?;
     let dt = 0.01;
     let time = (path_steps / paths as f64 * dt).round();
-    Ok(EnsembleSpec {
-        params,
-        time,
-        sample_every: engine::auto_sample_every(&params, dt, time),
-        paths,
-        path_range: (0, paths),
-        impact_speeds: default_speeds(&params)?,
-        ranges: Ranges::automatic(&params, 8.0)?,
-        ..simulate_defaults(true)?
-    })
+    Ok(EnsembleSpec::builder(params)
+        .dt(dt)
+        .burn(0.0)
+        .time(time)
+        .paths(paths)
+        .build()?)
 }
 
 /// Measures every size, one core, alternated five times (best of each: this

@@ -24,9 +24,8 @@ mod work_precision;
 
 use crate::cli::BenchArgs;
 use crate::engine::coupled::Quantity;
-use crate::engine::impact_speeds::default_speeds;
 use crate::engine::threads_default;
-use crate::engine::{EnsembleSpec, Ranges, SchemeKind};
+use crate::engine::{EnsembleSpec, SchemeKind};
 use crate::error::CliError;
 use crate::io::write_atomic;
 use crate::named::Named;
@@ -35,7 +34,6 @@ use reference::Reference;
 use runs::Rung;
 use std::fmt::Write as _;
 use std::time::Instant;
-use vibro_core::sim::Chatter;
 use vibro_core::Params;
 use work_precision::Measure;
 
@@ -104,24 +102,18 @@ fn params(r: f64) -> Result<Params, CliError> {
 fn spec(r: f64, scheme: SchemeKind, dt: f64, path_time: f64) -> Result<EnsembleSpec, CliError> {
     let p = params(r)?;
     let paths = 2 * 32u64.max((path_time / 4000.0).ceil() as u64);
-    Ok(EnsembleSpec {
-        params: p,
-        scheme,
-        dt,
-        chatter: Chatter::default(),
-        burn: 40.0,
-        time: path_time / paths as f64,
+    Ok(EnsembleSpec::builder(p)
+        .scheme(scheme)
+        .dt(dt)
+        .burn(40.0)
+        .time(path_time / paths as f64)
         // Thinned as in `vibro simulate`: histogram updates at every step would cost
         // more than the step itself.
-        sample_every: 4,
-        paths,
-        path_range: (0, paths),
-        seed: 99,
-        bins: 60,
-        joint_bins: 0,
-        impact_speeds: default_speeds(&p)?,
-        ranges: Ranges::automatic(&p, 8.0)?,
-    })
+        .sample_every(4)
+        .paths(paths)
+        .seed(99)
+        .bins(60)
+        .build()?)
 }
 
 /// Runs `vibro bench`.

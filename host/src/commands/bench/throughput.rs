@@ -2,14 +2,13 @@
 //! path-steps per second, and the parallel scaling of `vibro simulate`'s defaults.
 
 use super::{spec, Budget};
-use crate::engine::impact_speeds::default_speeds;
-use crate::engine::{self, EngineError, Ensemble, EnsembleSpec, Ranges, SchemeKind};
+use crate::engine::{self, EngineError, Ensemble, EnsembleSpec, SchemeKind};
 use crate::error::CliError;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::time::Instant;
-use vibro_core::sim::{Chatter, XoshiroLanes, Ziggurat};
+use vibro_core::sim::{XoshiroLanes, Ziggurat};
 use vibro_core::Params;
 
 /// Gaussian variates per second: the floor of any scheme.
@@ -189,22 +188,11 @@ pub fn single_core(budget: &Budget) -> Result<(f64, SingleCore), CliError> {
 pub fn simulate_defaults(quick: bool) -> Result<EnsembleSpec, CliError> {
     let p = Params::new(1.0, 1.0, 1.0, 1.0, 0.9, 0.01)?;
     let time = if quick { 500.0 } else { 5000.0 };
-    Ok(EnsembleSpec {
-        params: p,
-        scheme: SchemeKind::Splitting,
-        dt: 0.01,
-        chatter: Chatter::default(),
-        burn: 0.0,
-        time,
-        sample_every: engine::auto_sample_every(&p, 0.01, time),
-        paths: 256,
-        path_range: (0, 256),
-        seed: 1,
-        bins: 100,
-        joint_bins: 0,
-        impact_speeds: default_speeds(&p)?,
-        ranges: Ranges::automatic(&p, 8.0)?,
-    })
+    Ok(EnsembleSpec::builder(p)
+        .burn(0.0)
+        .time(time)
+        .paths(256)
+        .build()?)
 }
 
 /// `threads` independent one-thread ensembles of `spec` at once: their summed rate.

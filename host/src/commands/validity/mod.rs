@@ -19,8 +19,7 @@ use crate::cli::ValidityArgs;
 use crate::commands::compare::{bin_shares, compare_run, distances};
 use crate::engine::accuracy;
 use crate::engine::impact_speeds;
-use crate::engine::threads_default;
-use crate::engine::{self, Ensemble, EnsembleSpec, Ranges, SchemeKind};
+use crate::engine::{self, Ensemble, EnsembleSpec, Ranges};
 use crate::error::CliError;
 use crate::exact::Moments;
 use crate::io::{draw_tmp, write_atomic};
@@ -28,7 +27,7 @@ use crate::io::{prepare_out_dir, register_font};
 use crate::law::{Law, Needs};
 use judge::Reference;
 use std::fmt::Write as _;
-use vibro_core::sim::{Chatter, Histogram};
+use vibro_core::sim::Histogram;
 use vibro_core::{Averaged, LossModel, Params};
 
 /// Restitution coefficients of the map.
@@ -244,44 +243,32 @@ fn monte_carlo(
         .collect::<Result<Vec<_>, _>>()?
         .into_iter()
         .fold(0.0, f64::max);
-    let h_max = 8.0 * highest_mean;
+    let ranges = Ranges::up_to_energy(params, 8.0 * highest_mean);
     let tau = engine::relaxation_time(params);
     // Integrated autocorrelation of H ~ 1/tau and a coefficient of variation ~ 1 give
     // se^2 ~ 2 tau / T for T path-time units sampled in all.
     let total_time = 2.0 * tau / (se * se);
-    let ladder = impact_speeds::default_speeds(params)?;
-    let spec = |dt: f64| EnsembleSpec {
-        params: *params,
-        scheme: SchemeKind::Splitting,
-        dt,
-        chatter: Chatter::default(),
-        burn: 10.0 * tau,
-        time: total_time / PATHS as f64,
-        sample_every: 4,
-        paths: PATHS,
-        path_range: (0, PATHS),
-        seed: SEED,
-        bins: BINS,
-        joint_bins: 0,
-        ranges: Ranges {
-            energy_max: h_max,
-            x_max: params.amplitude_sq(h_max).sqrt(),
-            v_max: (2.0 * h_max).sqrt(),
-        },
-        impact_speeds: ladder.clone(),
+    let spec = |dt: f64| {
+        EnsembleSpec::builder(*params)
+            .dt(dt)
+            .burn(10.0 * tau)
+            .time(total_time / PATHS as f64)
+            .sample_every(4)
+            .paths(PATHS)
+            .seed(SEED)
+            .bins(BINS)
+            .ranges(ranges)
+            .build()
     };
     let Some(tol) = tol else {
         return Ok((
-            engine::run(&spec(DT), threads)?,
-            engine::run(&spec(0.5 * DT), threads)?,
+            engine::run(&spec(DT)?, threads)?,
+            engine::run(&spec(0.5 * DT)?, threads)?,
             None,
         ));
     };
-    let (fine, plan) = accuracy::plan(&spec(0.5 * DT), tol, threads)?;
-    let coarse = EnsembleSpec {
-        dt: 2.0 * fine.dt,
-        ..fine.clone()
-    };
+    let (fine, plan) = accuracy::plan(&spec(0.5 * DT)?, tol, threads)?;
+    let coarse = fine.rebuild().dt(2.0 * fine.dt()).build()?;
     Ok((
         engine::run(&coarse, threads)?,
         engine::run(&fine, threads)?,
@@ -388,12 +375,9 @@ fn theory_label(model: LossModel) -> String {
 
 /// Runs `vibro validity`.
 pub fn validity(args: &ValidityArgs) -> Result<String, CliError> {
+    let threads = engine::checked_threads(args.threads)?;
     register_font()?;
     prepare_out_dir(&args.out)?;
-    let threads = args.threads.unwrap_or_else(threads_default);
-    if threads == 0 {
-        return Err(CliError::usage("--threads must be at least 1"));
-    }
     let mut cells = Vec::new();
     for &eps in &EPS_GRID {
         for &r in &R_GRID {
