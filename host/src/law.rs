@@ -3,12 +3,12 @@
 //! ([`crate::exact`]). `vibro pdf` and `vibro stats` take either through `--theory`;
 //! the Python package builds one per model and evaluates it on arrays.
 
-use crate::error::CliError;
+use crate::error::Error;
 use crate::exact::{Exact, Target, DEFAULT_TOL};
 use crate::io::{check_finite, params_json, params_json_of};
 use crate::named::Named;
 use serde_json::{json, Value};
-use vibro_core::{Averaged, LossModel, Params};
+use vibro_core::{Averaged, LossModel, Param, Params};
 
 /// A stationary law by name: one of the averaged theories, or the exact one.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -100,7 +100,7 @@ impl Named for Theory {
                 "The best of these on the validity map (docs/fidelity.md): today `calibrated`"
             }
             Theory::Exact => {
-                "No averaging: the stationary Fokker-Planck equation of the impacting system itself, solved on refined grids to --tol (docs/theory.md). pdf, stats and compare"
+                "No averaging: the stationary Fokker-Planck equation of the impacting system itself, solved on refined grids to a tolerance (docs/theory.md). pdf, stats and compare"
             }
         }
     }
@@ -208,14 +208,17 @@ impl Law {
         theory: Theory,
         exact_tol: Option<f64>,
         needs: Needs,
-    ) -> Result<Self, CliError> {
+    ) -> Result<Self, Error> {
         match theory.loss_model() {
             Some(loss) => {
                 if exact_tol.is_some() {
-                    return Err(CliError::usage(format!(
-                        "--tol applies to --theory exact only (the averaged theory '{}' has no grid to refine)",
-                        theory.name()
-                    )));
+                    return Err(Error::invalid(
+                        Param::ExactTol,
+                        format!(
+                            "applies to `theory` exact only (the averaged theory '{}' has no grid to refine)",
+                            theory.name()
+                        ),
+                    ));
                 }
                 Ok(Law::Averaged(Box::new(Averaged::new(*params, loss)?)))
             }
@@ -227,7 +230,7 @@ impl Law {
     ///
     /// # Errors
     /// When the exact solver does not support the model or does not converge.
-    pub fn exact(params: &Params, tol: f64, needs: Needs) -> Result<Self, CliError> {
+    pub fn exact(params: &Params, tol: f64, needs: Needs) -> Result<Self, Error> {
         let target = Target {
             tol,
             required: needs.required(),
@@ -247,7 +250,7 @@ impl Law {
     }
 
     /// `p(H)` at `h >= 0`.
-    pub fn pdf_energy(&self, h: f64) -> Result<f64, CliError> {
+    pub fn pdf_energy(&self, h: f64) -> Result<f64, Error> {
         match self {
             Law::Averaged(m) => Ok(m.pdf_energy(h)?),
             Law::Exact(e) => Ok(e.pdf_energy(h)),
@@ -255,7 +258,7 @@ impl Law {
     }
 
     /// `p_X1(x1)` at `x1 >= 0`.
-    pub fn pdf_displacement(&self, x1: f64) -> Result<f64, CliError> {
+    pub fn pdf_displacement(&self, x1: f64) -> Result<f64, Error> {
         match self {
             Law::Averaged(m) => Ok(m.pdf_displacement(x1)?),
             Law::Exact(e) => Ok(e.pdf_displacement(x1)),
@@ -263,7 +266,7 @@ impl Law {
     }
 
     /// `p_X2(x2)`.
-    pub fn pdf_velocity(&self, x2: f64) -> Result<f64, CliError> {
+    pub fn pdf_velocity(&self, x2: f64) -> Result<f64, Error> {
         match self {
             Law::Averaged(m) => Ok(m.pdf_velocity(x2)?),
             Law::Exact(e) => Ok(e.pdf_velocity(x2)),
@@ -271,7 +274,7 @@ impl Law {
     }
 
     /// `pbar(x1, x2)` at `x1 >= 0`.
-    pub fn pdf_joint(&self, x1: f64, x2: f64) -> Result<f64, CliError> {
+    pub fn pdf_joint(&self, x1: f64, x2: f64) -> Result<f64, Error> {
         match self {
             Law::Averaged(m) => Ok(m.pdf_joint(x1, x2)?),
             Law::Exact(e) => Ok(e.pdf_joint(x1, x2)),
@@ -280,7 +283,7 @@ impl Law {
 
     /// The impact rate (averaged: the conservative orbit's crossing rate; exact: the
     /// whole flux into the stop, `None` where its limit misses the tolerance).
-    pub fn impact_rate(&self) -> Result<Option<f64>, CliError> {
+    pub fn impact_rate(&self) -> Result<Option<f64>, Error> {
         match self {
             Law::Averaged(m) => Ok(Some(m.moments()?.impact_rate)),
             Law::Exact(e) => Ok(e.converged(e.total_impact_rate())),
@@ -292,7 +295,7 @@ impl Law {
     ///
     /// # Errors
     /// Should an averaged theory's quadrature fail.
-    pub fn rates_above(&self, speeds: &[f64]) -> Result<Vec<RateAbove>, CliError> {
+    pub fn rates_above(&self, speeds: &[f64]) -> Result<Vec<RateAbove>, Error> {
         match self {
             Law::Averaged(m) => speeds
                 .iter()
@@ -343,7 +346,7 @@ impl Law {
     }
 
     /// `E[H]`.
-    pub fn mean_energy(&self) -> Result<f64, CliError> {
+    pub fn mean_energy(&self) -> Result<f64, Error> {
         match self {
             Law::Averaged(m) => Ok(m.mean_energy()?),
             Law::Exact(e) => Ok(e.moments().mean_energy),
@@ -368,20 +371,14 @@ pub fn exact_params_json(exact: &Exact, theory: Theory) -> Value {
 }
 
 /// The density `kind` of `law` at `points`: one value per point, or (`joint`) one per
-/// `(x1, x2)` pair of consecutive values. `source` names where the points came from in
-/// messages (`--at`, `x`).
+/// `(x1, x2)` pair of consecutive values.
 ///
 /// # Errors
-/// A usage error for a non-finite point, a negative energy or displacement, or an odd
-/// count of joint values; the law's own errors; a non-finite density.
-pub fn evaluate(
-    law: &Law,
-    kind: PdfKind,
-    points: &[f64],
-    source: &str,
-) -> Result<Vec<f64>, CliError> {
-    check_points(kind, points, source)?;
-    let density: Result<Vec<f64>, CliError> = match kind {
+/// [`Error::Invalid`] for a non-finite point, a negative energy or displacement, or
+/// an odd count of joint values; the law's own errors; a non-finite density.
+pub fn evaluate(law: &Law, kind: PdfKind, points: &[f64]) -> Result<Vec<f64>, Error> {
+    check_points(kind, points)?;
+    let density: Result<Vec<f64>, Error> = match kind {
         PdfKind::Energy => points.iter().map(|&h| law.pdf_energy(h)).collect(),
         PdfKind::Displacement => points.iter().map(|&x| law.pdf_displacement(x)).collect(),
         PdfKind::Velocity => points.iter().map(|&v| law.pdf_velocity(v)).collect(),
@@ -395,23 +392,20 @@ pub fn evaluate(
 }
 
 /// The points a density of `kind` is defined at (see [`evaluate`]).
-fn check_points(kind: PdfKind, points: &[f64], source: &str) -> Result<(), CliError> {
+fn check_points(kind: PdfKind, points: &[f64]) -> Result<(), Error> {
+    let refuse = |reason: &str| Err(Error::invalid(Param::Points, reason));
     if points.iter().any(|x| !x.is_finite()) {
-        return Err(CliError::usage(format!(
-            "{source}: every point must be a finite number"
-        )));
+        return refuse("must each be a finite number");
     }
     let negative = points.iter().any(|&x| x < 0.0);
     match kind {
-        PdfKind::Energy if negative => {
-            Err(CliError::usage(format!("{source}: energies must be >= 0")))
+        PdfKind::Energy if negative => refuse("must be energies >= 0"),
+        PdfKind::Displacement if negative => {
+            refuse("must be displacements >= 0 (the stop is at x = 0)")
         }
-        PdfKind::Displacement if negative => Err(CliError::usage(format!(
-            "{source}: displacements must be >= 0 (the stop is at x = 0)"
-        ))),
-        PdfKind::Joint if !points.len().is_multiple_of(2) => Err(CliError::usage(format!(
-            "{source}: the joint density takes (x1, x2) pairs"
-        ))),
+        PdfKind::Joint if !points.len().is_multiple_of(2) => {
+            refuse("must be (x1, x2) pairs for the joint density")
+        }
         _ => Ok(()),
     }
 }

@@ -3,7 +3,7 @@
 //! core's public API and the CLI parser.
 
 use proptest::prelude::*;
-use vibro::cli::Cli;
+use vibro_cli::args::Cli;
 use vibro_core::sim::{Chatter, Histogram, Schedule, Splitting};
 use vibro_core::special::{complete_elliptic, integrate, Tolerance, GK21};
 use vibro_core::{Averaged, LossModel, Params};
@@ -194,9 +194,9 @@ fn fuzz_case(x: [f64; 6], tokens: &[String], model: &Averaged) {
     argv.extend(tokens.iter().cloned());
     if let Ok(cli) = <Cli as clap::Parser>::try_parse_from(&argv) {
         // Only the cheap commands run; a parsed command must not panic.
-        if let vibro::cli::Command::Pdf(args) = &cli.command {
+        if let vibro_cli::args::Command::Pdf(args) = &cli.command {
             if args.grid.unwrap_or(101) <= 1000 {
-                let _ = vibro::run(&cli);
+                let _ = vibro_cli::run(&cli);
             }
         }
     }

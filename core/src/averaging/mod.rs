@@ -21,6 +21,8 @@ mod cubic_table;
 mod kernel;
 mod linear_table;
 mod loss;
+#[cfg(feature = "probes")]
+pub mod probes;
 
 pub use loss::LossModel;
 
@@ -174,7 +176,7 @@ pub struct Averaged {
 
 impl Averaged {
     /// The relative tolerance of [`Averaged::pdf_displacement`] and
-    /// [`Averaged::pdf_velocity`] (what [`Averaged::pdf_displacement_to`] reproduces).
+    /// [`Averaged::pdf_velocity`] (what `pdf_displacement_to` reproduces).
     pub const MARGINAL_TOLERANCE: f64 = 1e-11;
 
     /// Builds the averaged model and its normalisation.
@@ -283,14 +285,9 @@ impl Averaged {
         self.orbit_by_quadrature_to(h, 2e-14, &mut 0)
     }
 
-    /// [`Averaged::orbit_by_quadrature`] to the relative tolerance `rel_tol`, adding
-    /// the integrand evaluations it took to `evaluations`: for studies of error
-    /// against cost (`vibro bench`).
-    ///
-    /// # Errors
-    /// As [`Averaged::orbit_by_quadrature`]; [`Error::OutOfRange`] for a tolerance
-    /// outside `[1e-15, 0.1]`.
-    pub fn orbit_by_quadrature_to(
+    /// [`Averaged::orbit_by_quadrature`] to the relative tolerance `rel_tol`, counting
+    /// its evaluations (see `probes`).
+    pub(crate) fn orbit_by_quadrature_to(
         &self,
         h: f64,
         rel_tol: f64,
@@ -416,14 +413,9 @@ impl Averaged {
         self.lambda_by_quadrature_to(h, TOL_LOSS, &mut 0)
     }
 
-    /// [`Averaged::lambda_by_quadrature`] with the inner integral to the relative
-    /// tolerance `rel_tol`, adding its integrand evaluations to `evaluations` (none
-    /// where the integral has a closed form): for studies of error against cost.
-    ///
-    /// # Errors
-    /// As [`Averaged::lambda_at`]; [`Error::OutOfRange`] for a tolerance outside
-    /// `[1e-15, 0.1]`.
-    pub fn lambda_by_quadrature_to(
+    /// [`Averaged::lambda_by_quadrature`] with the inner integral to `rel_tol`,
+    /// counting its evaluations (see `probes`).
+    pub(crate) fn lambda_by_quadrature_to(
         &self,
         h: f64,
         rel_tol: f64,
@@ -530,14 +522,10 @@ impl Averaged {
         )
     }
 
-    /// [`Averaged::pdf_displacement`] with its integral to the relative tolerance
-    /// `rel_tol`, adding the integrand evaluations to `evaluations`: for studies of
-    /// error against cost (`vibro bench`).
-    ///
-    /// # Errors
-    /// As [`Averaged::pdf_displacement`]; [`Error::OutOfRange`] for a tolerance
-    /// outside `[1e-15, 0.1]`.
-    pub fn pdf_displacement_to(
+    /// [`Averaged::pdf_displacement`] with its integral to `rel_tol`, counting its
+    /// evaluations (see `probes`).
+    #[cfg_attr(not(feature = "probes"), allow(dead_code))]
+    pub(crate) fn pdf_displacement_to(
         &self,
         x1: f64,
         rel_tol: f64,

@@ -1,18 +1,24 @@
-//! `vibro._native`: the Rust side of the Python package. Two entry points, both thin:
-//! [`run`] hands a command line to the `vibro` library (so every number and every
-//! message is the CLI's), and [`Law`] keeps one theory built for many evaluations on
-//! NumPy arrays. The Python package (`python/vibro/__init__.py`) turns keyword
-//! arguments into the command line and the JSON into dicts of arrays.
+//! `vibro._native`: the Rust side of the Python package, a thin layer over the `vibro`
+//! library. Each entry point builds the library's typed request from keyword
+//! arguments, runs it with the GIL released and returns the library's JSON record
+//! (the very record the command line prints) with the warnings it gave; [`Law`] keeps
+//! one stationary law for many evaluations on NumPy arrays. Errors name the keyword
+//! argument at fault. The Python package (`python/vibro/__init__.py`) turns the JSON
+//! into dicts of arrays.
 
-use clap::Parser;
 use numpy::{IntoPyArray, PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use std::time::Duration;
-use vibro::cli::Cli;
+use vibro::compare::CompareRequest;
+use vibro::engine::outputs::Outputs;
+use vibro::engine::{self, EngineError, EnsembleSpec, ProgressMode, Sampling, SchemeKind};
+use vibro::exact::ExactError;
 use vibro::law::{Law as HostLaw, Needs, PdfKind, Theory};
 use vibro::named::Named;
-use vibro::{CliError, ErrorKind};
+use vibro::simulation::SimulateRequest;
+use vibro::stats::StatsRequest;
+use vibro::{CoreError, Error, Param, Params};
 
 pyo3::create_exception!(
     vibro,
@@ -33,19 +39,81 @@ pyo3::create_exception!(
     "A solver or quadrature that did not reach its tolerance: it printed no number."
 );
 
-/// The Python exception for a failed command: bad input is a `ValueError` with the
-/// command line's message.
-fn to_py(err: CliError) -> PyErr {
-    match err.kind {
-        ErrorKind::Usage => PyValueError::new_err(err.message),
-        ErrorKind::Unstable => UnstableError::new_err(err.message),
-        ErrorKind::NotConverged => NotConvergedError::new_err(err.message),
-        ErrorKind::Interrupted => PyKeyboardInterrupt::new_err(err.message),
-        ErrorKind::Internal => VibroError::new_err(err.message),
+/// The keyword argument that sets `param`.
+fn keyword(param: Param) -> String {
+    match param {
+        Param::Energy | Param::Displacement | Param::Velocity | Param::Points => "x".into(),
+        // The exact solver's tolerance is `tol` of `pdf`, `stats` and `Model`.
+        Param::ExactTol => "tol".into(),
+        other => other.name().replace('-', "_"),
     }
 }
 
-/// How often a running command looks for Ctrl-C.
+/// `text` with each backquoted parameter name spelled as its keyword argument.
+fn with_keywords(text: &str) -> String {
+    let mut parts = text.split('`');
+    let mut out = parts.next().unwrap_or("").to_string();
+    while let Some(quoted) = parts.next() {
+        out.push_str(&quoted.replace('-', "_"));
+        out.push_str(parts.next().unwrap_or(""));
+    }
+    out
+}
+
+/// The Python exception for a library error: bad input is a `ValueError` naming the
+/// keyword argument.
+fn to_py(err: Error) -> PyErr {
+    let about =
+        |param: Param, reason: &str| format!("{} {}", keyword(param), with_keywords(reason));
+    match err {
+        Error::Core(e) => core_to_py(e),
+        Error::Engine(EngineError::Core(e)) => core_to_py(e),
+        Error::Engine(EngineError::Invalid { param, reason })
+        | Error::Invalid { param, reason }
+        | Error::Exact(ExactError::Unsupported { param, reason }) => {
+            PyValueError::new_err(about(param, &reason))
+        }
+        Error::Engine(EngineError::Interrupted) | Error::Exact(ExactError::Interrupted) => {
+            PyKeyboardInterrupt::new_err("interrupted")
+        }
+        Error::Exact(e @ ExactError::NotConverged { .. }) => {
+            NotConvergedError::new_err(format!("{e}; raise tol"))
+        }
+        Error::File { .. } => PyValueError::new_err(with_keywords(&err.to_string())),
+        other => VibroError::new_err(other.to_string()),
+    }
+}
+
+/// A core error: bad input names its keyword argument.
+fn core_to_py(err: CoreError) -> PyErr {
+    use CoreError as E;
+    match err {
+        E::NonFinite { param } => {
+            PyValueError::new_err(format!("{} must be a finite number", keyword(param)))
+        }
+        E::OutOfRange { param, allowed } => {
+            PyValueError::new_err(format!("{} must lie in {allowed}", keyword(param)))
+        }
+        E::Unsupported { param, reason } => {
+            PyValueError::new_err(format!("{}: {reason}", keyword(param)))
+        }
+        E::NotNormalisable { reason } => PyValueError::new_err(format!(
+            "no stationary density: {reason} (raise b or lower r)"
+        )),
+        E::Unstable { scheme, .. } => {
+            // The splitting schemes are the stable ones: only a smaller step helps them.
+            let advice = if scheme.starts_with("splitting") {
+                "use a smaller dt"
+            } else {
+                "use a smaller dt or the splitting scheme"
+            };
+            UnstableError::new_err(format!("{err}; {advice}"))
+        }
+        E::QuadratureNotConverged { .. } => NotConvergedError::new_err(err.to_string()),
+    }
+}
+
+/// How often a running request looks for Ctrl-C.
 const SIGNAL_POLL: Duration = Duration::from_millis(50);
 
 /// Runs `work` on its own thread with the GIL released, checking for signals (Ctrl-C)
@@ -61,7 +129,7 @@ fn detached<T: Send>(py: Python<'_>, work: impl FnOnce() -> T + Send) -> PyResul
                 if signal.is_none() {
                     signal = Python::attach(|py| py.check_signals().err());
                     if signal.is_some() {
-                        vibro::engine::interrupt();
+                        engine::interrupt();
                     }
                 }
             }
@@ -77,27 +145,154 @@ fn detached<T: Send>(py: Python<'_>, work: impl FnOnce() -> T + Send) -> PyResul
     }
 }
 
-/// Runs the `vibro` command line `argv` (without the program name) and returns its
-/// standard output and the warnings it gave.
-#[pyfunction]
-fn run(py: Python<'_>, argv: Vec<String>) -> PyResult<(String, Vec<String>)> {
-    let cli = Cli::try_parse_from(std::iter::once("vibro".to_string()).chain(argv))
-        .map_err(|e| PyValueError::new_err(clap_message(&e)))?;
-    let (result, warnings) = detached(py, || vibro::run_capturing(&cli))?;
-    Ok((result.map_err(to_py)?, warnings))
+/// Runs `request` detached, capturing its warnings: the JSON text of its record and the
+/// warnings, spelled with keyword arguments.
+fn record(
+    py: Python<'_>,
+    request: impl FnOnce() -> Result<serde_json::Value, Error> + Send,
+) -> PyResult<(String, Vec<String>)> {
+    let (result, warnings) = detached(py, || vibro::capturing_warnings(request))?;
+    let value = result.map_err(to_py)?;
+    let warnings = warnings.iter().map(|w| with_keywords(w)).collect();
+    Ok((value.to_string(), warnings))
 }
 
-/// A clap error as one line, with its possible values but without the usage block
-/// meant for a terminal.
-fn clap_message(err: &clap::Error) -> String {
-    let text = err.to_string();
-    let mut lines = text.lines().map(str::trim).filter(|l| !l.is_empty());
-    let first = lines.next().unwrap_or("invalid arguments");
-    let mut message = first.trim_start_matches("error: ").to_string();
-    if let Some(values) = lines.find(|l| l.starts_with("[possible values")) {
-        message = format!("{message} {values}");
+/// The value of the choice `E` named `name`, or a `ValueError` naming the keyword
+/// `what` and the names it takes.
+fn value_of<E: Named>(what: &str, name: &str) -> PyResult<E> {
+    E::from_name(name).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "{what}: unknown value {name:?} (expected one of {})",
+            E::names()
+        ))
+    })
+}
+
+/// The model `(a, b, c, f, r, eps)`, validated (a `ValueError` naming the first one
+/// refused).
+fn model([a, b, c, f, r, eps]: [f64; 6]) -> PyResult<Params> {
+    Params::new(a, b, c, f, r, eps).map_err(|e| to_py(e.into()))
+}
+
+/// A count given as a Python int: whole and not negative.
+fn count(what: &str, value: i64) -> PyResult<u64> {
+    u64::try_from(value).map_err(|_| {
+        PyValueError::new_err(format!("{what} must be a whole number >= 0, got {value}"))
+    })
+}
+
+/// The moments and impact statistics of a law: the record of `vibro stats`.
+#[pyfunction]
+#[pyo3(signature = (params, theory, tol=None, impact_speeds=None))]
+fn stats(
+    py: Python<'_>,
+    params: [f64; 6],
+    theory: &str,
+    tol: Option<f64>,
+    impact_speeds: Option<Vec<f64>>,
+) -> PyResult<(String, Vec<String>)> {
+    let request = StatsRequest {
+        params: model(params)?,
+        theory: value_of::<Theory>("theory", theory)?,
+        exact_tol: tol,
+        impact_speeds,
+    };
+    record(py, || vibro::stats::stats(&request)?.json())
+}
+
+/// The Monte Carlo settings of `simulate` and `compare`, as the keyword arguments name
+/// them (a dict of them).
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
+struct Run {
+    scheme: String,
+    dt: f64,
+    paths: i64,
+    burn: f64,
+    time: f64,
+    seed: i64,
+    threads: Option<i64>,
+    bins: i64,
+    joint_bins: i64,
+    tol: Option<f64>,
+    outputs: Option<Vec<String>>,
+    stick: f64,
+    sample_every: Option<i64>,
+    range: f64,
+    impact_speeds: Option<Vec<f64>>,
+    path_range: Option<(i64, i64)>,
+    progress: bool,
+}
+
+impl Run {
+    /// The library's request for these settings of `params`.
+    fn request(&self, params: Params, in_slices: bool) -> PyResult<SimulateRequest> {
+        let mut builder = EnsembleSpec::builder(params)
+            .scheme(value_of::<SchemeKind>("scheme", &self.scheme)?)
+            .dt(self.dt)
+            .stick(self.stick)
+            .burn(self.burn)
+            .time(self.time)
+            .sampling(match self.sample_every {
+                Some(steps) => Sampling::Every(count("sample_every", steps)?),
+                None => Sampling::Auto,
+            })
+            .paths(count("paths", self.paths)?)
+            .seed(count("seed", self.seed)?)
+            .bins(count("bins", self.bins)? as usize)
+            .joint_bins(count("joint_bins", self.joint_bins)? as usize)
+            .range_factor(self.range);
+        if let Some((start, end)) = self.path_range {
+            builder = builder.path_range(count("path_range", start)?, count("path_range", end)?);
+        }
+        if let Some(speeds) = &self.impact_speeds {
+            builder = builder.impact_speeds(speeds.clone());
+        }
+        let spec = builder.build().map_err(|e| to_py(e.into()))?;
+        let outputs = match &self.outputs {
+            Some(names) => Outputs::parse(&names.join(","), spec.joint_bins()),
+            None => Ok(Outputs::all(spec.joint_bins() > 0)),
+        };
+        let threads = match self.threads {
+            Some(n) => Some(count("threads", n)? as usize),
+            None => None,
+        };
+        engine::set_progress(if self.progress {
+            ProgressMode::Always
+        } else {
+            ProgressMode::Never
+        });
+        Ok(SimulateRequest {
+            spec,
+            tol: self.tol,
+            outputs: outputs.map_err(|e| to_py(e.into()))?,
+            threads: engine::checked_threads(threads).map_err(|e| to_py(e.into()))?,
+            in_slices,
+        })
     }
-    message
+}
+
+/// A Monte Carlo run: the record of `vibro simulate`.
+#[pyfunction]
+fn simulate(py: Python<'_>, params: [f64; 6], run: Run) -> PyResult<(String, Vec<String>)> {
+    let request = run.request(model(params)?, false)?;
+    record(py, || vibro::simulation::simulate(&request)?.json())
+}
+
+/// A Monte Carlo run beside a law: the record of `vibro compare`.
+#[pyfunction]
+fn compare(
+    py: Python<'_>,
+    params: [f64; 6],
+    theory: &str,
+    run: Run,
+) -> PyResult<(String, Vec<String>)> {
+    let request = CompareRequest {
+        simulation: run.request(model(params)?, true)?,
+        theory: value_of::<Theory>("theory", theory)?,
+        exact_tol: None,
+    };
+    record(py, || Ok(vibro::compare::compare(&request)?.json()))
 }
 
 /// One theory of one model, built once (the exact law solved once) and evaluated at
@@ -112,31 +307,22 @@ struct Law {
 #[pymethods]
 impl Law {
     #[new]
-    #[pyo3(signature = (a, b, c, f, r, eps, theory, tol=None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        py: Python<'_>,
-        a: f64,
-        b: f64,
-        c: f64,
-        f: f64,
-        r: f64,
-        eps: f64,
-        theory: &str,
-        tol: Option<f64>,
-    ) -> PyResult<Self> {
+    #[pyo3(signature = (params, theory, tol=None))]
+    fn new(py: Python<'_>, params: [f64; 6], theory: &str, tol: Option<f64>) -> PyResult<Self> {
         let theory = value_of::<Theory>("theory", theory)?;
-        let params = vibro_core_params(a, b, c, f, r, eps)?;
+        let params = model(params)?;
         let law = detached(py, || HostLaw::new(&params, theory, tol, Needs::Bulk))?;
         let law = law.map_err(to_py)?;
         Ok(Law {
-            warnings: vibro::density_warnings(&law),
+            warnings: (vibro::density_warnings(&law).iter())
+                .map(|w| with_keywords(w))
+                .collect(),
             law,
             theory,
         })
     }
 
-    /// The warnings `vibro pdf` gives for this model and theory.
+    /// The warnings a density of this model and theory carries.
     #[getter]
     fn warnings(&self) -> Vec<String> {
         self.warnings.clone()
@@ -154,7 +340,7 @@ impl Law {
         let shape = view.shape().to_vec();
         let values: Vec<f64> = view.iter().copied().collect();
         let density = py
-            .detach(|| vibro::law::evaluate(&self.law, kind, &values, "x"))
+            .detach(|| vibro::law::evaluate(&self.law, kind, &values))
             .map_err(to_py)?;
         let out_shape = match kind {
             PdfKind::Joint => vec![shape.first().copied().unwrap_or(0)],
@@ -165,26 +351,10 @@ impl Law {
         Ok(array.into_pyarray(py))
     }
 
-    /// The `params` object of the command line's JSON, as text.
+    /// The `params` object of the records, as text.
     fn params_json(&self) -> String {
         self.law.params_json(self.theory).to_string()
     }
-}
-
-/// The value of the choice `E` named `name`, or a `ValueError` naming the keyword
-/// `what` and the names it takes.
-fn value_of<E: Named>(what: &str, name: &str) -> PyResult<E> {
-    E::from_name(name).ok_or_else(|| {
-        PyValueError::new_err(format!(
-            "{what}: unknown value {name:?} (expected one of {})",
-            E::names()
-        ))
-    })
-}
-
-/// The model's parameters, validated (a `ValueError` naming the first one refused).
-fn vibro_core_params(a: f64, b: f64, c: f64, f: f64, r: f64, eps: f64) -> PyResult<vibro::Params> {
-    vibro::Params::new(a, b, c, f, r, eps).map_err(|e| to_py(CliError::from(e)))
 }
 
 #[pymodule]
@@ -193,7 +363,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("VibroError", m.py().get_type::<VibroError>())?;
     m.add("UnstableError", m.py().get_type::<UnstableError>())?;
     m.add("NotConvergedError", m.py().get_type::<NotConvergedError>())?;
-    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(stats, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(compare, m)?)?;
     m.add_class::<Law>()?;
     Ok(())
 }

@@ -18,7 +18,7 @@ def _cli_path() -> pathlib.Path:
     path = ROOT / "target" / "opt-test" / "vibro"
     if not path.exists():
         subprocess.run(
-            ["cargo", "build", "--profile", "opt-test", "-p", "vibro", "--quiet"],
+            ["cargo", "build", "--profile", "opt-test", "-p", "vibro-cli", "--quiet"],
             cwd=ROOT,
             check=True,
         )

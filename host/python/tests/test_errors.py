@@ -1,7 +1,9 @@
-"""Bad input raises ValueError with the command line's message; an unstable run and a
-Ctrl-C raise their own exceptions; nothing crashes the interpreter."""
+"""Bad input raises ValueError with the command line's message, the keyword argument
+named where the command line names its flag; an unstable run and a Ctrl-C raise their
+own exceptions; nothing crashes the interpreter."""
 
 import os
+import re
 import signal
 import threading
 import time
@@ -12,10 +14,16 @@ import pytest
 import vibro
 
 
+def keywords(text):
+    """`text` with its flags spelled as keyword arguments."""
+    return re.sub(r"--([a-z][a-z0-9-]*)", lambda m: m.group(1).replace("-", "_"), text)
+
+
 def cli_message(cli, *args):
+    """The command line's message, its flags spelled as keyword arguments."""
     done = cli.run(*args)
     assert done.returncode == 2, done.stderr
-    return done.stderr.strip().splitlines()[-1].removeprefix("error: ")
+    return keywords(done.stderr.strip().splitlines()[-1].removeprefix("error: "))
 
 
 @pytest.mark.parametrize(
@@ -34,17 +42,17 @@ def test_bad_input_is_a_value_error_with_the_cli_message(cli, kwargs, flags):
     assert str(err.value) == cli_message(cli, "simulate", "--paths", "4", "--time", "10.0", *flags)
 
 
-def test_a_negative_count_is_named_as_a_bad_value_of_its_flag(cli):
-    with pytest.raises(ValueError) as err:
+def test_a_negative_count_is_named_as_a_bad_value_of_its_keyword():
+    with pytest.raises(ValueError, match=r"^paths must be a whole number >= 0, got -1"):
         vibro.simulate(paths=-1)
-    assert str(err.value).startswith("invalid value '-1' for '--paths <PATHS>'")
-    assert cli.run("simulate", "--paths=-1").stderr.startswith(f"error: {err.value}")
+    with pytest.raises(TypeError, match=r"paths must be a whole number"):
+        vibro.simulate(paths=2.5)
 
 
 def test_bad_model_names_the_parameter():
-    with pytest.raises(ValueError, match=r"--r must lie in"):
+    with pytest.raises(ValueError, match=r"^r must lie in"):
         vibro.pdf("energy", [0.1], r=0.0)
-    with pytest.raises(ValueError, match=r"energies must be >= 0"):
+    with pytest.raises(ValueError, match=r"^x must be energies >= 0"):
         vibro.pdf("energy", [0.1, -0.2])
     with pytest.raises(ValueError, match=r"finite"):
         vibro.pdf("velocity", [np.nan])
@@ -54,7 +62,7 @@ def test_bad_model_names_the_parameter():
         vibro.pdf("momentum", [0.1])
     with pytest.raises(ValueError, match=r"theory"):
         vibro.Model(theory="averaged")
-    with pytest.raises(ValueError, match=r"--scheme.*possible values: splitting"):
+    with pytest.raises(ValueError, match=r'scheme: unknown value "rk4" \(expected one of splitting'):
         vibro.simulate(scheme="rk4")
 
 
@@ -71,7 +79,7 @@ def test_warnings_are_python_warnings(cli):
         vibro.stats(r=0.5, theory="paper")
     # The density's warnings are those of vibro pdf.
     done = cli.run("pdf", "energy", "--at", "0.1", "--theory", "paper", "--r", "0.5")
-    expected = [l.removeprefix("warning: ") for l in done.stderr.splitlines()]
+    expected = [keywords(l.removeprefix("warning: ")) for l in done.stderr.splitlines()]
     assert expected and all("differs from 'corrected'" in e for e in expected)
     with pytest.warns(vibro.VibroWarning) as seen:
         vibro.pdf("energy", [0.1], theory="paper", r=0.5)

@@ -26,9 +26,10 @@ fn render(svg: &str) -> tiny_skia::Pixmap {
 fn a_rendered_panel_is_not_blank() {
     let dir = std::env::temp_dir().join(format!("vibro-render-{}", std::process::id()));
     let dir_text = dir.display().to_string();
-    let cli =
-        vibro::cli::Cli::parse_from(["vibro", "figure", "fig3b", "--quick", "--out", &dir_text]);
-    vibro::run(&cli).expect("the figure is drawn");
+    let cli = vibro_cli::args::Cli::parse_from([
+        "vibro", "figure", "fig3b", "--quick", "--out", &dir_text,
+    ]);
+    vibro_cli::run(&cli).expect("the figure is drawn");
     let svg = std::fs::read_to_string(dir.join("fig3b.svg")).unwrap();
     let pixmap = render(&svg);
     let pixels: Vec<&[u8]> = pixmap.data().chunks(4).collect();

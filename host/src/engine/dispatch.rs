@@ -3,8 +3,12 @@
 
 #[cfg(target_arch = "x86_64")]
 use super::simd;
-use super::sources::{sum_fills, Normal, Replayed, ReplayedLanes, SourceKind, ThreePoint};
-use super::spec::{HALF_LANES, LANES, SHORT_LANES};
+#[cfg(feature = "probes")]
+use super::sources::sum_fills;
+use super::sources::{Normal, Replayed, ReplayedLanes, SourceKind, ThreePoint};
+#[cfg(feature = "probes")]
+use super::spec::LANES;
+use super::spec::{HALF_LANES, SHORT_LANES};
 use vibro_core::sim::{
     run_lanes, Euler, IncrementLanes, Observer, PathSummary, Schedule, Scheme, Splitting,
     XoshiroLanes, Ziggurat,
@@ -216,6 +220,7 @@ fn portable<S: Scheme, R: IncrementLanes<L>, O: Observer, const L: usize>(
     run_lanes(scheme, params, gauss, rngs, schedule, observer)
 }
 
+#[cfg(feature = "probes")]
 /// The sum of `rounds` fills of LANES normal variates from `rngs`, by the same
 /// code the ensembles use at the level in use: the floor of `vibro bench`.
 pub fn sum_normals(
@@ -236,6 +241,7 @@ pub fn sum_normals(
     sum_fills(gauss, rngs, rounds)
 }
 
+#[cfg(feature = "probes")]
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 pub(super) fn sum_normals_avx2(

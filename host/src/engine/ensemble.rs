@@ -8,7 +8,9 @@ use super::estimate::{PathTable, WithError};
 use super::histograms::{Histograms, ImpactsOnly};
 use super::interrupt::Watch;
 use super::progress::Progress;
-use super::sources::{Normal, Replayed, ThreePoint};
+#[cfg(feature = "probes")]
+use super::sources::Replayed;
+use super::sources::{Normal, ThreePoint};
 use super::spec::{EnsembleSpec, SchemeKind, HALF_LANES, LANES, QUARTER_LANES, SHORT_LANES};
 use crate::engine::outputs::Observing;
 use crate::engine::EngineError;
@@ -289,6 +291,7 @@ pub(super) fn run_with<S: EngineScheme, K: Blocks>(
     })
 }
 
+#[cfg(feature = "probes")]
 /// Splitting path-steps per second of `spec` with its variates replayed from a
 /// table drawn in advance (`ReplayedLanes`): the step, the impact tally and the
 /// sampling alone, in the same kernels as [`run`]. Timing only: the run's statistics

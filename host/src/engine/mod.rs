@@ -2,16 +2,23 @@
 //! and estimates with their standard errors, coupled pairs, runs to an accuracy. It
 //! knows no command and no command-line type.
 
-pub(crate) mod accuracy;
+pub mod accuracy;
 pub mod coupled;
 mod dispatch;
 mod ensemble;
 mod error;
 mod estimate;
-pub(crate) mod grouped;
+pub mod grouped;
 mod histograms;
 pub mod impact_speeds;
 mod interrupt;
+/// What only the bench measures: the Gaussian floor of the lockstep loop and the step
+/// alone on replayed variates (with the `probes` feature).
+#[cfg(feature = "probes")]
+pub mod probes {
+    pub use super::dispatch::sum_normals;
+    pub use super::ensemble::replayed_splitting_rate;
+}
 pub mod outputs;
 mod progress;
 #[cfg(target_arch = "x86_64")]
@@ -19,9 +26,7 @@ pub(crate) mod simd;
 mod sources;
 mod spec;
 
-pub(crate) use dispatch::sum_normals;
 pub use dispatch::{simd_level, SimdLevel};
-pub(crate) use ensemble::replayed_splitting_rate;
 pub use ensemble::{run, run_observing, threads_default, Ensemble};
 pub use error::EngineError;
 pub use estimate::{PathTable, WithError};

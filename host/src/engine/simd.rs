@@ -112,6 +112,7 @@ fn run_lanes_avx512<S: Scheme, R: IncrementLanes<L>, O: Observer, const L: usize
     run_lanes(scheme, params, gauss, source, schedule, observer)
 }
 
+#[cfg(feature = "probes")]
 /// Fills `out` with the next variates of `rngs` `rounds` times and returns their sum
 /// per lane: the Gaussian-only floor of [`run_with_normals`], for `vibro bench`.
 pub fn sum_normals<const L: usize>(
@@ -124,6 +125,7 @@ pub fn sum_normals<const L: usize>(
     unsafe { sum_normals_avx512(cpu, gauss, rngs, rounds) }
 }
 
+#[cfg(feature = "probes")]
 #[target_feature(enable = "avx512f,avx512dq,popcnt")]
 fn sum_normals_avx512<const L: usize>(
     cpu: Avx512,

@@ -32,6 +32,7 @@ impl SourceKind for ThreePoint {
     }
 }
 
+#[cfg_attr(not(feature = "probes"), allow(dead_code))]
 /// Steps of variates a [`ReplayedLanes`] holds before it starts over: 51 time units
 /// at the bench's `dt = 0.05`, over ten relaxation times of its model, so the cycled
 /// forcing drives the paths much as fresh noise would: at the bench's single-core
@@ -39,6 +40,7 @@ impl SourceKind for ThreePoint {
 /// energy 0.515 +- 0.019 against 0.511 +- 0.004.
 pub(super) const REPLAY_STEPS: usize = 1024;
 
+#[cfg_attr(not(feature = "probes"), allow(dead_code))]
 /// Normal variates drawn in advance from the paths' own streams and then replayed
 /// in a cycle: the increments of a timing-only run that measures what a path-step
 /// costs beyond drawing its variate (`vibro bench`). Its statistics are not those of
@@ -48,6 +50,7 @@ pub(crate) struct ReplayedLanes<const L: usize> {
     next: usize,
 }
 
+#[cfg_attr(not(feature = "probes"), allow(dead_code))]
 impl<const L: usize> ReplayedLanes<L> {
     /// [`REPLAY_STEPS`] steps of the variates of paths `first .. first + L`.
     fn new(seed: u64, first: u64) -> Self {
@@ -64,6 +67,7 @@ impl<const L: usize> ReplayedLanes<L> {
     }
 }
 
+#[cfg_attr(not(feature = "probes"), allow(dead_code))]
 impl<const L: usize> IncrementLanes<L> for ReplayedLanes<L> {
     #[inline(always)]
     fn fill(&mut self, _gauss: &Ziggurat, out: &mut [f64; L]) {
@@ -73,9 +77,11 @@ impl<const L: usize> IncrementLanes<L> for ReplayedLanes<L> {
     }
 }
 
+#[cfg_attr(not(feature = "probes"), allow(dead_code))]
 /// Replayed variates (timing only).
 pub(super) struct Replayed;
 
+#[cfg_attr(not(feature = "probes"), allow(dead_code))]
 impl SourceKind for Replayed {
     type Lanes<const L: usize> = ReplayedLanes<L>;
     fn group<const L: usize>(seed: u64, first: u64) -> ReplayedLanes<L> {
@@ -83,6 +89,7 @@ impl SourceKind for Replayed {
     }
 }
 
+#[cfg_attr(not(feature = "probes"), allow(dead_code))]
 /// The per-lane sum of `rounds` fills of `source`: the loop of the floor, shared by
 /// every build of it.
 #[inline(always)]

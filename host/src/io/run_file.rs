@@ -4,7 +4,7 @@
 use crate::engine::impact_speeds::SpeedLadder;
 use crate::engine::outputs::Outputs;
 use crate::engine::{Ensemble, EnsembleSpec, Histograms, PathTable, Ranges, SchemeKind, MAX_BINS};
-use crate::error::CliError;
+use crate::error::Error;
 use crate::named::Named;
 use serde::Deserialize;
 use std::path::Path;
@@ -100,13 +100,14 @@ impl RunFile {
     /// Reads and parses `path` (`name` is how messages name it), refusing a run made
     /// with only some outputs: a merge rebuilds every output from the per-path values
     /// and histograms.
-    pub fn read_complete(path: &Path, name: &str) -> Result<Self, CliError> {
+    pub fn read_complete(path: &Path, name: &str) -> Result<Self, Error> {
         let text = std::fs::read_to_string(path)
-            .map_err(|e| CliError::usage(format!("{name}: cannot read: {e}")))?;
+            .map_err(|e| Error::file(name, format!("cannot read: {e}")))?;
         let not_a_run = |e: serde_json::Error| {
-            CliError::usage(format!(
-                "{name}: not the JSON of vibro simulate with its per-path values: {e}"
-            ))
+            Error::file(
+                name,
+                format!("not the JSON of vibro simulate with its per-path values: {e}"),
+            )
         };
         let header: Header = serde_json::from_str(&text).map_err(not_a_run)?;
         refuse_partial(&header.sim, name)?;
@@ -114,7 +115,7 @@ impl RunFile {
     }
 
     /// The run as the engine holds it, with the thread count it ran on.
-    pub fn into_ensemble(self, name: &str) -> Result<(Ensemble, u64), CliError> {
+    pub fn into_ensemble(self, name: &str) -> Result<(Ensemble, u64), Error> {
         let threads = self.sim.threads;
         let spec = self.spec(name)?;
         let histograms = Box::new(self.histograms.into_histograms(&spec)?);
@@ -129,10 +130,10 @@ impl RunFile {
         Ok((run, threads))
     }
 
-    fn spec(&self, name: &str) -> Result<EnsembleSpec, CliError> {
+    fn spec(&self, name: &str) -> Result<EnsembleSpec, Error> {
         let (p, s) = (&self.params, &self.sim);
         let scheme = SchemeKind::from_name(&s.scheme)
-            .ok_or_else(|| CliError::usage(format!("{name}: unknown sim.scheme {:?}", s.scheme)))?;
+            .ok_or_else(|| Error::file(name, format!("unknown sim.scheme {:?}", s.scheme)))?;
         EnsembleSpec::builder(Params::new(p.a, p.b, p.c, p.f, p.r, p.eps)?)
             .scheme(scheme)
             .dt(s.dt)
@@ -148,12 +149,12 @@ impl RunFile {
             .ranges(s.ranges)
             .impact_speeds(s.impact_speeds.clone())
             .build()
-            .map_err(|e| CliError::usage(format!("{name}: {}", CliError::from(e).message)))
+            .map_err(|e| crate::simulation::in_file(name, e.into()))
     }
 }
 
 impl CountKeys {
-    fn into_histogram(self, lo: f64, hi: f64) -> Result<Histogram<MAX_BINS>, CliError> {
+    fn into_histogram(self, lo: f64, hi: f64) -> Result<Histogram<MAX_BINS>, Error> {
         Ok(Histogram::from_counts(
             lo,
             hi,
@@ -165,7 +166,7 @@ impl CountKeys {
 }
 
 impl HistogramKeys {
-    fn into_histograms(self, spec: &EnsembleSpec) -> Result<Histograms, CliError> {
+    fn into_histograms(self, spec: &EnsembleSpec) -> Result<Histograms, Error> {
         let r = spec.ranges;
         let joint = match self.joint {
             None => None,
@@ -190,7 +191,7 @@ impl HistogramKeys {
 
 impl PathKeys {
     /// The per-path table, refused unless it has one row per path of the range.
-    fn into_table(self, spec: &EnsembleSpec, name: &str) -> Result<PathTable, CliError> {
+    fn into_table(self, spec: &EnsembleSpec, name: &str) -> Result<PathTable, Error> {
         let (start, end) = spec.path_range;
         let n = end.saturating_sub(start) as usize;
         let lengths = [
@@ -206,9 +207,10 @@ impl PathKeys {
             || self.impacts_above.iter().any(|row| row.len() != rungs)
             || self.first != start
         {
-            return Err(CliError::usage(format!(
-                "{name}: the per-path arrays do not match sim.path_range"
-            )));
+            return Err(Error::file(
+                name,
+                "the per-path arrays do not match sim.path_range",
+            ));
         }
         Ok(PathTable {
             first: self.first,
@@ -224,7 +226,7 @@ impl PathKeys {
 
 /// `vibro merge` rebuilds every output from the per-path values and histograms, so it
 /// takes only runs that computed all of them (no `--outputs`, or all of them listed).
-fn refuse_partial(sim: &HeaderKeys, name: &str) -> Result<(), CliError> {
+fn refuse_partial(sim: &HeaderKeys, name: &str) -> Result<(), Error> {
     let Some(listed) = &sim.outputs else {
         return Ok(());
     };
@@ -236,8 +238,11 @@ fn refuse_partial(sim: &HeaderKeys, name: &str) -> Result<(), CliError> {
     if missing.is_empty() {
         return Ok(());
     }
-    Err(CliError::usage(format!(
-        "{name}: was run with --outputs without {}; vibro merge rebuilds every output from the per-path values and histograms, so it merges only runs with all outputs (run the slices without --outputs)",
-        missing.join(", ")
-    )))
+    Err(Error::file(
+        name,
+        format!(
+            "was run with `outputs` without {}; vibro merge rebuilds every output from the per-path values and histograms, so it merges only runs with all outputs (run the slices without `outputs`)",
+            missing.join(", ")
+        ),
+    ))
 }

@@ -20,8 +20,7 @@ Example::
     >>> p.shape
     (5,)
 
-Bad input raises :class:`ValueError` with the command line's message (naming the
-parameter and its allowed range); a run that turned unstable raises
+Bad input raises :class:`ValueError` naming the keyword argument and its allowed range; a run that turned unstable raises
 :class:`UnstableError`, a solver that did not converge :class:`NotConvergedError`.
 Warnings about a theory's or a run's validity are issued as :class:`VibroWarning`.
 """
@@ -58,38 +57,10 @@ class VibroWarning(UserWarning):
     ``warning:`` lines)."""
 
 
-def _flag(name: str) -> str:
-    return "--" + name.replace("_", "-")
-
-
-def _value(value: Any) -> str:
-    """A flag's value as the command line reads it: floats by ``repr`` (the shortest
-    text that reads back as the same double), sequences comma-separated."""
-    if isinstance(value, bool):
-        raise TypeError("a boolean is not a number")
-    if isinstance(value, (float, np.floating)):
-        return repr(float(value))
-    if isinstance(value, (int, np.integer)):
-        return str(int(value))
-    if isinstance(value, str):
-        return value
-    if isinstance(value, range):
-        return f"{value.start}..{value.stop}"
-    return ",".join(_value(v) for v in value)
-
-
-def _argv(command: str, settings: Dict[str, Any]) -> List[str]:
-    # ``--flag=value``: a value that starts with '-' (paths=-1) is then read as the
-    # flag's (bad) value, not as an unknown flag.
-    argv = [command]
-    for name, value in settings.items():
-        if value is not None:
-            argv.append(f"{_flag(name)}={_value(value)}")
-    return argv
-
-
-def _run(argv: List[str]) -> Dict[str, Any]:
-    out, notes = _native.run(argv)
+def _record(result) -> Dict[str, Any]:
+    """The library's JSON record (the command line's, bit for bit) as dicts of arrays,
+    its warnings issued."""
+    out, notes = result
     _warn(notes)
     return _arrays(json.loads(out))
 
@@ -118,6 +89,11 @@ def _arrays(value: Any) -> Any:
                 return np.array(value, dtype=np.int64 if ints else np.float64)
         return [_arrays(v) for v in value]
     return value
+
+
+def _model(a, b, c, f, r, eps) -> List[float]:
+    """The model as the native layer takes it."""
+    return [float(v) for v in (a, b, c, f, r, eps)]
 
 
 def _model_settings(a, b, c, f, r, eps) -> Dict[str, Any]:
@@ -158,9 +134,7 @@ class Model:
         self._settings = _model_settings(a, b, c, f, r, eps)
         self.theory = theory
         self.tol = tol
-        self._law = _native.Law(
-            float(a), float(b), float(c), float(f), float(r), float(eps), theory, tol
-        )
+        self._law = _native.Law(_model(a, b, c, f, r, eps), theory, tol)
         # The warnings of vibro pdf for this model and theory, once.
         _warn(self._law.warnings)
 
@@ -262,17 +236,28 @@ def stats(
         >>> s["mean_energy"] > 0 and s["error_estimate"]["mean_energy"] < 1e-4
         True
     """
-    settings = _model_settings(a, b, c, f, r, eps)
-    settings.update(theory=theory, tol=tol, impact_speeds=impact_speeds, format="json")
-    return _run(_argv("stats", settings))
+    speeds = None if impact_speeds is None else [float(u) for u in impact_speeds]
+    return _record(_native.stats(_model(a, b, c, f, r, eps), theory, tol, speeds))
 
 
-def _sim_settings(**run: Any) -> Dict[str, Any]:
-    progress = run.pop("progress")
-    run["progress"] = "always" if progress else "never"
-    if run["tol"] is not None:
-        # --tol chooses the step and the time itself.
-        run["dt"] = run["time"] = None
+def _run_settings(**run: Any) -> Dict[str, Any]:
+    """The Monte Carlo keyword arguments as the native layer takes them."""
+    for name in ("paths", "seed", "bins", "joint_bins", "threads"):
+        value = run[name]
+        if isinstance(value, bool) or not (value is None or isinstance(value, (int, np.integer))):
+            raise TypeError(f"{name} must be a whole number, not {value!r}")
+    every = run["sample_every"]
+    run["sample_every"] = None if every == "auto" else every
+    path_range = run["path_range"]
+    if path_range is not None:
+        path_range = (path_range.start, path_range.stop) if isinstance(path_range, range) else tuple(path_range)
+    run["path_range"] = path_range
+    if run["outputs"] is not None:
+        run["outputs"] = [str(o) for o in run["outputs"]]
+    if run["impact_speeds"] is not None:
+        run["impact_speeds"] = [float(u) for u in run["impact_speeds"]]
+    for name in ("dt", "burn", "time", "stick", "range"):
+        run[name] = float(run[name])
     return run
 
 
@@ -322,18 +307,14 @@ def simulate(
         >>> run["mean_energy"]["stderr"] > 0
         True
     """
-    settings = _model_settings(a, b, c, f, r, eps)
-    settings.update(
-        _sim_settings(
-            scheme=scheme, dt=dt, tol=tol, paths=paths, burn=burn, time=time,
-            seed=seed, threads=threads, bins=bins, joint_bins=joint_bins,
-            path_range=path_range, sample_every=sample_every, stick=stick,
-            outputs=outputs, progress=progress, range=range,
-            impact_speeds=impact_speeds,
-        )
+    run = _run_settings(
+        scheme=scheme, dt=dt, tol=tol, paths=paths, burn=burn, time=time,
+        seed=seed, threads=threads, bins=bins, joint_bins=joint_bins,
+        path_range=path_range, sample_every=sample_every, stick=stick,
+        outputs=outputs, progress=progress, range=range,
+        impact_speeds=impact_speeds,
     )
-    settings["format"] = "json"
-    return _run(_argv("simulate", settings))
+    return _record(_native.simulate(_model(a, b, c, f, r, eps), run))
 
 
 def compare(
@@ -372,14 +353,10 @@ def compare(
         >>> "mean_energy" in c
         True
     """
-    settings = _model_settings(a, b, c, f, r, eps)
-    settings.update(
-        _sim_settings(
-            scheme=scheme, dt=dt, tol=tol, paths=paths, burn=burn, time=time,
-            seed=seed, threads=threads, bins=bins, sample_every=sample_every,
-            stick=stick, outputs=outputs, progress=progress, range=range,
-            impact_speeds=impact_speeds,
-        )
+    run = _run_settings(
+        scheme=scheme, dt=dt, tol=tol, paths=paths, burn=burn, time=time,
+        seed=seed, threads=threads, bins=bins, joint_bins=0, path_range=None,
+        sample_every=sample_every, stick=stick, outputs=outputs, progress=progress,
+        range=range, impact_speeds=impact_speeds,
     )
-    settings.update(theory=theory, format="json")
-    return _run(_argv("compare", settings))
+    return _record(_native.compare(_model(a, b, c, f, r, eps), theory, run))

@@ -1,7 +1,7 @@
 """Types of the Rust extension module; the package's own functions carry theirs inline
 (`py.typed`)."""
 
-from typing import List, Optional, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 import numpy.typing as npt
@@ -12,21 +12,24 @@ class VibroError(RuntimeError): ...
 class UnstableError(VibroError): ...
 class NotConvergedError(VibroError): ...
 
-def run(argv: List[str]) -> Tuple[str, List[str]]:
-    """Runs the `vibro` command line `argv` (without the program name), with the GIL
-    released; returns its standard output and its warnings."""
+def stats(
+    params: Sequence[float], theory: str,
+    tol: Optional[float] = None, impact_speeds: Optional[Sequence[float]] = None,
+) -> Tuple[str, List[str]]:
+    """The record of `vibro stats` as JSON text, and its warnings (GIL released)."""
+
+def simulate(params: Sequence[float], run: Dict[str, Any]) -> Tuple[str, List[str]]:
+    """The record of `vibro simulate` for the model `(a, b, c, f, r, eps)` and the
+    settings `run`, and its warnings."""
+
+def compare(
+    params: Sequence[float], theory: str, run: Dict[str, Any],
+) -> Tuple[str, List[str]]:
+    """The record of `vibro compare` for the settings `run`, and its warnings."""
 
 class Law:
     def __init__(
-        self,
-        a: float,
-        b: float,
-        c: float,
-        f: float,
-        r: float,
-        eps: float,
-        theory: str,
-        tol: Optional[float] = None,
+        self, params: Sequence[float], theory: str, tol: Optional[float] = None,
     ) -> None: ...
     @property
     def warnings(self) -> List[str]: ...

@@ -1,0 +1,63 @@
+//! `vibro figure`, `plot`, `bench` and `validity`: their flags as the reports' typed
+//! requests.
+
+use crate::args::{BenchArgs, FigureArgs, PlotArgs, ValidityArgs};
+use crate::error::CliError;
+use vibro_reports::bench::BenchRequest;
+use vibro_reports::figure::FigureRequest;
+use vibro_reports::plot::PlotRequest;
+use vibro_reports::validity::{ValidityRequest, EPS_GRID, R_GRID};
+use vibro_reports::Budget;
+
+/// The budget of `--quick` and `--tol` (which clap keeps apart).
+fn budget(quick: bool, tol: Option<f64>) -> Budget {
+    match tol {
+        Some(t) => Budget::Tol(t),
+        None if quick => Budget::Quick,
+        None => Budget::Full,
+    }
+}
+
+/// Runs `vibro figure`.
+pub fn figure(args: &FigureArgs) -> Result<String, CliError> {
+    Ok(vibro_reports::figure::figure(&FigureRequest {
+        name: args.name,
+        out_dir: args.out.clone(),
+        budget: budget(args.quick, args.tol),
+    })?)
+}
+
+/// Runs `vibro plot`: every value of the varied parameter gives a model, each checked
+/// before any Monte Carlo starts.
+pub fn plot(args: &PlotArgs) -> Result<String, CliError> {
+    let values = crate::args::parse_numbers("--values", &args.values)?;
+    let settings = (values.iter())
+        .map(|&v| Ok((v, args.vary.set(&args.model, v).params()?)))
+        .collect::<Result<Vec<_>, CliError>>()?;
+    Ok(vibro_reports::plot::plot(&PlotRequest {
+        vary: args.vary.param(),
+        settings,
+        theory: args.law.theory,
+        out_dir: args.out.clone(),
+        budget: budget(args.quick, args.tol),
+    })?)
+}
+
+/// Runs `vibro bench`.
+pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
+    Ok(vibro_reports::bench::bench(&BenchRequest {
+        out_dir: args.out.clone(),
+        quick: args.quick,
+    })?)
+}
+
+/// Runs `vibro validity`.
+pub fn validity(args: &ValidityArgs) -> Result<String, CliError> {
+    Ok(vibro_reports::validity::validity(&ValidityRequest {
+        r_values: R_GRID.to_vec(),
+        eps_values: EPS_GRID.to_vec(),
+        out_dir: args.out.clone(),
+        budget: budget(args.quick, args.tol),
+        threads: args.threads,
+    })?)
+}

@@ -1,0 +1,64 @@
+use clap::Parser;
+use std::io::Write;
+use std::process::ExitCode;
+use vibro_cli::args::Cli;
+use vibro_cli::CliError;
+
+/// Exit status after Ctrl-C: 128 + SIGINT, as shells report it.
+const INTERRUPTED: i32 = 130;
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(err) if !err.use_stderr() => {
+            // --help and --version: print as clap formats them, exit 0.
+            let _ = err.print();
+            return ExitCode::SUCCESS;
+        }
+        Err(err) => {
+            // clap's whole message: the problem, suggestions for typos, the possible
+            // values, the usage line. Exit status 2 for bad input, as everywhere.
+            let _ = err.print();
+            return ExitCode::from(2);
+        }
+    };
+    vibro::warnings::set_spelling(vibro_cli::error::with_flags);
+    let out_file = cli.command.out_file().map(|p| p.display().to_string());
+    // Results are written only at the end, so an interrupted run has written nothing.
+    let _ = ctrlc::set_handler(move || {
+        let kept = out_file
+            .as_ref()
+            .map_or(String::new(), |f| format!("; an earlier {f} is unchanged"));
+        eprintln!("vibro: interrupted; nothing was written{kept}");
+        std::process::exit(INTERRUPTED);
+    });
+    match vibro_cli::run(&cli) {
+        Ok(text) => deliver(&cli, &text),
+        Err(err) => {
+            eprintln!("error: {err}");
+            ExitCode::from(err.status as u8)
+        }
+    }
+}
+
+/// Writes the result to `--out` (through a temporary name) or to stdout.
+fn deliver(cli: &Cli, text: &str) -> ExitCode {
+    if let Some(path) = cli.command.out_file() {
+        return match vibro::write_atomic(path, text).map_err(CliError::from) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(err) => {
+                eprintln!("error: --out: {err}");
+                ExitCode::from(err.status as u8)
+            }
+        };
+    }
+    let mut stdout = std::io::stdout().lock();
+    if stdout
+        .write_all(text.as_bytes())
+        .and_then(|()| stdout.flush())
+        .is_err()
+    {
+        return ExitCode::from(1);
+    }
+    ExitCode::SUCCESS
+}

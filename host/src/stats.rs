@@ -1,0 +1,174 @@
+//! The stationary moments and impact statistics of one law: what `vibro stats` prints
+//! and the Python package's `stats` returns. A request names the model, the law and
+//! the ladder of impact speeds; the result holds the law and its rates, and writes the
+//! JSON record every front end shares.
+
+use crate::engine::impact_speeds;
+use crate::error::Error;
+use crate::exact::{Exact, Moments};
+use crate::io::{check_finite, params_json};
+use crate::law::{exact_params_json, Law, Needs, RateAbove, Theory};
+use crate::warnings;
+use serde_json::{json, Value};
+use vibro_core::Params;
+
+/// What to compute: the model, the law, the exact solver's tolerance (exact only) and
+/// the speeds whose exceedance rates to give (default: [`impact_speeds::default_speeds`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StatsRequest {
+    /// The model.
+    pub params: Params,
+    /// The law.
+    pub theory: Theory,
+    /// The exact solver's tolerance (`None`: its default; refused for an averaged theory).
+    pub exact_tol: Option<f64>,
+    /// The ladder of impact speeds (`None`: the default ladder of the model).
+    pub impact_speeds: Option<Vec<f64>>,
+}
+
+/// The law of a [`StatsRequest`] and its rates above each speed of the ladder.
+#[derive(Debug, Clone)]
+pub struct Stats {
+    /// The law, solved or normalised.
+    pub law: Law,
+    /// Its name as requested.
+    pub theory: Theory,
+    /// The rate above each speed of the ladder.
+    pub rates: Vec<RateAbove>,
+    /// The exact solver's tolerance as requested.
+    pub exact_tol: Option<f64>,
+}
+
+/// Builds the law of `request` (its warnings emitted) and its rates above each speed.
+///
+/// # Errors
+/// A bad ladder of speeds, the law's refusal (see [`Law::new`]), a failed quadrature.
+pub fn stats(request: &StatsRequest) -> Result<Stats, Error> {
+    let speeds = match &request.impact_speeds {
+        Some(speeds) => {
+            impact_speeds::check_speeds(speeds)?;
+            speeds.clone()
+        }
+        None => impact_speeds::default_speeds(&request.params)?,
+    };
+    let law = Law::new(
+        &request.params,
+        request.theory,
+        request.exact_tol,
+        Needs::Impacts(&speeds),
+    )?;
+    warnings::emit(&warnings::law_warnings(&law, true));
+    let rates = law.rates_above(&speeds)?;
+    Ok(Stats {
+        law,
+        theory: request.theory,
+        rates,
+        exact_tol: request.exact_tol,
+    })
+}
+
+impl Stats {
+    /// The JSON record: the model, the moments (with their estimates and the solver's
+    /// levels for the exact law), the impacts by speed.
+    ///
+    /// # Errors
+    /// A moment that is not finite (a bug), a failed quadrature.
+    pub fn json(&self) -> Result<Value, Error> {
+        let impacts = impacts_json(&self.law, &self.rates);
+        match &self.law {
+            Law::Averaged(model) => {
+                let m = model.moments()?;
+                let p = model.params();
+                check_finite([
+                    m.mean_energy,
+                    m.mean_displacement,
+                    m.velocity_variance,
+                    m.impact_rate,
+                ])?;
+                Ok(json!({
+                    "params": params_json(model, self.theory),
+                    "mean_energy": m.mean_energy,
+                    "mean_displacement": m.mean_displacement,
+                    "velocity_variance": m.velocity_variance,
+                    "impact_rate": m.impact_rate,
+                    "b_eff": p.b_eff(),
+                    "c_eff": p.c_eff(),
+                    "f_eff": p.f_eff(),
+                    "loss_factor": model.loss_factor(),
+                    "impacts": impacts,
+                }))
+            }
+            Law::Exact(exact) => self.exact_json(exact, impacts),
+        }
+    }
+
+    /// The exact law's record: each output converged or `null`, its estimate, the solver.
+    fn exact_json(&self, exact: &Exact, impacts: Value) -> Result<Value, Error> {
+        let (m, estimate) = exact_outputs(exact);
+        check_finite(m.values())?;
+        let p = exact.params();
+        let mut value = json!({
+            "params": exact_params_json(exact, self.theory),
+            "b_eff": p.b_eff(),
+            "c_eff": p.c_eff(),
+            "f_eff": p.f_eff(),
+            "solver": solver_json(exact, self.exact_tol),
+        });
+        let mut errors = json!({});
+        for (k, name) in Moments::NAMES.iter().enumerate() {
+            value[*name] = json!(exact.converged((m.values()[k], estimate[k])));
+            errors[*name] = json!(estimate[k]);
+        }
+        value["error_estimate"] = errors;
+        value["impacts"] = impacts;
+        Ok(value)
+    }
+}
+
+/// The exact law's five outputs and their estimates, with the impact totals over all
+/// impacts (slow ones included: limits in depth).
+pub fn exact_outputs(exact: &Exact) -> (Moments, [f64; 5]) {
+    let mut m = exact.moments();
+    let mut estimate = exact.error_estimate();
+    (m.impact_rate, estimate[3]) = exact.total_impact_rate();
+    (m.mean_impact_speed, estimate[4]) = exact.total_mean_impact_speed();
+    (m, estimate)
+}
+
+/// The `impacts` object: what the law counts, the rate above each speed, the density
+/// between successive speeds (impacts per unit time and speed).
+fn impacts_json(law: &Law, rates: &[RateAbove]) -> Value {
+    let above: Vec<Value> = rates
+        .iter()
+        .map(|r| json!({ "speed": r.speed, "value": r.converged, "error_estimate": r.estimate }))
+        .collect();
+    let speeds: Vec<f64> = rates.iter().map(|r| r.speed).collect();
+    let converged: Vec<Option<f64>> = rates.iter().map(|r| r.converged).collect();
+    let density = impact_speeds::density_between(&speeds, &converged);
+    json!({
+        "counts": law.impacts_counted(),
+        "rate_above": above,
+        "speed_density": {
+            "edges": speeds,
+            "density": density,
+        },
+        "slow_impact_exponent": crate::exact::slow_impact_exponent(law.params().r()),
+    })
+}
+
+/// The `solver` object of the exact law: every level's size and cost.
+fn solver_json(exact: &Exact, tol: Option<f64>) -> Value {
+    let levels: Vec<Value> = exact
+        .levels()
+        .iter()
+        .map(|l| json!({ "n_x": l.n, "n_v": 2 * l.n, "cells": l.cells, "seconds": l.seconds }))
+        .collect();
+    json!({
+        "method": "finite volumes on q = p exp(H), graded tensor grid, sparse LU (faer); outputs extrapolated over the levels",
+        "tol": tol.unwrap_or(crate::exact::DEFAULT_TOL),
+        "levels": levels,
+        "cells": exact.levels().last().map_or(0, |l| l.cells),
+        "seconds": exact.seconds(),
+        "peak_memory_bytes": crate::io::peak_memory_bytes(),
+    })
+}

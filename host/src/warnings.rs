@@ -1,0 +1,175 @@
+//! Warnings on stderr where a printed number is known to be less accurate than it looks:
+//! a step whose bias exceeds the printed standard error, an averaged theory far from the
+//! corrected one, a model outside the range where the corrected theory was measured, and
+//! the averaged impact rate below `r = 0.99` (where its bias reaches 0.02 %), and the
+//! Monte Carlo's total impact count below `r = 0.7` (slow impacts). Never silent, never
+//! fatal.
+
+use crate::engine::impact_speeds;
+use crate::engine::{self, Ensemble, SchemeKind};
+use crate::law::Law;
+use std::cell::RefCell;
+use vibro_core::{Averaged, LossModel, Params};
+
+/// The splitting scheme's relative bias of `E[H]` is about `-STEP_BIAS (omega h)^2`
+/// (second order; `omega` from [`engine::typical_frequency`]): measured against the
+/// exact law at `omega h` from 0.2 to 1 on three models (docs/theory.md, section 5:
+/// coefficients 0.15-0.21).
+const STEP_BIAS: f64 = 0.2;
+
+/// The corrected theory was measured against the exact law over the validity map:
+/// `r >= 0.3`, `b_e / sqrt(a) <= 0.3`, `c_e f_e^2 / a^(5/2) <= 0.09` (docs/fidelity.md).
+const MEASURED_R: f64 = 0.3;
+const MEASURED_DAMPING: f64 = 0.3;
+const MEASURED_CUBIC: f64 = 0.09;
+
+/// An averaged theory this far (relative, in `E[H]`) from the corrected one is flagged.
+const FAR: f64 = 0.01;
+
+/// The expected relative step bias of the run's `E[H]`, for the splitting schemes.
+pub fn mean_energy_step_bias(run: &Ensemble) -> Option<f64> {
+    let s = &run.spec;
+    let splitting = matches!(
+        s.scheme,
+        SchemeKind::Splitting | SchemeKind::SplittingThreePoint
+    );
+    let omega_h = engine::typical_frequency(&s.params) * s.dt;
+    splitting.then(|| -STEP_BIAS * omega_h * omega_h)
+}
+
+/// Warnings for a Monte Carlo run; `impacts`: the command prints impact rates.
+pub fn run_warnings(run: &Ensemble, impacts: bool) -> Vec<String> {
+    let mut out = Vec::new();
+    let energy = run.mean_energy();
+    // Without a standard error (one path) there is nothing to compare the bias with.
+    let se = energy.stderr.map(|s| s / energy.value.abs());
+    if let (Some(bias), Some(se)) = (mean_energy_step_bias(run), se) {
+        if bias.abs() > se {
+            out.push(format!(
+                "at `dt` {} the splitting scheme's step bias of E[H] is expected near {:+.2} % (-{STEP_BIAS} (omega dt)^2, omega dt = {:.3}), above its standard error {:.2} %; a smaller `dt` removes it",
+                run.spec.dt,
+                100.0 * bias,
+                (bias.abs() / STEP_BIAS).sqrt(),
+                100.0 * se
+            ));
+        }
+    }
+    if impacts && run.spec.params.r() < 0.7 {
+        out.push(impact_count_note(&run.spec.params, run.spec.dt));
+    }
+    out
+}
+
+/// The total count below `r = 0.7`: what it misses and how slowly it converges.
+fn impact_count_note(p: &Params, dt: f64) -> String {
+    let theta = crate::exact::slow_impact_exponent(p.r()).unwrap_or(0.0);
+    format!(
+        "at r = {} (slow-impact exponent theta = {theta:.2}) many impacts are very slow: the total impact rate misses those slower than about f_e sqrt(dt) = {:.2e}, converges only like dt^{:.2} and depends on `stick`; the rates above a speed converge where it is at least {} f_e sqrt(dt) (resolved: true; docs/theory.md, section 7)",
+        p.r(),
+        impact_speeds::resolved_speed(p, dt),
+        0.5 * theta,
+        impact_speeds::RESOLVED_MULTIPLE
+    )
+}
+
+/// Warnings for a theory's results; `impacts`: the command prints the impact rate.
+pub fn law_warnings(law: &Law, impacts: bool) -> Vec<String> {
+    let mut out = Vec::new();
+    let Law::Averaged(theory) = law else {
+        return out;
+    };
+    let p = theory.params();
+    if theory.loss_model() != LossModel::CORRECTED {
+        if let Some(gap) = gap_to_corrected(theory) {
+            if gap.abs() > FAR {
+                out.push(format!(
+                    "theory '{}' differs from 'corrected' by {:+.1} % in E[H] here; 'corrected' is within 0.06 % of the exact law on the validity map",
+                    theory.loss_model().name(),
+                    100.0 * gap
+                ));
+            }
+        }
+    }
+    if let Some(why) = outside_measured_range(p) {
+        out.push(format!(
+            "{why}: outside the range where the corrected theory was measured against the exact law (r >= {MEASURED_R}, b_e/sqrt(a) <= {MEASURED_DAMPING}, c_e f_e^2/a^2.5 <= {MEASURED_CUBIC}); check with `theory` exact"
+        ));
+    }
+    if impacts && p.r() < 0.99 {
+        out.push(format!(
+            "the averaged impact rate misses the slow impacts of small r (on the validity map: 0.7 % low at r = 0.9, 6 % at 0.7, 20 % at 0.5, 51 % at 0.3); `theory` exact gives the total (r = {})",
+            p.r()
+        ));
+    }
+    out
+}
+
+fn gap_to_corrected(theory: &Averaged) -> Option<f64> {
+    let corrected = Averaged::new(*theory.params(), LossModel::CORRECTED).ok()?;
+    Some(theory.mean_energy().ok()? / corrected.mean_energy().ok()? - 1.0)
+}
+
+fn outside_measured_range(p: &Params) -> Option<String> {
+    let a = p.a();
+    let damping = p.b_eff() / a.sqrt();
+    let cubic = p.c_eff() * p.f_eff() * p.f_eff() / (a * a * a.sqrt());
+    if p.r() < MEASURED_R {
+        Some(format!("r = {}", p.r()))
+    } else if damping > MEASURED_DAMPING {
+        Some(format!("b_e/sqrt(a) = {damping:.3}"))
+    } else if cubic > MEASURED_CUBIC {
+        Some(format!("c_e f_e^2/a^2.5 = {cubic:.3}"))
+    } else {
+        None
+    }
+}
+
+/// How a front end spells the parameters a warning names in backquotes (`` `dt` ``):
+/// set once by it (the command line: as flags); as written otherwise.
+static SPELLING: std::sync::OnceLock<fn(&str) -> String> = std::sync::OnceLock::new();
+
+/// Sets how warnings printed on stderr spell the parameters they name (once per
+/// process; later calls are ignored).
+pub fn set_spelling(spell: fn(&str) -> String) {
+    let _ = SPELLING.set(spell);
+}
+
+fn spelled(text: &str) -> String {
+    SPELLING
+        .get()
+        .map_or_else(|| text.to_string(), |spell| spell(text))
+}
+
+thread_local! {
+    /// The warnings of the command running on this thread, when its caller collects
+    /// them ([`capturing`]) instead of having them printed.
+    static CAPTURED: RefCell<Option<Vec<String>>> = const { RefCell::new(None) };
+}
+
+/// Prints each warning on stderr, or hands it to the caller collecting them.
+pub fn emit(warnings: &[String]) {
+    CAPTURED.with_borrow_mut(|captured| match captured {
+        Some(list) => list.extend(warnings.iter().cloned()),
+        None => warnings
+            .iter()
+            .for_each(|w| eprintln!("warning: {}", spelled(w))),
+    });
+}
+
+/// Prints an informational note on stderr; a caller collecting warnings gets none
+/// (what a note says is in the output too).
+pub fn note(text: &str) {
+    CAPTURED.with_borrow(|captured| {
+        if captured.is_none() {
+            eprintln!("note: {}", spelled(text));
+        }
+    });
+}
+
+/// Runs `f`, collecting the warnings it emits on this thread instead of printing them.
+pub fn capturing<T>(f: impl FnOnce() -> T) -> (T, Vec<String>) {
+    let outer = CAPTURED.replace(Some(Vec::new()));
+    let value = f();
+    let warnings = CAPTURED.replace(outer).unwrap_or_default();
+    (value, warnings)
+}
