@@ -96,7 +96,6 @@ pub fn flag(param: Param) -> String {
         Param::Points => "--at".into(),
         Param::File => "--out".into(),
         Param::Folder => "--out-dir".into(),
-        Param::ExactTol => "--tol".into(),
         other => format!("--{}", other.name()),
     }
 }

@@ -62,9 +62,16 @@ pub struct Chatter {
     pub factor: f64,
 }
 
+impl Chatter {
+    /// The factor of the default rule.
+    pub const DEFAULT_FACTOR: f64 = 0.1;
+}
+
 impl Default for Chatter {
     fn default() -> Self {
-        Chatter { factor: 0.1 }
+        Chatter {
+            factor: Self::DEFAULT_FACTOR,
+        }
     }
 }
 

@@ -1,7 +1,8 @@
 //! `vibro pdf` and `vibro stats`: an averaged theory or the exact law at the points
 //! asked for.
 
-use crate::args::{parse_pairs, parse_points, PdfArgs, StatsArgs, StatsFormat, TableFormat};
+use crate::args::values::Points;
+use crate::args::{PdfArgs, StatsArgs, StatsFormat, TableFormat};
 use crate::error::CliError;
 use serde_json::{json, Value};
 use vibro::exact::Exact;
@@ -17,12 +18,6 @@ pub const DEFAULT_GRID: usize = 101;
 /// law of `c = 0` the density there is `exp(-10) ~ 5e-5` of its peak).
 const TAIL_FACTOR: f64 = 10.0;
 
-/// The points of a one-variable density, from `--at` or the grid flags.
-enum Points {
-    Line(Vec<f64>),
-    Plane(Vec<(f64, f64)>),
-}
-
 fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     if n == 1 {
         return vec![lo];
@@ -33,13 +28,20 @@ fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
         .collect()
 }
 
+/// The points of the density, from `--at` (pairs for the joint density, numbers for
+/// the others) or the grid flags.
 fn points(args: &PdfArgs, model: &Law) -> Result<Points, CliError> {
-    if let Some(text) = &args.at {
-        if args.kind == PdfKind::Joint {
-            return Ok(Points::Plane(parse_pairs(text)?));
-        }
-        let xs = parse_points(text)?;
-        return Ok(Points::Line(xs));
+    if let Some(at) = &args.at {
+        return match (at, args.kind == PdfKind::Joint) {
+            (Points::Plane(_), true) | (Points::Line(_), false) => Ok(at.clone()),
+            (Points::Line(_), true) => Err(CliError::usage(
+                "--at: the joint density takes x1:x2 pairs (joint points look like 0.5:-0.2)",
+            )),
+            (Points::Plane(_), false) => Err(CliError::usage(format!(
+                "--at: the {} density takes numbers, not x1:x2 pairs",
+                args.kind.name()
+            ))),
+        };
     }
     let n = args.grid.unwrap_or(DEFAULT_GRID);
     if n == 0 {
@@ -95,7 +97,7 @@ pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
     let model = Law::new(
         &args.model.params()?,
         args.law.theory,
-        args.tol,
+        args.exact.exact_tol,
         Needs::Bulk,
     )?;
     warnings::emit(&warnings::law_warnings(&model, false));
@@ -153,14 +155,11 @@ pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
 /// Runs `vibro stats` and returns what goes to stdout.
 pub fn stats(args: &StatsArgs) -> Result<String, CliError> {
     let params = args.model.params()?;
-    let impact_speeds = match &args.impact_speeds {
-        Some(text) => Some(crate::args::parse_numbers("--impact-speeds", text)?),
-        None => None,
-    };
+    let impact_speeds = args.impact_speeds.as_ref().map(|speeds| speeds.0.clone());
     let stats = vibro::stats::stats(&StatsRequest {
         params,
         theory: args.law.theory,
-        exact_tol: args.tol,
+        exact_tol: args.exact.exact_tol,
         impact_speeds,
     })?;
     let value = stats.json()?;

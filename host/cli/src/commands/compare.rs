@@ -15,7 +15,7 @@ pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
     let compared = vibro::compare::compare(&CompareRequest {
         simulation: request(&args.sim, true)?,
         theory: args.law.theory,
-        exact_tol: None,
+        exact_tol: args.exact_tol,
     })?;
     let run = compared.simulation.run();
     Ok(match args.format {

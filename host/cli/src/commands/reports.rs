@@ -22,7 +22,7 @@ fn budget(quick: bool, tol: Option<f64>) -> Budget {
 pub fn figure(args: &FigureArgs) -> Result<String, CliError> {
     Ok(vibro_reports::figure::figure(&FigureRequest {
         name: args.name,
-        out_dir: args.out.clone(),
+        out_dir: args.out_dir.clone(),
         budget: budget(args.quick, args.tol),
     })?)
 }
@@ -30,15 +30,14 @@ pub fn figure(args: &FigureArgs) -> Result<String, CliError> {
 /// Runs `vibro plot`: every value of the varied parameter gives a model, each checked
 /// before any Monte Carlo starts.
 pub fn plot(args: &PlotArgs) -> Result<String, CliError> {
-    let values = crate::args::parse_numbers("--values", &args.values)?;
-    let settings = (values.iter())
+    let settings = (args.values.0.iter())
         .map(|&v| Ok((v, args.vary.set(&args.model, v).params()?)))
         .collect::<Result<Vec<_>, CliError>>()?;
     Ok(vibro_reports::plot::plot(&PlotRequest {
         vary: args.vary.param(),
         settings,
         theory: args.law.theory,
-        out_dir: args.out.clone(),
+        out_dir: args.out_dir.clone(),
         budget: budget(args.quick, args.tol),
     })?)
 }
@@ -46,7 +45,7 @@ pub fn plot(args: &PlotArgs) -> Result<String, CliError> {
 /// Runs `vibro bench`.
 pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
     Ok(vibro_reports::bench::bench(&BenchRequest {
-        out_dir: args.out.clone(),
+        out_dir: args.out_dir.clone(),
         quick: args.quick,
     })?)
 }
@@ -54,9 +53,12 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
 /// Runs `vibro validity`.
 pub fn validity(args: &ValidityArgs) -> Result<String, CliError> {
     Ok(vibro_reports::validity::validity(&ValidityRequest {
-        r_values: R_GRID.to_vec(),
-        eps_values: EPS_GRID.to_vec(),
-        out_dir: args.out.clone(),
+        r_values: args
+            .r_values
+            .as_ref()
+            .map_or(R_GRID.to_vec(), |v| v.0.clone()),
+        eps_values: (args.eps_values.as_ref()).map_or(EPS_GRID.to_vec(), |v| v.0.clone()),
+        out_dir: args.out_dir.clone(),
         budget: budget(args.quick, args.tol),
         threads: args.threads,
     })?)

@@ -1,7 +1,8 @@
 //! `vibro simulate` and `vibro merge`: the library's run records as JSON, CSV or a text
 //! table.
 
-use crate::args::{parse_range, MergeArgs, SampleEvery, SimArgs, SimFormat, SimulateArgs};
+use crate::args::values::SampleEvery;
+use crate::args::{MergeArgs, SimArgs, SimFormat, SimulateArgs};
 use crate::error::CliError;
 use vibro::engine::grouped::{Grouped, Pick};
 use vibro::engine::impact_speeds;
@@ -30,12 +31,11 @@ pub fn spec(args: &SimArgs) -> Result<EnsembleSpec, CliError> {
         .bins(args.bins)
         .joint_bins(args.joint_bins)
         .range_factor(args.range);
-    if let Some(text) = &args.path_range {
-        let (start, end) = parse_range(text, args.paths)?;
+    if let Some((start, end)) = args.path_range {
         builder = builder.path_range(start, end);
     }
-    if let Some(text) = &args.impact_speeds {
-        builder = builder.impact_speeds(crate::args::parse_numbers("--impact-speeds", text)?);
+    if let Some(speeds) = &args.impact_speeds {
+        builder = builder.impact_speeds(speeds.0.clone());
     }
     Ok(builder.build()?)
 }
@@ -50,7 +50,10 @@ pub fn threads(args: &SimArgs) -> Result<usize, CliError> {
 pub fn request(args: &SimArgs, in_slices: bool) -> Result<SimulateRequest, CliError> {
     engine::set_progress(args.progress);
     let spec = spec(args)?;
-    let outputs = Outputs::of(args.outputs.as_deref(), spec.joint_bins())?;
+    let outputs = Outputs::of(
+        args.outputs.as_ref().map(|o| o.0.as_str()),
+        spec.joint_bins(),
+    )?;
     Ok(SimulateRequest {
         spec,
         tol: args.tol,

@@ -552,3 +552,58 @@ fn simulate_csv_carries_per_bin_standard_errors() {
         assert!(se > 0.0 && se < density, "bin {i}: {density} +- {se}");
     }
 }
+
+/// One name, one meaning: the exact solver's tolerance is `--exact-tol` wherever it
+/// applies (`--tol` is its alias in `pdf` and `stats`, where no Monte Carlo runs; in
+/// `compare` `--tol` is the Monte Carlo's); a folder is `--out-dir` (`--out` its alias
+/// in the reports), a file `--out`.
+#[test]
+fn old_spellings_parse_as_the_new_flags() {
+    use clap::Parser;
+    use vibro_cli::args::{Cli, Command as Cmd};
+    let parse = |line: &str| {
+        Cli::try_parse_from(line.split_whitespace())
+            .unwrap()
+            .command
+    };
+    for line in ["vibro stats --tol 1e-3", "vibro stats --exact-tol 1e-3"] {
+        let Cmd::Stats(args) = parse(line) else {
+            panic!("{line}")
+        };
+        assert_eq!(args.exact.exact_tol, Some(1e-3), "{line}");
+    }
+    let Cmd::Compare(args) = parse("vibro compare --tol 1e-2 --exact-tol 1e-3") else {
+        panic!("compare")
+    };
+    assert_eq!((args.sim.tol, args.exact_tol), (Some(1e-2), Some(1e-3)));
+    for line in ["vibro figure fig1 --out x", "vibro figure fig1 --out-dir x"] {
+        let Cmd::Figure(args) = parse(line) else {
+            panic!("{line}")
+        };
+        assert_eq!(args.out_dir, std::path::PathBuf::from("x"), "{line}");
+    }
+}
+
+/// Lists, ranges and names are typed at parse time: a bad one is refused before any
+/// work (here before the pilot a tolerance would run).
+#[test]
+fn list_values_are_refused_at_parse_time() {
+    for (args, needle) in [
+        (
+            &["simulate", "--tol", "1e-2", "--outputs", "bogus"][..],
+            "unknown output 'bogus'",
+        ),
+        (&["simulate", "--path-range", "5..2"], "START < END"),
+        (
+            &["stats", "--impact-speeds", "0.1,,0.2"],
+            "item 2 of the list is empty",
+        ),
+        (&["pdf", "joint", "--at", "0.5"], "x1:x2 pairs"),
+        (&["pdf", "energy", "--at", "0.5:0.1"], "takes numbers"),
+    ] {
+        let out = vibro(args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}

@@ -110,19 +110,19 @@ fn bad_input_exits_2_with_a_message_and_no_output() {
         ),
         (
             &["stats", "--theory", "exact", "--tol", "0"],
-            "--tol must lie in [1e-8, 1)",
+            "--exact-tol must lie in [1e-8, 1)",
         ),
         (
             &["stats", "--theory", "exact", "--tol", "2"],
-            "--tol must lie in [1e-8, 1)",
+            "--exact-tol must lie in [1e-8, 1)",
         ),
         (
             &["stats", "--theory", "paper", "--tol", "1e-3"],
-            "--tol applies to --theory exact only",
+            "--exact-tol applies to --theory exact only",
         ),
         (
             &["stats", "--theory", "exact", "--tol", "1e-12"],
-            "--tol must lie in [1e-8, 1)",
+            "--exact-tol must lie in [1e-8, 1)",
         ),
     ];
     for (args, message) in cases {
@@ -135,26 +135,44 @@ fn bad_input_exits_2_with_a_message_and_no_output() {
 
 /// On a model off the averaging's home ground (`b_e = 0.3`, `r = 0.5`), the exact law's
 /// densities sit at the Monte Carlo's own noise floor where the corrected averaged
-/// theory's do not (seed 1, 200 paths of 500 time units: L1 floor about 0.01).
-#[test]
-#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
-fn compare_with_the_exact_law_beats_the_averaged_densities() {
-    let run = |theory: &str| {
-        json(&[
+/// theory's do not (seed 1, `paths` paths of 500 time units at dt = 0.005): the exact
+/// law's L1 below `exact_l1`, the averaged theory's above 0.1; the mean energies within
+/// 3 standard errors. `exact_tol`: the exact solver's (as `--exact-tol`), or its default.
+fn check_compare_beats_averaged(paths: &str, exact_tol: Option<&str>, exact_l1: f64) {
+    let run = |theory: &str, tol: Option<&str>| {
+        let mut args = vec![
             "compare", "--theory", theory, "--r", "0.5", "--b", "0.3", "--eps", "1", "--paths",
-            "200", "--time", "500", "--dt", "0.005", "--format", "json",
-        ])
+            paths, "--time", "500", "--dt", "0.005", "--format", "json",
+        ];
+        if let Some(tol) = tol {
+            args.extend(["--exact-tol", tol]);
+        }
+        json(&args)
     };
-    let (exact, averaged) = (run("exact"), run("corrected"));
+    let (exact, averaged) = (run("exact", exact_tol), run("corrected", None));
     assert!(exact["theory"]["loss"].is_null());
     for pdf in ["energy", "displacement", "velocity"] {
         let l1_exact = exact["theory"]["pdfs"][pdf]["l1"].as_f64().unwrap();
         let l1_averaged = averaged["theory"]["pdfs"][pdf]["l1"].as_f64().unwrap();
         assert!(
-            l1_exact < 0.02 && l1_averaged > 0.1,
+            l1_exact < exact_l1 && l1_averaged > 0.1,
             "{pdf}: exact {l1_exact}, corrected {l1_averaged}"
         );
     }
     let z = exact["mean_energy_diff_in_stderr"].as_f64().unwrap();
     assert!(z.abs() < 3.0, "E[H] differs by {z} standard errors");
+}
+
+/// 200 paths (the Monte Carlo's L1 floor about 0.01), the exact law at its default
+/// tolerance.
+#[test]
+#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
+fn compare_with_the_exact_law_beats_the_averaged_densities() {
+    check_compare_beats_averaged("200", None, 0.02);
+}
+
+/// 100 paths (the floor 0.014-0.016), the exact law to `--exact-tol 1e-3`.
+#[test]
+fn compare_with_a_loose_exact_law_beats_the_averaged_densities() {
+    check_compare_beats_averaged("100", Some("1e-3"), 0.03);
 }

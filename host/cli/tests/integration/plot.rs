@@ -66,7 +66,7 @@ fn plot_refuses_bad_input_before_running_anything() {
         ),
         (
             vec!["--vary", "r", "--values", "0.5,x"],
-            "--values: 'x' is not a number",
+            "invalid value '0.5,x' for '--values <VALUES>': 'x' is not a number",
         ),
         (
             vec!["--vary", "f", "--values", "1,2,3,4,5,6,7"],

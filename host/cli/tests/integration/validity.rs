@@ -1,6 +1,7 @@
-//! `vibro validity --quick`: the whole grid runs, every file is written, the exact law
-//! agrees with the Monte Carlo within its standard errors, and the theories' distances
-//! from the exact law obey what must hold.
+//! `vibro validity --quick`: the grid runs, every file is written, the exact law agrees
+//! with the Monte Carlo within its standard errors, and the theories' distances from
+//! the exact law obey what must hold: the whole grid in the slow tier, two cells of it
+//! in the default one.
 
 use crate::common;
 
@@ -10,10 +11,14 @@ fn number(v: &Value) -> f64 {
     v.as_f64().expect("a number")
 }
 
-#[test]
-#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
-fn quick_map_covers_the_grid_and_judges_against_the_exact_law() {
-    let dir = common::run_into_temp_dir("validity", &["validity", "--quick"]);
+/// The quick map of `r_values` by `eps_values` (the default grid where `None`): its
+/// files, and every cell's checks.
+fn check_quick_map(grid: Option<(&str, &str)>, rows: usize, cols: usize) -> Vec<Value> {
+    let mut args = vec!["validity", "--quick"];
+    if let Some((r, eps)) = grid {
+        args.extend(["--r-values", r, "--eps-values", eps]);
+    }
+    let dir = common::run_into_temp_dir("validity", &args);
     for name in [
         "map.md",
         "mean_energy.svg",
@@ -31,14 +36,33 @@ fn quick_map_covers_the_grid_and_judges_against_the_exact_law() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("map.json")).unwrap()).unwrap();
     assert_eq!(map["corrected"], "calibrated");
     assert_eq!(map["reference"], "exact");
-    let cells = map["cells"].as_array().unwrap();
-    assert_eq!(cells.len(), 7 * 4, "r x eps grid");
-    for cell in cells {
+    let cells = map["cells"].as_array().unwrap().clone();
+    assert_eq!(cells.len(), rows * cols, "r x eps grid");
+    for cell in &cells {
         check_monte_carlo_against_exact(cell);
         check_theories_against_exact(cell);
     }
-    check_asymmetry_vanishes_as_r_goes_to_one(cells);
     let _ = std::fs::remove_dir_all(&dir);
+    cells
+}
+
+#[test]
+#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
+fn quick_map_covers_the_grid_and_judges_against_the_exact_law() {
+    let cells = check_quick_map(None, 7, 4);
+    check_asymmetry_vanishes_as_r_goes_to_one(&cells);
+}
+
+/// Two cells, r = 0.5 and 0.99 at eps = 0.01: the exact velocity density is asymmetric
+/// at the first (its L1 from its mirror image above 0.1), nearly symmetric at the second.
+#[test]
+fn a_two_cell_map_judges_against_the_exact_law() {
+    let cells = check_quick_map(Some(("0.5,0.99", "0.01")), 2, 1);
+    let asymmetry = |c: &Value| number(&c["exact"]["velocity_asymmetry_l1"]);
+    assert!(
+        asymmetry(&cells[0]) > 0.1 && asymmetry(&cells[1]) < 0.01,
+        "{cells:?}"
+    );
 }
 
 /// The quick run's standard errors are about 1 % (mean energy) and 0.03-2.5 % (impact
