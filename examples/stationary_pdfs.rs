@@ -1,6 +1,7 @@
 //! The averaged stationary response of the paper's default setting, from the core API.
 //! Run: cargo run --release --example stationary_pdfs
 
+use vibro_core::Statistic;
 use vibro_core::{Averaged, LossModel, Params};
 
 fn main() -> Result<(), vibro_core::Error> {
@@ -10,7 +11,10 @@ fn main() -> Result<(), vibro_core::Error> {
     let m = model.moments()?;
     println!(
         "E[H] = {:.6}, E[x1] = {:.6}, E[x2^2] = {:.6}, impacts per unit time = {:.6}",
-        m.mean_energy, m.mean_displacement, m.velocity_variance, m.impact_rate
+        m[Statistic::MeanEnergy].unwrap(),
+        m[Statistic::MeanDisplacement].unwrap(),
+        m[Statistic::VelocityVariance].unwrap(),
+        m[Statistic::ImpactRate].unwrap()
     );
     println!(
         "{:>6} {:>12} {:>12} {:>12}",

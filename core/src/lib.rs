@@ -32,8 +32,10 @@ pub mod model;
 pub mod param;
 pub mod sim;
 pub mod special;
+pub mod statistic;
 
 pub use averaging::{Averaged, LossModel, Moments};
 pub use error::Error;
 pub use model::Params;
 pub use param::Param;
+pub use statistic::{Statistic, Statistics};

@@ -2,6 +2,7 @@
 //! `cargo run --release -p vibro --example exact_probe -- A B C F R EPS TOL`).
 use vibro::exact::{Exact, Target};
 use vibro_core::Params;
+use vibro_core::Statistic;
 fn main() {
     let args: Vec<f64> = std::env::args()
         .skip(1)
@@ -18,7 +19,7 @@ fn main() {
                 let m = l.moments;
                 println!(
                     "n {:4} cells {:7} {:7.3}s  E[H] {:.10} E[x] {:.10} E[v2] {:.10} nu {:.10} speed {:.10}",
-                    l.n, l.cells, l.seconds, m.mean_energy, m.mean_displacement, m.velocity_variance, m.impact_rate, m.mean_impact_speed
+                    l.n, l.cells, l.seconds, m[Statistic::MeanEnergy], m[Statistic::MeanDisplacement], m[Statistic::VelocityVariance], m[Statistic::ImpactRate], m[Statistic::MeanImpactSpeed]
                 );
             }
             println!("estimate {:?}", exact.error_estimate());

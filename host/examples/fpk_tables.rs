@@ -19,6 +19,7 @@
 use rayon::prelude::*;
 use std::fmt::Write;
 use vibro::exact::Exact;
+use vibro_core::Statistic;
 use vibro_core::{Averaged, LossModel, Params};
 
 const MAX_CELLS: usize = 102_152;
@@ -45,7 +46,10 @@ fn params(r: f64, b: f64, c: f64) -> Params {
 /// The exact mean energy and its estimated relative error.
 fn exact_mean_energy(r: f64, b: f64, c: f64) -> (f64, f64) {
     let exact = Exact::solve_to_budget(&params(r, b, c), MAX_CELLS).expect("the solver runs");
-    let (value, error) = (exact.moments().mean_energy, exact.error_estimate()[0]);
+    let (value, error) = (
+        exact.moments()[Statistic::MeanEnergy],
+        exact.error_estimate()[Statistic::MeanEnergy],
+    );
     if error > 1e-4 {
         eprintln!(
             "r = {r}, b = {b}, c = {c}: E[H] = {value}, estimated relative error {error:.1e}"

@@ -4,7 +4,7 @@
 
 use crate::engine::grouped::{l1_floor, Grouped, Pick};
 use crate::engine::impact_speeds;
-use crate::engine::outputs::Outputs;
+use crate::engine::outputs::{Output, Outputs};
 use crate::engine::{Ensemble, WithError};
 use crate::error::Error;
 use crate::law::{Law, Needs, Theory};
@@ -152,7 +152,7 @@ pub fn compare_outputs(
             *d = distances(hist, &theory_bins(theory, name, hist)?);
         }
     }
-    let rates_above = if outputs.impact_rate {
+    let rates_above = if outputs.has(Output::ImpactRate) {
         theory.rates_above(&run.spec.impact_speeds)?
     } else {
         Vec::new()
@@ -160,7 +160,7 @@ pub fn compare_outputs(
     Ok(Comparison {
         pdfs,
         theory_mean_energy: theory.mean_energy()?,
-        theory_impact_rate: if outputs.impact_rate {
+        theory_impact_rate: if outputs.has(Output::ImpactRate) {
             theory.impact_rate()?
         } else {
             None
@@ -236,13 +236,16 @@ pub fn compare(request: &CompareRequest) -> Result<Compared, Error> {
     let run = simulation.run();
     // The exact law at its tolerance, its bulk moments converged (the impact rate is
     // compared as the same grids give it, where it is asked for).
-    let needs = if outputs.impact_rate {
+    let needs = if outputs.has(Output::ImpactRate) {
         Needs::Impacts(&run.spec.impact_speeds)
     } else {
         Needs::Bulk
     };
     let law = Law::new(&run.spec.params, request.theory, request.exact_tol, needs)?;
-    warnings::emit(&warnings::law_warnings(&law, outputs.impact_rate));
+    warnings::emit(&warnings::law_warnings(
+        &law,
+        outputs.has(Output::ImpactRate),
+    ));
     let comparison = compare_outputs(run, &law, outputs)?;
     let noise = pdf_noise(&simulation.grouped);
     Ok(Compared {
@@ -319,12 +322,12 @@ impl Compared {
             "name": self.theory.name(),
             "loss": match &self.law { Law::Averaged(m) => json!(m.loss_model().name()), Law::Exact(_) => json!(null) },
         });
-        if outputs.mean_energy {
+        if outputs.has(Output::MeanEnergy) {
             value["theory"]["mean_energy"] = json!(cmp.theory_mean_energy);
             value["mean_energy_diff_in_stderr"] =
                 json!(in_errors(run.mean_energy(), cmp.theory_mean_energy));
         }
-        if outputs.impact_rate {
+        if outputs.has(Output::ImpactRate) {
             self.impacts_json(run, &mut value);
         }
         let mut pdfs = json!({});

@@ -8,7 +8,7 @@ use crate::exact::{Exact, Target, DEFAULT_TOL};
 use crate::io::{check_finite, params_json, params_json_of};
 use crate::named::Named;
 use serde_json::{json, Value};
-use vibro_core::{Averaged, LossModel, Param, Params};
+use vibro_core::{Averaged, LossModel, Param, Params, Statistic};
 
 /// A stationary law by name: one of the averaged theories, or the exact one.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -160,8 +160,8 @@ impl Needs<'_> {
     /// The grid outputs that must converge: the bulk moments. The impact statistics are
     /// aimed at as far as the budget allows, and printed as not converged where they
     /// miss: at small r the slow impacts may keep them from converging.
-    fn required(self) -> [bool; 5] {
-        [true, true, true, false, false]
+    fn required(self) -> Vec<Statistic> {
+        Target::BULK.to_vec()
     }
 
     fn impact_speeds(self) -> Vec<f64> {
@@ -285,7 +285,7 @@ impl Law {
     /// whole flux into the stop, `None` where its limit misses the tolerance).
     pub fn impact_rate(&self) -> Result<Option<f64>, Error> {
         match self {
-            Law::Averaged(m) => Ok(Some(m.moments()?.impact_rate)),
+            Law::Averaged(m) => Ok(m.statistic(Statistic::ImpactRate)?),
             Law::Exact(e) => Ok(e.converged(e.total_impact_rate())),
         }
     }
@@ -340,7 +340,7 @@ impl Law {
             Law::Exact(e) => format!(
                 "exact stationary law (Fokker-Planck, {} cells, est. rel. error of E[H] {:.0e})",
                 e.levels().last().map_or(0, |l| l.cells),
-                e.error_estimate()[0]
+                e.error_estimate()[Statistic::MeanEnergy]
             ),
         }
     }
@@ -349,7 +349,7 @@ impl Law {
     pub fn mean_energy(&self) -> Result<f64, Error> {
         match self {
             Law::Averaged(m) => Ok(m.mean_energy()?),
-            Law::Exact(e) => Ok(e.moments().mean_energy),
+            Law::Exact(e) => Ok(e.moments()[Statistic::MeanEnergy]),
         }
     }
 

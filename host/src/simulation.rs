@@ -4,17 +4,15 @@
 
 use crate::engine::accuracy::{self, Plan};
 use crate::engine::grouped::{run_grouped, Grouped, GROUPS};
-use crate::engine::impact_speeds;
-use crate::engine::outputs::Outputs;
-use crate::engine::{self, Ensemble, EnsembleSpec, WithError};
+use crate::engine::outputs::{Output, Outputs};
+use crate::engine::{self, Ensemble, EnsembleSpec};
 use crate::error::Error;
-use crate::io::run_file::RunFile;
-use crate::io::{check_finite, json_numbers, params_json_of};
-use crate::named::Named;
+use crate::io::run_record::RunRecord;
+use crate::io::{check_finite, json_numbers};
 use crate::warnings;
 use serde_json::{json, Value};
 use std::path::PathBuf;
-use vibro_core::sim::{Histogram, Schedule};
+use vibro_core::sim::Schedule;
 use vibro_core::Param;
 
 /// A run to make: its specification, a tolerance of the mean energy that chooses its
@@ -99,7 +97,7 @@ pub fn simulate(request: &SimulateRequest) -> Result<Simulation, Error> {
     };
     warnings::emit(&warnings::run_warnings(
         &grouped.run,
-        request.outputs.impact_rate,
+        request.outputs.has(Output::ImpactRate),
     ));
     Ok(Simulation {
         grouped,
@@ -143,132 +141,10 @@ fn finite_json(run: &Ensemble, threads: usize) -> Result<Value, Error> {
     Ok(value)
 }
 
-/// A statistic with its standard error, and `step_bias: null`: the step's bias is not
-/// estimated for it (only the mean energy's is, in [`run_json`]).
-fn with_error(w: WithError) -> Value {
-    json!({ "value": w.value, "stderr": w.stderr, "step_bias": null })
-}
-
-fn histogram_json<const N: usize>(h: &Histogram<N>) -> Value {
-    let edges: Vec<f64> = (0..=h.bins()).map(|i| h.edge(i)).collect();
-    let density: Vec<f64> = (0..h.bins()).map(|i| h.density(i)).collect();
-    let (below, above) = h.outside();
-    json!({ "edges": edges, "density": density, "counts": h.counts().collect::<Vec<u64>>(), "below": below, "above": above })
-}
-
-/// What the total impact count is, in every output that prints it.
-pub const TOTAL_COUNTS: &str = "every impact the scheme resolves: at small r most impacts are slower than resolved_speed = f_e sqrt(dt) and the count grows as dt or --stick shrinks; the rates above a speed converge";
-
-/// The impacts by speed: the rate above each speed of the ladder, the density between
-/// them (impacts per unit time and unit speed), each with its standard error over
-/// paths, and the exponent of the slow impacts.
-pub fn impacts_json(run: &Ensemble) -> Value {
-    let s = &run.spec;
-    let above: Vec<Value> = (s.impact_speeds.iter())
-        .zip(run.rates_above())
-        .map(|(&u, w)| {
-            let resolved = impact_speeds::is_resolved(u, &s.params, s.dt);
-            json!({ "speed": u, "value": w.value, "stderr": w.stderr, "step_bias": null, "resolved": resolved })
-        })
-        .collect();
-    let bins = run.speed_density();
-    json!({
-        "rate_above": above,
-        "speed_density": {
-            "edges": s.impact_speeds,
-            "density": bins.iter().map(|b| b.density.value).collect::<Vec<_>>(),
-            "stderr": bins.iter().map(|b| b.density.stderr).collect::<Vec<_>>(),
-        },
-        "slow_impact_exponent": crate::exact::slow_impact_exponent(s.params.r()),
-    })
-}
-
-/// The histograms of a run (the joint one where it has one).
-fn histograms_json(run: &Ensemble) -> Value {
-    let h = &run.histograms;
-    let mut histograms = json!({
-        "energy": histogram_json(&h.energy),
-        "displacement": histogram_json(&h.displacement),
-        "velocity": histogram_json(&h.velocity),
-        "impact_speed": histogram_json(&h.impact_speed),
-    });
-    if let Some(j) = &h.joint {
-        let (bx, by) = j.shape();
-        let x_edges: Vec<f64> = (0..=bx).map(|i| j.edges(i, 0).0).collect();
-        let v_edges: Vec<f64> = (0..=by).map(|k| j.edges(0, k).1).collect();
-        let density: Vec<Vec<f64>> = (0..bx)
-            .map(|i| (0..by).map(|k| j.density(i, k)).collect())
-            .collect();
-        let counts: Vec<Vec<u64>> = (0..bx)
-            .map(|i| (0..by).map(|k| j.count(i, k)).collect())
-            .collect();
-        histograms["joint"] = json!({
-            "x_edges": x_edges, "v_edges": v_edges, "density": density, "counts": counts, "outside": j.outside(),
-        });
-    }
-    histograms
-}
-
-/// The `sim` object: every setting of the run, as a merge checks them.
-fn sim_json(s: &EnsembleSpec, threads: usize) -> Value {
-    json!({
-        "scheme": s.scheme.name(),
-        "dt": s.dt,
-        "paths": s.paths,
-        "path_range": [s.path_range.0, s.path_range.1],
-        "burn": s.burn,
-        "time": s.time,
-        "seed": s.seed,
-        "threads": threads,
-        "bins": s.bins,
-        "joint_bins": s.joint_bins,
-        "sample_every": s.sample_every,
-        "stick": s.chatter.factor,
-        "ranges": { "energy_max": s.ranges.energy_max, "x_max": s.ranges.x_max, "v_max": s.ranges.v_max },
-        "impact_speeds": s.impact_speeds,
-        "version": env!("CARGO_PKG_VERSION"),
-    })
-}
-
 /// The JSON of a run: its settings, its statistics with their standard errors, its
-/// histograms, and the per-path values a merge needs.
+/// histograms, and the per-path values a merge needs ([`RunRecord`]).
 pub fn run_json(run: &Ensemble, threads: usize) -> Value {
-    let s = &run.spec;
-    let energy = run.mean_energy();
-    json!({
-        "params": params_json_of(&s.params),
-        "sim": sim_json(s, threads),
-        // The step's bias beside the standard error: expected for the splitting schemes
-        // (relative, times the value), not estimated (null) otherwise.
-        "mean_energy": {
-            "value": energy.value,
-            "stderr": energy.stderr,
-            "step_bias": warnings::mean_energy_step_bias(run).map(|b| b * energy.value),
-        },
-        "impact_rate": {
-            "value": run.impact_rate().value,
-            "stderr": run.impact_rate().stderr,
-            "step_bias": null,
-            "counts": TOTAL_COUNTS,
-            "resolved_speed": impact_speeds::resolved_speed(&s.params, s.dt),
-        },
-        "impacts": impacts_json(run),
-        "mean_displacement": with_error(run.mean_displacement()),
-        "velocity_variance": with_error(run.velocity_variance()),
-        "stick_rate": with_error(run.stick_rate()),
-        "histograms": histograms_json(run),
-        "paths": {
-            "first": run.paths.first,
-            "mean_energy": run.paths.mean_energy,
-            "mean_displacement": run.paths.mean_displacement,
-            "velocity_variance": run.paths.velocity_variance,
-            "impacts": run.paths.impacts,
-            "sticks": run.paths.sticks,
-            "impacts_above": run.paths.impacts_above,
-        },
-        "path_steps": run.path_steps,
-        "wall_seconds": run.wall_seconds,
-    })
+    serde_json::to_value(RunRecord::of(run, threads)).unwrap_or(Value::Null)
 }
 
 /// The settings whose values make two runs' specifications differ.
@@ -307,7 +183,7 @@ pub fn merge(files: &[PathBuf]) -> Result<Value, Error> {
     let mut runs = Vec::new();
     for path in files {
         let name = path.display().to_string();
-        let file = RunFile::read_complete(path, &name)?;
+        let file = RunRecord::read_complete(path, &name)?;
         runs.push((name.clone(), file.into_ensemble(&name)?));
     }
     runs.sort_by_key(|(_, (run, _))| run.spec.path_range.0);

@@ -10,7 +10,7 @@ use crate::io::{check_finite, params_json};
 use crate::law::{exact_params_json, Law, Needs, RateAbove, Theory};
 use crate::warnings;
 use serde_json::{json, Value};
-use vibro_core::Params;
+use vibro_core::{Params, Statistic, Statistics};
 
 /// What to compute: the model, the law, the exact solver's tolerance (exact only) and
 /// the speeds whose exceedance rates to give (default: [`impact_speeds::default_speeds`]).
@@ -79,24 +79,22 @@ impl Stats {
             Law::Averaged(model) => {
                 let m = model.moments()?;
                 let p = model.params();
-                check_finite([
-                    m.mean_energy,
-                    m.mean_displacement,
-                    m.velocity_variance,
-                    m.impact_rate,
-                ])?;
-                Ok(json!({
+                check_finite(m.iter().filter_map(|(_, v)| *v))?;
+                let mut value = json!({
                     "params": params_json(model, self.theory),
-                    "mean_energy": m.mean_energy,
-                    "mean_displacement": m.mean_displacement,
-                    "velocity_variance": m.velocity_variance,
-                    "impact_rate": m.impact_rate,
                     "b_eff": p.b_eff(),
                     "c_eff": p.c_eff(),
                     "f_eff": p.f_eff(),
                     "loss_factor": model.loss_factor(),
                     "impacts": impacts,
-                }))
+                });
+                // Each statistic the theory gives, under its key.
+                for (statistic, v) in m.iter() {
+                    if let Some(v) = v {
+                        value[statistic.key()] = json!(v);
+                    }
+                }
+                Ok(value)
             }
             Law::Exact(exact) => self.exact_json(exact, impacts),
         }
@@ -105,7 +103,7 @@ impl Stats {
     /// The exact law's record: each output converged or `null`, its estimate, the solver.
     fn exact_json(&self, exact: &Exact, impacts: Value) -> Result<Value, Error> {
         let (m, estimate) = exact_outputs(exact);
-        check_finite(m.values())?;
+        check_finite(m.iter().map(|(_, v)| *v))?;
         let p = exact.params();
         let mut value = json!({
             "params": exact_params_json(exact, self.theory),
@@ -115,9 +113,10 @@ impl Stats {
             "solver": solver_json(exact, self.exact_tol),
         });
         let mut errors = json!({});
-        for (k, name) in Moments::NAMES.iter().enumerate() {
-            value[*name] = json!(exact.converged((m.values()[k], estimate[k])));
-            errors[*name] = json!(estimate[k]);
+        for statistic in Statistic::ALL {
+            let key = statistic.key();
+            value[key] = json!(exact.converged((m[statistic], estimate[statistic])));
+            errors[key] = json!(estimate[statistic]);
         }
         value["error_estimate"] = errors;
         value["impacts"] = impacts;
@@ -125,13 +124,17 @@ impl Stats {
     }
 }
 
-/// The exact law's five outputs and their estimates, with the impact totals over all
+/// The exact law's statistics and their estimates, with the impact totals over all
 /// impacts (slow ones included: limits in depth).
-pub fn exact_outputs(exact: &Exact) -> (Moments, [f64; 5]) {
+pub fn exact_outputs(exact: &Exact) -> (Moments, Statistics<f64>) {
     let mut m = exact.moments();
     let mut estimate = exact.error_estimate();
-    (m.impact_rate, estimate[3]) = exact.total_impact_rate();
-    (m.mean_impact_speed, estimate[4]) = exact.total_mean_impact_speed();
+    for (statistic, (value, e)) in [
+        (Statistic::ImpactRate, exact.total_impact_rate()),
+        (Statistic::MeanImpactSpeed, exact.total_mean_impact_speed()),
+    ] {
+        (m[statistic], estimate[statistic]) = (value, e);
+    }
     (m, estimate)
 }
 

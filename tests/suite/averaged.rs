@@ -4,6 +4,7 @@
 use vibro_core::averaging::probes;
 use vibro_core::special::{integrate, Tolerance, GK21};
 use vibro_core::Param;
+use vibro_core::Statistic;
 use vibro_core::{Averaged, Error, LossModel, Params};
 use vibro_suite::{assert_rel, read_table};
 
@@ -63,10 +64,25 @@ fn elastic_impacts_reproduce_the_gibbs_law_exactly() {
             );
         }
         let mo = m.moments().unwrap();
-        assert_rel("E[H]", mo.mean_energy, mean_h, 1e-10);
-        assert_rel("E[x1]", mo.mean_displacement, mean_x, 1e-10);
-        assert_rel("E[x2^2]", mo.velocity_variance, var_v, 1e-10);
-        assert_rel("impact rate", mo.impact_rate, rate, 1e-10);
+        assert_rel("E[H]", mo[Statistic::MeanEnergy].unwrap(), mean_h, 1e-10);
+        assert_rel(
+            "E[x1]",
+            mo[Statistic::MeanDisplacement].unwrap(),
+            mean_x,
+            1e-10,
+        );
+        assert_rel(
+            "E[x2^2]",
+            mo[Statistic::VelocityVariance].unwrap(),
+            var_v,
+            1e-10,
+        );
+        assert_rel(
+            "impact rate",
+            mo[Statistic::ImpactRate].unwrap(),
+            rate,
+            1e-10,
+        );
         // The velocity marginal is the Gaussian N(0, f^2 / 2b).
         for v in [0.0, 0.4, -1.3] {
             let gauss =
@@ -99,7 +115,12 @@ fn linear_oscillator_has_the_exponential_energy_law() {
                 1e-12,
             );
         }
-        assert_rel("E[H]", m.moments().unwrap().mean_energy, 1.0 / k, 1e-12);
+        assert_rel(
+            "E[H]",
+            m.moments().unwrap()[Statistic::MeanEnergy].unwrap(),
+            1.0 / k,
+            1e-12,
+        );
         assert_rel(
             "T4",
             m.quarter_period(3.0).unwrap(),
@@ -360,20 +381,30 @@ fn densities_and_moments_match_mpmath() {
         match f[7] {
             "moments" => {
                 let mo = m.moments().unwrap();
-                assert_rel(&format!("{what} E[H]"), mo.mean_energy, num(8), 1e-10);
+                assert_rel(
+                    &format!("{what} E[H]"),
+                    mo[Statistic::MeanEnergy].unwrap(),
+                    num(8),
+                    1e-10,
+                );
                 assert_rel(
                     &format!("{what} E[x1]"),
-                    mo.mean_displacement,
+                    mo[Statistic::MeanDisplacement].unwrap(),
                     num(9),
                     1e-10,
                 );
                 assert_rel(
                     &format!("{what} E[x2^2]"),
-                    mo.velocity_variance,
+                    mo[Statistic::VelocityVariance].unwrap(),
                     num(10),
                     1e-10,
                 );
-                assert_rel(&format!("{what} rate"), mo.impact_rate, num(11), 1e-10);
+                assert_rel(
+                    &format!("{what} rate"),
+                    mo[Statistic::ImpactRate].unwrap(),
+                    num(11),
+                    1e-10,
+                );
             }
             "energy" => assert_rel(
                 &format!("{what} at {}", num(8)),
@@ -434,7 +465,7 @@ fn every_density_is_non_negative_and_normalised() {
         let m = model(a, b, c, f, r, loss);
         let mo = m.moments().unwrap();
         // Far enough that the rest of the mass is below 1e-14.
-        let h_end = 60.0 * mo.mean_energy;
+        let h_end = 60.0 * mo[Statistic::MeanEnergy].unwrap();
         let x_end = m.amplitude(h_end).unwrap();
         let v_end = (2.0 * h_end).sqrt();
         let what = format!("a={a} b={b} c={c} f={f} r={r} {loss:?}");
@@ -467,17 +498,17 @@ fn every_density_is_non_negative_and_normalised() {
         assert_rel(
             &format!("E[x1] {what}"),
             integral_over(|x| x * p_x(x), x_end),
-            mo.mean_displacement,
+            mo[Statistic::MeanDisplacement].unwrap(),
             1e-10,
         );
         assert_rel(
             &format!("E[x2^2] {what}"),
             2.0 * integral_over(|v| v * v * p_v(v), v_end),
-            mo.velocity_variance,
+            mo[Statistic::VelocityVariance].unwrap(),
             1e-10,
         );
         // The joint density integrates to p_X1 along x2.
-        let x1 = 0.6 * mo.mean_displacement;
+        let x1 = 0.6 * mo[Statistic::MeanDisplacement].unwrap();
         let along = 2.0 * integral_over(|v| m.pdf_joint(x1, v).unwrap(), v_end);
         assert_rel(&format!("int pbar dx2 {what}"), along, p_x(x1), 1e-10);
     }
@@ -602,7 +633,7 @@ fn tabulated_loss_kernel_matches_its_quadrature() {
         (1.0, 10.0),
     ] {
         let m = model(1.0, 0.01, c, f, 0.7, LossModel::Paper);
-        let scale = m.moments().unwrap().mean_energy;
+        let scale = m.moments().unwrap()[Statistic::MeanEnergy].unwrap();
         for t in [1e-12, 1e-6, 0.01, 0.3, 1.0, 3.0, 10.0, 40.0, 150.0] {
             let h = t * scale;
             let (table, quad) = (m.lambda_at(h).unwrap(), m.lambda_by_quadrature(h).unwrap());
@@ -694,5 +725,52 @@ fn tolerance_studies_reproduce_the_defaults_and_count_their_cost() {
             Err(expected)
         );
         assert!(probes::orbit_by_quadrature_to(&m, h, bad, &mut 0).is_err());
+    }
+}
+
+/// `E[x^2]`, the statistic added through the one list of statistics: for the linear
+/// spring the orbit average of `x^2` is `A^2 / 2 = H / a`, so `E[x^2] = E[H] / a`;
+/// at `r = 1` the averaged law is the Gibbs law, so `E[x^2]` is the ratio of
+/// `int x^2 exp(-beta U)` to `int exp(-beta U)` (each by quadrature); and at every `r`
+/// it is the second moment of the theory's own `p_X1`.
+#[test]
+fn mean_square_displacement_is_the_orbit_average_of_x_squared() {
+    let square = |m: &Averaged| {
+        m.statistic(Statistic::MeanSquareDisplacement)
+            .unwrap()
+            .unwrap()
+    };
+    for (a, r) in [(1.0, 0.7), (4.0, 0.3), (0.5, 1.0)] {
+        let m = model(a, 0.01, 0.0, 0.1, r, LossModel::Paper);
+        assert_rel(
+            "linear: E[x^2] = E[H]/a",
+            square(&m),
+            m.mean_energy().unwrap() / a,
+            1e-12,
+        );
+    }
+    for (c, f) in [(1.0, 0.1), (100.0, 0.3), (0.01, 1.0)] {
+        let gibbs = model(1.0, 0.05, c, f, 1.0, LossModel::Paper);
+        let p = gibbs.params();
+        let beta = 2.0 * p.b_eff() / (p.f_eff() * p.f_eff());
+        let end = p.amplitude_sq(800.0 / beta).sqrt();
+        let weight = |x: f64| (-beta * p.potential(x)).exp();
+        let want = integral_over(|x| x * x * weight(x), end) / integral_over(weight, end);
+        assert_rel(
+            &format!("Gibbs E[x^2] at c = {c}"),
+            square(&gibbs),
+            want,
+            1e-9,
+        );
+        let m = model(1.0, 0.05, c, f, 0.6, LossModel::Paper);
+        let mean = m.mean_energy().unwrap();
+        let x_end = m.params().amplitude_sq(60.0 * mean).sqrt();
+        let second = integral_over(|x| x * x * m.pdf_displacement(x).unwrap(), x_end);
+        assert_rel(
+            &format!("E[x^2] from p_X1 at c = {c}"),
+            square(&m),
+            second,
+            1e-7,
+        );
     }
 }

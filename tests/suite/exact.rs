@@ -3,9 +3,9 @@
 //! references (tests/reference/linear_fpk.txt), the model's exact scalings, and the
 //! properties every density has (docs/theory.md, "The exact stationary law").
 
-use vibro::exact::{Exact, Moments, Target};
+use vibro::exact::{Exact, Target};
 use vibro_core::special::GK15;
-use vibro_core::Params;
+use vibro_core::{Params, Statistic};
 use vibro_suite::{assert_rel, read_table, rel_error};
 
 const GIBBS: &str = include_str!("../reference/gibbs.txt");
@@ -15,26 +15,26 @@ fn params(a: f64, b: f64, c: f64, f: f64, r: f64, eps: f64) -> Params {
     Params::new(a, b, c, f, r, eps).unwrap()
 }
 
-fn solve(p: &Params, tol: f64, required: [bool; 5]) -> Exact {
+fn solve(p: &Params, tol: f64, required: &[Statistic]) -> Exact {
     let target = Target {
         tol,
-        required,
+        required: required.to_vec(),
         ..Target::default()
     };
     Exact::solve(p, &target).unwrap_or_else(|e| panic!("{p:?}: {e}"))
 }
 
-const ALL: [bool; 5] = [true; 5];
-const BULK: [bool; 5] = [true, true, true, false, false];
+const ALL: &[Statistic] = &Target::FIVE;
+const BULK: &[Statistic] = &Target::BULK;
+const ENERGY: &[Statistic] = &[Statistic::MeanEnergy];
 
-/// Asserts every output within `tol` of the reference and the estimate honest (the
-/// actual error at most 3 times the estimate).
+/// Asserts every output of [`Target::FIVE`] within `tol` of the reference (in that
+/// order) and the estimate honest (the actual error at most 3 times the estimate).
 fn assert_matches(what: &str, exact: &Exact, reference: [f64; 5], tol: f64) {
-    let got = exact.moments().values();
-    for k in 0..5 {
-        let name = Moments::NAMES[k];
-        assert_rel(&format!("{what} {name}"), got[k], reference[k], tol);
-        let (actual, estimate) = (rel_error(got[k], reference[k]), exact.error_estimate()[k]);
+    for (statistic, want) in Target::FIVE.into_iter().zip(reference) {
+        let (name, got) = (statistic.key(), exact.moments()[statistic]);
+        assert_rel(&format!("{what} {name}"), got, want, tol);
+        let (actual, estimate) = (rel_error(got, want), exact.error_estimate()[statistic]);
         assert!(
             actual <= 3.0 * estimate,
             "{what} {name}: actual error {actual:e} > 3 x estimate {estimate:e}"
@@ -56,6 +56,37 @@ fn gibbs_rows() -> Vec<(Params, [f64; 5])> {
         .collect()
 }
 
+/// The Gibbs law's `E[x^2]`: `int x^2 exp(-beta U) / int exp(-beta U)` on `x >= 0`, by
+/// the core's quadrature (independent of the solver).
+fn gibbs_mean_square(p: &Params) -> f64 {
+    use vibro_core::special::{integrate, Tolerance, GK21};
+    let beta = 2.0 * p.b_eff() / (p.f_eff() * p.f_eff());
+    let end = p.amplitude_sq(800.0 / beta).sqrt();
+    let integral = |f: &dyn Fn(f64) -> f64| {
+        let tol = Tolerance::relative(1e-13);
+        (integrate(&GK21, |x| Ok(f(x)), 0.0, end, tol, "test").unwrap()).value
+    };
+    let weight = |x: f64| (-beta * p.potential(x)).exp();
+    integral(&|x| x * x * weight(x)) / integral(&weight)
+}
+
+/// `E[x^2]`, computed beside the required outputs (not required itself): within 3
+/// times its estimate of the Gibbs law's, and within 1e-5.
+#[test]
+fn elastic_impacts_give_the_gibbs_mean_square_displacement() {
+    for (p, _) in gibbs_rows() {
+        let exact = solve(&p, 1e-4, ALL);
+        let s = Statistic::MeanSquareDisplacement;
+        let (got, estimate) = (exact.moments()[s], exact.error_estimate()[s]);
+        let want = gibbs_mean_square(&p);
+        let error = rel_error(got, want);
+        assert!(
+            error <= 1e-5 && error <= 3.0 * estimate,
+            "{p:?}: E[x^2] {got} vs {want}: error {error:e}, estimate {estimate:e}"
+        );
+    }
+}
+
 #[test]
 fn elastic_impacts_give_the_gibbs_law_at_the_default_and_at_1e_minus_6() {
     let rows = gibbs_rows();
@@ -74,13 +105,9 @@ fn check_linear_references(take: impl Fn(f64, f64) -> bool) {
     assert_eq!(rows.len(), 6);
     for row in rows.into_iter().filter(|row| take(row[0], row[1])) {
         let (r, b, g, g_err) = (row[0], row[1], row[2], row[3]);
-        let exact = solve(
-            &params(1.0, b, 0.0, 1.0, r, 1.0),
-            1e-4,
-            [true, false, false, false, false],
-        );
-        let ours = exact.moments().mean_energy;
-        let allowed = g_err + exact.error_estimate()[0] * g;
+        let exact = solve(&params(1.0, b, 0.0, 1.0, r, 1.0), 1e-4, ENERGY);
+        let ours = exact.moments()[Statistic::MeanEnergy];
+        let allowed = g_err + exact.error_estimate()[Statistic::MeanEnergy] * g;
         assert!(
             (ours - g).abs() <= allowed,
             "r = {r}, b = {b}: {ours} against {g} +- {g_err}"
@@ -117,35 +144,55 @@ fn the_exact_scalings_hold_to_rounding() {
     )
     .moments();
     let checks = [
-        ("x: E[H]", space.mean_energy, s * s * base.mean_energy),
+        (
+            "x: E[H]",
+            space[Statistic::MeanEnergy],
+            s * s * base[Statistic::MeanEnergy],
+        ),
         (
             "x: E[x]",
-            space.mean_displacement,
-            s * base.mean_displacement,
+            space[Statistic::MeanDisplacement],
+            s * base[Statistic::MeanDisplacement],
         ),
         (
             "x: E[v^2]",
-            space.velocity_variance,
-            s * s * base.velocity_variance,
+            space[Statistic::VelocityVariance],
+            s * s * base[Statistic::VelocityVariance],
         ),
-        ("x: rate", space.impact_rate, base.impact_rate),
+        (
+            "x: rate",
+            space[Statistic::ImpactRate],
+            base[Statistic::ImpactRate],
+        ),
         (
             "x: speed",
-            space.mean_impact_speed,
-            s * base.mean_impact_speed,
+            space[Statistic::MeanImpactSpeed],
+            s * base[Statistic::MeanImpactSpeed],
         ),
-        ("t: E[H]", time.mean_energy, w * w * base.mean_energy),
-        ("t: E[x]", time.mean_displacement, base.mean_displacement),
+        (
+            "t: E[H]",
+            time[Statistic::MeanEnergy],
+            w * w * base[Statistic::MeanEnergy],
+        ),
+        (
+            "t: E[x]",
+            time[Statistic::MeanDisplacement],
+            base[Statistic::MeanDisplacement],
+        ),
         (
             "t: E[v^2]",
-            time.velocity_variance,
-            w * w * base.velocity_variance,
+            time[Statistic::VelocityVariance],
+            w * w * base[Statistic::VelocityVariance],
         ),
-        ("t: rate", time.impact_rate, w * base.impact_rate),
+        (
+            "t: rate",
+            time[Statistic::ImpactRate],
+            w * base[Statistic::ImpactRate],
+        ),
         (
             "t: speed",
-            time.mean_impact_speed,
-            w * base.mean_impact_speed,
+            time[Statistic::MeanImpactSpeed],
+            w * base[Statistic::MeanImpactSpeed],
         ),
     ];
     for (what, got, want) in checks {
@@ -174,9 +221,9 @@ fn check_densities(energy_panels: usize) {
         let p = params(1.0, 1.0, 1.0, 1.0, r, 0.01);
         let exact = solve(&p, 1e-4, BULK);
         let m = exact.moments();
-        let x_max = 12.0 * m.mean_displacement;
-        let v_max = 8.0 * m.velocity_variance.sqrt();
-        let h_max = 25.0 * m.mean_energy;
+        let x_max = 12.0 * m[Statistic::MeanDisplacement];
+        let v_max = 8.0 * m[Statistic::VelocityVariance].sqrt();
+        let h_max = 25.0 * m[Statistic::MeanEnergy];
         let what = format!("r = {r}");
         let n = 2000;
         assert_rel(
@@ -201,14 +248,14 @@ fn check_densities(energy_panels: usize) {
         assert_rel(
             &format!("{what} E[x] from p_X1"),
             first,
-            m.mean_displacement,
+            m[Statistic::MeanDisplacement],
             1e-4,
         );
         let second = integral(|v| v * v * exact.pdf_velocity(v), -v_max, v_max, n);
         assert_rel(
             &format!("{what} E[v^2] from p_X2"),
             second,
-            m.velocity_variance,
+            m[Statistic::VelocityVariance],
             1e-4,
         );
         for i in 0..=40 {
@@ -243,7 +290,7 @@ fn densities_are_normalised_with_a_coarse_energy_quadrature() {
 fn the_velocity_density_is_symmetric_only_for_elastic_impacts() {
     let asymmetry = |r: f64| {
         let exact = solve(&params(1.0, 1.0, 1.0, 1.0, r, 0.01), 1e-4, BULK);
-        let v = 0.5 * exact.moments().velocity_variance.sqrt();
+        let v = 0.5 * exact.moments()[Statistic::VelocityVariance].sqrt();
         (exact.pdf_velocity(v) - exact.pdf_velocity(-v)) / exact.pdf_velocity(-v)
     };
     assert!(asymmetry(1.0).abs() < 1e-8, "r = 1: {}", asymmetry(1.0));
@@ -256,15 +303,11 @@ fn the_velocity_density_is_symmetric_only_for_elastic_impacts() {
 fn refinement_converges_at_second_order() {
     // The defaults to 1e-6: the differences of E[H] between successive levels
     // (sqrt(2) apart in cells per axis) shrink by 1/2 per level at second order.
-    let exact = solve(
-        &params(1.0, 1.0, 1.0, 1.0, 0.9, 0.01),
-        1e-6,
-        [true, false, false, false, false],
-    );
+    let exact = solve(&params(1.0, 1.0, 1.0, 1.0, 0.9, 0.01), 1e-6, ENERGY);
     let energies: Vec<f64> = exact
         .levels()
         .iter()
-        .map(|l| l.moments.mean_energy)
+        .map(|l| l.moments[Statistic::MeanEnergy])
         .collect();
     let d: Vec<f64> = energies.windows(2).map(|w| w[1] - w[0]).collect();
     let ratios: Vec<f64> = d.windows(2).map(|w| w[1] / w[0]).collect();
@@ -287,7 +330,7 @@ fn hard_cases_converge_and_tiny_or_huge_noise_only_rescales() {
         let exact = solve(&p, tol, BULK);
         let m = exact.moments();
         assert!(
-            m.values().iter().all(|v| v.is_finite() && *v > 0.0),
+            m.iter().all(|(_, v)| v.is_finite() && *v > 0.0),
             "{p:?}: {m:?}"
         );
     }
@@ -297,14 +340,14 @@ fn hard_cases_converge_and_tiny_or_huge_noise_only_rescales() {
         let m = solve(&params(1.0, 0.2, 0.0, f, 0.6, 1.0), 1e-4, ALL).moments();
         assert_rel(
             &format!("f = {f}: E[H]"),
-            m.mean_energy,
-            f * f * unit.mean_energy,
+            m[Statistic::MeanEnergy],
+            f * f * unit[Statistic::MeanEnergy],
             1e-9,
         );
         assert_rel(
             &format!("f = {f}: rate"),
-            m.impact_rate,
-            unit.impact_rate,
+            m[Statistic::ImpactRate],
+            unit[Statistic::ImpactRate],
             1e-9,
         );
     }
@@ -329,9 +372,17 @@ fn a_very_stiff_spring_solves_and_agrees_with_the_monte_carlo() {
         .unwrap();
     let run = engine::run(&spec, 2).unwrap();
     for (name, mc, value) in [
-        ("E[H]", run.mean_energy(), exact.mean_energy),
-        ("E[x]", run.mean_displacement(), exact.mean_displacement),
-        ("E[v^2]", run.velocity_variance(), exact.velocity_variance),
+        ("E[H]", run.mean_energy(), exact[Statistic::MeanEnergy]),
+        (
+            "E[x]",
+            run.mean_displacement(),
+            exact[Statistic::MeanDisplacement],
+        ),
+        (
+            "E[v^2]",
+            run.velocity_variance(),
+            exact[Statistic::VelocityVariance],
+        ),
     ] {
         let se = mc.stderr.unwrap();
         let z = (mc.value - value) / se;
@@ -348,7 +399,7 @@ fn a_very_stiff_spring_solves_and_agrees_with_the_monte_carlo() {
 fn a_budget_too_small_is_reported_not_hidden() {
     let target = Target {
         tol: 1e-4,
-        required: [true; 5],
+        required: Target::FIVE.to_vec(),
         max_cells: 20_000,
         impact_speeds: Vec::new(),
         impact_totals: false,
@@ -370,7 +421,7 @@ fn a_budget_too_small_is_reported_not_hidden() {
 fn the_corrected_theory_tapers_to_the_gibbs_law_above_its_tables() {
     for r in [0.95, 0.99] {
         let p = params(1.0, 1.0, 1.0, 1.0, r, 0.3);
-        let exact = solve(&p, 1e-5, BULK).moments().mean_energy;
+        let exact = solve(&p, 1e-5, BULK).moments()[Statistic::MeanEnergy];
         let corrected = vibro_core::Averaged::new(p, vibro_core::LossModel::Calibrated)
             .unwrap()
             .mean_energy()

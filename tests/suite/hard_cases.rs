@@ -6,6 +6,7 @@ use vibro::engine::{self, EngineError, EnsembleBuilder};
 use vibro_core::sim::{path_rng, run_path, Chatter, CompensatedSum, Schedule, Splitting, Ziggurat};
 use vibro_core::special::complete_elliptic;
 use vibro_core::Param;
+use vibro_core::Statistic;
 use vibro_core::{Averaged, Error, LossModel, Params};
 use vibro_suite::assert_rel;
 
@@ -34,10 +35,10 @@ fn restitution_from_elastic_to_the_smallest_positive_value() {
         let m = model(1.0, 1.0, 1.0, 1.0, r, 0.01);
         let mo = m.moments().unwrap();
         for v in [
-            mo.mean_energy,
-            mo.mean_displacement,
-            mo.velocity_variance,
-            mo.impact_rate,
+            mo[Statistic::MeanEnergy].unwrap(),
+            mo[Statistic::MeanDisplacement].unwrap(),
+            mo[Statistic::VelocityVariance].unwrap(),
+            mo[Statistic::ImpactRate].unwrap(),
         ] {
             assert!(v.is_finite() && v > 0.0, "r = {r:e}: {mo:?}");
         }
@@ -45,7 +46,7 @@ fn restitution_from_elastic_to_the_smallest_positive_value() {
         // which is the loss factor 1 law: bounded by the linear law with kappa = 1 - r.
         let lin = linear_mean_energy(m.params());
         assert!(
-            mo.mean_energy <= lin * (1.0 + 1e-12),
+            mo[Statistic::MeanEnergy].unwrap() <= lin * (1.0 + 1e-12),
             "r = {r:e}: hardening lowers E[H]"
         );
         assert!(m.pdf_displacement(0.0).unwrap().is_finite());
@@ -56,8 +57,8 @@ fn restitution_from_elastic_to_the_smallest_positive_value() {
         model(1.0, 1.0, 1.0, 1.0, 1.0, 0.01),
     );
     let (a, b) = (
-        near.moments().unwrap().mean_energy,
-        elastic.moments().unwrap().mean_energy,
+        near.moments().unwrap()[Statistic::MeanEnergy].unwrap(),
+        elastic.moments().unwrap()[Statistic::MeanEnergy].unwrap(),
     );
     assert!(a < b && (b - a) / b < 1e-3, "{a} vs {b}");
 }
@@ -66,24 +67,29 @@ fn restitution_from_elastic_to_the_smallest_positive_value() {
 fn coefficients_at_their_extremes() {
     // b = 0: impact damping alone confines the energy.
     let m = model(1.0, 0.0, 1.0, 1.0, 0.9, 0.01);
-    assert!(m.moments().unwrap().mean_energy.is_finite());
+    assert!(m.moments().unwrap()[Statistic::MeanEnergy]
+        .unwrap()
+        .is_finite());
     // Stiff (c_e = 100) and soft (c = 0) against the linear law: c = 0 exactly.
     let linear = model(1.0, 1.0, 0.0, 1.0, 0.9, 0.01);
     assert_rel(
         "c = 0",
-        linear.moments().unwrap().mean_energy,
+        linear.moments().unwrap()[Statistic::MeanEnergy].unwrap(),
         linear_mean_energy(linear.params()),
         1e-12,
     );
     let stiff = model(1.0, 1.0, 10_000.0, 1.0, 0.9, 0.01);
-    assert!(stiff.moments().unwrap().mean_energy < linear.moments().unwrap().mean_energy);
+    assert!(
+        stiff.moments().unwrap()[Statistic::MeanEnergy].unwrap()
+            < linear.moments().unwrap()[Statistic::MeanEnergy].unwrap()
+    );
     // Tiny noise (f_e = 1e-5): the energy lives where c H ~ 1e-12, so the linear law
     // holds to that order; log space keeps the density finite (p(0) ~ 1e9).
     let tiny = model(1.0, 1.0, 1.0, 1e-4, 0.9, 0.01);
     let lin = linear_mean_energy(tiny.params());
     assert_rel(
         "tiny noise E[H]",
-        tiny.moments().unwrap().mean_energy,
+        tiny.moments().unwrap()[Statistic::MeanEnergy].unwrap(),
         lin,
         1e-6,
     );
@@ -98,11 +104,16 @@ fn coefficients_at_their_extremes() {
     let (big, small) = (large.moments().unwrap(), stiff.moments().unwrap());
     assert_rel(
         "scaling: E[H]",
-        big.mean_energy,
-        1e4 * small.mean_energy,
+        big[Statistic::MeanEnergy].unwrap(),
+        1e4 * small[Statistic::MeanEnergy].unwrap(),
         1e-10,
     );
-    assert_rel("scaling: rate", big.impact_rate, small.impact_rate, 1e-10);
+    assert_rel(
+        "scaling: rate",
+        big[Statistic::ImpactRate].unwrap(),
+        small[Statistic::ImpactRate].unwrap(),
+        1e-10,
+    );
     assert_rel(
         "scaling: p_X1",
         large.pdf_displacement(10.0).unwrap(),
@@ -114,7 +125,8 @@ fn coefficients_at_their_extremes() {
         let m = model(1.0, 1.0, 1.0, 1.0, 0.9, eps);
         let mo = m.moments().unwrap();
         assert!(
-            mo.mean_energy.is_finite() && mo.mean_energy > 0.0,
+            mo[Statistic::MeanEnergy].unwrap().is_finite()
+                && mo[Statistic::MeanEnergy].unwrap() > 0.0,
             "eps = {eps}"
         );
     }

@@ -30,7 +30,7 @@ fn exact(params: Params, tol: f64, speeds: &[f64], totals: bool) -> Exact {
     let target = Target {
         tol,
         // The bulk moments must converge; the impact statistics are aimed at.
-        required: [true, true, true, false, false],
+        required: Target::BULK.to_vec(),
         impact_speeds: speeds.to_vec(),
         impact_totals: totals,
         ..Target::default()

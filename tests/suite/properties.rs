@@ -6,6 +6,7 @@ use proptest::prelude::*;
 use vibro_cli::args::Cli;
 use vibro_core::sim::{Chatter, Histogram, Schedule, Splitting};
 use vibro_core::special::{complete_elliptic, integrate, Tolerance, GK21};
+use vibro_core::Statistic;
 use vibro_core::{Averaged, LossModel, Params};
 
 fn log_uniform(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
@@ -46,10 +47,10 @@ proptest! {
     #[test]
     fn densities_are_non_negative_normalised_and_finite(m in valid_model()) {
         let mo = m.moments().unwrap();
-        for v in [mo.mean_energy, mo.mean_displacement, mo.velocity_variance, mo.impact_rate] {
+        for v in [mo[Statistic::MeanEnergy].unwrap(), mo[Statistic::MeanDisplacement].unwrap(), mo[Statistic::VelocityVariance].unwrap(), mo[Statistic::ImpactRate].unwrap()] {
             prop_assert!(v.is_finite() && v > 0.0);
         }
-        let h_end = 80.0 * mo.mean_energy;
+        let h_end = 80.0 * mo[Statistic::MeanEnergy].unwrap();
         let x_end = m.amplitude(h_end).unwrap();
         let v_end = (2.0 * h_end).sqrt();
         let p_h = normalisation(|h| m.pdf_energy(h).unwrap(), h_end);
@@ -59,7 +60,7 @@ proptest! {
             prop_assert!((total - 1.0).abs() < 1e-9, "{total}");
         }
         for t in [0.0, 0.3, 1.0, 3.0, 30.0] {
-            let h = t * mo.mean_energy;
+            let h = t * mo[Statistic::MeanEnergy].unwrap();
             let p = m.pdf_energy(h).unwrap();
             prop_assert!(p >= 0.0 && p.is_finite());
             if p > 1e-300 {
@@ -86,7 +87,7 @@ proptest! {
         for r in &ratios {
             prop_assert!(r.is_finite() && ((r - ratios[0]) / ratios[0]).abs() < 1e-10, "{ratios:?}");
         }
-        let var = m.moments().unwrap().velocity_variance;
+        let var = m.moments().unwrap()[Statistic::VelocityVariance].unwrap();
         prop_assert!((var / (f * f / (2.0 * b)) - 1.0).abs() < 1e-10);
     }
 
@@ -96,9 +97,9 @@ proptest! {
         let p = m.params();
         let scaled = Averaged::new(Params::new(p.a(), p.b(), p.c() / (s * s), p.f() * s, p.r(), 1.0).unwrap(), m.loss_model()).unwrap();
         let (mo, ms) = (m.moments().unwrap(), scaled.moments().unwrap());
-        prop_assert!((ms.mean_energy / (s * s * mo.mean_energy) - 1.0).abs() < 1e-9);
-        prop_assert!((ms.impact_rate / mo.impact_rate - 1.0).abs() < 1e-9);
-        let x = mo.mean_displacement;
+        prop_assert!((ms[Statistic::MeanEnergy].unwrap() / (s * s * mo[Statistic::MeanEnergy].unwrap()) - 1.0).abs() < 1e-9);
+        prop_assert!((ms[Statistic::ImpactRate].unwrap() / mo[Statistic::ImpactRate].unwrap() - 1.0).abs() < 1e-9);
+        let x = mo[Statistic::MeanDisplacement].unwrap();
         prop_assert!((scaled.pdf_displacement(s * x).unwrap() * s / m.pdf_displacement(x).unwrap() - 1.0).abs() < 1e-9);
     }
 }

@@ -33,6 +33,7 @@ use crate::model::Params;
 use crate::param::Param;
 use crate::special::elliptic::{agm, quarter_area_integral, Agm};
 use crate::special::quadrature::{integrate, integrate_split, Estimate, Tolerance, GK15, GK21};
+use crate::statistic::{Statistic, Statistics};
 use core::f64::consts::{FRAC_PI_2, PI, SQRT_2};
 
 /// How far `lambda` must rise above its value at the start of an integral before the
@@ -129,6 +130,16 @@ impl Orbit {
             * libm::sqrt(shape.stiffness)
             * quarter_area_integral(&self.run, shape.m, shape.w)
     }
+
+    /// The orbit's time average of `y^2`: with `y = A cos t` the square root of
+    /// `2H - 2U = A^2 sin^2 t (a + c A^2 - (c A^2 / 2) sin^2 t)` cancels and
+    /// `(1/T4) int_0^A y^2 dy / sqrt(2H - 2U) = A^2 int cos^2 t / sqrt(1 - m sin^2 t) dt / K
+    /// = A^2 (E - m1 K) / (m K) = A^2 (1/2 - T)`, where the AGM's tail
+    /// `T = sum_{n >= 1} 2^(n-1) c_n^2 / m` gives `E = K (1 - m (1/2 + T))` without
+    /// cancellation (`A^2 / 2` for the linear spring).
+    fn mean_square(&self) -> f64 {
+        self.shape.amp_sq * (0.5 - self.run.tail_over_m)
+    }
 }
 
 /// The kernel after `y = w^{-5/2}`, `w = 1 - 2m`: `g(m) dm = (2/5) k(w) dy` with
@@ -141,18 +152,9 @@ fn kernel_y(y: f64) -> f64 {
     (1.0 + w) / (4.0 * j)
 }
 
-/// The averaged moments of the stationary response.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Moments {
-    /// `E[H]`.
-    pub mean_energy: f64,
-    /// `E[x1]` (the displacement is `x1 >= 0`).
-    pub mean_displacement: f64,
-    /// `E[x2^2]` (the mean velocity is 0).
-    pub velocity_variance: f64,
-    /// Impacts per unit time, `E_H[1 / (2 T4(H))]`.
-    pub impact_rate: f64,
-}
+/// The averaged theory's stationary statistics, by name: `None` where the theory has
+/// none (the mean impact speed).
+pub type Moments = Statistics<Option<f64>>;
 
 /// The averaged stationary response for one parameter set and loss model.
 ///
@@ -673,21 +675,33 @@ impl Averaged {
         self.expectation(|h, _| h, "the mean energy")
     }
 
-    /// Mean energy, mean displacement, velocity variance and impact rate.
-    ///
-    /// The orbit averages are exact: `E[x2^2 | H] = R / T4`,
-    /// `E[x1 | H] = (1/T4) int_0^A y dy / sqrt(2H - 2U) = sqrt(2H) atan(t) / (a t T4)`
-    /// with `t = 2 sqrt(c H) / a`, and the impact rate is `1 / (2 T4)` (two crossings
-    /// of `y = 0` per period `4 T4`).
+    /// Every statistic of the theory ([`Averaged::statistic`]).
     ///
     /// # Errors
     /// [`Error::QuadratureNotConverged`] should a quadrature fail.
     pub fn moments(&self) -> Result<Moments, Error> {
+        let mut moments = Statistics::from_fn(|_| None);
+        for statistic in Statistic::ALL {
+            moments[statistic] = self.statistic(statistic)?;
+        }
+        Ok(moments)
+    }
+
+    /// The stationary `statistic` of the theory: an expectation over `H` of its orbit
+    /// average, each exact: `E[x1 | H] = (1/T4) int_0^A y dy / sqrt(2H - 2U)
+    /// = sqrt(2H) atan(t) / (a t T4)` with `t = 2 sqrt(c H) / a`, `E[x1^2 | H]` as
+    /// [`Orbit::mean_square`], `E[x2^2 | H] = R / T4`, and the impact rate `1 / (2 T4)`
+    /// (two crossings of `y = 0` per period `4 T4`). `None` for the mean impact speed,
+    /// which the theory does not give.
+    ///
+    /// # Errors
+    /// [`Error::QuadratureNotConverged`] should a quadrature fail.
+    pub fn statistic(&self, statistic: Statistic) -> Result<Option<f64>, Error> {
         let a = self.params.a();
         let c = self.params.c_eff();
-        Ok(Moments {
-            mean_energy: self.mean_energy()?,
-            mean_displacement: self.expectation(
+        Ok(Some(match statistic {
+            Statistic::MeanEnergy => self.mean_energy()?,
+            Statistic::MeanDisplacement => self.expectation(
                 |h, orbit| {
                     let t = 2.0 * libm::sqrt(c * h) / a;
                     let atan_ratio = if t < 1e-8 {
@@ -699,12 +713,17 @@ impl Averaged {
                 },
                 "the mean displacement",
             )?,
-            velocity_variance: self.expectation(
+            Statistic::MeanSquareDisplacement => self.expectation(
+                |_, orbit| orbit.mean_square(),
+                "the mean square displacement",
+            )?,
+            Statistic::VelocityVariance => self.expectation(
                 |_, orbit| orbit.quarter_area() / orbit.quarter_period(),
                 "the velocity variance",
             )?,
-            impact_rate: self.impact_rate_above(0.0)?,
-        })
+            Statistic::ImpactRate => self.impact_rate_above(0.0)?,
+            Statistic::MeanImpactSpeed => return Ok(None),
+        }))
     }
 }
 

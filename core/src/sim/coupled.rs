@@ -14,6 +14,7 @@ use super::ziggurat::Ziggurat;
 use crate::error::Error;
 use crate::model::Params;
 use crate::param::Param;
+use crate::statistic::{Statistic, Statistics};
 use rand_core::Rng;
 
 /// A scheme whose step at `2h` can be driven by the noise of two of its steps at `h`,
@@ -69,9 +70,7 @@ pub struct CoupledSummary {
 struct Unfolded {
     state: State,
     sign: f64,
-    energy: CompensatedSum,
-    x_sum: CompensatedSum,
-    v2_sum: CompensatedSum,
+    sums: Statistics<CompensatedSum>,
     impacts: u64,
     sticks: u64,
 }
@@ -94,9 +93,10 @@ impl Unfolded {
 
     fn sample(&mut self, params: &Params) {
         let State { x, v } = self.state;
-        self.energy.add(params.energy(x, v));
-        self.x_sum.add(x);
-        self.v2_sum.add(v * v);
+        for statistic in Statistic::ALL.into_iter().filter(|s| s.is_sampled()) {
+            let value = statistic.observable(params, x, v).unwrap_or(0.0);
+            self.sums[statistic].add(value);
+        }
     }
 
     fn check<S: Scheme>(
@@ -111,9 +111,7 @@ impl Unfolded {
 
     fn summary(&self, samples: u64, steps: u64, sampled_time: f64) -> PathSummary {
         PathSummary {
-            energy_sum: self.energy.value(),
-            x_sum: self.x_sum.value(),
-            v2_sum: self.v2_sum.value(),
+            sums: self.sums.map(|_, sum| sum.value()),
             samples,
             impacts: self.impacts,
             sticks: self.sticks,
@@ -301,8 +299,8 @@ mod tests {
                 }
             }
         }
-        assert!((pair.fine.energy_sum - ef).abs() < 1e-12 * ef);
-        assert!((pair.coarse.energy_sum - ec).abs() < 1e-12 * ec);
+        assert!((pair.fine.sums[crate::Statistic::MeanEnergy] - ef).abs() < 1e-12 * ef);
+        assert!((pair.coarse.sums[crate::Statistic::MeanEnergy] - ec).abs() < 1e-12 * ec);
         assert_eq!(pair.coarse.impacts, impacts);
         assert!(impacts > 10);
         assert_eq!(pair.fine.samples, pair.coarse.samples);

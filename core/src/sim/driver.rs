@@ -9,6 +9,7 @@ use super::tally::ImpactTally;
 use super::ziggurat::Ziggurat;
 use crate::error::Error;
 use crate::model::Params;
+use crate::statistic::{Statistic, Statistics};
 use core::f64::consts::PI;
 use rand_core::Rng;
 
@@ -136,9 +137,8 @@ where
     }
     tally.reset();
 
-    let mut energy_sums = CompensatedLanes::<L>::default();
-    let mut x_sums = CompensatedLanes::<L>::default();
-    let mut v2_sums = CompensatedLanes::<L>::default();
+    // One compensated sum per lane of each statistic a path averages over its samples.
+    let mut sums = Statistics::from_fn(|_| CompensatedLanes::<L>::default());
     let mut summaries = [PathSummary::default(); L];
     let mut since_sample = 0;
     let mut sampled = 0;
@@ -155,10 +155,8 @@ where
             since_sample += 1;
             if since_sample == schedule.sample_every {
                 since_sample = 0;
+                add_samples(&mut sums, params, &x, &v);
                 let energy = core::array::from_fn(|k| params.energy(x[k], v[k]));
-                energy_sums.add(&energy);
-                x_sums.add(&x);
-                v2_sums.add(&core::array::from_fn(|k| v[k] * v[k]));
                 observer.sample_lanes(&x, &v, &energy);
             }
         }
@@ -168,9 +166,7 @@ where
     tally.drain(|lane, speed| observer.impact(lane, speed));
     let samples = schedule.sample_steps / schedule.sample_every;
     for (k, summary) in summaries.iter_mut().enumerate() {
-        summary.energy_sum = energy_sums.value(k);
-        summary.x_sum = x_sums.value(k);
-        summary.v2_sum = v2_sums.value(k);
+        summary.sums = sums.map(|_, lanes| lanes.value(k));
         summary.samples = samples;
         summary.impacts = tally.impacts()[k];
         summary.sticks = tally.sticks()[k];
@@ -178,6 +174,21 @@ where
         summary.sampled_time = sampled as f64 * dt;
     }
     Ok(summaries)
+}
+
+/// Adds each lane's sample of every sampled statistic ([`Statistic::observable`]) to
+/// its sum.
+#[inline(always)]
+fn add_samples<const L: usize>(
+    sums: &mut Statistics<CompensatedLanes<L>>,
+    params: &Params,
+    x: &[f64; L],
+    v: &[f64; L],
+) {
+    for statistic in Statistic::ALL.into_iter().filter(|s| s.is_sampled()) {
+        let value = |k: usize| statistic.observable(params, x[k], v[k]).unwrap_or(0.0);
+        sums[statistic].add(&core::array::from_fn(value));
+    }
 }
 
 /// [`Error::Unstable`] when a lane's state is non-finite, its energy is over `limit`, or

@@ -3,6 +3,7 @@
 
 use super::scheme::State;
 use super::tally::{ImpactTally, LaneTally, NoTally};
+use crate::statistic::{Statistic, Statistics};
 
 /// What a path hands to its observer.
 pub trait Observer {
@@ -52,12 +53,9 @@ impl Observer for MeansOnly {
 /// The scalar results of one path.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PathSummary {
-    /// Sum of the sampled energies (compensated).
-    pub energy_sum: f64,
-    /// Sum of the sampled displacements (compensated).
-    pub x_sum: f64,
-    /// Sum of the sampled squared velocities (compensated).
-    pub v2_sum: f64,
+    /// The (compensated) sum over the samples of each sampled statistic's observable
+    /// ([`Statistic::observable`]; zero for the impact statistics).
+    pub sums: Statistics<f64>,
     /// Number of samples.
     pub samples: u64,
     /// Impacts during the sampled time.
@@ -71,19 +69,24 @@ pub struct PathSummary {
 }
 
 impl PathSummary {
-    /// Mean sampled energy of the path.
-    pub fn mean_energy(&self) -> f64 {
-        self.energy_sum / self.samples as f64
+    /// The path's mean of `statistic`: over its samples for a sampled one, per unit
+    /// time for the impact rate; `None` for the mean impact speed (not counted).
+    pub fn mean(&self, statistic: Statistic) -> Option<f64> {
+        match statistic {
+            Statistic::ImpactRate => Some(self.impact_rate()),
+            Statistic::MeanImpactSpeed => None,
+            sampled => Some(self.sums[sampled] / self.samples as f64),
+        }
     }
 
-    /// Mean sampled displacement of the path.
-    pub fn mean_displacement(&self) -> f64 {
-        self.x_sum / self.samples as f64
+    /// Mean sampled energy of the path.
+    pub fn mean_energy(&self) -> f64 {
+        self.sums[Statistic::MeanEnergy] / self.samples as f64
     }
 
     /// Mean sampled squared velocity of the path.
     pub fn velocity_variance(&self) -> f64 {
-        self.v2_sum / self.samples as f64
+        self.sums[Statistic::VelocityVariance] / self.samples as f64
     }
 
     /// Impacts per unit time on the path.

@@ -8,7 +8,7 @@
 
 use core::fmt::Write;
 use vibro_core::sim::{path_rng, run_path, Chatter, Schedule, Splitting, Ziggurat};
-use vibro_core::{Averaged, LossModel, Params};
+use vibro_core::{Averaged, LossModel, Params, Statistic};
 
 /// Why a report stopped.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -53,17 +53,17 @@ pub fn analytic(out: &mut impl Write) -> Result<(), ReportError> {
     line(out, "pdf_energy_0.05", model.pdf_energy(0.05)?)?;
     line(out, "pdf_displacement_0.2", model.pdf_displacement(0.2)?)?;
     line(out, "pdf_velocity_-0.1", model.pdf_velocity(-0.1)?)?;
-    let m = model.moments()?;
-    line(out, "mean_energy", m.mean_energy)?;
-    line(out, "mean_displacement", m.mean_displacement)?;
-    line(out, "velocity_variance", m.velocity_variance)?;
-    line(out, "impact_rate", m.impact_rate)?;
+    for statistic in [
+        Statistic::MeanEnergy,
+        Statistic::MeanDisplacement,
+        Statistic::VelocityVariance,
+        Statistic::ImpactRate,
+    ] {
+        let value = model.statistic(statistic)?.unwrap_or(f64::NAN);
+        line(out, statistic.key(), value)?;
+    }
     let corrected = Averaged::new(params, LossModel::CORRECTED)?;
-    line(
-        out,
-        "corrected_mean_energy",
-        corrected.moments()?.mean_energy,
-    )?;
+    line(out, "corrected_mean_energy", corrected.mean_energy()?)?;
     Ok(())
 }
 

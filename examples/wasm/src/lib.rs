@@ -9,7 +9,7 @@
 
 use core::cell::UnsafeCell;
 use vibro_core::sim::{path_rng, run_path, Chatter, Schedule, Splitting, Ziggurat};
-use vibro_core::{Averaged, LossModel, Params};
+use vibro_core::{Averaged, LossModel, Params, Statistic};
 
 /// Largest grid `vibro_fill_grid` writes.
 const GRID_CAPACITY: usize = 2048;
@@ -98,14 +98,15 @@ pub extern "C" fn vibro_pdf_velocity(v: f64) -> f64 {
 /// Moment `which`: 0 mean energy, 1 mean displacement, 2 velocity variance, 3 impact rate.
 #[no_mangle]
 pub extern "C" fn vibro_moment(which: i32) -> f64 {
-    let Some(Ok(m)) = model().map(|m| m.moments()) else {
-        return -1.0;
+    let statistic = match which {
+        0 => Statistic::MeanEnergy,
+        1 => Statistic::MeanDisplacement,
+        2 => Statistic::VelocityVariance,
+        3 => Statistic::ImpactRate,
+        _ => return -1.0,
     };
-    match which {
-        0 => m.mean_energy,
-        1 => m.mean_displacement,
-        2 => m.velocity_variance,
-        3 => m.impact_rate,
+    match model().map(|m| m.statistic(statistic)) {
+        Some(Ok(Some(value))) => value,
         _ => -1.0,
     }
 }

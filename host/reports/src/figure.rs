@@ -28,6 +28,7 @@ use vibro::io::{draw_tmp, write_atomic};
 use vibro::named::Named;
 use vibro::Error;
 use vibro_core::sim::Histogram;
+use vibro_core::Statistic;
 use vibro_core::{Averaged, LossModel, Params};
 
 /// Values on the joint histogram's bins, `[x bin][v bin]`.
@@ -109,7 +110,7 @@ pub(crate) fn run_setting(
     // Carlo's L1 floor is about 2e-3 here) at a fraction of the default's cost.
     let target = Target {
         tol: FIGURE_TOL,
-        required: [true, true, true, false, false],
+        required: Target::BULK.to_vec(),
         ..Target::default()
     };
     let exact = Exact::solve(&params, &target).map_err(|e| e.to_string());
@@ -269,7 +270,7 @@ fn exact_curve(
     ExactCurve {
         y: x.iter().map(|&t| q.exact_pdf(exact, t)).collect(),
         l1: distances(hist, &probs).l1,
-        mean_energy: exact.moments().mean_energy,
+        mean_energy: exact.moments()[Statistic::MeanEnergy],
     }
 }
 

@@ -17,6 +17,7 @@ use crate::engine::EngineError;
 use rayon::prelude::*;
 use std::time::Instant;
 use vibro_core::sim::{Euler, MeansOnly, PathSummary, Schedule, Splitting, Ziggurat};
+use vibro_core::{Statistic, Statistics};
 
 /// A finished ensemble (or slice of one).
 #[derive(Debug, Clone, PartialEq)]
@@ -34,19 +35,37 @@ pub struct Ensemble {
 }
 
 impl Ensemble {
+    /// `statistic` with its standard error: the mean over paths of each path's mean
+    /// for a sampled one, of its impacts per unit time for the impact rate; `None` for
+    /// the mean impact speed (the run gives its histogram instead).
+    pub fn estimate(&self, statistic: Statistic) -> Option<WithError> {
+        match statistic {
+            Statistic::ImpactRate => Some(self.impact_rate()),
+            Statistic::MeanImpactSpeed => None,
+            sampled => Some(PathTable::estimate(
+                self.paths.means_of(sampled).iter().copied(),
+            )),
+        }
+    }
+
+    /// The mean of a sampled statistic with its standard error.
+    fn sampled(&self, statistic: Statistic) -> WithError {
+        PathTable::estimate(self.paths.means_of(statistic).iter().copied())
+    }
+
     /// The mean energy with its standard error.
     pub fn mean_energy(&self) -> WithError {
-        PathTable::estimate(self.paths.mean_energy.iter().copied())
+        self.sampled(Statistic::MeanEnergy)
     }
 
     /// The mean displacement with its standard error.
     pub fn mean_displacement(&self) -> WithError {
-        PathTable::estimate(self.paths.mean_displacement.iter().copied())
+        self.sampled(Statistic::MeanDisplacement)
     }
 
     /// The mean squared velocity with its standard error.
     pub fn velocity_variance(&self) -> WithError {
-        PathTable::estimate(self.paths.velocity_variance.iter().copied())
+        self.sampled(Statistic::VelocityVariance)
     }
 
     /// Impacts per unit time with its standard error.
@@ -79,9 +98,9 @@ impl Ensemble {
         }
         self.histograms.merge(&other.histograms)?;
         let (a, b) = (&mut self.paths, &other.paths);
-        a.mean_energy.extend(&b.mean_energy);
-        a.mean_displacement.extend(&b.mean_displacement);
-        a.velocity_variance.extend(&b.velocity_variance);
+        for statistic in Statistic::ALL {
+            a.means[statistic].extend(&b.means[statistic]);
+        }
         a.impacts.extend(&b.impacts);
         a.sticks.extend(&b.sticks);
         a.impacts_above.extend(b.impacts_above.iter().cloned());
@@ -275,9 +294,12 @@ pub(super) fn run_with<S: EngineScheme, K: Blocks>(
     rows.sort_by_key(|(i, _, _)| *i);
     let paths = PathTable {
         first: start,
-        mean_energy: rows.iter().map(|(_, s, _)| s.mean_energy()).collect(),
-        mean_displacement: rows.iter().map(|(_, s, _)| s.mean_displacement()).collect(),
-        velocity_variance: rows.iter().map(|(_, s, _)| s.velocity_variance()).collect(),
+        means: Statistics::from_fn(|statistic| match statistic.is_sampled() {
+            true => (rows.iter())
+                .filter_map(|(_, s, _)| s.mean(statistic))
+                .collect(),
+            false => Vec::new(),
+        }),
         impacts: rows.iter().map(|(_, s, _)| s.impacts).collect(),
         sticks: rows.iter().map(|(_, s, _)| s.sticks).collect(),
         impacts_above: rows.iter().map(|(_, _, a)| a.clone()).collect(),

@@ -1,6 +1,7 @@
 //! Estimates with standard errors from per-path values, and the per-path table.
 
 use vibro_core::sim::CompensatedSum;
+use vibro_core::{Statistic, Statistics};
 
 /// A value with its standard error (`None` with fewer than two paths).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -43,12 +44,9 @@ impl WithError {
 pub struct PathTable {
     /// Index of the first path.
     pub first: u64,
-    /// Mean sampled energy of each path.
-    pub mean_energy: Vec<f64>,
-    /// Mean sampled displacement of each path.
-    pub mean_displacement: Vec<f64>,
-    /// Mean sampled squared velocity of each path.
-    pub velocity_variance: Vec<f64>,
+    /// Each sampled statistic's mean over each path's samples ([`Statistic::is_sampled`];
+    /// empty for the impact statistics).
+    pub means: Statistics<Vec<f64>>,
     /// Impacts of each path during its sampled time.
     pub impacts: Vec<u64>,
     /// Sticking impacts of each path.
@@ -58,6 +56,21 @@ pub struct PathTable {
 }
 
 impl PathTable {
+    /// The paths in the table.
+    pub fn len(&self) -> usize {
+        self.impacts.len()
+    }
+
+    /// Whether the table has no path.
+    pub fn is_empty(&self) -> bool {
+        self.impacts.is_empty()
+    }
+
+    /// The per-path means of `statistic` (empty for an impact statistic).
+    pub fn means_of(&self, statistic: Statistic) -> &[f64] {
+        &self.means[statistic]
+    }
+
     /// Mean and standard error over paths, summed in path order.
     pub fn estimate(values: impl Iterator<Item = f64> + Clone) -> WithError {
         let n = values.clone().count();

@@ -9,37 +9,103 @@ use crate::engine::EngineError;
 use serde_json::Value;
 use vibro_core::Param;
 
-/// The outputs of a run.
+/// One thing a run can compute and write.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Outputs {
-    pub mean_energy: bool,
+pub enum Output {
+    /// `E[H]`.
+    MeanEnergy,
     /// The total impact and stick rates and the rates above each ladder speed.
-    pub impact_rate: bool,
-    /// The mean displacement and the velocity variance.
-    pub moments: bool,
-    pub energy: bool,
-    pub displacement: bool,
-    pub velocity: bool,
-    pub impact_speed: bool,
-    /// The joint histogram (which needs `--joint-bins`).
-    pub joint: bool,
+    ImpactRate,
+    /// The other sampled means: `E[x]`, `E[x^2]`, `E[v^2]`.
+    Moments,
+    /// The histogram of `H`.
+    Energy,
+    /// The histogram of `x`.
+    Displacement,
+    /// The histogram of `v`.
+    Velocity,
+    /// The histogram of the incoming impact speeds.
+    ImpactSpeed,
+    /// The joint `(x, v)` histogram (which needs `joint-bins`).
+    Joint,
     /// The per-path values (which `vibro merge` needs).
-    pub paths: bool,
+    Paths,
 }
 
-/// The names `--outputs` takes, in the order `sim.outputs` lists them; `histograms`
-/// stands for the four one-dimensional histograms.
-pub const NAMES: [&str; 9] = [
-    "mean_energy",
-    "impact_rate",
-    "moments",
-    "energy",
-    "displacement",
-    "velocity",
-    "impact_speed",
-    "joint",
-    "paths",
-];
+impl Output {
+    /// Every output, in the order `sim.outputs` lists them.
+    pub const ALL: [Output; 9] = [
+        Output::MeanEnergy,
+        Output::ImpactRate,
+        Output::Moments,
+        Output::Energy,
+        Output::Displacement,
+        Output::Velocity,
+        Output::ImpactSpeed,
+        Output::Joint,
+        Output::Paths,
+    ];
+
+    /// The name a list of outputs takes (`histograms` stands for the four one-dimensional
+    /// histograms).
+    pub fn name(self) -> &'static str {
+        match self {
+            Output::MeanEnergy => "mean_energy",
+            Output::ImpactRate => "impact_rate",
+            Output::Moments => "moments",
+            Output::Energy => "energy",
+            Output::Displacement => "displacement",
+            Output::Velocity => "velocity",
+            Output::ImpactSpeed => "impact_speed",
+            Output::Joint => "joint",
+            Output::Paths => "paths",
+        }
+    }
+
+    /// The keys of a run's JSON (and the sections of its CSV, the rows of its text)
+    /// that the output keeps.
+    fn sections(self) -> &'static [&'static str] {
+        match self {
+            Output::MeanEnergy => &["mean_energy"],
+            Output::ImpactRate => &[
+                "impact_rate",
+                "impacts",
+                "stick_rate",
+                "impact_rate_above",
+                "impact_speed_rate",
+            ],
+            Output::Moments => &[
+                "mean_displacement",
+                "mean_square_displacement",
+                "velocity_variance",
+            ],
+            Output::Energy => &["energy"],
+            Output::Displacement => &["displacement"],
+            Output::Velocity => &["velocity"],
+            Output::ImpactSpeed => &["impact_speed"],
+            Output::Joint => &["joint"],
+            Output::Paths => &["paths"],
+        }
+    }
+
+    /// The four one-dimensional histograms.
+    const HISTOGRAMS: [Output; 4] = [
+        Output::Energy,
+        Output::Displacement,
+        Output::Velocity,
+        Output::ImpactSpeed,
+    ];
+
+    fn bit(self) -> u16 {
+        1 << (self as u16)
+    }
+}
+
+/// What a run computes: a set of [`Output`]s.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Outputs {
+    set: u16,
+}
 
 /// The observer a run needs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -53,79 +119,60 @@ pub enum Observing {
 }
 
 impl Outputs {
-    /// Everything: what a run without `--outputs` writes (the joint histogram where
-    /// `--joint-bins` asks for it).
+    /// Everything: what a run without a list of outputs writes (the joint histogram
+    /// where `joint` says it has one).
     pub fn all(joint: bool) -> Self {
-        Outputs {
-            mean_energy: true,
-            impact_rate: true,
-            moments: true,
-            energy: true,
-            displacement: true,
-            velocity: true,
-            impact_speed: true,
-            joint,
-            paths: true,
+        let outputs = Self::of_list(&Output::ALL);
+        if joint {
+            outputs
+        } else {
+            outputs.without(Output::Joint)
         }
     }
 
-    fn none() -> Self {
-        Self::from_flags([false; 9])
-    }
-
-    fn flags(self) -> [bool; 9] {
-        [
-            self.mean_energy,
-            self.impact_rate,
-            self.moments,
-            self.energy,
-            self.displacement,
-            self.velocity,
-            self.impact_speed,
-            self.joint,
-            self.paths,
-        ]
-    }
-
-    fn from_flags(f: [bool; 9]) -> Self {
-        let [mean_energy, impact_rate, moments, energy, displacement, velocity, impact_speed, joint, paths] =
-            f;
+    /// Exactly these outputs.
+    pub fn of_list(list: &[Output]) -> Self {
         Outputs {
-            mean_energy,
-            impact_rate,
-            moments,
-            energy,
-            displacement,
-            velocity,
-            impact_speed,
-            joint,
-            paths,
+            set: list.iter().fold(0, |set, o| set | o.bit()),
         }
     }
 
-    /// Parses `--outputs`: names from [`NAMES`] or `histograms`, comma-separated;
+    fn without(self, output: Output) -> Self {
+        Outputs {
+            set: self.set & !output.bit(),
+        }
+    }
+
+    /// Whether `output` is computed.
+    pub fn has(self, output: Output) -> bool {
+        self.set & output.bit() != 0
+    }
+
+    /// Parses a comma-separated list of names ([`Output::name`], or `histograms`);
     /// `joint` only with `joint_bins > 0`.
     pub fn parse(list: &str, joint_bins: usize) -> Result<Self, EngineError> {
-        let mut flags = Self::none().flags();
+        let mut outputs = Vec::new();
         for name in list.split(',').map(str::trim) {
-            match name {
-                "histograms" => flags[3..7].iter_mut().for_each(|f| *f = true),
-                _ => match NAMES.iter().position(|&n| n == name) {
-                    Some(k) => flags[k] = true,
-                    None => {
-                        return Err(EngineError::invalid(
-                            Param::Outputs,
-                            format!(
-                                "lists an unknown output '{name}'; the outputs are {} and histograms (the four one-dimensional ones)",
-                                NAMES.join(", ")
-                            ),
-                        ))
-                    }
-                },
+            if name == "histograms" {
+                outputs.extend(Output::HISTOGRAMS);
+                continue;
+            }
+            match Output::ALL.into_iter().find(|o| o.name() == name) {
+                Some(output) => outputs.push(output),
+                None => {
+                    let names: Vec<&str> = Output::ALL.iter().map(|o| o.name()).collect();
+                    return Err(EngineError::invalid(
+                        Param::Outputs,
+                        format!(
+                            "lists an unknown output '{name}'; the outputs are {} and histograms (the four one-dimensional ones)",
+                            names.join(", ")
+                        ),
+                    ));
+                }
             }
         }
-        let outputs = Self::from_flags(flags);
-        if outputs.joint && joint_bins == 0 {
+        let outputs = Self::of_list(&outputs);
+        if outputs.has(Output::Joint) && joint_bins == 0 {
             return Err(EngineError::invalid(
                 Param::Outputs,
                 "joint needs `joint-bins` N (N > 0): the joint histogram's bins per axis",
@@ -134,69 +181,58 @@ impl Outputs {
         Ok(outputs)
     }
 
-    /// `--outputs` if given, else every output.
+    /// The list if given, else every output.
     pub fn of(list: Option<&str>, joint_bins: usize) -> Result<Self, EngineError> {
         list.map_or(Ok(Self::all(joint_bins > 0)), |l| {
             Self::parse(l, joint_bins)
         })
     }
 
-    /// The names of what is computed, in [`NAMES`]'s order (`sim.outputs`).
+    /// The names of what is computed, in [`Output::ALL`]'s order (`sim.outputs`).
     pub fn names(self) -> Vec<&'static str> {
-        (NAMES.iter().zip(self.flags()))
-            .filter_map(|(&n, on)| on.then_some(n))
+        (Output::ALL.into_iter())
+            .filter(|&o| self.has(o))
+            .map(Output::name)
             .collect()
     }
 
     /// Whether any histogram of the samples is asked for.
     fn samples_histograms(self) -> bool {
-        self.energy || self.displacement || self.velocity || self.joint
+        [
+            Output::Energy,
+            Output::Displacement,
+            Output::Velocity,
+            Output::Joint,
+        ]
+        .into_iter()
+        .any(|o| self.has(o))
     }
 
     /// The least observer that computes these outputs.
     pub fn observing(self) -> Observing {
         if self.samples_histograms() {
             Observing::Everything
-        } else if self.impact_speed || self.impact_rate || self.paths {
+        } else if [Output::ImpactSpeed, Output::ImpactRate, Output::Paths]
+            .into_iter()
+            .any(|o| self.has(o))
+        {
             // The per-path values include each path's counts above each speed.
             Observing::Impacts
         } else {
             Observing::Nothing
         }
     }
-}
 
-/// The keys of a run's JSON (and the sections of its CSV, the rows of its text) that
-/// each flag of [`Outputs`] keeps, in the order of [`NAMES`].
-const SECTIONS: [&[&str]; 9] = [
-    &["mean_energy"],
-    &[
-        "impact_rate",
-        "impacts",
-        "stick_rate",
-        "impact_rate_above",
-        "impact_speed_rate",
-    ],
-    &["mean_displacement", "velocity_variance"],
-    &["energy"],
-    &["displacement"],
-    &["velocity"],
-    &["impact_speed"],
-    &["joint"],
-    &["paths"],
-];
-
-impl Outputs {
     /// Whether a section of a run's output (a JSON key, a CSV section) is asked for.
     pub fn wants(self, section: &str) -> bool {
-        (SECTIONS.iter().zip(self.flags())).any(|(keys, on)| on && keys.contains(&section))
+        (Output::ALL.into_iter()).any(|o| self.has(o) && o.sections().contains(&section))
     }
 
     /// Removes from a run's JSON what is not asked for, and records the list in
     /// `sim.outputs`.
     pub fn retain_json(self, value: &mut Value) {
         if let Some(object) = value.as_object_mut() {
-            let sections = SECTIONS.iter().flat_map(|keys| keys.iter());
+            let sections = Output::ALL.into_iter().flat_map(|o| o.sections().iter());
             for key in sections.filter(|k| !self.wants(k)) {
                 object.remove(*key);
             }

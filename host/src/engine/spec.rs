@@ -94,7 +94,7 @@ pub fn auto_sample_every(params: &Params, dt: f64, time: f64) -> u64 {
 }
 
 /// Histogram ranges, fixed before the run so that every path and slice shares bins.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Ranges {
     /// Energy range `[0, energy_max)`.
     pub energy_max: f64,

@@ -5,11 +5,11 @@
 //!
 //! ```no_run
 //! use vibro::exact::{Exact, Target};
-//! use vibro_core::Params;
+//! use vibro_core::{Params, Statistic};
 //! let params = Params::new(1.0, 1.0, 1.0, 1.0, 0.9, 0.01)?;
 //! let exact = Exact::solve(&params, &Target::default()).expect("converges");
-//! let m = exact.moments();
-//! println!("E[H] = {} +- {:?}", m.mean_energy, exact.error_estimate()[0]);
+//! let (m, e) = (exact.moments(), exact.error_estimate());
+//! println!("E[H] = {} +- {}", m[Statistic::MeanEnergy], e[Statistic::MeanEnergy]);
 //! println!("p_X2(0.1) = {}, p_X2(-0.1) = {}", exact.pdf_velocity(0.1), exact.pdf_velocity(-0.1));
 //! # Ok::<(), vibro_core::Error>(())
 //! ```
@@ -30,14 +30,14 @@ pub use refine::{Level, Target};
 
 use refine::Refined;
 use scaling::Scaling;
-use vibro_core::{Param, Params};
+use vibro_core::{Param, Params, Statistic, Statistics};
 
 /// The smallest restitution the solver accepts: below it the slow impacts of the
 /// corner dominate (`theta = 0.105` at `r = 0.2`) and toward `r_c = 0.163` the mass
 /// comes to rest at the stop, where the density problem no longer holds.
 pub const MIN_RESTITUTION: f64 = 0.2;
 
-/// The default tolerance: the relative error of the five outputs.
+/// The default tolerance: the relative error of the required outputs.
 pub const DEFAULT_TOL: f64 = 1e-4;
 
 /// The smallest tolerance accepted: a little above the domain's truncation (6.4e-9).
@@ -46,11 +46,31 @@ pub const MIN_TOL: f64 = 1e-8;
 /// The default cell budget of one level: about 1.5 GiB for the sparse LU.
 pub const DEFAULT_MAX_CELLS: usize = 420_000;
 
+impl Target {
+    /// The statistics a default target requires: the bulk means `E[H]`, `E[x]`,
+    /// `E[v^2]` and the flux's rate and mean speed (`E[x^2]` is computed beside them,
+    /// to the accuracy the same grids give it).
+    pub const FIVE: [Statistic; 5] = [
+        Statistic::MeanEnergy,
+        Statistic::MeanDisplacement,
+        Statistic::VelocityVariance,
+        Statistic::ImpactRate,
+        Statistic::MeanImpactSpeed,
+    ];
+
+    /// The bulk means a density rests on: `E[H]`, `E[x]`, `E[v^2]`.
+    pub const BULK: [Statistic; 3] = [
+        Statistic::MeanEnergy,
+        Statistic::MeanDisplacement,
+        Statistic::VelocityVariance,
+    ];
+}
+
 impl Default for Target {
     fn default() -> Self {
         Target {
             tol: DEFAULT_TOL,
-            required: [true; 5],
+            required: Target::FIVE.to_vec(),
             max_cells: DEFAULT_MAX_CELLS,
             impact_speeds: Vec::new(),
             impact_totals: false,
@@ -71,7 +91,7 @@ pub enum ExactError {
     },
     /// The refinement ran out of its cell budget before an output met the tolerance.
     NotConverged {
-        /// The output that missed it (a key of [`Moments::NAMES`]).
+        /// The statistic that missed it ([`Statistic::key`]).
         quantity: &'static str,
         /// Its estimated relative error on the finest grid (`None`: no estimate, the
         /// differences between grids did not shrink).
@@ -231,10 +251,10 @@ impl Exact {
         self.refined.moments
     }
 
-    /// The estimated relative error of each output, in the order of [`Moments::NAMES`]:
-    /// for an output that cannot be extrapolated, the larger of its last two differences
-    /// between levels (infinite with fewer than three levels).
-    pub fn error_estimate(&self) -> [f64; 5] {
+    /// The estimated relative error of each statistic: for one that cannot be
+    /// extrapolated, the larger of its last two differences between levels (infinite
+    /// with fewer than three levels).
+    pub fn error_estimate(&self) -> Statistics<f64> {
         self.refined.estimate
     }
 
@@ -265,10 +285,13 @@ impl Exact {
 
     /// The total impact rate over all impacts, slow ones included: a limit in the depth
     /// of velocity resolved (`impacts::total_rate`), with its estimated relative error;
-    /// at or below `r_c`, the finest grid's flux [`Moments::impact_rate`] and its
+    /// at or below `r_c`, the finest grid's flux and its
     /// estimate.
     pub fn total_impact_rate(&self) -> (f64, f64) {
-        let grid = (self.refined.moments.impact_rate, self.refined.estimate[3]);
+        let grid = (
+            self.refined.moments[Statistic::ImpactRate],
+            self.refined.estimate[Statistic::ImpactRate],
+        );
         impacts::total_rate(&self.refined.solutions, self.params.r())
             .map_or(grid, |(rate, e)| (rate * self.scaling.rate, e))
     }
@@ -277,8 +300,8 @@ impl Exact {
     /// the stop (which converges on the grids) over [`Exact::total_impact_rate`].
     pub fn total_mean_impact_speed(&self) -> (f64, f64) {
         let grid = (
-            self.refined.moments.mean_impact_speed,
-            self.refined.estimate[4],
+            self.refined.moments[Statistic::MeanImpactSpeed],
+            self.refined.estimate[Statistic::MeanImpactSpeed],
         );
         let speed = self.scaling.rate * self.scaling.length;
         impacts::total_mean_speed(&self.refined.solutions, self.params.r())

@@ -1,81 +1,46 @@
-//! The five numbers of `vibro stats` from one grid's density, in reduced units
-//! (converted by the facade): each a sum over cells of the cell average times the
-//! exact cell average of the observable, so the only error is the density's.
+//! The statistics of one grid's density, in reduced units (converted by the facade):
+//! each bulk mean a sum over cells of the cell average times the exact cell average of
+//! its observable, so the only error is the density's; the impact statistics from the
+//! flux into the stop. This file is where the exact solver computes each statistic.
 
 use super::assemble::{at_wall, Mesh};
 use super::scaling::Scaling;
 use super::solve::Solution;
 use super::weights::cell_integral;
+use vibro_core::{Statistic, Statistics};
 
-/// Moments of the stationary law, and the impact statistics of the flux into the stop.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Moments {
-    /// `E[H]`, `H = v^2 / 2 + a x^2 / 2 + c_e x^4 / 4`.
-    pub mean_energy: f64,
-    /// `E[x]`.
-    pub mean_displacement: f64,
-    /// `E[v^2]` (the mean velocity is zero in the stationary state).
-    pub velocity_variance: f64,
-    /// Impacts per unit time: the probability flux into the stop.
-    pub impact_rate: f64,
-    /// Mean incoming speed per impact.
-    pub mean_impact_speed: f64,
-}
+/// The stationary statistics of the exact law, by name ([`Statistic`]).
+pub type Moments = Statistics<f64>;
 
-impl Moments {
-    /// The five values in the order of [`Moments::NAMES`].
-    pub fn values(&self) -> [f64; 5] {
-        [
-            self.mean_energy,
-            self.mean_displacement,
-            self.velocity_variance,
-            self.impact_rate,
-            self.mean_impact_speed,
-        ]
-    }
-
-    /// The output keys of the five values.
-    pub const NAMES: [&'static str; 5] = [
-        "mean_energy",
-        "mean_displacement",
-        "velocity_variance",
-        "impact_rate",
-        "mean_impact_speed",
-    ];
-
-    /// Builds the moments from values in the order of [`Moments::NAMES`].
-    pub fn from_values(v: [f64; 5]) -> Self {
-        Moments {
-            mean_energy: v[0],
-            mean_displacement: v[1],
-            velocity_variance: v[2],
-            impact_rate: v[3],
-            mean_impact_speed: v[4],
-        }
-    }
-}
-
-/// The moments of `solution` in reduced units.
+/// The statistics of `solution` in reduced units.
 pub(crate) fn reduced(solution: &Solution) -> Moments {
-    let Mesh { grid, gx, gv } = &solution.mesh;
-    let (mut energy, mut displacement, mut speed_sq) = (0.0, 0.0, 0.0);
+    let Mesh { gx, gv, .. } = &solution.mesh;
+    let rate = rate_above(solution, 0.0, CutCell::Constant);
+    Statistics::from_fn(|statistic| match statistic {
+        Statistic::MeanEnergy => cell_sum(solution, |q, i, j| {
+            q * (gx.potential[i] * gv.mass[j] + 0.5 * gx.mass[i] * gv.first[j])
+        }),
+        Statistic::MeanDisplacement => cell_sum(solution, |q, i, j| q * gx.first[i] * gv.mass[j]),
+        Statistic::MeanSquareDisplacement => {
+            cell_sum(solution, |q, i, j| q * gx.second[i] * gv.mass[j])
+        }
+        Statistic::VelocityVariance => cell_sum(solution, |q, i, j| q * gx.mass[i] * gv.first[j]),
+        Statistic::ImpactRate => rate,
+        Statistic::MeanImpactSpeed => speed_flux(solution) / rate,
+    })
+}
+
+/// `sum term(q_ij, i, j)` over the cells: the mean of an observable, each term `q_ij`
+/// times the observable's exact cell integral against the Gibbs factor.
+fn cell_sum(solution: &Solution, term: impl Fn(f64, usize, usize) -> f64) -> f64 {
+    let grid = &solution.mesh.grid;
+    let mut sum = 0.0;
     for i in 0..grid.x.len() {
         for j in 0..grid.v.len() {
-            let q = solution.q[grid.cell(i, j)];
-            energy += q * (gx.potential[i] * gv.mass[j] + 0.5 * gx.mass[i] * gv.first[j]);
-            displacement += q * gx.first[i] * gv.mass[j];
-            speed_sq += q * gx.mass[i] * gv.first[j];
+            sum += term(solution.q[grid.cell(i, j)], i, j);
         }
     }
-    let rate = rate_above(solution, 0.0, CutCell::Constant);
-    let speed_flux = speed_flux(solution);
-    Moments {
-        mean_energy: energy,
-        mean_displacement: displacement,
-        velocity_variance: speed_sq,
-        impact_rate: rate,
-        mean_impact_speed: speed_flux / rate,
-    }
+    sum
 }
 
 /// `q` at the stop `X = 0` in velocity cell `j`, extrapolated from the first two cells.
@@ -149,14 +114,16 @@ fn cut_cell_flux(solution: &Solution, j: usize, top: f64) -> f64 {
     )
 }
 
-/// The moments in the model's own units.
+/// The statistics in the model's own units: each by its dimension in the reduced
+/// model's length and rate.
 pub(crate) fn to_model_units(m: &Moments, scaling: &Scaling) -> Moments {
     let speed = scaling.rate * scaling.length;
-    Moments {
-        mean_energy: m.mean_energy * scaling.energy,
-        mean_displacement: m.mean_displacement * scaling.length,
-        velocity_variance: m.velocity_variance * speed * speed,
-        impact_rate: m.impact_rate * scaling.rate,
-        mean_impact_speed: m.mean_impact_speed * speed,
-    }
+    m.map(|statistic, &value| match statistic {
+        Statistic::MeanEnergy => value * scaling.energy,
+        Statistic::MeanDisplacement => value * scaling.length,
+        Statistic::MeanSquareDisplacement => value * (scaling.length * scaling.length),
+        Statistic::VelocityVariance => value * speed * speed,
+        Statistic::ImpactRate => value * scaling.rate,
+        Statistic::MeanImpactSpeed => value * speed,
+    })
 }

@@ -21,6 +21,7 @@ use super::solve::{solve, Solution};
 use super::ExactError;
 use crate::engine::Watch;
 use std::time::Instant;
+use vibro_core::{Statistic, Statistics};
 
 /// Displacement cells of the first level.
 const FIRST_CELLS: f64 = 40.0;
@@ -40,8 +41,9 @@ const SLOWEST_RATIO: f64 = 0.95;
 pub struct Target {
     /// Relative tolerance of every required output.
     pub tol: f64,
-    /// Which of the five outputs (in the order of [`Moments::NAMES`]) must meet it.
-    pub required: [bool; 5],
+    /// The statistics that must meet it (the others are computed as the grids give
+    /// them, with their estimates).
+    pub required: Vec<Statistic>,
     /// The most cells one level may have (the LU's memory grows with it).
     pub max_cells: usize,
     /// Speeds (model units) whose rates of faster impacts the refinement also aims
@@ -63,7 +65,7 @@ pub struct Level {
     pub cells: usize,
     /// Wall time of assembly, factorisation and solve.
     pub seconds: f64,
-    /// The five outputs on this grid.
+    /// The statistics on this grid.
     pub moments: Moments,
 }
 
@@ -75,7 +77,7 @@ pub(crate) struct Refined {
     pub levels: Vec<Level>,
     pub solutions: Vec<Solution>,
     pub moments: Moments,
-    pub estimate: [f64; 5],
+    pub estimate: Statistics<f64>,
     /// Wall seconds of the whole refinement (the levels and the checks between them).
     pub seconds: f64,
 }
@@ -101,16 +103,16 @@ fn cells_at(level: i32) -> usize {
     (FIRST_CELLS * 2f64.powf(0.5 * f64::from(level))).round() as usize
 }
 
-/// Output `q` of the last level extrapolated along the geometric series of its
+/// Statistic `q` of the last level extrapolated along the geometric series of its
 /// differences, with the estimated relative error of that value; `None` without three
 /// levels whose differences shrink steadily.
-fn extrapolate(levels: &[Level], q: usize) -> Option<(f64, f64)> {
+fn extrapolate(levels: &[Level], q: Statistic) -> Option<(f64, f64)> {
     extrapolate_values(&output(levels, q))
 }
 
-/// Output `q` of every level, coarsest first.
-fn output(levels: &[Level], q: usize) -> Vec<f64> {
-    levels.iter().map(|l| l.moments.values()[q]).collect()
+/// Statistic `q` of every level, coarsest first.
+fn output(levels: &[Level], q: Statistic) -> Vec<f64> {
+    levels.iter().map(|l| l.moments[q]).collect()
 }
 
 /// A sequence of one output over the levels, coarsest first, extrapolated as in
@@ -147,9 +149,8 @@ pub(crate) fn extrapolate_values(values: &[f64]) -> Option<(f64, f64)> {
 /// level would exceed the cell budget; [`ExactError::Solver`] from a solve;
 /// [`ExactError::Interrupted`] as [`solve_levels`].
 pub(crate) fn refine(scaling: &Scaling, target: &Target) -> Result<Refined, ExactError> {
-    let met = |levels: &[Level]| {
-        (0..5).all(|q| !target.required[q] || meets(&output(levels, q), target.tol))
-    };
+    let met =
+        |levels: &[Level]| (target.required.iter()).all(|&q| meets(&output(levels, q), target.tol));
     let speed = scaling.rate * scaling.length;
     // The rates above a speed converge erratically (the speed's threshold falls at a
     // different place in each grid's cells), so their extrapolation often fails and
@@ -232,12 +233,12 @@ fn solve_levels(
 /// two differences as the estimate (a sequence that does not shrink steadily is at
 /// least that far from its limit), or none with fewer than three levels.
 fn refined(levels: Vec<Level>, solutions: Vec<Solution>, seconds: f64) -> Refined {
-    let results: [(f64, f64); 5] = core::array::from_fn(|q| {
+    let results = Statistics::from_fn(|q| {
         extrapolate(&levels, q).unwrap_or_else(|| unextrapolated(&levels, q))
     });
     Refined {
-        moments: Moments::from_values(results.map(|r| r.0)),
-        estimate: results.map(|r| r.1),
+        moments: results.map(|_, r| r.0),
+        estimate: results.map(|_, r| r.1),
         levels,
         solutions,
         seconds,
@@ -261,7 +262,7 @@ pub(crate) fn estimate_values(values: &[f64]) -> (f64, f64) {
     extrapolate_values(values).unwrap_or_else(|| unextrapolated_values(values))
 }
 
-fn unextrapolated(levels: &[Level], q: usize) -> (f64, f64) {
+fn unextrapolated(levels: &[Level], q: Statistic) -> (f64, f64) {
     unextrapolated_values(&output(levels, q))
 }
 
@@ -276,13 +277,12 @@ pub(crate) fn unextrapolated_values(values: &[f64]) -> (f64, f64) {
 }
 
 fn not_converged(levels: &[Level], target: &Target) -> ExactError {
-    let missed = (0..5)
-        .filter(|&q| target.required[q] && !meets(&output(levels, q), target.tol))
-        .map(|q| (q, extrapolate(levels, q).map(|r| r.1)))
-        .next();
-    let (quantity, estimate) = missed.map_or((0, None), |(q, e)| (q, e));
+    let missed = (target.required.iter())
+        .find(|&&q| !meets(&output(levels, q), target.tol))
+        .map(|&q| (q, extrapolate(levels, q).map(|r| r.1)));
+    let (quantity, estimate) = missed.unwrap_or((Statistic::MeanEnergy, None));
     ExactError::NotConverged {
-        quantity: Moments::NAMES[quantity],
+        quantity: quantity.key(),
         estimate,
         tol: target.tol,
         cells: levels.last().map_or(0, |l| l.cells),

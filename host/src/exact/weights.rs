@@ -26,6 +26,8 @@ pub(crate) struct AxisWeights {
     pub first: Vec<f64>,
     /// For `x`: the integral of the factor times `U(X)`; for `v`: unused (zero).
     pub potential: Vec<f64>,
+    /// For `x`: the integral of the factor times `X^2`; for `v`: unused (zero).
+    pub second: Vec<f64>,
 }
 
 /// One cell's integral of `f` by the 15-point Kronrod rule (the factor is smooth and
@@ -39,12 +41,18 @@ impl AxisWeights {
     /// The displacement axis: `g_x = exp(-U(X))`.
     pub fn displacement(axis: &Axis, scaling: &Scaling) -> Self {
         let g = |x: f64| (-scaling.potential(x)).exp();
-        Self::build(axis, g, |x| x, |x| scaling.potential(x))
+        Self::build(axis, g, |x| x, |x| scaling.potential(x), |x| x * x)
     }
 
     /// The velocity axis: `g_v = exp(-V^2 / 2)`.
     pub fn velocity(axis: &Axis) -> Self {
-        Self::build(axis, |v: f64| (-0.5 * v * v).exp(), |v| v * v, |_| 0.0)
+        Self::build(
+            axis,
+            |v: f64| (-0.5 * v * v).exp(),
+            |v| v * v,
+            |_| 0.0,
+            |_| 0.0,
+        )
     }
 
     fn build(
@@ -52,6 +60,7 @@ impl AxisWeights {
         g: impl Fn(f64) -> f64,
         first: impl Fn(f64) -> f64,
         potential: impl Fn(f64) -> f64,
+        second: impl Fn(f64) -> f64,
     ) -> Self {
         let at_face: Vec<f64> = axis.faces.iter().map(|&f| g(f)).collect();
         let cells = axis.faces.windows(2);
@@ -66,7 +75,11 @@ impl AxisWeights {
                 .map(|w| cell_integral(|x| g(x) * first(x), w[0], w[1]))
                 .collect(),
             potential: cells
+                .clone()
                 .map(|w| cell_integral(|x| g(x) * potential(x), w[0], w[1]))
+                .collect(),
+            second: cells
+                .map(|w| cell_integral(|x| g(x) * second(x), w[0], w[1]))
                 .collect(),
             at_face,
         }

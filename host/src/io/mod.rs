@@ -1,7 +1,7 @@
 //! The files vibro writes and reads: numbers as text, atomic writes, the JSON of a
 //! model, a run read back for a merge.
 
-pub mod run_file;
+pub mod run_record;
 
 use crate::error::Error;
 use crate::law::Theory;

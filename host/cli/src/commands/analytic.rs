@@ -11,6 +11,7 @@ use vibro::law::{evaluate, Law, Needs, PdfKind, RateAbove};
 use vibro::named::Named;
 use vibro::stats::{exact_outputs, StatsRequest};
 use vibro::{warnings, Params};
+use vibro_core::Statistic;
 
 /// Grid size when neither `--at` nor `--grid` is given.
 pub const DEFAULT_GRID: usize = 101;
@@ -181,18 +182,15 @@ fn averaged_text(
 ) -> Result<String, CliError> {
     let m = model.moments()?;
     let p = model.params();
-    let rows = [
+    let mut rows = vec![
         ("a", p.a()),
         ("b_eff = eps*b", p.b_eff()),
         ("c_eff = eps*c", p.c_eff()),
         ("f_eff = sqrt(eps)*f", p.f_eff()),
         ("r", p.r()),
         ("loss factor", model.loss_factor()),
-        ("mean energy E[H]", m.mean_energy),
-        ("mean displacement E[x1]", m.mean_displacement),
-        ("velocity variance E[x2^2]", m.velocity_variance),
-        ("impact rate (1/time)", m.impact_rate),
     ];
+    rows.extend(m.iter().filter_map(|(s, v)| Some((s.label(), (*v)?))));
     let mut out = format!(
         "averaged theory '{}', loss model '{}'\n",
         args.law.theory.name(),
@@ -228,25 +226,19 @@ fn impacts_text(rates: &[RateAbove]) -> String {
 /// what the solver did, the rates above each speed.
 fn exact_text(exact: &Exact, rates: &[RateAbove]) -> String {
     let (m, estimate) = exact_outputs(exact);
-    let labels = [
-        "mean energy E[H]",
-        "mean displacement E[x1]",
-        "velocity variance E[x2^2]",
-        "impact rate (1/time)",
-        "mean impact speed",
-    ];
     let mut out = format!(
         "exact stationary law (Fokker-Planck, {} levels, finest {} cells, {:.2} s)\n",
         exact.levels().len(),
         exact.levels().last().map_or(0, |l| l.cells),
         exact.seconds()
     );
-    for (k, label) in labels.iter().enumerate() {
-        let value = (exact.converged((m.values()[k], estimate[k])))
+    for statistic in Statistic::ALL {
+        let value = (exact.converged((m[statistic], estimate[statistic])))
             .map_or("not converged".to_string(), format_number);
         out.push_str(&format!(
-            "{label:<27} {value}  (est. rel. error {:.1e})\n",
-            estimate[k]
+            "{:<27} {value}  (est. rel. error {:.1e})\n",
+            statistic.label(),
+            estimate[statistic]
         ));
     }
     out.push_str(&impacts_text(rates));

@@ -6,7 +6,7 @@ use crate::commands::simulate::{describe_run, request};
 use crate::error::CliError;
 use vibro::compare::{in_errors, CompareRequest, Compared, Comparison, Noise, SIGNS};
 use vibro::engine::impact_speeds;
-use vibro::engine::outputs::Outputs;
+use vibro::engine::outputs::{Output, Outputs};
 use vibro::engine::{Ensemble, EnsembleSpec, WithError};
 use vibro::io::format_number;
 
@@ -74,11 +74,11 @@ fn compare_csv(cmp: &Comparison, run: &Ensemble, noise: &Noise, outputs: Outputs
             number(speed)
         )
     };
-    if outputs.mean_energy {
+    if outputs.has(Output::MeanEnergy) {
         let theory = Some(cmp.theory_mean_energy);
         out.push_str(&row("mean_energy", theory, run.mean_energy(), None));
     }
-    if outputs.impact_rate {
+    if outputs.has(Output::ImpactRate) {
         out.push_str(&row(
             "impact_rate",
             cmp.theory_impact_rate,
@@ -139,14 +139,14 @@ fn text(compared: &Compared) -> String {
         "{:<14} {:>14} {:>14} {:>10} {:>10}\n",
         "quantity", "theory", "monte carlo", "stderr", "diff/se"
     ));
-    if outputs.mean_energy {
+    if outputs.has(Output::MeanEnergy) {
         out.push_str(&text_row(
             "mean energy",
             Some(cmp.theory_mean_energy),
             run.mean_energy(),
         ));
     }
-    if outputs.impact_rate {
+    if outputs.has(Output::ImpactRate) {
         out.push_str(&impacts_text(compared));
     }
     if compared.pdfs().next().is_some() {

@@ -6,7 +6,7 @@ use crate::args::{MergeArgs, SimArgs, SimFormat, SimulateArgs};
 use crate::error::CliError;
 use vibro::engine::grouped::{Grouped, Pick};
 use vibro::engine::impact_speeds;
-use vibro::engine::outputs::Outputs;
+use vibro::engine::outputs::{Output, Outputs};
 use vibro::engine::round_significant;
 use vibro::engine::{self, Ensemble, EnsembleSpec, Sampling, WithError};
 use vibro::io::format_number;
@@ -115,7 +115,7 @@ fn to_text(run: &Ensemble, outputs: Outputs) -> String {
         let se = w.stderr.map_or("n/a".to_string(), |s| format!("{s:.2e}"));
         out.push_str(&format!("{name:<20} {:>14.6e} {se:>10}\n", w.value));
     }
-    if outputs.impact_rate {
+    if outputs.has(Output::ImpactRate) {
         out.push_str(&impact_text(run));
     }
     out.push_str(&format!(
@@ -163,7 +163,7 @@ fn to_csv(grouped: &Grouped, outputs: Outputs) -> String {
     for (name, w) in scalars.into_iter().filter(|s| outputs.wants(s.0)) {
         out.push_str(&scalar(name, w));
     }
-    let impacts = outputs.impact_rate;
+    let impacts = outputs.has(Output::ImpactRate);
     for (&u, w) in (run.spec.impact_speeds().iter().zip(run.rates_above())).filter(|_| impacts) {
         let se = w.stderr.map(format_number).unwrap_or_default();
         out.push_str(&format!(

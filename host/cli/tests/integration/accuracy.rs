@@ -23,13 +23,12 @@ fn exact_mean_energy(flags: &[&str]) -> f64 {
     let params = vibro_core::Params::new(a, b, c, f, r, eps).unwrap();
     let target = vibro::exact::Target {
         tol: 1e-4,
-        required: [true, false, false, false, false],
+        required: vec![vibro_core::Statistic::MeanEnergy],
         ..Default::default()
     };
     vibro::exact::Exact::solve(&params, &target)
         .unwrap()
-        .moments()
-        .mean_energy
+        .moments()[vibro_core::Statistic::MeanEnergy]
 }
 
 const MODELS: [&str; 3] = [

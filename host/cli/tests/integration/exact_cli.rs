@@ -41,7 +41,12 @@ fn check_bulk_moments(tol: &str, paths: &str, time: &str, dt: &str, resolves: f6
         ];
         sim.extend(model);
         let mc = json(&sim);
-        for key in ["mean_energy", "mean_displacement", "velocity_variance"] {
+        for key in [
+            "mean_energy",
+            "mean_displacement",
+            "mean_square_displacement",
+            "velocity_variance",
+        ] {
             let (value, se) = (
                 mc[key]["value"].as_f64().unwrap(),
                 mc[key]["stderr"].as_f64().unwrap(),

@@ -26,7 +26,14 @@ fn each_output_alone_equals_the_full_runs_bit_for_bit() {
     let cases: [(&str, &[&str]); 5] = [
         ("mean_energy", &["mean_energy"]),
         ("impact_rate", &["impact_rate", "impacts", "stick_rate"]),
-        ("moments", &["mean_displacement", "velocity_variance"]),
+        (
+            "moments",
+            &[
+                "mean_displacement",
+                "mean_square_displacement",
+                "velocity_variance",
+            ],
+        ),
         ("paths", &["paths"]),
         ("energy,joint", &["histograms"]),
     ];

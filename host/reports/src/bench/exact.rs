@@ -8,11 +8,12 @@ use serde::Serialize;
 use std::fmt::Write;
 use std::time::Instant;
 use vibro::engine::threads_default;
-use vibro::engine::{self, EnsembleSpec, WithError};
-use vibro::exact::{Exact, Level, Moments, Target};
+use vibro::engine::{self, EnsembleSpec};
+use vibro::exact::{Exact, Level, Target};
 use vibro::io::write_atomic;
 use vibro::Error;
 use vibro_core::Params;
+use vibro_core::Statistic;
 
 const GIBBS: &str = include_str!("../../../../tests/reference/gibbs.txt");
 
@@ -91,10 +92,10 @@ struct WholeProcess {
     simulate_defaults: f64,
 }
 
-fn solve(params: &Params, tol: f64, required: [bool; 5]) -> Result<Exact, Error> {
+fn solve(params: &Params, tol: f64, required: &[Statistic]) -> Result<Exact, Error> {
     let target = Target {
         tol,
-        required,
+        required: required.to_vec(),
         ..Target::default()
     };
     Ok(Exact::solve(params, &target)?)
@@ -107,9 +108,9 @@ fn cost(tol: f64) -> Result<Cost, Error> {
     // The fastest of three below `1e-5` (a second or less; one run's time moves by up
     // to 2x on this VM), one run above it (12 s).
     let runs = if tol >= 1e-5 { 3 } else { 1 };
-    let mut exact = solve(&params, tol, [true; 5])?;
+    let mut exact = solve(&params, tol, &Target::FIVE)?;
     for _ in 1..runs {
-        let again = solve(&params, tol, [true; 5])?;
+        let again = solve(&params, tol, &Target::FIVE)?;
         if again.seconds() < exact.seconds() {
             exact = again;
         }
@@ -119,7 +120,7 @@ fn cost(tol: f64) -> Result<Cost, Error> {
         levels: exact.levels().iter().map(LevelRow::from).collect(),
         seconds: exact.seconds(),
         peak_memory_bytes: vibro::io::peak_memory_bytes().filter(|_| restarted),
-        estimate: exact.error_estimate(),
+        estimate: Target::FIVE.map(|s| exact.error_estimate()[s]),
     })
 }
 
@@ -135,13 +136,13 @@ fn gibbs(tol: f64) -> Result<GibbsCheck, Error> {
         let exact = solve(
             &Params::new(v[0], v[1], v[2], v[3], 1.0, 1.0)?,
             tol,
-            [true; 5],
+            &Target::FIVE,
         )?;
         let reference = [v[5], v[6], v[7], v[8], speed];
-        for (k, (got, want)) in exact.moments().values().iter().zip(reference).enumerate() {
-            let error = ((got - want) / want).abs();
+        for (statistic, want) in Target::FIVE.into_iter().zip(reference) {
+            let error = ((exact.moments()[statistic] - want) / want).abs();
             worst = worst.max(error);
-            ratio = ratio.max(error / exact.error_estimate()[k]);
+            ratio = ratio.max(error / exact.error_estimate()[statistic]);
         }
     }
     Ok(GibbsCheck {
@@ -277,29 +278,32 @@ fn agreement_spec(set: &AgreementSet, params: Params) -> Result<EnsembleSpec, Er
         .build()?)
 }
 
+/// The statistics of the agreement table.
+const AGREEMENT: [Statistic; 4] = [
+    Statistic::MeanEnergy,
+    Statistic::MeanDisplacement,
+    Statistic::VelocityVariance,
+    Statistic::ImpactRate,
+];
+
 fn agreement(set: &AgreementSet) -> Result<Agreement, Error> {
     let [a, b, c, f, r, eps] = set.model;
     let params = Params::new(a, b, c, f, r, eps)?;
     // Bulk moments to `tol`; the impact rate is reported with whatever estimate the
     // same grids give (slow impacts keep it from converging at small r).
     let start = Instant::now();
-    let exact = solve(&params, set.tol, [true, true, true, false, false])?;
+    let exact = solve(&params, set.tol, &Target::BULK)?;
     let exact_seconds = start.elapsed().as_secs_f64();
     let run = engine::run(&agreement_spec(set, params)?, threads_default())?;
-    let mc: [WithError; 4] = [
-        run.mean_energy(),
-        run.mean_displacement(),
-        run.velocity_variance(),
-        run.impact_rate(),
-    ];
-    let rows = (0..4)
-        .map(|k| {
-            let (value, se) = (mc[k].value, mc[k].stderr.unwrap_or(f64::NAN));
-            let theory = exact.moments().values()[k];
+    let rows = (AGREEMENT.into_iter())
+        .filter_map(|statistic| Some((statistic, run.estimate(statistic)?)))
+        .map(|(statistic, mc)| {
+            let (value, se) = (mc.value, mc.stderr.unwrap_or(f64::NAN));
+            let theory = exact.moments()[statistic];
             AgreementRow {
-                quantity: Moments::NAMES[k],
+                quantity: statistic.key(),
                 exact: theory,
-                exact_error: exact.error_estimate()[k],
+                exact_error: exact.error_estimate()[statistic],
                 monte_carlo: value,
                 monte_carlo_se: se,
                 z: (value - theory) / se,

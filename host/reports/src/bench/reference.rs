@@ -33,7 +33,7 @@ pub struct Reference {
 pub fn solve(params: &Params, tol: f64) -> Result<Exact, Error> {
     let target = Target {
         tol,
-        required: [true, false, false, false, false],
+        required: vec![vibro_core::Statistic::MeanEnergy],
         impact_totals: true,
         ..Target::default()
     };
@@ -80,9 +80,12 @@ impl Reference {
         Ok(Reference {
             r,
             params: p,
-            mean_energy: exact.moments().mean_energy,
+            mean_energy: exact.moments()[vibro_core::Statistic::MeanEnergy],
             impact_rate,
-            errors: [exact.error_estimate()[0], rate_error],
+            errors: [
+                exact.error_estimate()[vibro_core::Statistic::MeanEnergy],
+                rate_error,
+            ],
             cells: finest_cells(&exact),
             bins: histograms.displacement.clone(),
             displacement,

@@ -25,6 +25,7 @@ use vibro::compare::bin_probabilities;
 use vibro::engine::coupled::Quantity;
 use vibro::named::Named;
 use vibro::Error;
+use vibro_core::Statistic;
 use vibro_core::{Averaged, LossModel};
 
 /// Sampled path-times of each curve's points.
@@ -142,7 +143,7 @@ impl Measured {
     fn of(rung: &Rung, measure: Measure, bench: &Bench, rate: f64) -> Option<Self> {
         let m = rung.run.as_ref().ok()?;
         // The root of the run's sampled path-time in all: its noise scales as its inverse.
-        let root_time = (m.run.paths.mean_energy.len() as f64 * m.run.sampled_time()).sqrt();
+        let root_time = (m.run.paths.len() as f64 * m.run.sampled_time()).sqrt();
         let (bias, bias_se, unit_noise) = match measure.quantity() {
             Some(q) => {
                 let plain = rung.bias(q, bench.reference(rung.r)?)?;
@@ -259,7 +260,11 @@ fn exact_points(reference: &Reference, tols: &[f64]) -> Result<Vec<Point>, Error
         let moments = [
             (
                 Measure::MeanEnergy,
-                relative(exact.moments().mean_energy, reference.mean_energy, e_est),
+                relative(
+                    exact.moments()[Statistic::MeanEnergy],
+                    reference.mean_energy,
+                    e_est,
+                ),
             ),
             (
                 Measure::ImpactRate,
@@ -303,14 +308,20 @@ fn theory_points(reference: &Reference) -> Result<Vec<Point>, Error> {
                 reference,
                 Measure::MeanEnergy,
                 seconds,
-                relative_error(moments.mean_energy, reference.mean_energy),
+                relative_error(
+                    value(&moments, Statistic::MeanEnergy)?,
+                    reference.mean_energy,
+                ),
             ),
             point(
                 &method,
                 reference,
                 Measure::ImpactRate,
                 seconds,
-                relative_error(moments.impact_rate, reference.impact_rate),
+                relative_error(
+                    value(&moments, Statistic::ImpactRate)?,
+                    reference.impact_rate,
+                ),
             ),
             point(
                 &method,
@@ -398,6 +409,12 @@ pub fn reach_markdown(reach: &[Reach]) -> String {
     }
     s.push('\n');
     s
+}
+
+/// A statistic the averaged theory gives.
+fn value(moments: &vibro_core::Moments, statistic: Statistic) -> Result<f64, Error> {
+    moments[statistic]
+        .ok_or_else(|| Error::internal(format!("the theory gives no {}", statistic.key())))
 }
 
 #[cfg(test)]

@@ -24,12 +24,11 @@ use vibro::compare::{bin_shares, compare_run, distances};
 use vibro::engine::accuracy;
 use vibro::engine::impact_speeds;
 use vibro::engine::{self, Ensemble, EnsembleSpec, Ranges};
-use vibro::exact::Moments;
 use vibro::io::{draw_tmp, write_atomic};
 use vibro::law::{Law, Needs};
 use vibro::Error;
 use vibro_core::sim::Histogram;
-use vibro_core::{Averaged, LossModel, Params};
+use vibro_core::{Averaged, LossModel, Params, Statistic};
 
 /// Restitution coefficients of the map.
 pub const R_GRID: [f64; 7] = [0.3, 0.5, 0.7, 0.8, 0.9, 0.95, 0.99];
@@ -312,16 +311,15 @@ fn monte_carlo(
 }
 
 fn exact_cell(exact: &vibro::exact::Exact, reference: &Reference) -> Result<ExactCell, Error> {
-    let index = |name: &str| Moments::NAMES.iter().position(|&n| n == name).unwrap_or(0);
     let estimate = exact.error_estimate();
     let m = exact.moments();
     // The total over all impacts, slow ones included (a limit in depth).
     let (impact_rate, impact_rate_estimate) = exact.total_impact_rate();
     let half_scale = impact_speeds::half_scale_speed(exact.params())?;
     Ok(ExactCell {
-        mean_energy: m.mean_energy,
+        mean_energy: m[Statistic::MeanEnergy],
         impact_rate,
-        mean_energy_estimate: estimate[index("mean_energy")],
+        mean_energy_estimate: estimate[Statistic::MeanEnergy],
         impact_rate_estimate,
         rate_above: exact.rates_above(&[half_scale])[0],
         velocity_asymmetry: reference.velocity_asymmetry(),
@@ -381,7 +379,7 @@ fn theory_cell(
     reference: &Reference,
 ) -> Result<TheoryCell, Error> {
     let mean_energy = theory.mean_energy()?;
-    let impact_rate = theory.moments()?.impact_rate;
+    let impact_rate = theory.impact_rate_above(0.0)?;
     let [l1_energy, l1_displacement, l1_velocity] = reference.distances(theory)?;
     Ok(TheoryCell {
         values: [
