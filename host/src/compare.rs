@@ -65,9 +65,8 @@ pub fn bin_probabilities<const N: usize>(
     Ok(out)
 }
 
-/// L1 and Hellinger distances between a histogram and the theory's bin probabilities
-/// (`total_theory`: the theory's mass on the histogram's whole line, 1 for a density,
-/// 0.5 for the half line of a symmetric velocity density is not needed: pass 1).
+/// L1 and Hellinger distances between a histogram and the theory's bin probabilities,
+/// the mass outside the bins (the theory's: the rest of one) included.
 pub fn distances<const N: usize>(hist: &Histogram<N>, theory: &[f64]) -> Distances {
     let total = hist.total().max(1) as f64;
     let (below, above) = hist.outside();

@@ -1,9 +1,8 @@
 //! Warnings on stderr where a printed number is known to be less accurate than it looks:
 //! a step whose bias exceeds the printed standard error, an averaged theory far from the
-//! corrected one, a model outside the range where the corrected theory was measured, and
-//! the averaged impact rate below `r = 0.99` (where its bias reaches 0.02 %), and the
-//! Monte Carlo's total impact count below `r = 0.7` (slow impacts). Never silent, never
-//! fatal.
+//! corrected one, a model outside the range where the corrected theory was measured, the
+//! averaged impact rate below `r = 0.99` (where its bias becomes visible), and the Monte
+//! Carlo's total impact count below `r = 0.7` (slow impacts). Never silent, never fatal.
 
 use crate::engine::impact_speeds;
 use crate::engine::{self, Ensemble, SchemeKind};
@@ -12,9 +11,8 @@ use std::cell::RefCell;
 use vibro_core::{Averaged, LossModel, Params};
 
 /// The splitting scheme's relative bias of `E[H]` is about `-STEP_BIAS (omega h)^2`
-/// (second order; `omega` from [`engine::typical_frequency`]): measured against the
-/// exact law at `omega h` from 0.2 to 1 on three models (docs/theory.md, section 5:
-/// coefficients 0.15-0.21).
+/// (second order; `omega` from [`engine::typical_frequency`]): the coefficient fitted
+/// to the measured bias against the exact law (docs/theory.md, section 5).
 const STEP_BIAS: f64 = 0.2;
 
 /// The corrected theory was measured against the exact law over the validity map:

@@ -6,9 +6,10 @@
 //!
 //! The bench's model: `a = 1, b_e = 0.25, c_e = 0.5, f_e = 0.6`.
 
-use vibro::engine::coupled::{self, CoupledSpec, Quantity};
+use vibro::engine::coupled::{self, CoupledSpec};
 use vibro::engine::{self, SchemeKind, WithError};
 use vibro_core::Params;
+use vibro_core::Statistic;
 
 fn model(r: f64) -> Params {
     Params::new(1.0, 0.25, 0.5, 0.6, r, 1.0).unwrap()
@@ -48,7 +49,7 @@ fn independent(r: f64, dt: f64, paths: u64, time: f64, seed: u64) -> WithError {
 /// (more than six standard errors, so the comparison means something); and the pairs'
 /// standard error under a quarter of the independent runs'.
 fn check_pair_against_independent(r: f64, coarse: f64, paths: u64, time: f64) {
-    let pair = pairs(r, coarse, paths, time).difference(Quantity::MeanEnergy);
+    let pair = pairs(r, coarse, paths, time).difference(Statistic::MeanEnergy);
     let (coarse_run, fine_run) = (
         independent(r, coarse, paths, time, 1),
         independent(r, 0.5 * coarse, paths, time, 2),
@@ -99,7 +100,7 @@ fn a_pair_difference_is_the_difference_of_independent_runs_at_a_coarse_step() {
 #[test]
 fn the_pair_error_falls_with_the_step() {
     let se = |h: f64| {
-        let d = pairs(1.0, h, 64, 2000.0).difference(Quantity::MeanEnergy);
+        let d = pairs(1.0, h, 64, 2000.0).difference(Statistic::MeanEnergy);
         d.stderr.unwrap()
     };
     let (coarse, fine) = (se(0.2), se(0.025));

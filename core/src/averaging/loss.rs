@@ -162,7 +162,7 @@ fn calibrated_factor(params: &Params) -> f64 {
     let (d, damping) = (1.0 - params.r(), scaled_damping(params));
     // Above the table's last r (d < 0.1) the correction falls linearly to zero at r = 1,
     // where the averaged theory is exact for any cubic stiffness (the Gibbs law); held
-    // at its r = 0.9 value it cost -0.09 % at r = 0.99, eps = 0.3 (docs/fidelity.md).
+    // at its r = 0.9 value it would miss that limit (docs/fidelity.md).
     let taper = (d / D_NODES[0]).min(1.0);
     let n1 = taper * interpolate(&D_NODES, &B_NODES, &N1, d, damping);
     // The fit has n2 >= 0 at its nodes; interpolation must not bring a pole.

@@ -690,7 +690,7 @@ impl Averaged {
     /// The stationary `statistic` of the theory: an expectation over `H` of its orbit
     /// average, each exact: `E[x1 | H] = (1/T4) int_0^A y dy / sqrt(2H - 2U)
     /// = sqrt(2H) atan(t) / (a t T4)` with `t = 2 sqrt(c H) / a`, `E[x1^2 | H]` as
-    /// [`Orbit::mean_square`], `E[x2^2 | H] = R / T4`, and the impact rate `1 / (2 T4)`
+    /// `A^2 (1/2 - T)` (`T` from the AGM of `K` and `E`), `E[x2^2 | H] = R / T4`, and the impact rate `1 / (2 T4)`
     /// (two crossings of `y = 0` per period `4 T4`). `None` for the mean impact speed,
     /// which the theory does not give.
     ///

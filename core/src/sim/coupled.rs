@@ -24,8 +24,8 @@ use rand_core::Rng;
 /// impacting system: while one path has rebounded and the other has not yet, they
 /// receive the same noise with opposite effect on their motion relative to the stop,
 /// and a timing difference `dt` becomes a velocity difference `~ f sqrt(dt)`, which
-/// feeds the next timing difference: the pair decorrelates completely (measured:
-/// `E[(H_h - H_2h)^2] = var H` even at `h = 1e-4`). The coupling here drives the
+/// feeds the next timing difference: the pair decorrelates completely, at any step
+/// (docs/theory.md, section 8). The coupling here drives the
 /// *unfolded* paths (`x -> -x` at each impact, the fold that turns the elastic
 /// oscillator with a stop into a smooth one) by the same noise: each path's increment
 /// changes sign at each of its impacts.

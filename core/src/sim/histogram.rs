@@ -14,9 +14,8 @@ pub struct Histogram<const N: usize> {
     scale: f64,
     /// Each bin's count kept in [`SPREAD`] parts, lane `k` of a push adding to part
     /// `k % SPREAD`: neighbouring lanes often land in the same bin, and one increment
-    /// of a count right after another would wait for the other's store (measured: the
-    /// Monte Carlo runs 7-10 % faster than with one count per bin). A bin's count is
-    /// the sum of its parts.
+    /// of a count right after another would wait for the other's store
+    /// (docs/performance.md). A bin's count is the sum of its parts.
     counts: [[u64; SPREAD]; N],
     below: u64,
     above: u64,

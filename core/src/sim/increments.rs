@@ -38,7 +38,7 @@ impl<const L: usize> IncrementLanes<L> for XoshiroLanes<L> {
             rejected |= !inside;
         }
         if rejected {
-            // About 1.5 % of lanes miss (11 % of calls for eight lanes, 38 % for 32):
+            // Few lanes miss, and a call with a miss is rare for small groups:
             // re-deriving which ones costs less than a flag per lane on the common path.
             for k in 0..L {
                 let (_, inside) = gauss.fast_path(bits[k]);

@@ -45,7 +45,7 @@ pub(crate) struct Agm {
 /// `FINISH * a` and finishes with the series
 /// `AGM(a, a - 2 delta) = a - delta - delta^2/(4a) - delta^3/(4a^2) - O(21 delta^4 / (64 a^3))`,
 /// whose remainder is then below `4e-17 a`: one or two square roots fewer than
-/// iterating to convergence (measured: 19 ns instead of 28-34 ns for K and E together).
+/// iterating to convergence (docs/performance.md has the cost).
 const FINISH: f64 = 1e-4;
 /// The AGM converges quadratically; 7 steps suffice down to `m1 = 1e-300`. The cap only
 /// bounds the loop.

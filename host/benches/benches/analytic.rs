@@ -1,5 +1,5 @@
-//! Criterion benchmarks of the analytic path (issue 2 targets: K and E < 30 ns,
-//! p(H) at one point < 1 us, a 200-point p_X1 grid < 2 ms).
+//! Criterion benchmarks of the analytic path: K and E, p(H) at one point, a 200-point
+//! p_X1 grid (docs/performance.md has the targets and the results).
 //!
 //! Run: `cargo bench -p vibro-benches --bench analytic`
 

@@ -1,6 +1,5 @@
 //! Monte Carlo throughput in path-steps per second, per scheme, on one and two threads,
-//! with all histograms on (issue 3 targets: splitting >= 1.5e8 path-steps/s per core,
-//! >= 90 % parallel efficiency on two cores).
+//! with all histograms on (docs/performance.md has the targets and the results).
 //!
 //! Run: `cargo bench -p vibro-benches --bench monte_carlo`
 

@@ -52,8 +52,8 @@ const GROUPS: u64 = 16;
 const BINS: usize = 40;
 /// Bins per axis of the joint histogram of Fig. 4(b).
 const JOINT_BINS: usize = 40;
-/// Independent samples per curve (relaxation times sampled in all): about 1 %
-/// statistical error in the peak bins. `--quick` uses a tenth.
+/// Independent samples per curve (relaxation times sampled in all): the error bars of
+/// the peak bins well below what a figure shows. A quick figure uses a tenth.
 const SAMPLES: f64 = 2e5;
 
 /// One parameter setting: a Monte Carlo run, its averaged theory and its exact law.

@@ -11,13 +11,14 @@
 //! `T / (1 + 2p)` of the budget; the path time then makes `2 se` the rest, with a
 //! margin for the pilot's own uncertainty about `s`.
 
-use crate::engine::coupled::{self, CoupledSpec, Quantity};
+use crate::engine::coupled::{self, CoupledSpec};
 use crate::engine::EngineError;
 use crate::engine::{relaxation_time, typical_frequency, EnsembleSpec, SchemeKind, WithError};
 use crate::named::Named;
 use serde::Serialize;
 use std::time::Instant;
 use vibro_core::Param;
+use vibro_core::Statistic;
 
 /// Pilot pairs.
 const PILOT_PATHS: u64 = 256;
@@ -102,10 +103,10 @@ pub fn plan(
         .iter()
         .map(|&h| coupled::run(&pilot_spec(spec, h), threads))
         .collect::<Result<_, _>>()?;
-    let fine = pilot[1].fine(Quantity::MeanEnergy);
+    let fine = pilot[1].fine(Statistic::MeanEnergy);
     let scale = fine.value;
     let d: Vec<WithError> = (pilot.iter())
-        .map(|run| run.difference(Quantity::MeanEnergy).relative_to(scale))
+        .map(|run| run.difference(Statistic::MeanEnergy).relative_to(scale))
         .collect();
     let (order, order_measured) = order_of(d[0], d[1]);
     let q = 0.5f64.powf(order);

@@ -1,5 +1,5 @@
 //! Coupled ensembles: each path at the fine step `h` and at `2h` on the same noise
-//! (`vibro_core::sim::run_coupled_lanes`), in parallel and deterministic as
+//! ([`vibro_core::sim::run_coupled`]), in parallel and deterministic as
 //! [`crate::engine`]: path `i` draws from `path_rng(seed, i)` alone and every sum
 //! runs over per-path values in path order.
 
@@ -12,7 +12,7 @@ use std::time::Instant;
 use vibro_core::sim::{
     path_rng, run_coupled, Chatter, CoupledSummary, Coupling, Schedule, Splitting, Ziggurat,
 };
-use vibro_core::Params;
+use vibro_core::{Params, Statistic};
 
 /// Everything that defines a coupled run.
 #[derive(Debug, Clone, PartialEq)]
@@ -35,30 +35,9 @@ pub struct CoupledSpec {
     pub seed: u64,
 }
 
-/// A quantity a coupled run estimates per path.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Quantity {
-    /// The mean sampled energy `E[H]`.
-    MeanEnergy,
-    /// Impacts per unit time.
-    ImpactRate,
-}
-
-impl Quantity {
-    /// The name in reports and JSON.
-    pub fn name(self) -> &'static str {
-        match self {
-            Quantity::MeanEnergy => "mean_energy",
-            Quantity::ImpactRate => "impact_rate",
-        }
-    }
-
-    fn of(self, s: &vibro_core::sim::PathSummary) -> f64 {
-        match self {
-            Quantity::MeanEnergy => s.mean_energy(),
-            Quantity::ImpactRate => s.impact_rate(),
-        }
-    }
+/// A path's mean of `q` (not a number for a statistic a path does not count).
+fn mean(s: &vibro_core::sim::PathSummary, q: Statistic) -> f64 {
+    s.mean(q).unwrap_or(f64::NAN)
 }
 
 /// A finished coupled run.
@@ -74,19 +53,23 @@ pub struct CoupledRun {
 
 impl CoupledRun {
     /// The mean of `q` at the coarse step `2h`.
-    pub fn coarse(&self, q: Quantity) -> WithError {
-        PathTable::estimate(self.pairs.iter().map(|p| q.of(&p.coarse)))
+    pub fn coarse(&self, q: Statistic) -> WithError {
+        PathTable::estimate(self.pairs.iter().map(|p| mean(&p.coarse, q)))
     }
 
     /// The mean of `q` at the fine step `h`.
-    pub fn fine(&self, q: Quantity) -> WithError {
-        PathTable::estimate(self.pairs.iter().map(|p| q.of(&p.fine)))
+    pub fn fine(&self, q: Statistic) -> WithError {
+        PathTable::estimate(self.pairs.iter().map(|p| mean(&p.fine, q)))
     }
 
     /// `E_2h[q] - E_h[q]` with its standard error from the spread of the paths'
     /// differences.
-    pub fn difference(&self, q: Quantity) -> WithError {
-        PathTable::estimate(self.pairs.iter().map(|p| q.of(&p.coarse) - q.of(&p.fine)))
+    pub fn difference(&self, q: Statistic) -> WithError {
+        PathTable::estimate(
+            self.pairs
+                .iter()
+                .map(|p| mean(&p.coarse, q) - mean(&p.fine, q)),
+        )
     }
 
     /// Steps run in all, both paths, burn-in included.
@@ -101,7 +84,8 @@ impl CoupledRun {
 /// Runs `spec` on `threads` threads.
 ///
 /// ```
-/// use vibro::engine::coupled::{run, CoupledSpec, Quantity};
+/// use vibro::engine::coupled::{run, CoupledSpec};
+/// use vibro_core::Statistic;
 /// use vibro::engine::SchemeKind;
 ///
 /// let spec = CoupledSpec {
@@ -116,7 +100,7 @@ impl CoupledRun {
 /// };
 /// let pairs = run(&spec, 1).map_err(|e| e.to_string())?;
 /// // E_0.2[H] - E_0.1[H] with its standard error from the spread of the pairs.
-/// let d = pairs.difference(Quantity::MeanEnergy);
+/// let d = pairs.difference(Statistic::MeanEnergy);
 /// assert!(d.stderr.unwrap() < d.value.abs());
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```

@@ -74,9 +74,9 @@ pub fn resolved_speed(params: &Params, dt: f64) -> f64 {
 }
 
 /// How many times [`resolved_speed`] a speed must be for the rate above it to be
-/// resolved: measured against the exact law (docs/theory.md, section 7), the splitting
-/// scheme's rate above `u` is 1.3-2 % high at `u` about 1.5 `f_e sqrt(dt)`, 0.3 % at 2.5,
-/// and within its 0.1-0.2 % standard error from 3.5 on.
+/// resolved: below it the splitting scheme's rate above `u` is biased high by the
+/// bounces a step merges, from it on within its standard error (measured against the
+/// exact law: docs/theory.md, section 7).
 pub const RESOLVED_MULTIPLE: f64 = 4.0;
 
 /// True when a run at step `dt` resolves the impacts faster than `speed`.

@@ -4,8 +4,8 @@
 //!
 //! The core's lockstep code is written to vectorise, and LLVM does vectorise most of
 //! it, but not well enough: it leaves Xoshiro256++'s 64-bit rotation scalar, spreads
-//! eight lanes over 128- and 256-bit registers and spills between them (measured:
-//! 92 instructions per path-step). Here the same operations run in the same order on
+//! eight lanes over 128- and 256-bit registers and spills between them
+//! (docs/performance.md). Here the same operations run in the same order on
 //! the same values, with the ziggurat's table look-ups as gathers and the impact
 //! selection under mask registers, so every lane's numbers are the core's bit for
 //! bit (a test runs both and compares the printed JSON). The code has no multiply-add
@@ -279,8 +279,8 @@ fn next_words<const L: usize>(words: &mut [[u64; L]; 4], c: usize) -> __m512i {
 fn fill_normals<const L: usize>(lanes: &mut XoshiroLanes<L>, gauss: &Ziggurat, out: &mut [f64; L]) {
     if L == HALF_LANES as usize {
         // SAFETY: the caller's token proves AVX-512 VL too (`Avx512::detect`). A call,
-        // not inlined: VL enabled in the loops themselves made the groups of 32 slower
-        // (measured, 10 %).
+        // not inlined: VL enabled in the loops themselves makes the groups of 32 slower
+        // (docs/performance.md).
         return unsafe { fill_quarter(lanes, gauss, out) };
     }
     if !L.is_multiple_of(WIDTH) || L > 64 {

@@ -8,8 +8,7 @@ use vibro_core::{Param, Params};
 
 /// Paths advanced in lockstep by one worker: four AVX-512 registers of eight, so that
 /// four independent step chains overlap (one chain of eight lanes leaves the
-/// processor waiting on its latency; measured 1.2e8 path-steps/s at 16 lanes, 1.4e8
-/// at 32).
+/// processor waiting on its latency; docs/performance.md).
 pub const LANES: u64 = 32;
 /// The group size for the paths left over after the groups of LANES: one register.
 pub const SHORT_LANES: u64 = 8;
@@ -79,9 +78,8 @@ pub fn typical_frequency(params: &Params) -> f64 {
 /// The default sampling interval in steps: an eighth of the time between impacts,
 /// `pi / (8 omega)` with `omega^2 = a + (3/4) c_e A^2` the Duffing frequency at the
 /// amplitude `A` of the energy scale, and at most one sample per run's worth of steps.
-/// Samples closer than that are so correlated that they add nothing: at the bench's
-/// model (`h = 0.05`) every standard error stayed within 0.2 % of sampling at every step,
-/// and at the `vibro simulate` defaults within 0.3 % of every 4th step.
+/// Samples closer than that are so correlated that they add nothing to the standard
+/// errors while their histogram updates cost time (docs/cli.md, `--sample-every`).
 pub fn auto_sample_every(params: &Params, dt: f64, time: f64) -> u64 {
     let omega = typical_frequency(params);
     let steps = (std::f64::consts::PI / (8.0 * omega * dt)).floor();

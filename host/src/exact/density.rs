@@ -130,8 +130,7 @@ mod tests {
         assert!((whole_cell - halves).abs() < 1e-15 * whole_cell.max(1e-300) + 1e-18);
     }
 
-    /// Undershoots of the unlimited second-order upwinding stay below 1e-7 of the peak
-    /// (measured: 5e-9 at r = 0.9, 1e-16 at r = 0.5, 1e-13 at r = 0.2 on this grid),
+    /// Undershoots of the unlimited second-order upwinding stay below 1e-7 of the peak,
     /// far below every tolerance the solver accepts, so clamping the printed densities
     /// at zero changes nothing that matters.
     #[test]

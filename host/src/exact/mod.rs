@@ -43,7 +43,8 @@ pub const DEFAULT_TOL: f64 = 1e-4;
 /// The smallest tolerance accepted: a little above the domain's truncation (6.4e-9).
 pub const MIN_TOL: f64 = 1e-8;
 
-/// The default cell budget of one level: about 1.5 GiB for the sparse LU.
+/// The default cell budget of one level: what the sparse LU's memory allows on a small
+/// machine (docs/bench/exact.md has the memory of each tolerance).
 pub const DEFAULT_MAX_CELLS: usize = 420_000;
 
 impl Target {

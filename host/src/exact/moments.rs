@@ -98,9 +98,8 @@ pub(crate) fn rate_above(solution: &Solution, u: f64, cut: CutCell) -> f64 {
 /// exp(-V^2 / 2) dV` from its lower face, with `q` linear across the cell (its slope
 /// from the neighbouring cells). With `q` constant there, the rate above a speed moved
 /// by O(h^2) from grid to grid with where the speed fell in each grid's cells, which
-/// the extrapolation over the levels could not follow: a stiff spring's rate above its
-/// largest default speed ran the refinement to the cell budget (`--c 1e4 --eps 1`:
-/// 8 levels and 15-24 s, against 7 levels and 4.6 s).
+/// the extrapolation over the levels could not follow, and a stiff spring's rate above
+/// its largest default speed ran the refinement to the cell budget.
 fn cut_cell_flux(solution: &Solution, j: usize, top: f64) -> f64 {
     let axis = &solution.mesh.grid.v;
     let (below, above) = (j.saturating_sub(1), (j + 1).min(axis.len() - 1));

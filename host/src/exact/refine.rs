@@ -3,8 +3,8 @@
 //!
 //! Level `k` has `n_k = 40 * sqrt(2)^k` displacement cells and `2 n_k` velocity cells.
 //! For each output the differences `d_k = Q_k - Q_{k-1}` of successive levels shrink by
-//! a ratio `rho` per level (measured from the last three levels; about 0.47, second
-//! order, at the paper's defaults). The output is extrapolated along that geometric
+//! a ratio `rho` per level (estimated from the last three levels; 1/2 at second order).
+//! The output is extrapolated along that geometric
 //! series, `Q_k + d_k rho / (1 - rho)`, and its error estimate is the change of the
 //! extrapolation from the previous level (the whole correction while there is no
 //! previous one), never below the domain's truncation. An output whose differences do
@@ -196,8 +196,8 @@ pub(crate) fn refine_to_budget(scaling: &Scaling, max_cells: usize) -> Result<Re
 ///
 /// # Errors
 /// [`ExactError::Solver`] from a solve; [`ExactError::Interrupted`] when `watch` sees
-/// [`crate::engine::interrupt`] called (checked before each level: a level at the
-/// budget takes about 10 s, so Ctrl-C from Python waits at most that long).
+/// [`crate::engine::interrupt`] called (checked before each level, so Ctrl-C waits at
+/// most for the level in progress).
 fn solve_levels(
     scaling: &Scaling,
     max_cells: usize,

@@ -148,7 +148,7 @@ pub struct FigureArgs {
         default_value = "figures"
     )]
     pub out_dir: std::path::PathBuf,
-    /// A tenth of the Monte Carlo budget (about 3 % error in the peak bins instead of 1 %).
+    /// A smoke run: a tenth of the Monte Carlo budget (error bars about three times wider).
     #[arg(long)]
     pub quick: bool,
     /// Run each setting's Monte Carlo to a relative total error of its mean energy
@@ -244,7 +244,7 @@ pub struct PlotArgs {
         default_value = "plot"
     )]
     pub out_dir: std::path::PathBuf,
-    /// A tenth of the Monte Carlo budget (about 3 % error in the peak bins instead of 1 %).
+    /// A smoke run: a tenth of the Monte Carlo budget (error bars about three times wider).
     #[arg(long)]
     pub quick: bool,
     /// Run each setting's Monte Carlo to a relative total error of its mean energy
@@ -273,7 +273,7 @@ pub struct BenchArgs {
         default_value = "bench"
     )]
     pub out_dir: std::path::PathBuf,
-    /// A tenth of the budget and three steps per scheme (about 10 s).
+    /// A smoke run: a tenth of the budget and three steps per scheme.
     #[arg(long)]
     pub quick: bool,
 }

@@ -44,11 +44,11 @@ impl ModelArgs {
 /// The theory flag of the commands that evaluate one (`pdf`, `stats`, `compare`).
 #[derive(Debug, Clone, Args)]
 pub struct LawArgs {
-    /// Which theory. Default `corrected`: the averaged theory closest to the exact law on
-    /// the validity map (mean energy within 0.01 % for r >= 0.7, eps <= 0.01, and within
-    /// 0.1 % on the whole map, r >= 0.3, eps <= 0.3; docs/fidelity.md). `paper`
-    /// reproduces the paper (eq. 20 loss factor 1 - r: up to 14 % high); `exact` solves
-    /// the impacting system's Fokker-Planck equation. `--loss` is an alias.
+    /// Which theory. Default `corrected`: the averaged theory closest to the exact law's
+    /// mean energy on the validity map (its other statistics and its densities are not
+    /// as close; docs/fidelity.md). `paper` reproduces the paper (eq. 20 loss factor
+    /// 1 - r); `exact` solves the impacting system's Fokker-Planck equation. `--loss` is
+    /// an alias.
     #[arg(long, alias = "loss", value_parser = choice::<Theory>(), default_value = "corrected")]
     pub theory: Theory,
 }
@@ -115,8 +115,8 @@ pub struct SimArgs {
     pub path_range: Option<(u64, u64)>,
     /// Sample the state every N steps, or `auto`: about eight samples per impact cycle,
     /// every pi/(8 omega) in time with omega the frequency at the energy scale (denser
-    /// sampling moved no measured standard error by more than 0.3 % and costs up to a
-    /// third of the run). Impacts are counted at every step either way.
+    /// sampling repeats nearly the same states: the standard errors do not move, the run
+    /// costs more; docs/cli.md). Impacts are counted at every step either way.
     #[arg(long, default_value = "auto", value_parser = sample_every)]
     pub sample_every: SampleEvery,
     /// Chatter rule: an impact leaving slower than STICK * f_e * sqrt(dt) rests at the stop.

@@ -8,16 +8,17 @@
 use super::reference::Reference;
 use serde::Serialize;
 use std::fmt::Write as _;
-use vibro::engine::coupled::{self, CoupledRun, CoupledSpec, Quantity};
+use vibro::engine::coupled::{self, CoupledRun, CoupledSpec};
 use vibro::engine::{EngineError, SchemeKind, WithError};
 use vibro::named::Named;
 use vibro::Error;
+use vibro_core::Statistic;
 
 /// The coarse steps of the pairs, each paired with half its size; the finest pair's
 /// fine step ends the chain.
 pub const COARSE_STEPS: [f64; 6] = [0.2, 0.1, 0.05, 0.025, 0.0125, 0.00625];
 /// The quantities measured.
-pub const QUANTITIES: [Quantity; 2] = [Quantity::MeanEnergy, Quantity::ImpactRate];
+pub const QUANTITIES: [Statistic; 2] = [Statistic::MeanEnergy, Statistic::ImpactRate];
 
 /// One rung: the bias of `quantity` at step `h`, relative to the exact value.
 #[derive(Debug, Clone, Serialize)]
@@ -132,7 +133,7 @@ pub fn ladder(
                         scheme: SchemeKind::Splitting.name(),
                         r,
                         h,
-                        quantity: q.name(),
+                        quantity: q.key(),
                         bias,
                         bias_se,
                         estimate,
@@ -145,7 +146,7 @@ pub fn ladder(
         orders.push(FittedOrder {
             scheme: SchemeKind::Splitting.name(),
             r,
-            quantity: q.name(),
+            quantity: q.key(),
             order: order.0,
             interval: order.1,
             points: order.2,

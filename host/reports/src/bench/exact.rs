@@ -105,8 +105,8 @@ fn cost(tol: f64) -> Result<Cost, Error> {
     let params = Params::new(1.0, 1.0, 1.0, 1.0, 0.9, 0.01)?;
     // Without a restart the peak would be the previous solve's: then no number.
     let restarted = crate::provenance::reset_peak_memory();
-    // The fastest of three below `1e-5` (a second or less; one run's time moves by up
-    // to 2x on this VM), one run above it (12 s).
+    // The fastest of three below `1e-5` (short runs, whose times a busy machine moves
+    // most), one run above it (long ones).
     let runs = if tol >= 1e-5 { 3 } else { 1 };
     let mut exact = solve(&params, tol, &Target::FIVE)?;
     for _ in 1..runs {
@@ -330,7 +330,7 @@ fn tols(quick: bool) -> &'static [f64] {
 
 /// The exact solver's cost at the paper's defaults, at each tolerance. Measured before
 /// the rest of the bench runs: its peak memory is then the solve's, not what the
-/// earlier stages left resident (0.7 GB, where the `1e-4` solve needs 0.1 GB).
+/// earlier stages left resident.
 pub(crate) struct DefaultCosts(Vec<Cost>);
 
 impl DefaultCosts {

@@ -27,13 +27,13 @@ use reference::Reference;
 use runs::Rung;
 use std::fmt::Write as _;
 use std::time::Instant;
-use vibro::engine::coupled::Quantity;
 use vibro::engine::threads_default;
 use vibro::engine::{EnsembleSpec, SchemeKind};
 use vibro::io::write_atomic;
 use vibro::named::Named;
 use vibro::Error;
 use vibro_core::Params;
+use vibro_core::Statistic;
 use work_precision::Measure;
 
 /// The restitutions of the bench.
@@ -234,13 +234,13 @@ impl Bench<'_> {
 
     /// The coupled ladder's bias of `q` at a splitting rung's step, with its standard
     /// error (`None` for the other schemes).
-    pub fn ladder_bias(&self, rung: &Rung, q: Quantity) -> Option<(f64, f64)> {
+    pub fn ladder_bias(&self, rung: &Rung, q: Statistic) -> Option<(f64, f64)> {
         if rung.scheme != SchemeKind::Splitting {
             return None;
         }
         let ladder = self.ladders.iter().find(|l| l.r == rung.r)?;
         (ladder.rows.iter())
-            .find(|row| row.h == rung.dt && row.quantity == q.name())
+            .find(|row| row.h == rung.dt && row.quantity == q.key())
             .map(|row| (row.bias, row.bias_se))
     }
 
@@ -259,7 +259,7 @@ impl Bench<'_> {
                     orders.push(FittedOrder {
                         scheme: scheme.name(),
                         r: reference.r,
-                        quantity: q.name(),
+                        quantity: q.key(),
                         order,
                         interval,
                         points,
@@ -279,8 +279,8 @@ impl Bench<'_> {
         );
         for reference in self.references {
             for g in self.rungs_of(reference.r, SchemeKind::Splitting) {
-                let plain = g.bias(Quantity::MeanEnergy, reference);
-                let chained = self.ladder_bias(g, Quantity::MeanEnergy);
+                let plain = g.bias(Statistic::MeanEnergy, reference);
+                let chained = self.ladder_bias(g, Statistic::MeanEnergy);
                 if let (Some(b), Some((bias, bias_se))) = (plain, chained) {
                     let se = b.stderr.unwrap_or(f64::INFINITY);
                     let z = (b.value - bias) / se.hypot(bias_se);

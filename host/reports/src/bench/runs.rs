@@ -10,11 +10,11 @@ use super::{spec, Budget, SCHEMES};
 use serde::Serialize;
 use std::fmt::Write as _;
 use vibro::compare::distances;
-use vibro::engine::coupled::Quantity;
 use vibro::engine::{self, Ensemble, SchemeKind, WithError, MAX_BINS};
 use vibro::named::Named;
 use vibro::Error;
 use vibro_core::sim::Histogram;
+use vibro_core::Statistic;
 
 /// One scheme at one step at one `r`.
 pub struct Rung {
@@ -169,14 +169,16 @@ pub enum RunRow {
 }
 
 impl Rung {
-    /// The relative bias of `q` against the exact law, with its standard error.
-    pub fn bias(&self, q: Quantity, reference: &Reference) -> Option<WithError> {
+    /// The relative bias of `q` against the exact law, with its standard error (`None`
+    /// for a statistic the reference does not hold).
+    pub fn bias(&self, q: Statistic, reference: &Reference) -> Option<WithError> {
         let run = &self.run.as_ref().ok()?.run;
-        let (value, exact) = match q {
-            Quantity::MeanEnergy => (run.mean_energy(), reference.mean_energy),
-            Quantity::ImpactRate => (run.impact_rate(), reference.impact_rate),
+        let exact = match q {
+            Statistic::MeanEnergy => reference.mean_energy,
+            Statistic::ImpactRate => reference.impact_rate,
+            _ => return None,
         };
-        Some(value.bias_against(exact)).filter(|b| b.stderr.is_some())
+        Some(run.estimate(q)?.bias_against(exact)).filter(|b| b.stderr.is_some())
     }
 
     /// The row of bench.json.

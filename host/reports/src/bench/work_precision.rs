@@ -22,7 +22,6 @@ use serde::Serialize;
 use std::fmt::Write as _;
 use std::time::Instant;
 use vibro::compare::bin_probabilities;
-use vibro::engine::coupled::Quantity;
 use vibro::named::Named;
 use vibro::Error;
 use vibro_core::Statistic;
@@ -73,10 +72,10 @@ impl Measure {
     }
 
     /// The mean it measures, for the means.
-    fn quantity(self) -> Option<Quantity> {
+    fn quantity(self) -> Option<Statistic> {
         match self {
-            Measure::MeanEnergy => Some(Quantity::MeanEnergy),
-            Measure::ImpactRate => Some(Quantity::ImpactRate),
+            Measure::MeanEnergy => Some(Statistic::MeanEnergy),
+            Measure::ImpactRate => Some(Statistic::ImpactRate),
             Measure::L1Displacement => None,
         }
     }
