@@ -60,13 +60,19 @@ pub fn l1_between(a: &[f64], b: &[f64]) -> f64 {
     inside + (outside(a) - outside(b)).abs()
 }
 
+/// The path time of the run whose bins the references take (any valid one: bins do not
+/// depend on it).
+const RUN_PATH_TIME: f64 = 1e5;
+
 impl Reference {
     /// Solves the exact law at `r` to `tol`.
     pub fn new(r: f64, tol: f64) -> Result<Self, Error> {
         let p = params(r)?;
         let exact = solve(&p, tol)?;
         let (impact_rate, rate_error) = exact.total_impact_rate();
-        let histograms = Histograms::new(&spec(r, SchemeKind::Splitting, 0.1, 1.0)?)?;
+        // The bins of every run of the bench (a run's path time does not change them).
+        let any_run = spec(r, SchemeKind::Splitting, 0.1, RUN_PATH_TIME)?;
+        let histograms = Histograms::new(&any_run)?;
         let gibbs = (r == 1.0)
             .then(|| Averaged::new(p, LossModel::Paper))
             .transpose()?;
