@@ -78,7 +78,7 @@ fn check_pair_against_independent(r: f64, coarse: f64, paths: u64, time: f64) {
 /// 4e-4 of E[H]; the pairs' error measured a twelfth of the independent runs' at r = 1,
 /// an eighth at r = 0.5).
 #[test]
-#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
+#[ignore = "slow tier: cargo test --workspace --profile opt-test -- --ignored"]
 fn a_pair_difference_is_the_difference_of_independent_runs() {
     for r in [1.0, 0.5] {
         check_pair_against_independent(r, 0.2, 2048, 20_000.0);

@@ -116,7 +116,7 @@ fn check_linear_references(take: impl Fn(f64, f64) -> bool) {
 }
 
 #[test]
-#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
+#[ignore = "slow tier: cargo test --workspace --profile opt-test -- --ignored"]
 fn the_linear_oscillator_matches_the_independent_finite_volume_references() {
     check_linear_references(|_, _| true);
 }
@@ -275,7 +275,7 @@ fn check_densities(energy_panels: usize) {
 }
 
 #[test]
-#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
+#[ignore = "slow tier: cargo test --workspace --profile opt-test -- --ignored"]
 fn densities_are_normalised_nonnegative_and_consistent_with_the_moments() {
     check_densities(2000);
 }

@@ -245,7 +245,7 @@ fn compensated_sums_keep_their_digits() {
 /// More path-steps than a 32-bit counter holds (5e9 > 2^32), each path 5e7 steps long
 /// (its sums compensated), against the Gibbs law's velocity variance.
 #[test]
-#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
+#[ignore = "slow tier: cargo test --workspace --profile opt-test -- --ignored"]
 fn five_billion_path_steps_without_overflow_or_drift() {
     let p = Params::new(1.0, 25.0, 50.0, 0.6, 1.0, 0.01).unwrap();
     // b_e = 0.25, c_e = 0.5, f_e = 0.06, r = 1: Gibbs law, E[x2^2] = f_e^2 / (2 b_e).

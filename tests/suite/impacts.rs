@@ -74,7 +74,7 @@ fn check_rates_above(restitutions: &[f64], steps: &[f64]) {
 /// 4 in any of them with probability 0.15 %; each standard error 0.3-1.5 % of its
 /// rate), while at small r the total count does not agree.
 #[test]
-#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
+#[ignore = "slow tier: cargo test --workspace --profile opt-test -- --ignored"]
 fn rates_above_resolved_speeds_agree_with_the_exact_law() {
     check_rates_above(&[0.2, 0.3, 0.5, 0.9], &[0.01, 0.005]);
 }
@@ -136,7 +136,7 @@ fn check_total_count_slope(restitutions: &[f64], steps: &[f64], slack: f64) {
 /// dt^(theta / 2), 0.20 at r = 0.3 and 0.052 at r = 0.2 (the slow creep users see as
 /// they refine the step). Five steps from 0.02 to 0.00125, the slope within 0.05.
 #[test]
-#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
+#[ignore = "slow tier: cargo test --workspace --profile opt-test -- --ignored"]
 fn the_total_count_converges_only_like_dt_to_the_half_theta() {
     check_total_count_slope(&[0.3, 0.2], &[0.02, 0.01, 0.005, 0.0025, 0.00125], 0.05);
 }

@@ -1,7 +1,7 @@
 //! The cross-crate tests, one binary: the core's analytic kernels and averaged theory,
 //! the Monte Carlo and the exact solver against exact results and references with
 //! provenance (`tests/reference/`). Checks too slow for every run are in the slow tier
-//! (`cargo test --features slow-tests`, run by `.ci/run`).
+//! (`cargo test --workspace --profile opt-test -- --ignored`, run by `.ci/run`).
 
 mod averaged;
 mod coupled;

@@ -229,7 +229,7 @@ fn fuzz_core_api_and_cli_parser_quick() {
 
 /// Ten times the default tier's campaign.
 #[test]
-#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
+#[ignore = "slow tier: cargo test --workspace --profile opt-test -- --ignored"]
 fn fuzz_core_api_and_cli_parser_long() {
     campaign(200_000);
 }

@@ -20,10 +20,15 @@ def keywords(text):
 
 
 def cli_message(cli, *args):
-    """The command line's message, its flags spelled as keyword arguments."""
+    """The command line's message, its flags spelled as keyword arguments. A value
+    refused while the arguments are parsed comes in clap's frame ("invalid value 'v'
+    for '--flag <FLAG>': reason"), which reads as "flag reason" from Python."""
     done = cli.run(*args)
     assert done.returncode == 2, done.stderr
-    return keywords(done.stderr.strip().splitlines()[-1].removeprefix("error: "))
+    line = next(l for l in done.stderr.splitlines() if l.startswith("error: "))
+    message = line.removeprefix("error: ")
+    message = re.sub(r"^invalid value '[^']*' for '(--[a-z0-9-]+) <[A-Z_]+>': ", r"\1 ", message)
+    return keywords(message)
 
 
 @pytest.mark.parametrize(

@@ -1,8 +1,27 @@
 //! A quick `vibro figure` panel rendered by a real SVG renderer (resvg, with the bundled
 //! DejaVu Sans for the labels) is a non-blank image with its coloured curves.
+//!
+//! The panel is drawn by the `vibro` binary of the workspace's test build
+//! (`target/opt-test/vibro`, built by `cargo test --workspace --profile opt-test`), or the
+//! one `VIBRO_CLI` names.
 
-use clap::Parser;
 use resvg::{tiny_skia, usvg};
+use std::path::PathBuf;
+use std::process::Command;
+
+/// The `vibro` binary to drive; a missing one fails the check with how to build it.
+fn vibro_binary() -> PathBuf {
+    let binary = std::env::var_os("VIBRO_CLI").map_or_else(
+        || PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../target/opt-test/vibro"),
+        PathBuf::from,
+    );
+    assert!(
+        binary.is_file(),
+        "no vibro binary at {}: run `cargo test --workspace --profile opt-test` first, or set VIBRO_CLI",
+        binary.display()
+    );
+    binary
+}
 
 /// Rasterises an SVG as a browser would, with the font the figures embed in their metrics.
 fn render(svg: &str) -> tiny_skia::Pixmap {
@@ -22,14 +41,19 @@ fn render(svg: &str) -> tiny_skia::Pixmap {
 }
 
 #[test]
-#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
+#[ignore = "slow tier: cargo test -p vibro-render-check --profile opt-test --features render -- --ignored"]
 fn a_rendered_panel_is_not_blank() {
     let dir = std::env::temp_dir().join(format!("vibro-render-{}", std::process::id()));
     let dir_text = dir.display().to_string();
-    let cli = vibro_cli::args::Cli::parse_from([
-        "vibro", "figure", "fig3b", "--quick", "--out", &dir_text,
-    ]);
-    vibro_cli::run(&cli).expect("the figure is drawn");
+    let done = Command::new(vibro_binary())
+        .args(["figure", "fig3b", "--quick", "--out-dir", &dir_text])
+        .output()
+        .expect("vibro runs");
+    assert!(
+        done.status.success(),
+        "the figure is drawn: {}",
+        String::from_utf8_lossy(&done.stderr)
+    );
     let svg = std::fs::read_to_string(dir.join("fig3b.svg")).unwrap();
     let pixmap = render(&svg);
     let pixels: Vec<&[u8]> = pixmap.data().chunks(4).collect();

@@ -76,7 +76,7 @@ fn check_tol_runs(tol: f64) {
 }
 
 #[test]
-#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
+#[ignore = "slow tier: cargo test --workspace --profile opt-test -- --ignored"]
 fn a_tol_run_meets_its_tolerance_against_the_exact_law() {
     check_tol_runs(2e-3);
 }

@@ -5,7 +5,7 @@ use crate::common;
 use serde_json::Value;
 
 #[test]
-#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
+#[ignore = "slow tier: cargo test --workspace --profile opt-test -- --ignored"]
 fn quick_bench_writes_the_report() {
     let dir = common::run_into_temp_dir("bench", &["bench", "--quick"]);
     for file in [

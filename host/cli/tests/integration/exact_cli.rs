@@ -65,7 +65,7 @@ fn check_bulk_moments(tol: &str, paths: &str, time: &str, dt: &str, resolves: f6
 /// The exact law at its default tolerance (1e-4), 400 paths of 1000 time units at
 /// dt = 0.002 (standard errors 0.1-0.3 %).
 #[test]
-#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
+#[ignore = "slow tier: cargo test --workspace --profile opt-test -- --ignored"]
 fn bulk_moments_agree_with_seeded_monte_carlo() {
     check_bulk_moments("1e-4", "400", "1000", "0.002", 4e-3);
 }
@@ -171,7 +171,7 @@ fn check_compare_beats_averaged(paths: &str, exact_tol: Option<&str>, exact_l1: 
 /// 200 paths (the Monte Carlo's L1 floor about 0.01), the exact law at its default
 /// tolerance.
 #[test]
-#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
+#[ignore = "slow tier: cargo test --workspace --profile opt-test -- --ignored"]
 fn compare_with_the_exact_law_beats_the_averaged_densities() {
     check_compare_beats_averaged("200", None, 0.02);
 }

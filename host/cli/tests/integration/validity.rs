@@ -47,7 +47,7 @@ fn check_quick_map(grid: Option<(&str, &str)>, rows: usize, cols: usize) -> Vec<
 }
 
 #[test]
-#[ignore = "slow tier: cargo test --features slow-tests -- --ignored"]
+#[ignore = "slow tier: cargo test --workspace --profile opt-test -- --ignored"]
 fn quick_map_covers_the_grid_and_judges_against_the_exact_law() {
     let cells = check_quick_map(None, 7, 4);
     check_asymmetry_vanishes_as_r_goes_to_one(&cells);
