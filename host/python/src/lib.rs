@@ -281,16 +281,18 @@ fn simulate(py: Python<'_>, params: [f64; 6], run: Run) -> PyResult<(String, Vec
 
 /// A Monte Carlo run beside a law: the record of `vibro compare`.
 #[pyfunction]
+#[pyo3(signature = (params, theory, run, exact_tol=None))]
 fn compare(
     py: Python<'_>,
     params: [f64; 6],
     theory: &str,
     run: Run,
+    exact_tol: Option<f64>,
 ) -> PyResult<(String, Vec<String>)> {
     let request = CompareRequest {
         simulation: run.request(model(params)?, true)?,
         theory: value_of::<Theory>("theory", theory)?,
-        exact_tol: None,
+        exact_tol,
     };
     record(py, || Ok(vibro::compare::compare(&request)?.json()))
 }

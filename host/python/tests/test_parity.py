@@ -74,6 +74,13 @@ def test_compare_is_the_cli_bit_for_bit(cli):
         "--burn", "50.0", "--format", "json",
     )
     assert_same(py, ref)
+    py = vibro.compare(theory="exact", exact_tol=1e-3, paths=8, time=100.0, burn=20.0)
+    ref = cli.json(
+        "compare", "--theory", "exact", "--exact-tol", "1e-3", "--paths", "8", "--time",
+        "100.0", "--burn", "20.0", "--format", "json",
+    )
+    assert_same(py, ref)
+    assert_same(vibro.Model(theory="exact", tol=1e-3).compare(paths=8, time=100.0, burn=20.0), ref)
 
 
 @pytest.mark.parametrize("theory", ["paper", "corrected", "exact"])

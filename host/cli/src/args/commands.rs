@@ -273,9 +273,13 @@ pub struct BenchArgs {
         default_value = "bench"
     )]
     pub out_dir: std::path::PathBuf,
-    /// A smoke run: a tenth of the budget and three steps per scheme.
-    #[arg(long)]
+    /// A tenth of the budget and three steps per scheme.
+    #[arg(long, conflicts_with = "smoke")]
     pub quick: bool,
+    /// Seconds: every section and file, on ensembles too small to resolve anything (a
+    /// check that the bench runs, not a measurement).
+    #[arg(long)]
+    pub smoke: bool,
 }
 
 /// Flags of `vibro validity`.

@@ -3,7 +3,7 @@
 
 use crate::args::{BenchArgs, FigureArgs, PlotArgs, ValidityArgs};
 use crate::error::CliError;
-use vibro_reports::bench::BenchRequest;
+use vibro_reports::bench::{BenchRequest, BenchSize};
 use vibro_reports::figure::FigureRequest;
 use vibro_reports::plot::PlotRequest;
 use vibro_reports::validity::{ValidityRequest, EPS_GRID, R_GRID};
@@ -46,7 +46,11 @@ pub fn plot(args: &PlotArgs) -> Result<String, CliError> {
 pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
     Ok(vibro_reports::bench::bench(&BenchRequest {
         out_dir: args.out_dir.clone(),
-        quick: args.quick,
+        size: match (args.quick, args.smoke) {
+            (_, true) => BenchSize::Smoke,
+            (true, false) => BenchSize::Quick,
+            (false, false) => BenchSize::Full,
+        },
     })?)
 }
 

@@ -1,50 +1,78 @@
-//! `vibro bench --quick` writes its three files with the speed/error report.
+//! `vibro bench` writes its files with the speed/error report: `--quick` (slow tier)
+//! checked in full, statistics included; `--smoke` (its twin) checked for every section,
+//! row and key, and what holds at any size.
 
 use crate::common;
 
 use serde_json::Value;
 
-#[test]
-#[ignore = "slow tier: cargo test --workspace --profile opt-test -- --ignored"]
-fn quick_bench_writes_the_report() {
-    let dir = common::run_into_temp_dir("bench", &["bench", "--quick"]);
+/// The files a bench writes, with its two JSON reports read.
+fn run_bench(name: &str, size: &str) -> (std::path::PathBuf, Value, String, Value) {
+    let dir = common::run_into_temp_dir(name, &["bench", size]);
     for file in [
         "bench.md",
         "bench.json",
         "bench.svg",
         "bench_impact_rate.svg",
         "bench_l1_displacement.svg",
+        "exact.md",
+        "exact.json",
     ] {
         assert!(dir.join(file).metadata().unwrap().len() > 1000, "{file}");
     }
-    let v: Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("bench.json")).unwrap()).unwrap();
-    let md = std::fs::read_to_string(dir.join("bench.md")).unwrap();
-    check_runs(&v);
-    check_rates(&v, &md);
-    check_scaling(&v);
-    check_coupled_ladder(&v);
-    check_weak_orders(&v);
-    check_work_precision(&v);
-    check_l1_noise(&v);
+    let read = |file: &str| std::fs::read_to_string(dir.join(file)).unwrap();
+    let v: Value = serde_json::from_str(&read("bench.json")).unwrap();
+    let exact: Value = serde_json::from_str(&read("exact.json")).unwrap();
+    let md = read("bench.md");
+    (dir, v, md, exact)
+}
+
+/// What holds at every size: every section and row there, the deterministic tables
+/// exact, nothing printed as NaN.
+fn check_structure(v: &Value, md: &str, steps: usize) {
+    check_run_rows(v, steps);
+    check_rates(v, md);
+    check_scaling(v);
+    check_ladder_rows(v);
+    check_weak_orders(v);
+    check_work_precision(v);
     assert!(v["provenance"].as_str().unwrap().contains("commit"));
-    check_outputs_and_sizes(&v);
-    check_time_to_error(&v);
-    check_analytic_accuracy(&v);
-    let exact: Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("exact.json")).unwrap()).unwrap();
+    check_outputs_and_sizes(v);
+    check_time_to_error(v);
+    check_analytic_accuracy(v);
+}
+
+#[test]
+#[ignore = "slow tier: cargo test --workspace --profile opt-test -- --ignored"]
+fn quick_bench_writes_the_report() {
+    let (dir, v, md, exact) = run_bench("bench", "--quick");
+    assert_eq!((&v["size"], &v["quick"]), (&"quick".into(), &true.into()));
+    check_structure(&v, &md, 3);
+    check_splitting_bias(&v);
+    check_coupled_biases(&v);
+    check_l1_noise(&v);
     check_exact_memory(&exact);
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// The independent runs: every scheme at every r and step, Euler unstable where it
-/// is, the splitting scheme's bias small.
-fn check_runs(v: &Value) {
+/// The quick bench's twin: the same sections in seconds.
+#[test]
+fn smoke_bench_writes_every_section() {
+    let (dir, v, md, exact) = run_bench("bench-smoke", "--smoke");
+    assert_eq!((&v["size"], &v["quick"]), (&"smoke".into(), &true.into()));
+    assert!(md.contains("smoke run"), "{md}");
+    check_structure(&v, &md, 2);
+    assert_eq!(exact["agreement"].as_array().unwrap().len(), 1, "{exact}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The independent runs: every scheme at every r and step, Euler unstable where it is.
+fn check_run_rows(v: &Value, steps: usize) {
     let ladder = v["runs"].as_array().unwrap();
     assert_eq!(
         ladder.len(),
-        3 * 3 * 3,
-        "3 restitutions x 3 schemes x 3 steps"
+        3 * 3 * steps,
+        "3 restitutions x 3 schemes x the steps"
     );
     // Euler at h = 0.2 with light damping and r = 1 is found unstable, not printed as NaN.
     let euler = ladder
@@ -52,7 +80,12 @@ fn check_runs(v: &Value) {
         .find(|r| r["scheme"] == "euler" && r["r"] == 1.0 && r["dt"] == 0.2)
         .unwrap();
     assert!(euler["unstable"].as_str().unwrap().contains("euler"));
-    // Splitting at r = 1 against the exact law: small bias, with its standard error.
+}
+
+/// The splitting scheme at r = 1 against the exact law: small bias, with its standard
+/// error.
+fn check_splitting_bias(v: &Value) {
+    let ladder = v["runs"].as_array().unwrap();
     for row in ladder
         .iter()
         .filter(|r| r["scheme"].as_str().unwrap().starts_with("splitting") && r["r"] == 1.0)
@@ -102,11 +135,9 @@ fn check_scaling(v: &Value) {
     assert!((get("efficiency") - ratio).abs() < 1e-12);
 }
 
-/// The coupled ladder of bias estimates.
-fn check_coupled_ladder(v: &Value) {
-    // The coupled ladder: six steps x two quantities at each r, every bias with a
-    // positive finite standard error, relative to the exact value; at the coarsest step
-    // the splitting scheme's E[H] bias is resolved and negative (about -1 %).
+/// The coupled ladder's rows: six steps x two quantities at each r.
+fn check_ladder_rows(v: &Value) {
+    // Every bias relative to the exact value, with a positive finite standard error.
     let coupled = v["ladder"].as_array().unwrap();
     assert_eq!(coupled.len(), 3 * 6 * 2);
     for row in coupled {
@@ -118,6 +149,12 @@ fn check_coupled_ladder(v: &Value) {
         assert_eq!(row["scheme"], "splitting");
         assert!(["chained", "direct"].contains(&row["estimate"].as_str().unwrap()));
     }
+}
+
+/// The coupled ladder's biases, resolved where they must be: at the coarsest step the
+/// splitting scheme's E[H] bias is resolved and negative (about -1 %).
+fn check_coupled_biases(v: &Value) {
+    let coupled = v["ladder"].as_array().unwrap();
     // At r = 0.5 the scheme misses slow impacts (a total impact rate 1-2 % low at the
     // finest step, converging like h^0.5): the chain's tail below the ladder is as
     // uncertain as that, so the rung's own run against the exact rate measures it (to

@@ -177,7 +177,7 @@ class Model:
 
     def compare(self, **run: Any) -> Dict[str, Any]:
         """As :func:`compare`, for this model and theory."""
-        return compare(**self._settings, theory=self.theory, **run)
+        return compare(**self._settings, theory=self.theory, exact_tol=self.tol, **run)
 
 
 def pdf(
@@ -326,6 +326,7 @@ def compare(
     r: float = 0.9,
     eps: float = 0.01,
     theory: str = "corrected",
+    exact_tol: Optional[float] = None,
     scheme: str = "splitting",
     dt: float = 0.01,
     paths: int = 200,
@@ -344,7 +345,9 @@ def compare(
 ) -> Dict[str, Any]:
     """A Monte Carlo and a theory side by side: the dict of ``vibro compare --format
     json`` (per quantity the simulated value with its standard error, the theory's,
-    and their difference), with the settings of :func:`simulate`.
+    and their difference), with the settings of :func:`simulate`. ``exact_tol`` is the
+    exact solver's relative tolerance (``theory="exact"``; default ``1e-4``), ``tol``
+    the Monte Carlo's, as in the command line.
 
     Example::
 
@@ -359,4 +362,4 @@ def compare(
         sample_every=sample_every, stick=stick, outputs=outputs, progress=progress,
         range=range, impact_speeds=impact_speeds,
     )
-    return _record(_native.compare(_model(a, b, c, f, r, eps), theory, run))
+    return _record(_native.compare(_model(a, b, c, f, r, eps), theory, run, exact_tol))

@@ -84,32 +84,41 @@ pub struct AnalyticAccuracy {
     pub pdf_displacement: Vec<DensityRow>,
 }
 
-/// Seconds per call of `f`, over enough calls to take 50 ms.
-pub fn time_per_call(mut f: impl FnMut() -> f64) -> f64 {
-    let mut n = 1u64;
-    loop {
-        let t = Instant::now();
-        let mut acc = 0.0;
-        for _ in 0..n {
-            acc += f();
+/// How long a timing runs: calls of a kernel are repeated (by factors of 4) until they
+/// take at least `min_seconds`, so that the clock's resolution does not show.
+#[derive(Debug, Clone, Copy)]
+pub struct Timer {
+    pub min_seconds: f64,
+}
+
+impl Timer {
+    /// Seconds per call of `f`.
+    pub fn per_call(self, mut f: impl FnMut() -> f64) -> f64 {
+        let mut n = 1u64;
+        loop {
+            let t = Instant::now();
+            let mut acc = 0.0;
+            for _ in 0..n {
+                acc += f();
+            }
+            std::hint::black_box(acc);
+            let dt = t.elapsed().as_secs_f64();
+            if dt > self.min_seconds {
+                return dt / n as f64;
+            }
+            n *= 4;
         }
-        std::hint::black_box(acc);
-        let dt = t.elapsed().as_secs_f64();
-        if dt > 0.05 {
-            return dt / n as f64;
-        }
-        n *= 4;
     }
 }
 
 /// Cost and error of the analytic kernels: T4 and R by quadrature against the closed
 /// forms (one G7K15 panel after y = A sin(theta)), and the densities' costs.
-pub fn costs() -> Result<AnalyticCosts, Error> {
+pub fn costs(timer: Timer) -> Result<AnalyticCosts, Error> {
     let m = Averaged::new(Params::paper_default(), LossModel::Paper)?;
     let h = 0.3;
     let (t4, r) = (m.quarter_period(h)?, m.quarter_area(h)?);
     let (t4q, rq) = m.orbit_by_quadrature(h)?;
-    let ns = |f: &dyn Fn() -> f64| 1e9 * time_per_call(f);
+    let ns = |f: &dyn Fn() -> f64| 1e9 * timer.per_call(f);
     Ok(AnalyticCosts {
         k_and_e_ns: ns(&|| complete_elliptic(0.3, 0.7).map_or(0.0, |v| v.k + v.e)),
         t4_closed_form_ns: ns(&|| m.quarter_period(h).unwrap_or(0.0)),
@@ -194,18 +203,18 @@ fn failures(pairs: &[(f64, f64)]) -> usize {
 /// Accuracy against cost of each analytic kernel against the mpmath references of the
 /// tests: AGM steps for K and E, and the quadrature tolerance (with the integrand
 /// evaluations it took) for T4 and R, p(H) and p_X1; each table with the default beside.
-pub fn accuracy() -> Result<AnalyticAccuracy, Error> {
-    let (pdf_energy, pdf_displacement) = density_rows()?;
+pub fn accuracy(timer: Timer) -> Result<AnalyticAccuracy, Error> {
+    let (pdf_energy, pdf_displacement) = density_rows(timer)?;
     Ok(AnalyticAccuracy {
-        k_and_e: agm_rows(),
-        t4_and_r: orbit_rows()?,
+        k_and_e: agm_rows(timer),
+        t4_and_r: orbit_rows(timer)?,
         pdf_energy,
         pdf_displacement,
     })
 }
 
 /// K and E at 1-6 AGM steps and by default, over 157 parameters `m` on `[0, 1 - 1e-15]`.
-fn agm_rows() -> Vec<AgmRow> {
+fn agm_rows(timer: Timer) -> Vec<AgmRow> {
     let elliptic = reference_rows(ELLIPTIC_REFERENCE);
     let row = |steps: Option<usize>| {
         let run = |m: f64, m1: f64| match steps {
@@ -222,7 +231,7 @@ fn agm_rows() -> Vec<AgmRow> {
             .filter_map(|(v, row)| Some((v.as_ref()?.e, row[3])))
             .collect();
         let ns =
-            1e9 * time_per_call(|| {
+            1e9 * timer.per_call(|| {
                 (elliptic.iter())
                     .map(|r| run(r[0], r[1]).map_or(0.0, |v| v.k + v.e))
                     .sum()
@@ -239,7 +248,7 @@ fn agm_rows() -> Vec<AgmRow> {
 
 /// T4 and R at each tolerance and by their closed forms, over 136 energies on four
 /// models, from 1e-8 to far beyond the linear range.
-fn orbit_rows() -> Result<Vec<OrbitRow>, Error> {
+fn orbit_rows(timer: Timer) -> Result<Vec<OrbitRow>, Error> {
     let orbit = reference_rows(ORBIT_REFERENCE);
     let models = (orbit.iter())
         .map(|row| {
@@ -263,7 +272,7 @@ fn orbit_rows() -> Result<Vec<OrbitRow>, Error> {
             r_pairs.push((r, row[4]));
         }
         let ns =
-            1e9 * time_per_call(|| {
+            1e9 * timer.per_call(|| {
                 (models.iter().zip(&orbit))
                     .map(|(m, row)| eval(m, row[2], &mut 0).map_or(0.0, |(a, b)| a + b))
                     .sum()
@@ -312,7 +321,7 @@ fn density_models() -> Result<Vec<DensityPoints>, Error> {
 
 /// p(H) at each tolerance of lambda's inner integral and by its Chebyshev table, and
 /// p_X1 at each tolerance (the default among them).
-fn density_rows() -> Result<(Vec<DensityRow>, Vec<DensityRow>), Error> {
+fn density_rows(timer: Timer) -> Result<(Vec<DensityRow>, Vec<DensityRow>), Error> {
     let models = density_models()?;
     let energy: Vec<(&Averaged, f64, f64)> = (models.iter())
         .flat_map(|(m, e, _)| e.iter().map(move |&(h, want)| (m, h, want)))
@@ -325,11 +334,17 @@ fn density_rows() -> Result<(Vec<DensityRow>, Vec<DensityRow>), Error> {
             Setting::Default("Chebyshev table (default)"),
             Setting::Swept,
         );
-        sweep(&energy, tolerance, None, |m, h, evaluations| match tol {
-            Some(t) => (probes::lambda_by_quadrature_to(m, h, t, evaluations))
-                .map_or(f64::NAN, |l| (-m.ln_normalisation() - l).exp()),
-            None => m.pdf_energy(h).unwrap_or(f64::NAN),
-        })
+        sweep(
+            &energy,
+            tolerance,
+            None,
+            timer,
+            |m, h, evaluations| match tol {
+                Some(t) => (probes::lambda_by_quadrature_to(m, h, t, evaluations))
+                    .map_or(f64::NAN, |l| (-m.ln_normalisation() - l).exp()),
+                None => m.pdf_energy(h).unwrap_or(f64::NAN),
+            },
+        )
     };
     let displacement_row = |tol: f64| {
         let default = Some(tol == Averaged::MARGINAL_TOLERANCE);
@@ -337,6 +352,7 @@ fn density_rows() -> Result<(Vec<DensityRow>, Vec<DensityRow>), Error> {
             &displacement,
             Setting::Swept(tol),
             default,
+            timer,
             |m, x, evaluations| {
                 (probes::pdf_displacement_to(m, x, tol, evaluations)).unwrap_or(f64::NAN)
             },
@@ -363,6 +379,7 @@ fn sweep(
     points: &[(&Averaged, f64, f64)],
     tolerance: Setting,
     default: Option<bool>,
+    timer: Timer,
     kernel: impl Fn(&Averaged, f64, &mut u64) -> f64,
 ) -> DensityRow {
     let mut evaluations = 0u64;
@@ -370,7 +387,7 @@ fn sweep(
         .map(|&(m, x, want)| (kernel(m, x, &mut evaluations), want))
         .collect();
     let per_value = points.len().max(1) as f64;
-    let seconds = time_per_call(|| points.iter().map(|&(m, x, _)| kernel(m, x, &mut 0)).sum());
+    let seconds = timer.per_call(|| points.iter().map(|&(m, x, _)| kernel(m, x, &mut 0)).sum());
     DensityRow {
         tolerance,
         default,

@@ -53,8 +53,7 @@ fn spec(paths: u64, path_steps: f64) -> Result<EnsembleSpec, Error> {
 
 /// Measures every size, one core, alternated five times (best of each: this
 /// machine's speed drifts between runs).
-pub fn measure(quick: bool) -> Result<EnsembleSizes, Error> {
-    let path_steps = if quick { 5e6 } else { 3e7 };
+pub fn measure(path_steps: f64) -> Result<EnsembleSizes, Error> {
     let runs = (SIZES.iter())
         .map(|&p| spec(p, path_steps))
         .collect::<Result<Vec<_>, _>>()?;

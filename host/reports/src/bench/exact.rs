@@ -4,6 +4,7 @@
 //! of the splitting scheme on parameter sets the tests do not tune on. Writes exact.md
 //! and exact.json; the structs below are the report, serialised once.
 
+use super::Budget;
 use serde::Serialize;
 use std::fmt::Write;
 use std::time::Instant;
@@ -166,9 +167,9 @@ fn vibro_seconds(args: &[&str]) -> Result<f64, Error> {
     Ok(start.elapsed().as_secs_f64())
 }
 
-fn whole_process() -> Result<WholeProcess, Error> {
+fn whole_process(rounds: usize) -> Result<WholeProcess, Error> {
     let (mut stats, mut sim) = (f64::INFINITY, f64::INFINITY);
-    for _ in 0..3 {
+    for _ in 0..rounds {
         stats = stats.min(vibro_seconds(&["stats", "--theory", "exact"])?);
         sim = sim.min(vibro_seconds(&["simulate"])?);
     }
@@ -180,7 +181,8 @@ fn whole_process() -> Result<WholeProcess, Error> {
 
 /// A parameter set of the agreement table: its name, the model `(a, b, c, f, r, eps)`,
 /// the exact tolerance, and the Monte Carlo's paths, path time and step.
-struct AgreementSet {
+#[derive(Clone, Copy)]
+pub(crate) struct AgreementSet {
     name: &'static str,
     model: [f64; 6],
     tol: f64,
@@ -190,6 +192,14 @@ struct AgreementSet {
 }
 
 impl AgreementSet {
+    /// The set with its Monte Carlo's path time scaled by `fraction`.
+    fn shortened(&self, fraction: f64) -> Self {
+        AgreementSet {
+            time: self.time * fraction,
+            ..*self
+        }
+    }
+
     /// The model as `vibro simulate` flags, for the table.
     fn flags(&self) -> String {
         let [a, b, c, f, r, eps] = self.model;
@@ -221,7 +231,7 @@ const fn set(
     }
 }
 
-const SETS: [AgreementSet; 7] = [
+pub(crate) const SETS: [AgreementSet; 7] = [
     set(
         "paper defaults",
         [1.0, 1.0, 1.0, 1.0, 0.9, 0.01],
@@ -319,26 +329,15 @@ fn agreement(set: &AgreementSet) -> Result<Agreement, Error> {
     })
 }
 
-/// The tolerances the exact solver's part measures at.
-fn tols(quick: bool) -> &'static [f64] {
-    if quick {
-        &[1e-4]
-    } else {
-        &[1e-4, 1e-6]
-    }
-}
-
 /// The exact solver's cost at the paper's defaults, at each tolerance. Measured before
 /// the rest of the bench runs: its peak memory is then the solve's, not what the
 /// earlier stages left resident.
 pub(crate) struct DefaultCosts(Vec<Cost>);
 
 impl DefaultCosts {
-    pub(crate) fn measure(quick: bool) -> Result<Self, Error> {
+    pub(crate) fn measure(tols: &[f64]) -> Result<Self, Error> {
         Ok(DefaultCosts(
-            (tols(quick).iter())
-                .map(|&t| cost(t))
-                .collect::<Result<_, _>>()?,
+            (tols.iter()).map(|&t| cost(t)).collect::<Result<_, _>>()?,
         ))
     }
 }
@@ -346,20 +345,19 @@ impl DefaultCosts {
 /// Runs the exact solver's part of the bench into `out` and returns its markdown.
 pub(crate) fn run(
     out: &std::path::Path,
-    quick: bool,
+    budget: &Budget,
     costs: DefaultCosts,
 ) -> Result<String, Error> {
-    let tols = tols(quick);
     let default_costs = costs.0;
-    let gibbs = tols
-        .iter()
+    let gibbs = (budget.exact_tols.iter())
         .map(|&t| gibbs(t))
         .collect::<Result<Vec<_>, _>>()?;
-    let sets = if quick { &SETS[..2] } else { &SETS[..] };
-    let agreement = sets.iter().map(agreement).collect::<Result<Vec<_>, _>>()?;
+    let agreement = (SETS[..budget.agreement_sets].iter())
+        .map(|set| agreement(&set.shortened(budget.agreement_time_fraction)))
+        .collect::<Result<Vec<_>, _>>()?;
     let report = Report {
         default_costs,
-        whole_process_seconds: whole_process()?,
+        whole_process_seconds: whole_process(budget.whole_process_rounds)?,
         gibbs,
         agreement,
     };

@@ -46,9 +46,32 @@ const SCHEMES: [SchemeKind; 3] = [
     SchemeKind::Euler,
 ];
 
-/// What a bench run spends: the full bench or `--quick` (about a tenth).
+/// How much a bench run spends.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BenchSize {
+    /// The full bench, whose numbers docs/bench/ quotes.
+    Full,
+    /// About a tenth of the full budget, three steps per scheme.
+    Quick,
+    /// Seconds: every section runs and every file is written, on ensembles too small
+    /// for the numbers to resolve anything (for checking the bench itself).
+    Smoke,
+}
+
+impl BenchSize {
+    /// The size's name in bench.json.
+    pub fn name(self) -> &'static str {
+        match self {
+            BenchSize::Full => "full",
+            BenchSize::Quick => "quick",
+            BenchSize::Smoke => "smoke",
+        }
+    }
+}
+
+/// What a bench run spends, by [`BenchSize`].
 pub struct Budget {
-    pub quick: bool,
+    pub size: BenchSize,
     /// The independent runs' steps.
     pub steps: &'static [f64],
     /// Sampled path-time per independent run.
@@ -61,24 +84,27 @@ pub struct Budget {
     /// The tolerance of the exact references, and those the exact solver is timed at.
     pub reference_tol: f64,
     pub timed_tols: &'static [f64],
+    /// Path-steps per ensemble size of the ensemble-size table.
+    pub ensemble_path_steps: f64,
+    /// Path time of the run `vibro simulate` makes by default (256 paths).
+    pub defaults_time: f64,
+    /// The tolerances the exact solver's own report measures at.
+    pub exact_tols: &'static [f64],
+    /// How many of the agreement table's sets run, and the fraction of each set's
+    /// Monte Carlo path time they run for.
+    pub agreement_sets: usize,
+    pub agreement_time_fraction: f64,
+    /// Alternated rounds of the whole-process timings.
+    pub whole_process_rounds: usize,
+    /// How long each analytic kernel is timed for.
+    pub timer: analytic::Timer,
 }
 
 impl Budget {
-    fn new(quick: bool) -> Self {
-        if quick {
-            Budget {
-                quick,
-                steps: &[0.2, 0.1, 0.05],
-                path_time: 1e6,
-                floor_draws: 4e7 as u64,
-                pairs: 32,
-                pair_time: 2000.0,
-                reference_tol: 1e-4,
-                timed_tols: &[1e-2, 1e-3],
-            }
-        } else {
-            Budget {
-                quick,
+    fn new(size: BenchSize) -> Self {
+        match size {
+            BenchSize::Full => Budget {
+                size,
                 steps: &[0.2, 0.1, 0.05, 0.025, 0.0125],
                 path_time: 5e6,
                 floor_draws: 4e8 as u64,
@@ -86,7 +112,50 @@ impl Budget {
                 pair_time: 16000.0,
                 reference_tol: 1e-5,
                 timed_tols: &[1e-2, 1e-3, 1e-4],
-            }
+                ensemble_path_steps: 3e7,
+                defaults_time: 5000.0,
+                exact_tols: &[1e-4, 1e-6],
+                agreement_sets: exact::SETS.len(),
+                agreement_time_fraction: 1.0,
+                whole_process_rounds: 3,
+                timer: analytic::Timer { min_seconds: 0.05 },
+            },
+            BenchSize::Quick => Budget {
+                size,
+                steps: &[0.2, 0.1, 0.05],
+                path_time: 1e6,
+                floor_draws: 4e7 as u64,
+                pairs: 32,
+                pair_time: 2000.0,
+                reference_tol: 1e-4,
+                timed_tols: &[1e-2, 1e-3],
+                ensemble_path_steps: 5e6,
+                defaults_time: 500.0,
+                exact_tols: &[1e-4],
+                agreement_sets: 2,
+                agreement_time_fraction: 1.0,
+                whole_process_rounds: 3,
+                timer: analytic::Timer { min_seconds: 0.05 },
+            },
+            BenchSize::Smoke => Budget {
+                size,
+                steps: &[0.2, 0.1],
+                path_time: 2e4,
+                floor_draws: 1e6 as u64,
+                pairs: 8,
+                pair_time: 1000.0,
+                // Tighter than the timed tolerance, so that the timed solve has a
+                // grid of its own and a measured distance.
+                reference_tol: 1e-4,
+                timed_tols: &[1e-2],
+                ensemble_path_steps: 1e5,
+                defaults_time: 20.0,
+                exact_tols: &[1e-2],
+                agreement_sets: 1,
+                agreement_time_fraction: 0.02,
+                whole_process_rounds: 1,
+                timer: analytic::Timer { min_seconds: 1e-3 },
+            },
         }
     }
 }
@@ -115,14 +184,12 @@ fn spec(r: f64, scheme: SchemeKind, dt: f64, path_time: f64) -> Result<EnsembleS
         .build()?)
 }
 
-/// A bench to run: the folder of its reports, and whether to spend a tenth of the
-/// budget (three steps per scheme).
+/// A bench to run: the folder of its reports, and how much it spends.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BenchRequest {
     /// The folder the reports go into.
     pub out_dir: std::path::PathBuf,
-    /// A tenth of the budget.
-    pub quick: bool,
+    pub size: BenchSize,
 }
 
 /// Runs the bench of `request` and writes its reports; returns what it wrote.
@@ -133,19 +200,19 @@ pub fn bench(request: &BenchRequest) -> Result<String, Error> {
     crate::drawing::register_font()?;
     crate::folder::prepare_out_dir(&request.out_dir)?;
     let threads = threads_default();
-    let budget = Budget::new(request.quick);
+    let budget = Budget::new(request.size);
     let started = Instant::now();
-    let exact_costs = exact::DefaultCosts::measure(budget.quick)?;
+    let exact_costs = exact::DefaultCosts::measure(budget.exact_tols)?;
     let references = (RESTITUTIONS.iter())
         .map(|&r| Reference::new(r, budget.reference_tol))
         .collect::<Result<Vec<_>, Error>>()?;
     let floor_all = throughput::gaussian_floor(threads, budget.floor_draws)?;
     let rungs = runs::independent_runs(&budget, &references, threads)?;
     let (floor_one, single) = throughput::single_core(&budget)?;
-    let defaults = throughput::simulate_defaults(budget.quick)?;
+    let defaults = throughput::simulate_defaults(budget.defaults_time)?;
     let scaling = throughput::parallel_scaling(&defaults, threads)?;
     let outputs = throughput::outputs_speed(&defaults)?;
-    let sizes = ensemble_sizes::measure(budget.quick)?;
+    let sizes = ensemble_sizes::measure(budget.ensemble_path_steps)?;
     let ladders = coupled_ladders(&budget, &references, threads)?;
     let bench = Bench {
         references: &references,
@@ -157,7 +224,8 @@ pub fn bench(request: &BenchRequest) -> Result<String, Error> {
     let report = report::Report {
         provenance: crate::provenance::provenance(),
         machine: format!("{threads} threads ({threads} cores available)"),
-        quick: budget.quick,
+        quick: budget.size != BenchSize::Full,
+        size: budget.size.name(),
         setting: "a = 1, b_e = 0.25, c_e = 0.5, f_e = 0.6 (eps = 1); every bias against the exact stationary law (vibro stats --theory exact)",
         gaussian_floor: throughput::GaussianFloor { one_core: floor_one, all_cores: floor_all },
         single_core: single,
@@ -172,8 +240,8 @@ pub fn bench(request: &BenchRequest) -> Result<String, Error> {
         ladders: ladders.clone(),
         work_precision: work,
         time_to_error: reach,
-        analytic: analytic::costs()?,
-        analytic_accuracy: analytic::accuracy()?,
+        analytic: analytic::costs(budget.timer)?,
+        analytic_accuracy: analytic::accuracy(budget.timer)?,
         total_wall_seconds: started.elapsed().as_secs_f64(),
         version: env!("CARGO_PKG_VERSION"),
     };
@@ -183,7 +251,7 @@ pub fn bench(request: &BenchRequest) -> Result<String, Error> {
     for (measure, file) in FIGURES {
         plot::plot(&request.out_dir.join(file), &report.work_precision, measure)?;
     }
-    let exact = exact::run(&request.out_dir, budget.quick, exact_costs)?;
+    let exact = exact::run(&request.out_dir, &budget, exact_costs)?;
     Ok(format!("{md}\n{exact}"))
 }
 

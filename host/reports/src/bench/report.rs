@@ -17,7 +17,10 @@ pub struct Report {
     /// Command, commit, CPU, cores, rustc and date.
     pub provenance: String,
     pub machine: String,
+    /// Any budget below the full one (the key of the first reports).
     pub quick: bool,
+    /// The budget: `full`, `quick` or `smoke`.
+    pub size: &'static str,
     pub setting: &'static str,
     pub gaussian_floor: GaussianFloor,
     pub single_core: SingleCore,
@@ -55,10 +58,10 @@ impl Report {
             "# vibro bench: speed against error\n\n{}\n\nvibro {}{}. {}.\n\n",
             self.provenance,
             self.version,
-            if self.quick {
-                ", quick run (a tenth of the budget)"
-            } else {
-                ""
+            match self.size {
+                "quick" => ", quick run (a tenth of the budget)",
+                "smoke" => ", smoke run (ensembles too small to resolve anything: a check that every section runs)",
+                _ => "",
             },
             self.setting
         );

@@ -181,11 +181,9 @@ pub fn single_core(budget: &Budget) -> Result<(f64, SingleCore), Error> {
 }
 
 /// The run `vibro simulate` makes with no flags (splitting, `dt = 0.01`, the Figs 1-3
-/// model at `r = 0.9`), on 256 paths of 5000 time units each (`--quick`: 500), without
-/// burn-in: 1.28e8 path-steps.
-pub fn simulate_defaults(quick: bool) -> Result<EnsembleSpec, Error> {
+/// model at `r = 0.9`), on 256 paths of `time` each, without burn-in.
+pub fn simulate_defaults(time: f64) -> Result<EnsembleSpec, Error> {
     let p = Params::new(1.0, 1.0, 1.0, 1.0, 0.9, 0.01)?;
-    let time = if quick { 500.0 } else { 5000.0 };
     Ok(EnsembleSpec::builder(p)
         .burn(0.0)
         .time(time)
