@@ -59,12 +59,13 @@ pub fn params_json_of(p: &vibro_core::Params) -> Value {
 /// Draws into a temporary file and renames it into place, so no half-written file is left.
 pub fn draw_tmp(path: &Path, draw: impl FnOnce(&Path) -> Result<(), Error>) -> Result<(), Error> {
     let tmp = tmp_path(path);
-    let result = draw(&tmp);
+    let result =
+        draw(&tmp).and_then(|()| std::fs::rename(&tmp, path).map_err(|e| cannot_write(path, e)));
     if result.is_err() {
+        // Whatever failed, drawing or the rename, no half-written file stays behind.
         let _ = std::fs::remove_file(&tmp);
-        return result;
     }
-    std::fs::rename(&tmp, path).map_err(|e| cannot_write(path, e))
+    result
 }
 
 fn tmp_path(path: &Path) -> PathBuf {

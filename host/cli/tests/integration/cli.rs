@@ -284,26 +284,63 @@ fn tails_print_zero_not_nan() {
     assert!(!text.to_lowercase().contains("nan") && !text.contains("inf"));
 }
 
-#[test]
-fn no_partial_files_on_failure() {
-    let dir = std::env::temp_dir().join(format!("vibro-nofile-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    // A read-only directory: the figure command fails before writing anything.
-    let ro = dir.join("ro");
-    std::fs::create_dir_all(&ro).unwrap();
-    let mut perm = std::fs::metadata(&ro).unwrap().permissions();
-    perm.set_readonly(true);
-    std::fs::set_permissions(&ro, perm).unwrap();
-    let out = vibro(&["figure", "fig2a", "--quick", "--out", ro.to_str().unwrap()]);
-    // root may write anyway; then the run succeeds and leaves complete files only.
-    let names: Vec<String> = std::fs::read_dir(&ro)
+/// The entries of `dir`, sorted.
+fn entries(dir: &std::path::Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().into_string().unwrap())
         .collect();
-    assert!(names.iter().all(|n| !n.ends_with(".tmp")), "{names:?}");
-    if out.status.code() == Some(2) {
-        assert!(names.is_empty(), "{names:?}");
-    }
+    names.sort();
+    names
+}
+
+/// A failure after the drawing, at the rename into place: the output's name is taken by
+/// a non-empty directory, which no user (root included) can replace with a file. The
+/// run fails with exit 2 naming the file, and leaves no temporary file behind.
+#[test]
+fn no_partial_files_on_failure() {
+    let dir = std::env::temp_dir().join(format!("vibro-nofile-{}", std::process::id()));
+    let squat = |name: &str| {
+        let taken = dir.join(name);
+        std::fs::create_dir_all(&taken).unwrap();
+        std::fs::write(taken.join("keep"), "").unwrap();
+        taken
+    };
+    let taken = squat("run.json");
+    let out = vibro(&[
+        "simulate",
+        "--paths",
+        "2",
+        "--time",
+        "10",
+        "--format",
+        "json",
+        "--out",
+        taken.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("run.json") && err.contains("cannot write"),
+        "{err}"
+    );
+    assert_eq!(entries(&dir), ["run.json"]);
+    // A figure: its SVG's name taken; nothing but the figure's complete files remain.
+    let figures = dir.join("figures");
+    std::fs::create_dir_all(figures.join("fig2a.svg")).unwrap();
+    std::fs::write(figures.join("fig2a.svg").join("keep"), "").unwrap();
+    let out = vibro(&[
+        "figure",
+        "fig2a",
+        "--quick",
+        "--out-dir",
+        figures.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("fig2a.svg"), "{err}");
+    let left = entries(&figures);
+    assert!(left.iter().all(|n| !n.ends_with(".tmp")), "{left:?}");
     std::fs::remove_dir_all(&dir).ok();
 }
 
