@@ -1,4 +1,4 @@
-use clap::Parser;
+use clap::{CommandFactory, FromArgMatches};
 use std::io::Write;
 use std::process::ExitCode;
 use vibro_cli::args::Cli;
@@ -7,8 +7,29 @@ use vibro_cli::CliError;
 /// Exit status after Ctrl-C: 128 + SIGINT, as shells report it.
 const INTERRUPTED: i32 = 130;
 
+/// The command line parsed, with `--version` naming the build of the lockstep loop that
+/// runs here (the numbers are the same at every level; which one ran is for the record).
+fn parse() -> Result<Cli, clap::Error> {
+    let (level, best) = (
+        vibro::engine::simd_level(),
+        vibro::engine::best_simd_level(),
+    );
+    let long_version = format!(
+        "{}\nSIMD: {} (this processor's best: {}; VIBRO_SIMD=none|avx2|avx512 caps it)",
+        env!("CARGO_PKG_VERSION"),
+        level.name(),
+        best.name()
+    );
+    // Built once per process; clap keeps a `&'static str` (its "string" feature aside).
+    let long_version: &'static str = Box::leak(long_version.into_boxed_str());
+    let matches = Cli::command()
+        .long_version(long_version)
+        .try_get_matches()?;
+    Cli::from_arg_matches(&matches)
+}
+
 fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
+    let cli = match parse() {
         Ok(cli) => cli,
         Err(err) if !err.use_stderr() => {
             // --help and --version: print as clap formats them, exit 0.

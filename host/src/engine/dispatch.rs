@@ -58,7 +58,8 @@ pub fn simd_level() -> SimdLevel {
     })
 }
 
-pub(super) fn best_simd_level() -> SimdLevel {
+/// The best level this processor has (what runs unless `VIBRO_SIMD` caps it).
+pub fn best_simd_level() -> SimdLevel {
     #[cfg(target_arch = "x86_64")]
     {
         if simd::Avx512::detect().is_some() {

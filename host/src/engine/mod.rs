@@ -26,7 +26,7 @@ pub(crate) mod simd;
 mod sources;
 mod spec;
 
-pub use dispatch::{simd_level, SimdLevel};
+pub use dispatch::{best_simd_level, simd_level, SimdLevel};
 pub use ensemble::{run, run_observing, threads_default, Ensemble};
 pub use error::EngineError;
 pub use estimate::{PathTable, WithError};

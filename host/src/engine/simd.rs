@@ -627,12 +627,26 @@ mod tests {
         assert!(impacts - sticks > 10 * L as u64 && sticks > 4 * L as u64);
     }
 
+    /// The AVX-512 token, or `None` with a note that `what` is not run here; a failure
+    /// instead when `VIBRO_REQUIRE_SIMD=avx512` asks for the level.
+    fn avx512_or_not_run(what: &str) -> Option<Avx512> {
+        let cpu = Avx512::detect();
+        if cpu.is_none() {
+            let required = std::env::var("VIBRO_REQUIRE_SIMD").is_ok_and(|l| l == "avx512");
+            assert!(
+                !required,
+                "VIBRO_REQUIRE_SIMD=avx512 on a processor without AVX-512"
+            );
+            eprintln!("not run here: the AVX-512 {what} (no AVX-512 on this processor)");
+        }
+        cpu
+    }
+
     /// Four lanes drawn in one 256-bit register are the core's draws bit for bit, slow
     /// paths (wedges and tail, about 1.5 % of draws) included.
     #[test]
     fn four_lanes_draw_the_cores_variates_bit_for_bit() {
-        let Some(cpu) = Avx512::detect() else {
-            eprintln!("no AVX-512 on this processor: the draws are not run here");
+        let Some(cpu) = avx512_or_not_run("draws") else {
             return;
         };
         let gauss = vibro_core::sim::Ziggurat::new();
@@ -655,8 +669,7 @@ mod tests {
 
     #[test]
     fn avx512_splitting_step_is_the_portable_step_bit_for_bit() {
-        let Some(cpu) = Avx512::detect() else {
-            eprintln!("no AVX-512 on this processor: the kernel is not run here");
+        let Some(cpu) = avx512_or_not_run("splitting kernel") else {
             return;
         };
         kernel_matches_portable::<8>(cpu);

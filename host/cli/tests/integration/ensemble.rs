@@ -144,12 +144,60 @@ fn simulate_rejects_bad_input_with_status_2() {
     );
 }
 
+/// The level of the lockstep loop a `vibro` run takes with `VIBRO_SIMD=cap` (`None`: no
+/// cap), from `vibro --version`.
+fn simd_level_ran(cap: Option<&str>) -> String {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_vibro"));
+    command.arg("--version").env_remove("VIBRO_SIMD");
+    if let Some(cap) = cap {
+        command.env("VIBRO_SIMD", cap);
+    }
+    let out = command.output().expect("vibro runs");
+    let text = String::from_utf8(out.stdout).unwrap();
+    let line = text.lines().find_map(|l| l.strip_prefix("SIMD: "));
+    let level = line.and_then(|l| l.split_whitespace().next());
+    level
+        .unwrap_or_else(|| panic!("no SIMD line in {text:?}"))
+        .to_string()
+}
+
+const LEVELS: [&str; 3] = ["none", "avx2", "avx512"];
+
+/// The levels this processor runs, best last; those above it are not run here (said on
+/// stderr, and `.ci/run` prints them). `VIBRO_REQUIRE_SIMD=avx512` makes a processor
+/// without it a failure instead.
+fn simd_levels_here() -> Vec<&'static str> {
+    let best = simd_level_ran(None);
+    let position = LEVELS.iter().position(|l| *l == best).unwrap();
+    for (i, level) in LEVELS.iter().enumerate() {
+        // A cap at or below the best is the level that runs; above it, the best.
+        let expected = LEVELS[i.min(position)];
+        assert_eq!(simd_level_ran(Some(level)), expected, "VIBRO_SIMD={level}");
+    }
+    if let Ok(required) = std::env::var("VIBRO_REQUIRE_SIMD") {
+        let needed = LEVELS.iter().position(|l| *l == required).expect("a level");
+        assert!(
+            needed <= position,
+            "VIBRO_REQUIRE_SIMD={required}, but this processor's best is {best}"
+        );
+    }
+    for level in &LEVELS[position + 1..] {
+        eprintln!("not run here: the {level} level (this processor's best is {best})");
+    }
+    LEVELS[..=position].to_vec()
+}
+
 #[test]
 fn every_simd_level_prints_the_same_numbers() {
     // 77 paths: two lockstep groups of 32, one of 8, one of 4 and one single path; r = 0.05 for
     // sticking and chatter, r = 0.7 for ordinary impacts; the splitting kernel and
-    // Euler on the vectorised variates. Levels above the processor's are capped, so
-    // on a machine without AVX-512 the avx512 run repeats the avx2 one.
+    // Euler on the vectorised variates. Each level this processor has is compared with
+    // the baseline (the level that ran checked by `vibro --version`).
+    let levels = simd_levels_here();
+    assert!(
+        levels.len() >= 2 || !cfg!(target_arch = "x86_64"),
+        "{levels:?}"
+    );
     for (scheme, r) in [
         ("splitting", "0.05"),
         ("splitting", "0.7"),
@@ -175,7 +223,7 @@ fn every_simd_level_prints_the_same_numbers() {
             "--format",
             "json",
         ];
-        let runs: Vec<Value> = ["none", "avx2", "avx512"]
+        let runs: Vec<Value> = levels
             .iter()
             .map(|level| {
                 let out = Command::new(env!("CARGO_BIN_EXE_vibro"))
@@ -191,8 +239,9 @@ fn every_simd_level_prints_the_same_numbers() {
         if r == "0.05" {
             assert!(runs[0]["stick_rate"]["value"].as_f64().unwrap() > 0.0);
         }
-        assert_eq!(runs[0], runs[1], "{scheme} r = {r}: avx2 against none");
-        assert_eq!(runs[0], runs[2], "{scheme} r = {r}: avx512 against none");
+        for (level, run) in levels.iter().zip(&runs).skip(1) {
+            assert_eq!(&runs[0], run, "{scheme} r = {r}: {level} against none");
+        }
     }
 }
 
