@@ -1,7 +1,8 @@
 """Compares `name decimal bits` lines of a target (firmware, WASM) with the host's.
 
-Analytic values (names not starting with `mc_`) must agree to 1e-14 relative; Monte
-Carlo values and counts must be identical. Lines starting with '#' are ignored.
+Every value must be the host's bit for bit, analytic ones (the core's own libm, AGM
+and quadrature, the same code on every target) and Monte Carlo ones and counts alike.
+Lines starting with '#' are ignored.
 Usage: python3 compare_outputs.py HOST TARGET LABEL
 """
 import struct
@@ -31,14 +32,10 @@ for name, fields in host.items():
     if name not in target:
         failures.append(f"{name}: missing on {label}")
         continue
-    h, t = value(fields), value(target[name])
-    if name.startswith("mc_"):
-        if fields[-1] != target[name][-1]:
-            failures.append(f"{name}: host {fields} vs {label} {target[name]} (must be identical)")
-    elif abs(h - t) > 1e-14 * abs(h):
-        failures.append(f"{name}: host {h!r} vs {label} {t!r} beyond 1e-14 relative")
-    exact += fields[-1] == target[name][-1]
+    if fields[-1] != target[name][-1]:
+        h, t = value(fields), value(target[name])
+        failures.append(f"{name}: host {h!r} vs {label} {t!r} (must be identical)")
 if failures:
     print(f"{label}: MISMATCH\n  " + "\n  ".join(failures))
     sys.exit(1)
-print(f"{label}: all {len(host)} values agree with the host ({exact} bit for bit)")
+print(f"{label}: all {len(host)} values are the host's bit for bit")

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the firmware for a Cortex-M3, runs it in QEMU (lm3s6965evb, semihosting) and
-# exits 0 only if its numbers agree with the host's: analytic values to 1e-14 relative,
-# the Monte Carlo bit for bit. Prints code size and stack use.
+# exits 0 only if every number is the host's bit for bit (analytic values and Monte Carlo
+# alike). Prints code size and stack use.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"

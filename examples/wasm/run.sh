@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Builds vibro-core as WebAssembly, checks it in Node.js against the host (analytic values
-# to 1e-14 relative, the Monte Carlo bit for bit), then loads the web page in headless
+# Builds vibro-core as WebAssembly, checks it in Node.js against the host (every number
+# bit for bit, analytic and Monte Carlo), then loads the web page in headless
 # Chromium at two slider settings and checks the screenshots.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"

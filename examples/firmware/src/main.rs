@@ -1,9 +1,9 @@
 //! vibro-core on a Cortex-M3 without an FPU (soft-float binary64), run in QEMU.
 //!
 //! Prints the `name decimal bits` lines of `vibro-reference` over semihosting; `run.sh`
-//! compares them with the host's (`cargo run --example embedded_reference`): the
-//! analytic values to 1e-14 relative, the Monte Carlo bit for bit (IEEE binary64 arithmetic is the same in
-//! software; every transcendental function comes from `libm` on both sides).
+//! compares them with the host's (`cargo run --example embedded_reference`): every value
+//! bit for bit (IEEE binary64 arithmetic is the same in software; every transcendental
+//! function comes from `libm` on both sides).
 #![no_std]
 #![no_main]
 

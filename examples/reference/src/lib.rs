@@ -2,7 +2,7 @@
 //! (`cargo run --example embedded_reference`) and the firmware (`examples/firmware`)
 //! both print these `name decimal bits` lines, and `examples/compare_outputs.py` requires
 //! the firmware's (and the WASM module's, which `examples/wasm/run.mjs` produces through
-//! the C ABI) to agree: analytic values to 1e-14 relative, the Monte Carlo bit for bit.
+//! the C ABI) to be the host's bit for bit, analytic values and Monte Carlo alike.
 #![no_std]
 #![forbid(unsafe_code)]
 
