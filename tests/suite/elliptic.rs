@@ -10,7 +10,7 @@ use vibro_suite::{read_table, ulp_distance};
 const TABLE: &str = include_str!("../reference/elliptic.txt");
 
 #[test]
-fn k_and_e_within_budget_of_mpmath() {
+fn k_within_3_ulp_and_e_within_1_ulp_of_mpmath() {
     let rows = read_table(TABLE);
     assert!(rows.len() > 150, "reference table is complete");
     let mut worst = [0u64; 4];
@@ -18,10 +18,10 @@ fn k_and_e_within_budget_of_mpmath() {
         let (m, m1, k_ref, e_ref) = (row[0], row[1], row[2], row[3]);
         let got = complete_elliptic(m, m1).unwrap();
         let (dk, de) = (ulp_distance(got.k, k_ref), ulp_distance(got.e, e_ref));
-        // The budget of the issue: 4 ulp on [0, 0.9], 8 ulp up to m = 1 - 1e-15.
-        let budget = if m <= 0.9 { 4 } else { 8 };
-        assert!(dk <= budget, "K({m}) = {} vs {k_ref}: {dk} ulp", got.k);
-        assert!(de <= budget, "E({m}) = {} vs {e_ref}: {de} ulp", got.e);
+        // The claim (README, docs/performance.md): K within 3 ulp and E within 1 ulp on
+        // the whole table, m up to 1 - 1e-15.
+        assert!(dk <= 3, "K({m}) = {} vs {k_ref}: {dk} ulp", got.k);
+        assert!(de <= 1, "E({m}) = {} vs {e_ref}: {de} ulp", got.e);
         let slot = if m <= 0.9 { 0 } else { 2 };
         worst[slot] = worst[slot].max(dk);
         worst[slot + 1] = worst[slot + 1].max(de);
