@@ -1,8 +1,10 @@
-//! Property tests over random valid parameters (proptest, fixed seed per run of the
-//! suite via proptest's deterministic default config), and a fuzz campaign over the
-//! core's public API and the CLI parser.
+//! Property tests over random valid parameters, and a fuzz campaign over the core's
+//! public API and the CLI parser. Every run draws the same cases (a fixed seed in the
+//! config, which no environment variable overrides); a failing case is saved in
+//! `tests/suite/properties.proptest-regressions` and replayed first by every later run.
 
 use proptest::prelude::*;
+use proptest::test_runner::{FileFailurePersistence, RngSeed};
 use vibro_cli::args::Cli;
 use vibro_core::sim::{Chatter, Histogram, Schedule, Splitting};
 use vibro_core::special::{complete_elliptic, integrate, Tolerance, GK21};
@@ -41,8 +43,22 @@ fn normalisation(f: impl Fn(f64) -> f64, end: f64) -> f64 {
     .value
 }
 
+/// A deterministic config: `cases` cases drawn from `seed`, failures persisted beside
+/// this file.
+fn config(cases: u32, seed: u64) -> ProptestConfig {
+    ProptestConfig {
+        cases,
+        rng_seed: RngSeed::Fixed(seed),
+        source_file: Some(file!()),
+        failure_persistence: Some(Box::new(FileFailurePersistence::SourceParallel(
+            "proptest-regressions",
+        ))),
+        ..ProptestConfig::default()
+    }
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+    #![proptest_config(config(48, 20_261_218))]
 
     #[test]
     fn densities_are_non_negative_normalised_and_finite(m in valid_model()) {
@@ -203,14 +219,9 @@ fn fuzz_case(x: [f64; 6], tokens: &[String], model: &Averaged) {
     }
 }
 
-fn campaign(cases: u32) {
+fn campaign(cases: u32, seed: u64) {
     let model = Averaged::new(Params::paper_default(), LossModel::Paper).unwrap();
-    let config = ProptestConfig {
-        cases,
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    };
-    let mut runner = proptest::test_runner::TestRunner::new(config);
+    let mut runner = proptest::test_runner::TestRunner::new(config(cases, seed));
     runner
         .run(
             &(prop::array::uniform6(any_f64()), cli_tokens()),
@@ -224,12 +235,12 @@ fn campaign(cases: u32) {
 
 #[test]
 fn fuzz_core_api_and_cli_parser_quick() {
-    campaign(20_000);
+    campaign(20_000, 1);
 }
 
-/// Ten times the default tier's campaign.
+/// Ten times the default tier's campaign, on other cases.
 #[test]
 #[ignore = "slow tier: cargo test --workspace --profile opt-test -- --ignored"]
 fn fuzz_core_api_and_cli_parser_long() {
-    campaign(200_000);
+    campaign(200_000, 2);
 }
