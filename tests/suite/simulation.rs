@@ -1,10 +1,11 @@
 //! The Monte Carlo against exact results, with stated standard errors and fixed seeds.
 
-use vibro::engine::{self, EnsembleSpec, SchemeKind, WithError};
+use vibro::engine::{self, EnsembleSpec, PathTable, SchemeKind, WithError};
+use vibro::exact::Target;
 use vibro::named::Named;
 use vibro_core::sim::{path_rng, run_path, Chatter, Euler, Schedule, Splitting, Ziggurat};
 use vibro_core::Param;
-use vibro_core::{Error, Params};
+use vibro_core::{Error, Params, Statistic};
 use vibro_suite::{ensemble, read_table};
 
 const GIBBS: &str = include_str!("../reference/gibbs.txt");
@@ -86,8 +87,13 @@ fn se(w: WithError) -> f64 {
     w.stderr.expect("several paths give a standard error")
 }
 
+/// Sampled time per path of the elastic check, and the relative standard error it must
+/// reach on each extrapolated statistic.
+const TIME: f64 = 4000.0;
+const RESOLVES: f64 = 4e-3;
+
 #[test]
-fn elastic_monte_carlo_matches_the_gibbs_law_within_errors_plus_step_bias() {
+fn elastic_monte_carlo_matches_the_gibbs_law_after_removing_a_second_order_bias() {
     // The last row of gibbs.txt relaxes fast (b_e = 0.25): exact E[H], E[x2^2], rate.
     // Normal and three-point increments alike (the latter's first five moments are
     // normal, so the same weak order is expected).
@@ -97,8 +103,8 @@ fn elastic_monte_carlo_matches_the_gibbs_law_within_errors_plus_step_bias() {
     let (mean_h, mean_x, var_v, rate) = (row[5], row[6], row[7], row[8]);
     let params = Params::new(a, b, c, f, 1.0, 1.0).unwrap();
     for scheme in [SchemeKind::Splitting, SchemeKind::SplittingThreePoint] {
-        let coarse = engine::run(&spec(params, scheme, 0.1, 256, 40.0, 400.0, 11), 2).unwrap();
-        let fine = engine::run(&spec(params, scheme, 0.05, 256, 40.0, 400.0, 12), 2).unwrap();
+        let coarse = engine::run(&spec(params, scheme, 0.1, 256, 40.0, TIME, 11), 2).unwrap();
+        let fine = engine::run(&spec(params, scheme, 0.05, 256, 40.0, TIME, 12), 2).unwrap();
         for (name, exact, pick) in [
             (
                 "E[H]",
@@ -110,26 +116,25 @@ fn elastic_monte_carlo_matches_the_gibbs_law_within_errors_plus_step_bias() {
             ("impact rate", rate, engine::Ensemble::impact_rate),
         ] {
             let (c, f) = (pick(&coarse), pick(&fine));
-            // Weak order 2: bias(h) = 4 bias(h/2), so the fine run's bias is about
-            // (coarse - fine) / 3, measured here with its own noise.
-            let bias = (c.value - f.value).abs() / 3.0;
-            let allowed = 4.0 * se(f) + bias;
+            // Weak order 2: bias(h) = 4 bias(h/2), so the extrapolation (4 fine - coarse)
+            // / 3 removes it; a first-order bias would leave two thirds of the fine
+            // run's. The two runs are independent: their errors add in quadrature.
+            let extrapolated = (4.0 * f.value - c.value) / 3.0;
+            let stderr = (16.0 * se(f).powi(2) + se(c).powi(2)).sqrt() / 3.0;
             let scheme = scheme.name();
             println!(
-                "{scheme} {name}: fine {} +- {} coarse {} exact {exact} (bias estimate {bias:e})",
+                "{scheme} {name}: fine {} +- {} coarse {} extrapolated {extrapolated} +- {stderr}, exact {exact}",
                 f.value,
                 se(f),
                 c.value
             );
             assert!(
-                (f.value - exact).abs() <= allowed,
-                "{scheme} {name}: {} vs exact {exact}, allowed {allowed}",
-                f.value
+                (extrapolated - exact).abs() <= 4.0 * stderr,
+                "{scheme} {name}: extrapolated {extrapolated} +- {stderr} vs exact {exact}"
             );
             assert!(
-                se(f) < 0.01 * exact,
-                "{name}: the test resolves 1% ({})",
-                se(f)
+                stderr < RESOLVES * exact,
+                "{name}: the test resolves {RESOLVES} ({stderr})"
             );
         }
     }
@@ -184,8 +189,13 @@ fn three_point_increments_have_the_normal_low_moments() {
     }
 }
 
+/// Both schemes on hard parameter sets against a reference: the exact law where the
+/// solver reaches (c = 0; b = 0, impacts alone removing energy), else (r = 0.05 and 0.01,
+/// below the solver's r = 0.2) a splitting run at a quarter of the step on other noise.
+/// The bulk moments within 4 standard errors (those of the difference where the
+/// reference is a run), over 32 paths of 2000 after 100 of burn-in (about 1-3 %).
 #[test]
-fn hard_parameter_sets_run_finite_and_stable() {
+fn hard_parameter_sets_agree_with_a_reference() {
     for (name, params) in [
         ("c = 0", Params::new(1.0, 1.0, 0.0, 1.0, 0.9, 0.01).unwrap()),
         ("b = 0", Params::new(1.0, 0.0, 1.0, 1.0, 0.8, 0.01).unwrap()),
@@ -198,30 +208,45 @@ fn hard_parameter_sets_run_finite_and_stable() {
             Params::new(1.0, 1.0, 1.0, 1.0, 0.01, 0.1).unwrap(),
         ),
     ] {
-        for scheme in [SchemeKind::Splitting, SchemeKind::Euler] {
-            let dt = if scheme == SchemeKind::Euler {
-                0.002
-            } else {
-                0.01
-            };
-            let run = engine::run(&spec(params, scheme, dt, 8, 50.0, 200.0, 3), 2).unwrap();
-            for w in [
-                run.mean_energy(),
-                run.impact_rate(),
-                run.velocity_variance(),
-                run.mean_displacement(),
-            ] {
+        let reference = hard_set_reference(params);
+        for (scheme, dt) in [(SchemeKind::Splitting, 0.01), (SchemeKind::Euler, 0.002)] {
+            let run = engine::run(&spec(params, scheme, dt, 32, 100.0, 2000.0, 3), 2).unwrap();
+            for (statistic, (want, want_se)) in &reference {
+                let got = run.estimate(*statistic).unwrap();
+                let z = (got.value - want) / se(got).hypot(*want_se);
+                eprintln!("{name} {scheme:?}: {} z = {z:+.2}", statistic.key());
                 assert!(
-                    w.value.is_finite() && w.value >= 0.0 && se(w).is_finite(),
-                    "{name} {scheme:?}: {w:?}"
+                    z.abs() < 4.0,
+                    "{name} {scheme:?}: {got:?} vs {want} +- {want_se}"
                 );
             }
-            assert!(
-                run.mean_energy().value > 0.0,
-                "{name}: the noise keeps it moving"
-            );
         }
     }
+}
+
+/// The reference bulk moments of a hard set with their standard errors (0 for the
+/// exact law, solved to 1e-4).
+fn hard_set_reference(params: Params) -> Vec<(Statistic, (f64, f64))> {
+    use vibro::exact::Exact;
+    if params.r() >= 0.2 {
+        let target = Target {
+            tol: 1e-4,
+            required: Target::BULK.to_vec(),
+            ..Target::default()
+        };
+        let exact = Exact::solve(&params, &target).unwrap();
+        return (Target::BULK.iter())
+            .map(|&s| (s, (exact.moments()[s], 0.0)))
+            .collect();
+    }
+    let fine = spec(params, SchemeKind::Splitting, 0.0025, 32, 100.0, 2000.0, 4);
+    let run = engine::run(&fine, 2).unwrap();
+    (Target::BULK.iter())
+        .map(|&s| {
+            let w = run.estimate(s).unwrap();
+            (s, (w.value, se(w)))
+        })
+        .collect()
 }
 
 #[test]
@@ -238,13 +263,21 @@ fn chatter_rule_threshold_does_not_matter_at_small_steps() {
             .unwrap();
         runs.push(engine::run(&s, 2).unwrap());
     }
-    for pick in [
-        engine::Ensemble::mean_energy as fn(&engine::Ensemble) -> WithError,
-        engine::Ensemble::mean_displacement,
-    ] {
-        let (a, b) = (pick(&runs[0]), pick(&runs[1]));
-        let combined = (se(a).powi(2) + se(b).powi(2)).sqrt();
-        assert!((a.value - b.value).abs() < 4.0 * combined, "{a:?} vs {b:?}");
+    // Both runs draw the same noise (one seed), so their difference is measured path by
+    // path, with the paired standard error: far smaller than the two runs' own.
+    for statistic in [Statistic::MeanEnergy, Statistic::MeanDisplacement] {
+        let (a, b) = (
+            runs[0].paths.means_of(statistic),
+            runs[1].paths.means_of(statistic),
+        );
+        let difference = PathTable::estimate(a.iter().zip(b).map(|(x, y)| x - y));
+        let own = se(runs[0].estimate(statistic).unwrap());
+        let paired = se(difference);
+        assert!(paired < own, "{statistic:?}: paired {paired} against {own}");
+        assert!(
+            difference.value.abs() < 4.0 * paired,
+            "{statistic:?}: {difference:?} (relative to {own})"
+        );
     }
     assert!(
         runs[1].stick_rate().value > runs[0].stick_rate().value,
