@@ -107,26 +107,36 @@ fn the_rate_above_a_speed_converges_as_the_step_resolves_it() {
 }
 
 /// The log-log slope of the total count's deficit from the exact total over `steps`
-/// at each of `restitutions`, within `slack` of theta / 2 (standard errors 0.3-0.4 %
-/// of each count).
-fn check_total_count_slope(restitutions: &[f64], steps: &[f64], slack: f64) {
+/// at each of `restitutions`, against theta / 2: within 3 of its standard error (each
+/// count's, through the logarithm of its deficit) plus what the exact total's own
+/// estimated error moves it by.
+fn check_total_count_slope(restitutions: &[f64], steps: &[f64]) {
     for &r in restitutions {
         let (total, estimate) = exact(model(r), 1e-4, &[], false).total_impact_rate();
         assert!(estimate < 0.02, "r = {r}: exact total estimate {estimate}");
-        let points: Vec<(f64, f64)> = steps
+        // Per step: ln dt, the deficit and the count's standard error.
+        let points: Vec<(f64, f64, f64)> = steps
             .iter()
             .map(|&dt| {
-                let count = run(model(r), dt, &[1.0]).impact_rate().value;
-                assert!(count < total, "r = {r}, dt = {dt}: {count} >= {total}");
-                (dt.ln(), (total - count).ln())
+                let count = run(model(r), dt, &[1.0]).impact_rate();
+                let deficit = total - count.value;
+                assert!(deficit > 0.0, "r = {r}, dt = {dt}: {count:?} >= {total}");
+                (dt.ln(), deficit, count.stderr.unwrap())
             })
             .collect();
-        let slope = least_squares_slope(&points);
+        let weights = slope_weights(&points.iter().map(|p| p.0).collect::<Vec<_>>());
+        let slope: f64 = weights.iter().zip(&points).map(|(w, p)| w * p.1.ln()).sum();
+        let counts_se = (weights.iter().zip(&points))
+            .map(|(w, p)| (w * p.2 / p.1).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let total_shift: f64 = weights.iter().zip(&points).map(|(w, p)| w / p.1).sum();
+        let allowed = 3.0 * counts_se + (total_shift * estimate * total).abs();
         let half_theta = 0.5 * slow_impact_exponent(r).unwrap();
-        eprintln!("r = {r}: slope {slope:.4} vs theta/2 = {half_theta:.4}");
+        eprintln!("r = {r}: slope {slope:.4} vs theta/2 = {half_theta:.4}, allowed {allowed:.4}");
         assert!(
-            (slope - half_theta).abs() < slack,
-            "r = {r}: slope {slope:.3} vs theta/2 = {half_theta:.3}"
+            (slope - half_theta).abs() <= allowed,
+            "r = {r}: slope {slope:.4} vs theta/2 = {half_theta:.4} (allowed {allowed:.4})"
         );
     }
 }
@@ -134,27 +144,24 @@ fn check_total_count_slope(restitutions: &[f64], steps: &[f64], slack: f64) {
 /// The total count misses the impacts slower than about f_e sqrt(dt), whose rate
 /// vanishes like (f_e sqrt(dt))^theta: so its deficit from the exact total shrinks like
 /// dt^(theta / 2), 0.20 at r = 0.3 and 0.052 at r = 0.2 (the slow creep users see as
-/// they refine the step). Five steps from 0.02 to 0.00125, the slope within 0.05.
+/// they refine the step). Five steps from 0.02 to 0.00125.
 #[test]
 #[ignore = "slow tier: cargo test --workspace --profile opt-test -- --ignored"]
 fn the_total_count_converges_only_like_dt_to_the_half_theta() {
-    check_total_count_slope(&[0.3, 0.2], &[0.02, 0.01, 0.005, 0.0025, 0.00125], 0.05);
+    check_total_count_slope(&[0.3, 0.2], &[0.02, 0.01, 0.005, 0.0025, 0.00125]);
 }
 
 /// The same over the three coarsest steps (a quarter of the cost).
 #[test]
 fn the_total_count_converges_only_like_dt_to_the_half_theta_over_coarse_steps() {
-    check_total_count_slope(&[0.3, 0.2], &[0.02, 0.01, 0.005], 0.05);
+    check_total_count_slope(&[0.3, 0.2], &[0.02, 0.01, 0.005]);
 }
 
-fn least_squares_slope(points: &[(f64, f64)]) -> f64 {
-    let n = points.len() as f64;
-    let (mx, my) = points
-        .iter()
-        .fold((0.0, 0.0), |(a, b), p| (a + p.0 / n, b + p.1 / n));
-    let sxy: f64 = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    let sxx: f64 = points.iter().map(|p| (p.0 - mx).powi(2)).sum();
-    sxy / sxx
+/// The least-squares slope of y against `x` is the sum of these weights times the y.
+fn slope_weights(x: &[f64]) -> Vec<f64> {
+    let mean = x.iter().sum::<f64>() / x.len() as f64;
+    let sxx: f64 = x.iter().map(|v| (v - mean).powi(2)).sum();
+    x.iter().map(|v| (v - mean) / sxx).collect()
 }
 
 /// The exponent from exact solutions: the rate of impacts slower than u goes like
