@@ -87,14 +87,22 @@ fn elastic_impacts_give_the_gibbs_mean_square_displacement() {
     }
 }
 
+/// The claim (README, docs/theory.md): at r = 1 the solver gives the Gibbs law to 3e-9
+/// on any grid, every output of every checked model: here at the default tolerance and
+/// on the coarse grids of 1e-2.
 #[test]
-fn elastic_impacts_give_the_gibbs_law_at_the_default_and_at_1e_minus_6() {
+fn elastic_impacts_give_the_gibbs_law_to_3e_minus_9_on_any_grid() {
     let rows = gibbs_rows();
     assert_eq!(rows.len(), 5);
     for (p, reference) in &rows {
-        let what = format!("{p:?}");
-        assert_matches(&what, &solve(p, 1e-4, ALL), *reference, 2e-4);
-        assert_matches(&what, &solve(p, 1e-6, ALL), *reference, 2e-6);
+        for tol in [1e-2, 1e-4] {
+            assert_matches(
+                &format!("{p:?} at {tol:e}"),
+                &solve(p, tol, ALL),
+                *reference,
+                3e-9,
+            );
+        }
     }
 }
 
@@ -317,23 +325,49 @@ fn refinement_converges_at_second_order() {
     }
 }
 
+/// The exact bulk moments of the hard cases (b = 0: impacts alone remove energy; stiff,
+/// c_e = 100; r = 0.3 and 0.2, whose impact counts are dominated by slow impacts,
+/// docs/theory.md) against a seeded Monte Carlo of the splitting scheme (100 paths of
+/// 500 after 50 of burn-in, the step of the bench's agreement table), within 4 of its
+/// standard errors (0.6-1 %); the bench's full-size table holds them to 2.2 with 400
+/// paths of 1000 (vibro-reports, slow tier).
 #[test]
-fn hard_cases_converge_and_tiny_or_huge_noise_only_rescales() {
-    // b = 0 (impacts alone remove energy), stiff (c_e = 100), r = 0.3 and 0.2 (bulk only:
-    // their impact counts are dominated by slow impacts, docs/theory.md).
-    for (p, tol) in [
-        (params(1.0, 0.0, 1.0, 1.0, 0.5, 1.0), 1e-4),
-        (params(1.0, 0.1, 100.0, 1.0, 0.5, 1.0), 1e-4),
-        (params(1.0, 0.3, 1.0, 1.0, 0.3, 1.0), 1e-4),
-        (params(1.0, 0.3, 1.0, 1.0, 0.2, 1.0), 3e-3),
+fn hard_cases_converge_to_what_the_monte_carlo_measures() {
+    use vibro::engine::{self, EnsembleSpec};
+    for (p, tol, dt) in [
+        (params(1.0, 0.0, 1.0, 1.0, 0.5, 1.0), 1e-4, 0.005),
+        (params(1.0, 0.1, 100.0, 1.0, 0.5, 1.0), 1e-4, 0.002),
+        (params(1.0, 0.3, 1.0, 1.0, 0.3, 1.0), 1e-4, 0.005),
+        (params(1.0, 0.3, 1.0, 1.0, 0.2, 1.0), 3e-3, 0.005),
     ] {
         let exact = solve(&p, tol, BULK);
-        let m = exact.moments();
-        assert!(
-            m.iter().all(|(_, v)| v.is_finite() && *v > 0.0),
-            "{p:?}: {m:?}"
-        );
+        let spec = EnsembleSpec::builder(p)
+            .dt(dt)
+            .paths(100)
+            .time(500.0)
+            .burn(50.0)
+            .seed(11);
+        let run = engine::run(&spec.build().unwrap(), 2).unwrap();
+        for &statistic in BULK {
+            let mc = run.estimate(statistic).unwrap();
+            let z = (mc.value - exact.moments()[statistic]) / mc.stderr.unwrap();
+            eprintln!(
+                "r = {}, b = {}: {} z = {z:+.2}",
+                p.r(),
+                p.b_eff(),
+                statistic.key()
+            );
+            assert!(
+                z.abs() < 4.0,
+                "{p:?}: {} off by {z} se ({mc:?})",
+                statistic.key()
+            );
+        }
     }
+}
+
+#[test]
+fn tiny_or_huge_noise_only_rescales() {
     // Linear: the reduced problem does not depend on f, so E[H] is proportional to f^2.
     let unit = solve(&params(1.0, 0.2, 0.0, 1.0, 0.6, 1.0), 1e-4, ALL).moments();
     for f in [1e-4, 1e3] {
