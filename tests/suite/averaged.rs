@@ -341,13 +341,24 @@ fn calibrated_theory_has_the_exact_mean_energy_with_the_cubic_stiffness() {
             LossModel::LinearExact.factor(&p)
         );
     }
-    // Finite and non-negative for any cubic strength (held beyond c = 1).
-    for c in [1e-300, 0.5, 1.0, 1e6, 1e300] {
-        for r in [0.01, 0.3, 0.9] {
-            let p = Params::new(1.0, 0.1, c, 1.0, r, 1.0).unwrap();
-            let kappa = LossModel::Calibrated.factor(&p);
-            assert!(kappa.is_finite() && kappa >= 0.0, "r={r} c={c}: {kappa}");
+    // Held beyond c = 1 (ten times the larger fit point): the factor at c = 1e6 and
+    // 1e300 is the factor at c = 1; at c = 1e-300 the correction vanishes in binary64.
+    for r in [0.01, 0.3, 0.9] {
+        let factor =
+            |c: f64, loss: LossModel| loss.factor(&Params::new(1.0, 0.1, c, 1.0, r, 1.0).unwrap());
+        let held = factor(1.0, LossModel::Calibrated);
+        assert!(
+            held > 0.0 && held != factor(0.0, LossModel::Calibrated),
+            "r={r}: {held}"
+        );
+        for c in [1e6, 1e300] {
+            assert_eq!(factor(c, LossModel::Calibrated), held, "r={r} c={c}");
         }
+        assert_eq!(
+            factor(1e-300, LossModel::Calibrated),
+            factor(1e-300, LossModel::LinearExact),
+            "r={r}"
+        );
     }
 }
 
