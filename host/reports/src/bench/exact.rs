@@ -432,3 +432,32 @@ fn markdown(r: &Report) -> String {
     s.push_str("\nThe bulk moments converge to the tolerance; the impact rate is reported with the estimate the same grids give: at small r its refinement converges slowly (slow impacts, docs/theory.md section 7), and the Monte Carlo's count is below it by what its step and chatter threshold miss.\n");
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// README: the exact bulk moments lie within 2.2 standard errors of the long Monte
+    /// Carlo runs on all seven sets (`docs/bench/exact.json`: at most 2.195, the user's
+    /// model's velocity variance). The runs are seeded, so the full-size table is
+    /// reproduced here, not redrawn; a change of 2x in any bulk moment's exact value or
+    /// in the scheme's bias moves its row by tens of standard errors.
+    #[test]
+    #[ignore = "slow tier: cargo test --workspace --profile opt-test -- --ignored"]
+    fn bulk_moments_agree_within_2_2_standard_errors_on_all_seven_sets() {
+        for set in &SETS {
+            let table = agreement(set).unwrap();
+            for row in table.rows.iter().filter(|r| r.quantity != "impact_rate") {
+                eprintln!("{}: {} z = {:+.3}", set.name, row.quantity, row.z);
+                assert!(
+                    row.z.abs() <= 2.2,
+                    "{}: {} off by {} standard errors",
+                    set.name,
+                    row.quantity,
+                    row.z
+                );
+                assert!(row.exact_error <= set.tol, "{}: {row:?}", set.name);
+            }
+        }
+    }
+}
