@@ -6,7 +6,7 @@ rounded once to binary64 (repr of float); all 17 printed digits are trusted for
 elliptic.txt and orbit.txt (mp.dps = 50), and at least 14 for averaged.txt
 (mp.dps = 24, composite 24-point Gauss-Legendre on geometric panels).
 
-Run from the repository root:  python3 tests/reference/gen_references.py [elliptic|orbit|gibbs|averaged ...]
+Run from the repository root:  python3 tests/reference/gen_references.py [elliptic|orbit|gibbs|averaged|hard_cases ...]
 """
 import os
 import mpmath as mp
@@ -243,8 +243,35 @@ def gibbs():
     write("gibbs.txt", ["a b_e c_e f_e Zx*sqrt(2pi/beta) E[H] E[x1] E[x2^2] impact_rate  (r = 1, exact; dps 50)"], rows)
 
 
+def hard_case(case):
+    name, a, b, c, f, r = case
+    row = (name, a, b, c, f, r) + tuple(Theory(a, b, c, f, 1 - mp.mpf(r)).moments())
+    print(name, r, "done", flush=True)
+    return row
+
+
+def hard_cases():
+    # The paper's theory (kappa = 1 - r) where the hard cases of tests/suite/hard_cases.rs
+    # take it: r from nearly elastic to the smallest subnormal (kappa = 1 in binary64
+    # below r = 1.1e-16; r = 1 is gibbs.txt), b = 0, a stiff spring, and eps at the ends
+    # of four decades and between (b_e = c_e = eps, f_e = sqrt(eps), as Params has them).
+    from multiprocessing import Pool
+    mp.mp.dps = 24
+    cases = [("restitution", 1.0, 0.01, 0.01, 0.1, r) for r in (0.99999, 0.5, 0.16, 0.05, 1e-3, 5e-324)]
+    cases += [("no_damping", 1.0, 0.0, 0.01, 0.1, 0.9), ("stiff", 1.0, 0.01, 100.0, 0.1, 0.9)]
+    cases += [("eps", 1.0, e, e, float(mp.sqrt(e)), 0.9) for e in (1e-4, 0.01, 1.0)]
+    with Pool(2) as pool:
+        rows = pool.map(hard_case, cases)
+    write(
+        "hard_cases.txt",
+        ["name a b_e c_e f_e r E[H] E[x1] E[x2^2] impact_rate  (paper's theory; mpmath, dps 24)"],
+        rows,
+    )
+
+
 if __name__ == "__main__":
     import sys
-    parts = {"elliptic": elliptic, "orbit": orbits, "gibbs": gibbs, "averaged": averaged}
+    parts = {"elliptic": elliptic, "orbit": orbits, "gibbs": gibbs, "averaged": averaged,
+             "hard_cases": hard_cases}
     for name in sys.argv[1:] or list(parts):
         parts[name]()

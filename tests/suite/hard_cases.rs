@@ -1,5 +1,6 @@
-//! Hard cases (issue 6): every one gives a correct finite result checked against an
-//! exact or reference value, or a typed error naming the cause.
+//! Hard cases: every one gives a result checked against an exact or reference value
+//! (closed forms, scaling laws, mpmath in tests/reference/hard_cases.txt), or a typed
+//! error naming the cause.
 //! The long Monte Carlo runs are in the slow tier (`#[ignore]`d; .ci/run runs them).
 
 use vibro::engine::{self, EngineError, EnsembleBuilder};
@@ -10,6 +11,7 @@ use vibro_core::Statistic;
 use vibro_core::{Averaged, Error, LossModel, Params};
 use vibro_suite::assert_rel;
 
+/// The paper's theory (the hard cases are of the analytic kernels, not of a loss model).
 fn model(a: f64, b: f64, c: f64, f: f64, r: f64, eps: f64) -> Averaged {
     Averaged::new(Params::new(a, b, c, f, r, eps).unwrap(), LossModel::Paper).unwrap()
 }
@@ -20,38 +22,69 @@ fn linear_mean_energy(p: &Params) -> f64 {
     f2 / (2.0 * p.b_eff() + 4.0 * p.a().sqrt() * (1.0 - p.r()) / std::f64::consts::PI)
 }
 
+/// The paper's theory at a hard case, from mpmath (tests/reference/hard_cases.txt).
+struct HardCase {
+    name: String,
+    model: Averaged,
+    /// E[H], E[x1], E[x2^2] and the impact rate.
+    moments: [f64; 4],
+}
+
+fn hard_cases(name: &str) -> Vec<HardCase> {
+    HARD_CASES
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| l.split_whitespace().collect::<Vec<_>>())
+        .filter(|f| f[0] == name)
+        .map(|f| {
+            let num: Vec<f64> = f[1..].iter().map(|t| t.parse().unwrap()).collect();
+            let (a, b, c, f_e, r) = (num[0], num[1], num[2], num[3], num[4]);
+            HardCase {
+                name: format!("{name} a={a} b_e={b} c_e={c} f_e={f_e} r={r:e}"),
+                model: model(a, b, c, f_e, r, 1.0),
+                moments: [num[5], num[6], num[7], num[8]],
+            }
+        })
+        .collect()
+}
+
+const HARD_CASES: &str = include_str!("../reference/hard_cases.txt");
+const MOMENTS: [Statistic; 4] = [
+    Statistic::MeanEnergy,
+    Statistic::MeanDisplacement,
+    Statistic::VelocityVariance,
+    Statistic::ImpactRate,
+];
+
+/// The four moments of `model` within 1e-10 of mpmath's, as tests/suite/averaged.rs
+/// asks of the ordinary cases.
+fn check_moments(case: &HardCase) {
+    let mo = case.model.moments().unwrap();
+    for (statistic, want) in MOMENTS.iter().zip(case.moments) {
+        let what = format!("{}: {}", case.name, statistic.key());
+        assert_rel(&what, mo[*statistic].unwrap(), want, 1e-10);
+    }
+}
+
 #[test]
 fn restitution_from_elastic_to_the_smallest_positive_value() {
-    for r in [
-        1.0,
-        0.99999,
-        0.5,
-        0.16,
-        0.05,
-        1e-3,
-        f64::MIN_POSITIVE,
-        5e-324,
-    ] {
-        let m = model(1.0, 1.0, 1.0, 1.0, r, 0.01);
-        let mo = m.moments().unwrap();
-        for v in [
-            mo[Statistic::MeanEnergy].unwrap(),
-            mo[Statistic::MeanDisplacement].unwrap(),
-            mo[Statistic::VelocityVariance].unwrap(),
-            mo[Statistic::ImpactRate].unwrap(),
-        ] {
-            assert!(v.is_finite() && v > 0.0, "r = {r:e}: {mo:?}");
-        }
-        // Mean energy decreases as the loss grows, and stays above the r -> 0 limit,
-        // which is the loss factor 1 law: bounded by the linear law with kappa = 1 - r.
-        let lin = linear_mean_energy(m.params());
-        assert!(
-            mo[Statistic::MeanEnergy].unwrap() <= lin * (1.0 + 1e-12),
-            "r = {r:e}: hardening lowers E[H]"
-        );
-        assert!(m.pdf_displacement(0.0).unwrap().is_finite());
+    let cases = hard_cases("restitution");
+    assert_eq!(cases.len(), 6);
+    for case in &cases {
+        check_moments(case);
+        // Hardening lowers E[H] below the linear law with the same loss factor.
+        let lin = linear_mean_energy(case.model.params());
+        let e_h = case.model.moments().unwrap()[Statistic::MeanEnergy].unwrap();
+        assert!(e_h <= lin * (1.0 + 1e-12), "{}: {e_h} > {lin}", case.name);
     }
-    // r = 0.99999 sits within 1e-4 of the exact elastic law.
+    // Below r = 1.1e-16 the loss factor 1 - r is 1 in binary64: the normal and the
+    // subnormal extremes give the r = 5e-324 row's theory exactly.
+    let smallest = model(1.0, 0.01, 0.01, 0.1, 5e-324, 1.0).moments().unwrap();
+    let normal = model(1.0, 0.01, 0.01, 0.1, f64::MIN_POSITIVE, 1.0);
+    assert_eq!(normal.moments().unwrap(), smallest);
+    // r = 0.99999 sits below the elastic law by what the loss factor 1e-5 takes from
+    // the linear law, (4 kappa / pi) / (2 b_e + 4 kappa / pi) = 6.36e-4, to 1 % (the
+    // cubic term is small: c_e H ~ 0.005).
     let (near, elastic) = (
         model(1.0, 1.0, 1.0, 1.0, 0.99999, 0.01),
         model(1.0, 1.0, 1.0, 1.0, 1.0, 0.01),
@@ -60,17 +93,29 @@ fn restitution_from_elastic_to_the_smallest_positive_value() {
         near.moments().unwrap()[Statistic::MeanEnergy].unwrap(),
         elastic.moments().unwrap()[Statistic::MeanEnergy].unwrap(),
     );
-    assert!(a < b && (b - a) / b < 1e-3, "{a} vs {b}");
+    let impacts = 4.0 * (1.0 - 0.99999) / std::f64::consts::PI;
+    assert_rel(
+        "E[H] below elastic",
+        (b - a) / b,
+        impacts / (0.02 + impacts),
+        1e-2,
+    );
 }
 
 #[test]
 fn coefficients_at_their_extremes() {
-    // b = 0: impact damping alone confines the energy.
-    let m = model(1.0, 0.0, 1.0, 1.0, 0.9, 0.01);
-    assert!(m.moments().unwrap()[Statistic::MeanEnergy]
-        .unwrap()
-        .is_finite());
-    // Stiff (c_e = 100) and soft (c = 0) against the linear law: c = 0 exactly.
+    // b = 0 (impact damping alone confines the energy), a stiff spring (c_e = 100) and
+    // eps over four decades, against mpmath.
+    for name in ["no_damping", "stiff", "eps"] {
+        hard_cases(name).iter().for_each(check_moments);
+    }
+    // The eps rows are the model of `--eps`: b_e = c_e = eps, f_e = sqrt(eps).
+    for case in hard_cases("eps") {
+        let p = case.model.params();
+        let scaled = model(1.0, 1.0, 1.0, 1.0, 0.9, p.b_eff());
+        assert_eq!(scaled.moments().unwrap(), case.model.moments().unwrap());
+    }
+    // c = 0 is the linear law exactly.
     let linear = model(1.0, 1.0, 0.0, 1.0, 0.9, 0.01);
     assert_rel(
         "c = 0",
@@ -79,10 +124,6 @@ fn coefficients_at_their_extremes() {
         1e-12,
     );
     let stiff = model(1.0, 1.0, 10_000.0, 1.0, 0.9, 0.01);
-    assert!(
-        stiff.moments().unwrap()[Statistic::MeanEnergy].unwrap()
-            < linear.moments().unwrap()[Statistic::MeanEnergy].unwrap()
-    );
     // Tiny noise (f_e = 1e-5): the energy lives where c H ~ 1e-12, so the linear law
     // holds to that order; log space keeps the density finite (p(0) ~ 1e9).
     let tiny = model(1.0, 1.0, 1.0, 1e-4, 0.9, 0.01);
@@ -120,16 +161,6 @@ fn coefficients_at_their_extremes() {
         stiff.pdf_displacement(0.1).unwrap() / 100.0,
         1e-10,
     );
-    // eps across four decades.
-    for eps in [1e-4, 1e-3, 0.01, 0.1, 0.3, 1.0] {
-        let m = model(1.0, 1.0, 1.0, 1.0, 0.9, eps);
-        let mo = m.moments().unwrap();
-        assert!(
-            mo[Statistic::MeanEnergy].unwrap().is_finite()
-                && mo[Statistic::MeanEnergy].unwrap() > 0.0,
-            "eps = {eps}"
-        );
-    }
 }
 
 #[test]
@@ -166,7 +197,7 @@ fn analytic_arguments_far_out() {
 }
 
 #[test]
-fn a_million_point_grid_in_seconds() {
+fn p_of_h_on_a_million_point_grid_integrates_to_one() {
     let m = model(1.0, 1.0, 1.0, 1.0, 0.9, 0.01);
     let n = 1_000_000;
     let h = 2.0 / f64::from(n);
@@ -189,13 +220,37 @@ fn spec(params: Params, dt: f64, paths: u64, time: f64) -> EnsembleBuilder {
         .seed(9)
 }
 
+/// A step comparable to the period (omega h = 1.5 < 2: stable), on the linear
+/// oscillator with an elastic stop, whose paths fold the free ones: there the splitting
+/// scheme (BAOAB) keeps known closed forms at any stable step (Leimkuhler and Matthews,
+/// 2013): the displacement's law exact, E[x1^2] = kT / a, and the velocity variance
+/// kT (1 - (omega h / 2)^2), kT = f_e^2 / (2 b_e). Within 4 standard errors (0.13 % of
+/// each). Beyond the stable step: a typed error, found within the first check.
 #[test]
-fn monte_carlo_hard_cases() {
-    // A step comparable to the period: stable (omega h < 2), finite, just inaccurate.
+fn a_step_near_the_period_keeps_the_schemes_closed_forms() {
+    let (h, kt) = (1.5, 0.5);
+    let p = Params::new(1.0, 1.0, 0.0, 1.0, 1.0, 0.1).unwrap();
+    let run = engine::run(&spec(p, h, 64, 2e5).build().unwrap(), 2).unwrap();
+    for (statistic, exact) in [
+        (Statistic::MeanSquareDisplacement, kt),
+        (
+            Statistic::MeanDisplacement,
+            (2.0 * kt / std::f64::consts::PI).sqrt(),
+        ),
+        (
+            Statistic::VelocityVariance,
+            kt * (1.0 - (h / 2.0) * (h / 2.0)),
+        ),
+    ] {
+        let estimate = run.estimate(statistic).unwrap();
+        let se = estimate.stderr.unwrap();
+        assert!(se < 2e-3 * exact, "{statistic:?}: {estimate:?}");
+        assert!(
+            (estimate.value - exact).abs() < 4.0 * se,
+            "{statistic:?}: {estimate:?} against {exact}"
+        );
+    }
     let p = Params::new(1.0, 1.0, 1.0, 1.0, 0.9, 0.01).unwrap();
-    let run = engine::run(&spec(p, 1.5, 8, 2000.0).build().unwrap(), 2).unwrap();
-    assert!(run.mean_energy().value.is_finite());
-    // Beyond: a typed error, found within the first check.
     match engine::run(&spec(p, 2.5, 8, 2000.0).build().unwrap(), 2) {
         Err(e) => {
             assert!(
@@ -210,15 +265,54 @@ fn monte_carlo_hard_cases() {
         }
         Ok(_) => panic!("omega h = 2.5 must be refused"),
     }
-    // Grazing: the mass released at rest on the stop with tiny noise makes many
-    // impacts at tiny speeds; the counts and energies stay finite.
+}
+
+/// Grazing: the mass released at rest on the stop with tiny noise (f_e = 1e-7) makes
+/// many impacts at tiny speeds. Where c x^3 is negligible (x ~ 1e-7: 1e-16 of the
+/// spring), the paths are those of f = 1 (f_e = 0.1) on the linear spring scaled by
+/// 1e-6, the resolved speed and the sticking threshold with them: the same impacts and
+/// sticks, and E[H] times 1e-12.
+#[test]
+fn grazing_impacts_scale_with_the_noise() {
     let graze = Params::new(1.0, 1.0, 1.0, 1e-6, 0.5, 0.01).unwrap();
-    let run = engine::run(&spec(graze, 0.01, 4, 100.0).build().unwrap(), 1).unwrap();
-    assert!(run.impact_rate().value > 0.0 && run.mean_energy().value < 1e-9);
-    // r at its smallest positive value: the chatter rule leaves the mass at rest.
-    let dead = Params::new(1.0, 1.0, 1.0, 1.0, 5e-324, 0.01).unwrap();
-    let run = engine::run(&spec(dead, 0.01, 4, 100.0).build().unwrap(), 1).unwrap();
-    assert!(run.stick_rate().value > 0.0 && run.mean_energy().value.is_finite());
+    let unit = Params::new(1.0, 1.0, 0.0, 1.0, 0.5, 0.01).unwrap();
+    let [tiny, scaled] =
+        [graze, unit].map(|p| engine::run(&spec(p, 0.01, 4, 100.0).build().unwrap(), 1).unwrap());
+    assert_eq!(tiny.paths.impacts, scaled.paths.impacts);
+    assert_eq!(tiny.paths.sticks, scaled.paths.sticks);
+    assert!(
+        tiny.paths.impacts.iter().all(|&n| n > 20),
+        "{:?}",
+        tiny.paths.impacts
+    );
+    assert_rel(
+        "E[H] scaled by 1e-12",
+        tiny.mean_energy().value,
+        1e-12 * scaled.mean_energy().value,
+        1e-12,
+    );
+}
+
+/// r at its smallest positive value: every rebound is slower than the sticking
+/// threshold, so every impact leaves the mass at rest on the stop, as it does at
+/// r = 1e-3 on the same noise: the two runs agree bit for bit.
+#[test]
+fn the_smallest_restitution_sticks_at_every_impact() {
+    let [dead, small] = [5e-324, 1e-3].map(|r| {
+        let p = Params::new(1.0, 1.0, 1.0, 1.0, r, 0.01).unwrap();
+        engine::run(&spec(p, 0.01, 4, 100.0).build().unwrap(), 1).unwrap()
+    });
+    assert_eq!(dead.paths.sticks, dead.paths.impacts);
+    assert!(
+        dead.paths.impacts.iter().all(|&n| n > 100),
+        "{:?}",
+        dead.paths
+    );
+    // Every path and its impacts the same (the default ladder of impact speeds scales
+    // with r, so the counts above its speeds are not compared).
+    assert_eq!(dead.paths.means, small.paths.means);
+    assert_eq!(dead.paths.impacts, small.paths.impacts);
+    assert_eq!(dead.paths.sticks, small.paths.sticks);
 }
 
 #[test]
