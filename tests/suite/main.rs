@@ -7,6 +7,7 @@ mod averaged;
 mod coupled;
 mod elliptic;
 mod exact;
+mod fidelity;
 mod hard_cases;
 mod impacts;
 mod properties;

@@ -1,0 +1,123 @@
+//! The averaged theories against the exact law, at the sizes README.md and
+//! docs/fidelity.md state their accuracy: the corrected theory's mean energy over the
+//! validity map (`a = b = c = f = 1`, so `b_e = c_e = eps`, `f_e = sqrt(eps)`), judged by
+//! tests/reference/fidelity_map.txt: the exact solver on 1.6 million cells, two levels
+//! beyond what `vibro stats --theory exact` reaches (host/examples/fidelity_reference.rs).
+//! The judge is itself pinned by judges that share none of its code: the Gibbs law at
+//! r = 1 (`exact::elastic_impacts_give_the_gibbs_law_to_3e_minus_9_on_any_grid`) and the
+//! independent finite-volume solves of `tests/reference/gen_linear_fpk.py`.
+
+use vibro::exact::Exact;
+use vibro::exact::DEFAULT_MAX_CELLS;
+use vibro_core::{Averaged, LossModel, Params, Statistic};
+use vibro_suite::{assert_rel, read_table};
+
+const FIDELITY_MAP: &str = include_str!("../reference/fidelity_map.txt");
+
+/// The claims: the corrected theory's mean energy within 0.05 % of the exact law on the
+/// whole map (measured 0.048 %, at r = 0.3, eps = 0.3), within 0.01 % where `r >= 0.7`
+/// and `eps <= 0.01` (measured 0.0026 %, at r = 0.95, eps = 0.01).
+const WHOLE_MAP: f64 = 5e-4;
+const LIGHT_LOSS: f64 = 1e-4;
+
+/// The claim at a cell: the light-loss one where `r >= 0.7` and `eps <= 0.01`.
+fn claim(r: f64, eps: f64) -> f64 {
+    if r >= 0.7 && eps <= 0.01 {
+        LIGHT_LOSS
+    } else {
+        WHOLE_MAP
+    }
+}
+
+/// One cell of the reference table.
+struct Reference {
+    r: f64,
+    eps: f64,
+    /// The exact mean energy on the finer grids, and its error: the larger of its own
+    /// estimate and its distance from the value at the default cell budget.
+    mean_energy: f64,
+    error: f64,
+    /// The value at the default cell budget.
+    budget: f64,
+}
+
+fn references() -> Vec<Reference> {
+    let rows: Vec<Reference> = (read_table(FIDELITY_MAP).iter())
+        .map(|row| Reference {
+            r: row[0],
+            eps: row[1],
+            mean_energy: row[2],
+            error: row[3].max((row[4] / row[2] - 1.0).abs()),
+            budget: row[4],
+        })
+        .collect();
+    assert_eq!(rows.len(), 28, "the 7 x 4 map of `vibro validity`");
+    rows
+}
+
+fn params(r: f64, eps: f64) -> Params {
+    Params::new(1.0, 1.0, 1.0, 1.0, r, eps).unwrap()
+}
+
+/// A theory's mean energy relative to the reference's.
+fn relative_error(cell: &Reference, loss: LossModel) -> f64 {
+    let theory = Averaged::new(params(cell.r, cell.eps), loss).unwrap();
+    theory.mean_energy().unwrap() / cell.mean_energy - 1.0
+}
+
+/// Every cell's corrected error, widened by the judge's own, within the claim for its
+/// region; the judge resolves the claim (its error at most a tenth of it).
+#[test]
+fn the_corrected_mean_energy_meets_its_claims_over_the_map() {
+    for cell in references() {
+        let claim = claim(cell.r, cell.eps);
+        let error = relative_error(&cell, LossModel::CORRECTED);
+        eprintln!(
+            "r = {}, eps = {}: corrected {error:+.2e} (judge {:.1e})",
+            cell.r, cell.eps, cell.error
+        );
+        assert!(
+            cell.error <= 0.1 * claim,
+            "r = {}: judge {:e}",
+            cell.r,
+            cell.error
+        );
+        assert!(
+            error.abs() + cell.error <= claim,
+            "r = {}, eps = {}: corrected {error:+e} +- {:e} beyond the claim {claim:e}",
+            cell.r,
+            cell.eps,
+            cell.error
+        );
+    }
+}
+
+/// README: the paper's theory is up to 14 % off (its worst cell r = 0.5, eps = 0.001).
+#[test]
+fn the_papers_theory_is_up_to_14_percent_off() {
+    let worst = (references().iter())
+        .map(|cell| relative_error(cell, LossModel::Paper))
+        .fold(f64::MIN, f64::max);
+    assert!((0.14..0.15).contains(&worst), "paper's worst {worst}");
+}
+
+/// The table is the solver's: at the default cell budget it reproduces the table's
+/// budget column (to the rounding that the factorisation's order may change) at the
+/// cells the claims turn on, the light-loss region's worst and the map's worst.
+#[test]
+#[ignore = "slow tier: cargo test --workspace --profile opt-test -- --ignored"]
+fn the_reference_table_is_the_solvers_at_its_budget() {
+    for cell in references() {
+        if !matches!((cell.r, cell.eps), (0.95, 0.01) | (0.3, 0.3)) {
+            continue;
+        }
+        let exact = Exact::solve_to_budget(&params(cell.r, cell.eps), DEFAULT_MAX_CELLS).unwrap();
+        let what = format!("r = {}, eps = {}", cell.r, cell.eps);
+        assert_rel(
+            &what,
+            exact.moments()[Statistic::MeanEnergy],
+            cell.budget,
+            1e-9,
+        );
+    }
+}
