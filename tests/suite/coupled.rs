@@ -127,3 +127,26 @@ fn only_the_splitting_scheme_is_coupled() {
         assert!(err.contains("use splitting"), "{err}");
     }
 }
+
+/// The splitting scheme's step bias is of second order at r = 1 and 0.9 (README: weak
+/// order 2.00, measured by the full bench): the pairs' change of E[H] from h to 2h
+/// shrinks fourfold when h halves (twofold for a first-order bias). The order
+/// log2(d(0.2, 0.4) / d(0.1, 0.2)) within 3 of its standard error (propagated from the
+/// pairs' errors) of 2, and that error small enough to tell 2 from 1 by more than 6 of it.
+#[test]
+fn the_step_bias_is_of_second_order_at_r_1_and_0_9() {
+    for r in [1.0, 0.9] {
+        let [coarse, fine] =
+            [0.4, 0.2].map(|h| pairs(r, h, 512, 4000.0).difference(Statistic::MeanEnergy));
+        let order = (coarse.value / fine.value).log2();
+        let relative_se =
+            (coarse.stderr.unwrap() / coarse.value).hypot(fine.stderr.unwrap() / fine.value);
+        let order_se = relative_se / std::f64::consts::LN_2;
+        eprintln!("r = {r}: differences {coarse:?} {fine:?}: order {order:.3} +- {order_se:.3}");
+        assert!(order_se < 1.0 / 6.0, "r = {r}: order {order} +- {order_se}");
+        assert!(
+            (order - 2.0).abs() < 3.0 * order_se,
+            "r = {r}: order {order} +- {order_se}"
+        );
+    }
+}

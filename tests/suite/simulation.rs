@@ -118,7 +118,9 @@ fn elastic_monte_carlo_matches_the_gibbs_law_after_removing_a_second_order_bias(
             let (c, f) = (pick(&coarse), pick(&fine));
             // Weak order 2: bias(h) = 4 bias(h/2), so the extrapolation (4 fine - coarse)
             // / 3 removes it; a first-order bias would leave two thirds of the fine
-            // run's. The two runs are independent: their errors add in quadrature.
+            // run's (seen here above about 1.5 % at h = 0.05; the order itself is
+            // pinned far tighter by coupled::the_step_bias_is_of_second_order_at_r_1_and_0_9).
+            // The two runs are independent: their errors add in quadrature.
             let extrapolated = (4.0 * f.value - c.value) / 3.0;
             let stderr = (16.0 * se(f).powi(2) + se(c).powi(2)).sqrt() / 3.0;
             let scheme = scheme.name();

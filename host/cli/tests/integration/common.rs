@@ -7,7 +7,10 @@ use std::process::Command;
 /// asserts that it succeeded (printing its stderr if not), and returns the directory.
 #[allow(dead_code)] // not every test binary that includes this module calls it
 pub fn run_into_temp_dir(tag: &str, args: &[&str]) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("vibro-{tag}-{}", std::process::id()));
+    // One directory per call: tests of one tag may run at once (`--include-ignored`).
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = std::env::temp_dir().join(format!("vibro-{tag}-{}-{call}", std::process::id()));
     let out = Command::new(env!("CARGO_BIN_EXE_vibro"))
         .args(args)
         .arg("--out")

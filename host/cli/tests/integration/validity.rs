@@ -6,6 +6,7 @@
 use crate::common;
 
 use serde_json::Value;
+use vibro_core::{Averaged, LossModel, Params};
 
 fn number(v: &Value) -> f64 {
     v.as_f64().expect("a number")
@@ -86,16 +87,43 @@ fn check_monte_carlo_against_exact(cell: &Value) {
         );
     } else {
         // r = 0.3: the slow impacts of the corner (docs/theory.md, section 7), which
-        // the solver counts and the Monte Carlo's step cannot resolve.
+        // the solver counts and the Monte Carlo's step cannot resolve: 15-20 % low
+        // (README.md).
+        let low = number(&mc["against_exact"]["impact_rate_rel_diff"]);
+        eprintln!("r = {r}, eps = {}: total count {low:+.4}", cell["eps"]);
         assert!(
-            rate_z < -5.0,
-            "r = {r}: the Monte Carlo misses slow impacts ({rate_z} se)"
+            rate_z < -5.0 && (-0.205..=-0.15).contains(&low),
+            "r = {r}: the Monte Carlo misses slow impacts ({rate_z} se, {low})"
         );
     }
+    check_rate_above_half_scale(cell);
     for key in ["l1_energy", "l1_displacement", "l1_velocity"] {
         let l1 = number(&mc["against_exact"][key]);
         // The quick run's own floor (fine against coarse histogram) is at most 0.018.
         assert!(l1 > 0.0 && l1 < 0.03, "{key} of the Monte Carlo: {l1}");
+    }
+}
+
+/// The largest distance, in standard errors, of the Monte Carlo's rate of impacts faster
+/// than half the velocity scale from the exact one over the cells whose finer step
+/// resolves that speed (at least 4 f_e sqrt(dt)), as README.md and docs/fidelity.md
+/// state it (the full map's; the quick map's is 1.5).
+const RATE_ABOVE_Z: f64 = 2.2;
+
+/// The rate of impacts faster than half the velocity scale: where the finer step
+/// resolves it, within [`RATE_ABOVE_Z`] standard errors of the exact law.
+fn check_rate_above_half_scale(cell: &Value) {
+    let (r, eps) = (number(&cell["r"]), number(&cell["eps"]));
+    let mc = &cell["monte_carlo"]["rate_above_half_scale"];
+    let exact = number(&cell["exact"]["rate_above_half_scale"]["value"]);
+    let z = (number(&mc["value"]) - exact) / number(&mc["stderr"]);
+    let params = Params::new(1.0, 1.0, 1.0, 1.0, r, eps).unwrap();
+    let speed = vibro::engine::impact_speeds::half_scale_speed(&params).unwrap();
+    let fine_dt = number(&cell["monte_carlo"]["dt"][1]);
+    let resolved = speed >= 4.0 * params.f_eff() * fine_dt.sqrt();
+    eprintln!("r = {r}, eps = {eps}: rate above {speed}: z = {z:+.2} (resolved: {resolved})");
+    if resolved {
+        assert!(z.abs() <= RATE_ABOVE_Z, "r = {r}, eps = {eps}: {z} se");
     }
 }
 
@@ -104,14 +132,31 @@ fn check_theories_against_exact(cell: &Value) {
     let asymmetry = number(&cell["exact"]["velocity_asymmetry_l1"]);
     let theories = cell["theories"].as_object().unwrap();
     assert_eq!(theories.len(), 7);
+    let exact_energy = number(&cell["exact"]["mean_energy"]["value"]);
+    let exact_rate = number(&cell["exact"]["impact_rate"]["value"]);
+    let params = Params::new(1.0, 1.0, 1.0, 1.0, r, eps).unwrap();
     for (name, t) in theories {
-        for key in [
-            "mean_energy_rel_error",
-            "impact_rate_rel_error",
-            "l1_energy",
-            "l1_displacement",
+        // The map's numbers are the library's: the theory's own loss factor and mean
+        // energy bit for bit, its relative errors from them and the exact values.
+        let loss = LossModel::from_name(name).unwrap();
+        let theory = Averaged::new(params, loss).unwrap();
+        assert_eq!(number(&t["loss_factor"]), loss.factor(&params), "{name}");
+        let mean_energy = theory.mean_energy().unwrap();
+        assert_eq!(number(&t["mean_energy"]), mean_energy, "{name}");
+        let rate = theory.impact_rate_above(0.0).unwrap();
+        for (key, value, exact) in [
+            ("mean_energy_rel_error", mean_energy, exact_energy),
+            ("impact_rate_rel_error", rate, exact_rate),
         ] {
-            assert!(number(&t[key]).is_finite(), "{key} of {name}");
+            let error = number(&t[key]);
+            assert!(
+                (error - (value / exact - 1.0)).abs() < 1e-12,
+                "{name} {key}: {error}"
+            );
+        }
+        // An L1 distance between two densities lies in [0, 2].
+        for key in ["l1_energy", "l1_displacement"] {
+            assert!((0.0..=2.0).contains(&number(&t[key])), "{name} {key}");
         }
         // Every averaged velocity density is symmetric, so its L1 distance from the
         // exact one is at least half the exact one's distance from its mirror image
@@ -122,10 +167,11 @@ fn check_theories_against_exact(cell: &Value) {
             "r = {r}, eps = {eps}, {name}: L1 of p_X2 {l1_velocity}, asymmetry {asymmetry}"
         );
     }
-    // The corrected theory's tables come from the exact solver (to 1e-4), so only the
-    // interpolation and the cubic correction separate them; the paper's loss factor is
-    // more than 1 % high wherever 0.5 <= r <= 0.9 and eps <= 0.1 (it is exact only as
-    // r -> 1 and the averaging's premise fails as eps grows).
+    // The quick map's judge is solved to 1e-3 only, so it cannot resolve the corrected
+    // theory's claims (tests/suite/fidelity.rs pins them against a reference table):
+    // here the report's own judge must find it within twice its tolerance. The paper's
+    // loss factor is more than 1 % high wherever 0.5 <= r <= 0.9 and eps <= 0.1 (it is
+    // exact only as r -> 1 and the averaging's premise fails as eps grows).
     let error = |name: &str| number(&theories[name]["mean_energy_rel_error"]);
     assert!(
         error("calibrated").abs() < 2e-3,
@@ -133,6 +179,25 @@ fn check_theories_against_exact(cell: &Value) {
     );
     if (0.5..=0.9).contains(&r) && eps <= 0.1 {
         assert!(error("paper") > 0.01, "paper at r = {r}, eps = {eps}");
+    }
+    // README.md: every averaged impact rate misses the slow impacts (half the true rate
+    // at r = 0.3); its rate above half the velocity scale is 1.2 % low at r = 0.9 and
+    // 14 % at r = 0.3 (eps <= 0.01).
+    let corrected = &theories["calibrated"];
+    let rate_above = number(&corrected["rate_above_half_scale_rel_error"]);
+    let total = number(&corrected["impact_rate_rel_error"]);
+    if eps <= 0.01 && r == 0.9 {
+        assert!(
+            (-0.0125..=-0.0115).contains(&rate_above),
+            "r = 0.9: {rate_above}"
+        );
+    }
+    if eps <= 0.01 && r == 0.3 {
+        assert!(
+            (-0.145..=-0.135).contains(&rate_above),
+            "r = 0.3: {rate_above}"
+        );
+        assert!((-0.55..=-0.45).contains(&total), "r = 0.3: {total}");
     }
 }
 
