@@ -15,8 +15,8 @@ fn model(r: f64) -> Params {
     Params::new(1.0, 0.25, 0.5, 0.6, r, 1.0).unwrap()
 }
 
-fn pairs(r: f64, coarse: f64, paths: u64, time: f64) -> coupled::CoupledRun {
-    let spec = CoupledSpec {
+fn pairs_spec(r: f64, coarse: f64, paths: u64, time: f64) -> CoupledSpec {
+    CoupledSpec {
         params: model(r),
         scheme: SchemeKind::Splitting,
         fine_dt: 0.5 * coarse,
@@ -25,8 +25,11 @@ fn pairs(r: f64, coarse: f64, paths: u64, time: f64) -> coupled::CoupledRun {
         sample_every: 1,
         paths,
         seed: 11,
-    };
-    coupled::run(&spec, 2).unwrap()
+    }
+}
+
+fn pairs(r: f64, coarse: f64, paths: u64, time: f64) -> coupled::CoupledRun {
+    coupled::run(&pairs_spec(r, coarse, paths, time), 2).unwrap()
 }
 
 fn independent(r: f64, dt: f64, paths: u64, time: f64, seed: u64) -> WithError {
@@ -136,8 +139,16 @@ fn only_the_splitting_scheme_is_coupled() {
 #[test]
 fn the_step_bias_is_of_second_order_at_r_1_and_0_9() {
     for r in [1.0, 0.9] {
-        let [coarse, fine] =
-            [0.4, 0.2].map(|h| pairs(r, h, 512, 4000.0).difference(Statistic::MeanEnergy));
+        // Two seeds, so that the two differences' errors are independent.
+        let [coarse, fine] = [(0.4, 21), (0.2, 22)].map(|(h, seed)| {
+            let spec = CoupledSpec {
+                seed,
+                ..pairs_spec(r, h, 512, 4000.0)
+            };
+            coupled::run(&spec, 2)
+                .unwrap()
+                .difference(Statistic::MeanEnergy)
+        });
         let order = (coarse.value / fine.value).log2();
         let relative_se =
             (coarse.stderr.unwrap() / coarse.value).hypot(fine.stderr.unwrap() / fine.value);

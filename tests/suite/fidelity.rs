@@ -92,13 +92,26 @@ fn the_corrected_mean_energy_meets_its_claims_over_the_map() {
     }
 }
 
-/// README: the paper's theory is up to 14 % off (its worst cell r = 0.5, eps = 0.001).
+/// README: the paper's theory is up to 14 % off (docs: 14.4 %, at r = 0.5, eps = 0.001).
 #[test]
 fn the_papers_theory_is_up_to_14_percent_off() {
     let worst = (references().iter())
-        .map(|cell| relative_error(cell, LossModel::Paper))
-        .fold(f64::MIN, f64::max);
-    assert!((0.14..0.15).contains(&worst), "paper's worst {worst}");
+        .map(|cell| relative_error(cell, LossModel::Paper).abs())
+        .fold(0.0, f64::max);
+    assert!((0.1435..0.1445).contains(&worst), "paper's worst {worst}");
+}
+
+/// The slow check's twin: on a quarter of the default cell budget the solver agrees with
+/// the table within the light-loss claim at its worst cell.
+#[test]
+fn a_quarter_budget_solve_agrees_with_the_reference_table() {
+    let cell = (references().into_iter())
+        .find(|c| (c.r, c.eps) == (0.95, 0.01))
+        .unwrap();
+    let exact = Exact::solve_to_budget(&params(cell.r, cell.eps), 102_152).unwrap();
+    let value = exact.moments()[Statistic::MeanEnergy];
+    eprintln!("quarter budget: {:+.2e}", value / cell.mean_energy - 1.0);
+    assert_rel("r = 0.95, eps = 0.01", value, cell.mean_energy, LIGHT_LOSS);
 }
 
 /// The table is the solver's: at the default cell budget it reproduces the table's

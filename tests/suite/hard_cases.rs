@@ -225,7 +225,8 @@ fn spec(params: Params, dt: f64, paths: u64, time: f64) -> EnsembleBuilder {
 /// scheme (BAOAB) keeps known closed forms at any stable step (Leimkuhler and Matthews,
 /// 2013): the displacement's law exact, E[x1^2] = kT / a, and the velocity variance
 /// kT (1 - (omega h / 2)^2), kT = f_e^2 / (2 b_e). Within 4 standard errors (0.13 % of
-/// each). Beyond the stable step: a typed error, found within the first check.
+/// each). Beyond the stable step: a typed error naming the scheme and the step (how early
+/// it is found: simulation::unstable_steps_are_typed_errors_found_early).
 #[test]
 fn a_step_near_the_period_keeps_the_schemes_closed_forms() {
     let (h, kt) = (1.5, 0.5);

@@ -118,8 +118,9 @@ fn elastic_monte_carlo_matches_the_gibbs_law_after_removing_a_second_order_bias(
             let (c, f) = (pick(&coarse), pick(&fine));
             // Weak order 2: bias(h) = 4 bias(h/2), so the extrapolation (4 fine - coarse)
             // / 3 removes it; a first-order bias would leave two thirds of the fine
-            // run's (seen here above about 1.5 % at h = 0.05; the order itself is
-            // pinned far tighter by coupled::the_step_bias_is_of_second_order_at_r_1_and_0_9).
+            // run's (seen here only above about 2.4 % at h = 0.05, 4 se of at most 0.4 %
+            // over two thirds; the order itself is pinned far tighter by
+            // coupled::the_step_bias_is_of_second_order_at_r_1_and_0_9).
             // The two runs are independent: their errors add in quadrature.
             let extrapolated = (4.0 * f.value - c.value) / 3.0;
             let stderr = (16.0 * se(f).powi(2) + se(c).powi(2)).sqrt() / 3.0;
@@ -193,7 +194,9 @@ fn three_point_increments_have_the_normal_low_moments() {
 
 /// Both schemes on hard parameter sets against a reference: the exact law where the
 /// solver reaches (c = 0; b = 0, impacts alone removing energy), else (r = 0.05 and 0.01,
-/// below the solver's r = 0.2) a splitting run at a quarter of the step on other noise.
+/// below the solver's r = 0.2) a splitting run at a quarter of its step (0.0025) on
+/// other noise; Euler runs at 0.002 against the same reference, its second-order
+/// partner's bias there below its own.
 /// The bulk moments within 4 standard errors (those of the difference where the
 /// reference is a run), over 32 paths of 2000 after 100 of burn-in (about 1-3 %).
 #[test]

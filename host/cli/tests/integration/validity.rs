@@ -52,18 +52,27 @@ fn check_quick_map(grid: Option<(&str, &str)>, rows: usize, cols: usize) -> Vec<
 fn quick_map_covers_the_grid_and_judges_against_the_exact_law() {
     let cells = check_quick_map(None, 7, 4);
     check_asymmetry_vanishes_as_r_goes_to_one(&cells);
+    // The rate check means something: 16 of the 28 cells resolve the speed.
+    let resolved = cells.iter().filter(|c| resolves_half_scale(c)).count();
+    assert!(
+        resolved >= 12,
+        "{resolved} cells resolve half the velocity scale"
+    );
 }
 
-/// Two cells, r = 0.5 and 0.99 at eps = 0.01: the exact velocity density is asymmetric
-/// at the first (its L1 from its mirror image above 0.1), nearly symmetric at the second.
+/// Three cells, r = 0.3, 0.9 and 0.99 at eps = 0.01 (each branch of the checks: the
+/// slow impacts' deficit, the averaged rates' misses, a resolved rate): the exact
+/// velocity density is asymmetric at the first (its L1 from its mirror image above
+/// 0.1), nearly symmetric at the last.
 #[test]
-fn a_two_cell_map_judges_against_the_exact_law() {
-    let cells = check_quick_map(Some(("0.5,0.99", "0.01")), 2, 1);
+fn a_three_cell_map_judges_against_the_exact_law() {
+    let cells = check_quick_map(Some(("0.3,0.9,0.99", "0.01")), 3, 1);
     let asymmetry = |c: &Value| number(&c["exact"]["velocity_asymmetry_l1"]);
     assert!(
-        asymmetry(&cells[0]) > 0.1 && asymmetry(&cells[1]) < 0.01,
+        asymmetry(&cells[0]) > 0.1 && asymmetry(&cells[2]) < 0.01,
         "{cells:?}"
     );
+    assert!(resolves_half_scale(&cells[1]) && resolves_half_scale(&cells[2]));
 }
 
 /// The quick run's standard errors are about 1 % (mean energy) and 0.03-2.5 % (impact
@@ -117,14 +126,23 @@ fn check_rate_above_half_scale(cell: &Value) {
     let mc = &cell["monte_carlo"]["rate_above_half_scale"];
     let exact = number(&cell["exact"]["rate_above_half_scale"]["value"]);
     let z = (number(&mc["value"]) - exact) / number(&mc["stderr"]);
-    let params = Params::new(1.0, 1.0, 1.0, 1.0, r, eps).unwrap();
-    let speed = vibro::engine::impact_speeds::half_scale_speed(&params).unwrap();
-    let fine_dt = number(&cell["monte_carlo"]["dt"][1]);
-    let resolved = speed >= 4.0 * params.f_eff() * fine_dt.sqrt();
-    eprintln!("r = {r}, eps = {eps}: rate above {speed}: z = {z:+.2} (resolved: {resolved})");
+    let resolved = resolves_half_scale(cell);
+    eprintln!(
+        "r = {r}, eps = {eps}: rate above half the scale: z = {z:+.2} (resolved: {resolved})"
+    );
     if resolved {
         assert!(z.abs() <= RATE_ABOVE_Z, "r = {r}, eps = {eps}: {z} se");
     }
+}
+
+/// Whether the cell's finer step resolves half the velocity scale: at least
+/// 4 f_e sqrt(dt).
+fn resolves_half_scale(cell: &Value) -> bool {
+    let (r, eps) = (number(&cell["r"]), number(&cell["eps"]));
+    let params = Params::new(1.0, 1.0, 1.0, 1.0, r, eps).unwrap();
+    let speed = vibro::engine::impact_speeds::half_scale_speed(&params).unwrap();
+    let fine_dt = number(&cell["monte_carlo"]["dt"][1]);
+    speed >= 4.0 * params.f_eff() * fine_dt.sqrt()
 }
 
 fn check_theories_against_exact(cell: &Value) {
@@ -185,7 +203,6 @@ fn check_theories_against_exact(cell: &Value) {
     // 14 % at r = 0.3 (eps <= 0.01).
     let corrected = &theories["calibrated"];
     let rate_above = number(&corrected["rate_above_half_scale_rel_error"]);
-    let total = number(&corrected["impact_rate_rel_error"]);
     if eps <= 0.01 && r == 0.9 {
         assert!(
             (-0.0125..=-0.0115).contains(&rate_above),
@@ -197,7 +214,10 @@ fn check_theories_against_exact(cell: &Value) {
             (-0.145..=-0.135).contains(&rate_above),
             "r = 0.3: {rate_above}"
         );
-        assert!((-0.55..=-0.45).contains(&total), "r = 0.3: {total}");
+        for (name, t) in theories {
+            let total = number(&t["impact_rate_rel_error"]);
+            assert!((-0.55..=-0.45).contains(&total), "r = 0.3, {name}: {total}");
+        }
     }
 }
 
