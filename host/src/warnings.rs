@@ -81,7 +81,7 @@ pub fn law_warnings(law: &Law, impacts: bool) -> Vec<String> {
         if let Some(gap) = gap_to_corrected(theory) {
             if gap.abs() > FAR {
                 out.push(format!(
-                    "theory '{}' differs from 'corrected' by {:+.1} % in E[H] here; 'corrected' is within 0.05 % of the exact mean energy on the validity map",
+                    "theory '{}' differs from 'corrected' by {:+.1} % in E[H] here; 'corrected' is within 0.06 % of the exact mean energy on the validity map",
                     theory.loss_model().name(),
                     100.0 * gap
                 ));

@@ -5,7 +5,8 @@
 //! beyond what `vibro stats --theory exact` reaches (host/examples/fidelity_reference.rs).
 //! The judge is itself pinned by judges that share none of its code: the Gibbs law at
 //! r = 1 (`exact::elastic_impacts_give_the_gibbs_law_to_3e_minus_9_on_any_grid`) and the
-//! independent finite-volume solves of `tests/reference/gen_linear_fpk.py`.
+//! independent finite-volume solves of `tests/reference/gen_fidelity_check.py` at the
+//! cells the claims turn on (and of `gen_linear_fpk.py` off the map).
 
 use vibro::exact::Exact;
 use vibro::exact::DEFAULT_MAX_CELLS;
@@ -13,11 +14,13 @@ use vibro_core::{Averaged, LossModel, Params, Statistic};
 use vibro_suite::{assert_rel, read_table};
 
 const FIDELITY_MAP: &str = include_str!("../reference/fidelity_map.txt");
+const FIDELITY_CHECK: &str = include_str!("../reference/fidelity_check.txt");
 
-/// The claims: the corrected theory's mean energy within 0.05 % of the exact law on the
-/// whole map (measured 0.048 %, at r = 0.3, eps = 0.3), within 0.01 % where `r >= 0.7`
-/// and `eps <= 0.01` (measured 0.0026 %, at r = 0.95, eps = 0.01).
-const WHOLE_MAP: f64 = 5e-4;
+/// The claims: the corrected theory's mean energy within 0.06 % of the exact law on the
+/// whole map (measured 0.048 % against the table and 0.052 % +- 0.005 % against the
+/// independent solver, at r = 0.3, eps = 0.3), within 0.01 % where `r >= 0.7` and
+/// `eps <= 0.01` (measured 0.0026 %, at r = 0.95, eps = 0.01).
+const WHOLE_MAP: f64 = 6e-4;
 const LIGHT_LOSS: f64 = 1e-4;
 
 /// The claim at a cell: the light-loss one where `r >= 0.7` and `eps <= 0.01`.
@@ -88,6 +91,32 @@ fn the_corrected_mean_energy_meets_its_claims_over_the_map() {
             cell.r,
             cell.eps,
             cell.error
+        );
+    }
+}
+
+/// The second judge, which shares no code with vibro: the finite-volume solver of
+/// tests/reference/gen_fidelity_check.py at the cells the claims turn on (the map's worst
+/// and the light-loss region's). The table agrees with it within their errors (5e-5 and
+/// 4e-5 of the independent solve's), and against it too the corrected theory meets its
+/// claims, widened by its error.
+#[test]
+fn an_independent_solver_confirms_the_table_where_the_claims_turn() {
+    let cells = references();
+    for row in read_table(FIDELITY_CHECK) {
+        let (r, eps, value, error) = (row[0], row[1], row[2], row[3] / row[2]);
+        let cell = cells.iter().find(|c| (c.r, c.eps) == (r, eps)).unwrap();
+        let gap = cell.mean_energy / value - 1.0;
+        eprintln!("r = {r}, eps = {eps}: table {gap:+.2e} from the independent {error:.1e}");
+        assert!(
+            gap.abs() <= error + cell.error,
+            "r = {r}, eps = {eps}: {gap:e}"
+        );
+        let theory = Averaged::new(params(r, eps), LossModel::CORRECTED).unwrap();
+        let miss = theory.mean_energy().unwrap() / value - 1.0;
+        assert!(
+            miss.abs() + error <= claim(r, eps),
+            "r = {r}, eps = {eps}: {miss:e}"
         );
     }
 }
