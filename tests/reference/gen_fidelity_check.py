@@ -1,13 +1,14 @@
 """An independent judge of tests/reference/fidelity_map.txt (the exact solver's mean
 energy on the validity map) at the cells the corrected theory's claims turn on: the
 finite-volume solver of gen_linear_fpk.py, which shares no code with vibro, on grids of
-100, 200 and 400 cells per half axis, the last two extrapolated as of second order
+200, 400 and 800 cells per half axis, the last two extrapolated as of second order, the
+error the larger of the extrapolation's correction and its change from the coarser pair
 (tests/reference/fidelity_check.txt).
 
 A cell (r, eps) of the map (a = b = c = f = 1) scales to x'' + b x' + x + c x^3 = xi with
 b = eps and c = eps^2, and E[H] = eps g (f_e^2 = eps).
 
-Run from the repository root (several minutes on two cores; numpy and scipy):
+Run from the repository root (about 4 minutes on two cores, 8 GB; numpy and scipy):
     python3 tests/reference/gen_fidelity_check.py
 """
 import os
