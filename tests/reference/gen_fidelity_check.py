@@ -8,7 +8,7 @@ error the larger of the extrapolation's correction and its change from the coars
 A cell (r, eps) of the map (a = b = c = f = 1) scales to x'' + b x' + x + c x^3 = xi with
 b = eps and c = eps^2, and E[H] = eps g (f_e^2 = eps).
 
-Run from the repository root (about 4 minutes on two cores, 8 GB; numpy and scipy):
+Run from the repository root (about 4 minutes on two cores; numpy and scipy):
     python3 tests/reference/gen_fidelity_check.py
 """
 import os
