@@ -174,12 +174,15 @@ fn differing(a: &EnsembleSpec, b: &EnsembleSpec) -> Vec<Param> {
 }
 
 /// The record of the whole run that the slices in `files` (the JSON of runs of one
-/// study, in any order) are parts of: exactly the JSON of a run over their paths.
+/// study, in any order) are parts of: exactly the JSON of a run over their paths. With
+/// `partial`, slices that tile only part of the study's paths merge too, and the record
+/// says so (`"partial": true`, with a warning); without it they are refused.
 ///
 /// # Errors
 /// A file that cannot be read or is not a whole run's record, slices of different
-/// studies (the settings that differ named), slices that do not tile their paths.
-pub fn merge(files: &[PathBuf]) -> Result<Value, Error> {
+/// studies (the settings that differ named), slices that do not tile their paths, and
+/// (unless `partial`) slices that do not cover every path of the study.
+pub fn merge(files: &[PathBuf], partial: bool) -> Result<Value, Error> {
     let mut runs = Vec::new();
     for path in files {
         let name = path.display().to_string();
@@ -207,8 +210,27 @@ pub fn merge(files: &[PathBuf]) -> Result<Value, Error> {
         }
         merged.append(&run).map_err(|e| in_file(&name, e.into()))?;
     }
+    let covered = merged.spec.path_range;
+    let whole = (0, merged.spec.paths);
+    if covered != whole {
+        let gap = format!(
+            "cover paths {}..{} of the study's 0..{} ({} missing)",
+            covered.0,
+            covered.1,
+            whole.1,
+            whole.1 - (covered.1 - covered.0)
+        );
+        if !partial {
+            let reason = format!("the slices {gap}; `partial` merges them anyway");
+            return Err(Error::file(first_name, reason));
+        }
+        crate::warnings::emit(&[format!("a partial merge: the slices {gap}")]);
+    }
     let mut value = finite_json(&merged, threads as usize)?;
     Outputs::all(merged.spec.joint_bins > 0).retain_json(&mut value);
+    if covered != whole {
+        value["partial"] = Value::Bool(true);
+    }
     Ok(value)
 }
 

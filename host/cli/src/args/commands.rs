@@ -130,6 +130,10 @@ pub struct MergeArgs {
     /// JSON outputs of `vibro simulate --format json --path-range ...`, any order.
     #[arg(required = true)]
     pub files: Vec<std::path::PathBuf>,
+    /// Merge slices that cover only part of the study's paths (refused without it); the
+    /// result then says `"partial": true` and a warning names the paths covered.
+    #[arg(long)]
+    pub partial: bool,
     #[command(flatten)]
     pub output: OutArgs,
 }

@@ -208,6 +208,6 @@ fn to_csv(grouped: &Grouped, outputs: Outputs) -> String {
 
 /// Runs `vibro merge`.
 pub fn merge(args: &MergeArgs) -> Result<String, CliError> {
-    let value = vibro::simulation::merge(&args.files)?;
+    let value = vibro::simulation::merge(&args.files, args.partial)?;
     Ok(format!("{value}\n"))
 }

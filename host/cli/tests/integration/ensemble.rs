@@ -88,6 +88,29 @@ fn slices_merge_into_exactly_the_whole_run() {
     let (code, _, err) = vibro(&["merge", &files[0], &files[1]]);
     assert_eq!(code, Some(2));
     assert!(err.contains("do not continue"), "{err}");
+    // Slices that tile only part of the study: refused, or merged with --partial and
+    // marked so, their numbers those of a run over those paths.
+    let (code, out, err) = vibro(&["merge", &files[1], &files[2]]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(out.is_empty(), "{out}");
+    assert!(
+        err.contains("cover paths 0..7 of the study's 0..10 (3 missing)")
+            && err.contains("--partial"),
+        "{err}"
+    );
+    let (code, part, err) = vibro(&["merge", "--partial", &files[1], &files[2]]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(err.contains("warning: a partial merge"), "{err}");
+    let part: Value = serde_json::from_str(&part).unwrap();
+    assert_eq!(part["partial"], Value::Bool(true));
+    assert_eq!(part["sim"]["path_range"], serde_json::json!([0, 7]));
+    let mut args = RUN.to_vec();
+    args.extend(["--path-range", "0..7"]);
+    let (_, slice, _) = vibro(&args);
+    let slice: Value = serde_json::from_str(&slice).unwrap();
+    assert_eq!(part["mean_energy"], slice["mean_energy"]);
+    assert_eq!(part["paths"], slice["paths"]);
+    assert!(result(&merged).get("partial").is_none());
     // A slice of another study: the message names the flag that differs.
     let mut args: Vec<&str> = RUN
         .iter()
