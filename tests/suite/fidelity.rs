@@ -145,12 +145,12 @@ fn a_quarter_budget_solve_agrees_with_the_reference_table() {
 
 /// The table is the solver's: at the default cell budget it reproduces the table's
 /// budget column (to the rounding that the factorisation's order may change) at the
-/// cells the claims turn on, the light-loss region's worst and the map's worst.
+/// map's worst cell (the light-loss region's worst is the quarter-budget twin's).
 #[test]
 #[ignore = "slow tier: cargo test --workspace --profile opt-test -- --ignored"]
 fn the_reference_table_is_the_solvers_at_its_budget() {
     for cell in references() {
-        if !matches!((cell.r, cell.eps), (0.95, 0.01) | (0.3, 0.3)) {
+        if (cell.r, cell.eps) != (0.3, 0.3) {
             continue;
         }
         let exact = Exact::solve_to_budget(&params(cell.r, cell.eps), DEFAULT_MAX_CELLS).unwrap();
