@@ -58,8 +58,6 @@ fn main() {
     writeln!(out, "# r eps fine fine_estimate budget budget_estimate   (fine: {FINE_MAX_CELLS} cells; budget: {DEFAULT_MAX_CELLS})").unwrap();
     out.extend(rows);
     let path = "tests/reference/fidelity_map.txt";
-    let temporary = format!("{path}.tmp");
-    std::fs::write(&temporary, out).expect("the table is writable");
-    std::fs::rename(&temporary, path).expect("the table is replaced");
+    vibro::io::write_atomic(std::path::Path::new(path), &out).expect("the table is written");
     println!("wrote {path}");
 }

@@ -208,8 +208,6 @@ fn main() {
             std::process::exit(2);
         }
     };
-    let temporary = format!("{path}.tmp");
-    std::fs::write(&temporary, text).expect("the table is writable");
-    std::fs::rename(&temporary, path).expect("the table is replaced");
+    vibro::io::write_atomic(std::path::Path::new(path), &text).expect("the table is written");
     println!("wrote {path}");
 }

@@ -6,7 +6,7 @@ use vibro_core::special::{integrate, Tolerance, GK21};
 use vibro_core::Param;
 use vibro_core::Statistic;
 use vibro_core::{Averaged, Error, LossModel, Params};
-use vibro_suite::{assert_rel, read_table};
+use vibro_suite::{assert_rel, read_table, read_words};
 
 const ORBIT: &str = include_str!("../reference/orbit.txt");
 const GIBBS: &str = include_str!("../reference/gibbs.txt");
@@ -383,8 +383,7 @@ fn small_energy_limits() {
 #[test]
 fn densities_and_moments_match_mpmath() {
     let mut count = 0;
-    for line in AVERAGED.lines().filter(|l| !l.starts_with('#')) {
-        let f: Vec<&str> = line.split_whitespace().collect();
+    for f in read_words(AVERAGED) {
         let num = |i: usize| f[i].parse::<f64>().unwrap();
         let loss = LossModel::from_name(f[6]).unwrap();
         let m = model(num(1), num(2), num(3), num(4), num(5), loss);
@@ -702,9 +701,7 @@ fn tolerance_studies_reproduce_the_defaults_and_count_their_cost() {
     );
     assert!(evals >= 21);
     // The `default` model's displacement density at this x, from the reference file.
-    let want: f64 = AVERAGED
-        .lines()
-        .map(|l| l.split_whitespace().collect::<Vec<_>>())
+    let want: f64 = (read_words(AVERAGED).into_iter())
         .find(|f| {
             f.len() == 10 && f[0] == "default" && f[7] == "displacement" && f[8].parse() == Ok(x)
         })

@@ -9,7 +9,7 @@ use vibro_core::special::complete_elliptic;
 use vibro_core::Param;
 use vibro_core::Statistic;
 use vibro_core::{Averaged, Error, LossModel, Params};
-use vibro_suite::assert_rel;
+use vibro_suite::{assert_rel, read_words};
 
 /// The paper's theory (the hard cases are of the analytic kernels, not of a loss model).
 fn model(a: f64, b: f64, c: f64, f: f64, r: f64, eps: f64) -> Averaged {
@@ -31,10 +31,7 @@ struct HardCase {
 }
 
 fn hard_cases(name: &str) -> Vec<HardCase> {
-    HARD_CASES
-        .lines()
-        .filter(|l| !l.starts_with('#'))
-        .map(|l| l.split_whitespace().collect::<Vec<_>>())
+    (read_words(HARD_CASES).into_iter())
         .filter(|f| f[0] == name)
         .map(|f| {
             let num: Vec<f64> = f[1..].iter().map(|t| t.parse().unwrap()).collect();

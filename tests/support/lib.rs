@@ -49,13 +49,20 @@ pub fn assert_rel(what: &str, x: f64, y: f64, tol: f64) {
     );
 }
 
-/// Parses a reference file: `#` comments, then whitespace-separated numbers per line.
-pub fn read_table(text: &str) -> Vec<Vec<f64>> {
+/// Splits a reference file into its rows' words: `#` comments and empty lines skipped.
+pub fn read_words(text: &str) -> Vec<Vec<&str>> {
     text.lines()
         .map(str::trim)
         .filter(|l| !l.is_empty() && !l.starts_with('#'))
-        .map(|l| {
-            l.split_whitespace()
+        .map(|l| l.split_whitespace().collect())
+        .collect()
+}
+
+/// Parses a reference file of numbers: [`read_words`], each word a number.
+pub fn read_table(text: &str) -> Vec<Vec<f64>> {
+    (read_words(text).iter())
+        .map(|row| {
+            (row.iter())
                 .map(|t| t.parse::<f64>().expect("reference files hold numbers"))
                 .collect()
         })

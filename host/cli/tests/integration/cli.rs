@@ -1,4 +1,4 @@
-//! The command-line contract of issue 2: names, flags, JSON keys, exit statuses.
+//! The command-line contract: names, flags, JSON keys, exit statuses.
 
 use std::process::{Command, Output};
 
@@ -300,13 +300,13 @@ fn entries(dir: &std::path::Path) -> Vec<String> {
 #[test]
 fn no_partial_files_on_failure() {
     let dir = std::env::temp_dir().join(format!("vibro-nofile-{}", std::process::id()));
-    let squat = |name: &str| {
-        let taken = dir.join(name);
+    // A name taken by a non-empty directory: no rename onto it succeeds, root's included.
+    let squat = |taken: std::path::PathBuf| {
         std::fs::create_dir_all(&taken).unwrap();
         std::fs::write(taken.join("keep"), "").unwrap();
         taken
     };
-    let taken = squat("run.json");
+    let taken = squat(dir.join("run.json"));
     let out = vibro(&[
         "simulate",
         "--paths",
@@ -327,8 +327,7 @@ fn no_partial_files_on_failure() {
     assert_eq!(entries(&dir), ["run.json"]);
     // A figure: its SVG's name taken; nothing but the figure's complete files remain.
     let figures = dir.join("figures");
-    std::fs::create_dir_all(figures.join("fig2a.svg")).unwrap();
-    std::fs::write(figures.join("fig2a.svg").join("keep"), "").unwrap();
+    squat(figures.join("fig2a.svg"));
     let out = vibro(&[
         "figure",
         "fig2a",
