@@ -240,7 +240,11 @@ pub fn compare(request: &CompareRequest) -> Result<Compared, Error> {
     } else {
         Needs::Bulk
     };
-    let law = Law::new(&run.spec.params, request.theory, request.exact_tol, needs)?;
+    let exact_tol = match request.theory {
+        Theory::Exact => request.exact_tol.or(Some(crate::exact::JUDGE_TOL)),
+        _ => request.exact_tol,
+    };
+    let law = Law::new(&run.spec.params, request.theory, exact_tol, needs)?;
     warnings::emit(&warnings::law_warnings(
         &law,
         outputs.has(Output::ImpactRate),

@@ -4,7 +4,7 @@
 //! the Python package builds one per model and evaluates it on arrays.
 
 use crate::error::Error;
-use crate::exact::{Exact, Target, DEFAULT_TOL};
+use crate::exact::{Exact, ExactError, Target, DEFAULT_TOL};
 use crate::io::{check_finite, params_json, params_json_of};
 use crate::named::Named;
 use serde_json::{json, Value};
@@ -226,6 +226,43 @@ impl Law {
         }
     }
 
+    /// The law `theory` names, or without a name the default: the exact law at
+    /// [`DEFAULT_TOL`] (or `exact_tol`) wherever it converges within the default cell
+    /// budget, else the averaged theory `corrected` with a warning saying why. Returns
+    /// the law and the theory it is.
+    ///
+    /// # Errors
+    /// As [`Law::new`]; without a name, only where the averaged theory refuses the model
+    /// too, or the solve was interrupted.
+    pub fn chosen(
+        params: &Params,
+        theory: Option<Theory>,
+        exact_tol: Option<f64>,
+        needs: Needs,
+    ) -> Result<(Self, Theory), Error> {
+        if let Some(theory) = theory {
+            return Ok((Self::new(params, theory, exact_tol, needs)?, theory));
+        }
+        match Self::exact(params, exact_tol.unwrap_or(DEFAULT_TOL), needs) {
+            Ok(law) => Ok((law, Theory::Exact)),
+            Err(Error::Exact(why)) if !matches!(why, ExactError::Interrupted) => {
+                if let ExactError::Unsupported {
+                    param: Param::ExactTol,
+                    ..
+                } = why
+                {
+                    return Err(Error::Exact(why));
+                }
+                crate::warnings::emit(&[format!(
+                    "the exact law is not available here ({why}); these are the averaged theory 'corrected''s, whose error against the exact law is not known for this model"
+                )]);
+                let law = Self::new(params, Theory::Corrected, None, needs)?;
+                Ok((law, Theory::Corrected))
+            }
+            Err(other) => Err(other),
+        }
+    }
+
     /// The exact law of `params` with the outputs `needs` names refined to `tol`.
     ///
     /// # Errors
@@ -338,9 +375,9 @@ impl Law {
                 m.loss_model().name()
             ),
             Law::Exact(e) => format!(
-                "exact stationary law (Fokker-Planck, {} cells, est. rel. error of E[H] {:.0e})",
+                "exact stationary law (Fokker-Planck, {} cells, bulk moments to rel. error {:.0e})",
                 e.levels().last().map_or(0, |l| l.cells),
-                e.error_estimate()[Statistic::MeanEnergy]
+                e.tol()
             ),
         }
     }
@@ -389,6 +426,59 @@ pub fn evaluate(law: &Law, kind: PdfKind, points: &[f64]) -> Result<Vec<f64>, Er
     let density: Vec<f64> = density?;
     check_finite(density.iter().copied())?;
     Ok(density)
+}
+
+/// A density at one point with what is known of its accuracy.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointDensity {
+    /// The density.
+    pub value: f64,
+    /// The exact law's estimated absolute error there (`None` for an averaged theory,
+    /// exact for its own model).
+    pub error: Option<f64>,
+    /// Whether the density is singular there, its value the grid's
+    /// ([`Exact::is_singular`]).
+    pub singular: bool,
+}
+
+/// [`evaluate`] with each value's estimated error and singular mark.
+///
+/// # Errors
+/// As [`evaluate`], and a non-finite error estimate (fewer than two levels).
+pub fn evaluate_with_errors(
+    law: &Law,
+    kind: PdfKind,
+    points: &[f64],
+) -> Result<Vec<PointDensity>, Error> {
+    let Law::Exact(exact) = law else {
+        let values = evaluate(law, kind, points)?;
+        return Ok(values
+            .into_iter()
+            .map(|value| PointDensity {
+                value,
+                error: None,
+                singular: false,
+            })
+            .collect());
+    };
+    check_points(kind, points)?;
+    let width = if kind == PdfKind::Joint { 2 } else { 1 };
+    let densities: Vec<PointDensity> = (points.chunks_exact(width))
+        .map(|point| {
+            let (value, error) = exact.pdf_with_error(kind, point);
+            PointDensity {
+                value,
+                error: Some(error),
+                singular: exact.is_singular(kind, point),
+            }
+        })
+        .collect();
+    check_finite(
+        densities
+            .iter()
+            .flat_map(|d| [d.value, d.error.unwrap_or(0.0)]),
+    )?;
+    Ok(densities)
 }
 
 /// The points a density of `kind` is defined at (see [`evaluate`]).

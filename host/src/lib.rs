@@ -6,6 +6,7 @@
 //! records they all print. It knows no command line: parameters are named by
 //! [`Param`], choices by [`named::Named`], and errors are [`Error`].
 
+pub mod against_exact;
 pub mod compare;
 pub mod engine;
 pub mod error;

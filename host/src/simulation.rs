@@ -82,6 +82,45 @@ pub fn planned(
     Ok((chosen, Some(plan)))
 }
 
+/// Path-steps per second on one core that the cost announcement assumes: the slower end
+/// of the measured throughput (docs/performance.md: 1.5-4e8 with impacts and sampling;
+/// fewer paths than a lockstep batch run slower).
+const STEPS_PER_CORE_SECOND: f64 = 1e8;
+
+/// A run predicted to take longer than this announces its cost before it starts.
+const ANNOUNCED_SECONDS: f64 = 60.0;
+
+/// Says on stderr what a long run will cost before it starts: the path-steps and the
+/// wall time they take at [`STEPS_PER_CORE_SECOND`] on `threads` cores (Ctrl-C stops it,
+/// writing nothing).
+fn announce_cost(spec: &EnsembleSpec, threads: usize) {
+    let (first, end) = spec.path_range();
+    let path_steps = (end - first) as f64 * (spec.burn() + spec.time()) / spec.dt();
+    let parallel = threads.min((end - first) as usize).max(1) as f64;
+    let seconds = path_steps / (STEPS_PER_CORE_SECOND * parallel);
+    if seconds > ANNOUNCED_SECONDS {
+        warnings::emit(&[format!(
+            "this run takes {path_steps:.1e} path-steps: about {} at {STEPS_PER_CORE_SECOND:.0e} per second on each of {parallel} core(s); Ctrl-C stops it and writes nothing",
+            human_duration(seconds)
+        )]);
+    }
+}
+
+/// A duration in the largest unit that keeps it above one.
+fn human_duration(seconds: f64) -> String {
+    let units = [
+        (86_400.0 * 365.25, "years"),
+        (86_400.0, "days"),
+        (3600.0, "hours"),
+        (60.0, "minutes"),
+    ];
+    let (size, name) = units
+        .into_iter()
+        .find(|&(size, _)| seconds >= size)
+        .unwrap_or((1.0, "seconds"));
+    format!("{:.1} {name}", seconds / size)
+}
+
 /// Makes the run of `request` (planned to its tolerance), emitting its warnings.
 ///
 /// # Errors
@@ -89,6 +128,7 @@ pub fn planned(
 pub fn simulate(request: &SimulateRequest) -> Result<Simulation, Error> {
     let threads = request.threads;
     let (spec, plan) = planned(request.spec.clone(), request.tol, threads)?;
+    announce_cost(&spec, threads);
     let observing = request.outputs.observing();
     let grouped = if request.in_slices {
         run_grouped(&spec, GROUPS, threads, observing)?
@@ -108,6 +148,13 @@ pub fn simulate(request: &SimulateRequest) -> Result<Simulation, Error> {
 }
 
 impl Simulation {
+    /// Where the run missed its tolerance: a sentence saying by how much (`None` when it
+    /// met it or had none).
+    pub fn missed_tolerance(&self) -> Option<String> {
+        let plan = self.plan.as_ref()?;
+        missed_tolerance(plan, self.run())
+    }
+
     /// The whole run.
     pub fn run(&self) -> &Ensemble {
         &self.grouped.run
@@ -126,11 +173,33 @@ impl Simulation {
     }
 }
 
+/// Where `run` missed the tolerance of `plan`: a sentence with the bound it reached.
+pub fn missed_tolerance(plan: &Plan, run: &Ensemble) -> Option<String> {
+    let text = match plan.reached(run.mean_energy()) {
+        Some((_, true)) => return None,
+        Some((bound, false)) => format!(
+            "the run missed `tol` {}: its bound on the relative error of E[H], |bias| + 2 se, is {bound:.2e} ({:.1}x the tolerance; bias {:.1e}, se {:.1e}); more `paths` or a tighter `tol` plans a longer run",
+            plan.tol,
+            bound / plan.tol,
+            plan.bias_estimate,
+            0.5 * (bound - plan.bias_estimate)
+        ),
+        None => format!(
+            "the run cannot show that it met `tol` {}: one path has no standard error",
+            plan.tol
+        ),
+    };
+    Some(text)
+}
+
 /// Records a tolerance's plan and what the run reached in the run's JSON.
 pub fn record_plan(value: &mut Value, plan: Option<&Plan>, run: &Ensemble) {
     if let Some(plan) = plan {
         value["sim"]["tol"] = json!(plan.tol);
         value["accuracy"] = accuracy::outcome(plan, run.mean_energy());
+        // One step-bias figure: the pilot's, which the bound uses, replaces the rule of
+        // thumb (absolute, as every `step_bias`).
+        value["mean_energy"]["step_bias"] = json!(plan.signed_bias() * run.mean_energy().value);
     }
 }
 

@@ -3,11 +3,13 @@
 //! the ladder of impact speeds; the result holds the law and its rates, and writes the
 //! JSON record every front end shares.
 
+use crate::against_exact;
 use crate::engine::impact_speeds;
 use crate::error::Error;
 use crate::exact::{Exact, Moments};
 use crate::io::{check_finite, params_json};
 use crate::law::{exact_params_json, Law, Needs, RateAbove, Theory};
+use crate::named::Named;
 use crate::warnings;
 use serde_json::{json, Value};
 use vibro_core::{Params, Statistic, Statistics};
@@ -18,11 +20,13 @@ use vibro_core::{Params, Statistic, Statistics};
 pub struct StatsRequest {
     /// The model.
     pub params: Params,
-    /// The law.
-    pub theory: Theory,
+    /// The law (`None`: the exact law where it converges, else `corrected`: [`Law::chosen`]).
+    pub theory: Option<Theory>,
     /// The exact solver's tolerance (`None`: its default; refused for an averaged theory).
     pub exact_tol: Option<f64>,
-    /// The ladder of impact speeds (`None`: the default ladder of the model).
+    /// The ladder of impact speeds (`None`: the default ladder of the model, whose
+    /// rates the exact law gives to the accuracy its grids reach for the bulk moments;
+    /// a ladder named here is refined for, as far as the cell budget allows).
     pub impact_speeds: Option<Vec<f64>>,
 }
 
@@ -31,12 +35,14 @@ pub struct StatsRequest {
 pub struct Stats {
     /// The law, solved or normalised.
     pub law: Law,
-    /// Its name as requested.
+    /// The theory it is (the default's choice where none was named).
     pub theory: Theory,
     /// The rate above each speed of the ladder.
     pub rates: Vec<RateAbove>,
     /// The exact solver's tolerance as requested.
     pub exact_tol: Option<f64>,
+    /// An averaged theory's errors against the exact law of the model.
+    pub judged: Option<Judged>,
 }
 
 /// Builds the law of `request` (its warnings emitted) and its rates above each speed.
@@ -44,27 +50,60 @@ pub struct Stats {
 /// # Errors
 /// A bad ladder of speeds, the law's refusal (see [`Law::new`]), a failed quadrature.
 pub fn stats(request: &StatsRequest) -> Result<Stats, Error> {
-    let speeds = match &request.impact_speeds {
+    let (speeds, needs) = match &request.impact_speeds {
         Some(speeds) => {
             impact_speeds::check_speeds(speeds)?;
-            speeds.clone()
+            (speeds.clone(), Needs::Impacts(speeds))
         }
-        None => impact_speeds::default_speeds(&request.params)?,
+        None => (impact_speeds::default_speeds(&request.params)?, Needs::Bulk),
     };
-    let law = Law::new(
-        &request.params,
-        request.theory,
-        request.exact_tol,
-        Needs::Impacts(&speeds),
-    )?;
+    let (law, theory) = Law::chosen(&request.params, request.theory, request.exact_tol, needs)?;
     warnings::emit(&warnings::law_warnings(&law, true));
     let rates = law.rates_above(&speeds)?;
+    let judged = judged(&law, &rates, theory);
     Ok(Stats {
         law,
-        theory: request.theory,
+        theory,
         rates,
         exact_tol: request.exact_tol,
+        judged,
     })
+}
+
+/// An averaged theory's errors against the exact law of its model, warned where beyond
+/// [`against_exact::FAR`]; `None` for the exact law, or where no exact law judges it.
+fn judged(law: &Law, rates: &[RateAbove], theory: Theory) -> Option<Judged> {
+    let Law::Averaged(model) = law else {
+        return None;
+    };
+    let Some(exact) = against_exact::judge(model.params()) else {
+        warnings::emit(&[format!(
+            "no exact law judges the averaged theory '{}' here (the exact solver does not converge or refuses the model): its error is unknown",
+            theory.name()
+        )]);
+        return None;
+    };
+    let judged = Judged {
+        statistics: against_exact::statistic_errors(model, &exact),
+        rates: against_exact::rate_errors(rates, &exact),
+    };
+    let by_speed: Vec<(f64, Option<f64>)> = (rates.iter().map(|r| r.speed))
+        .zip(judged.rates.iter().copied())
+        .collect();
+    if let Some(w) = against_exact::far_warning(theory.name(), &judged.statistics, &by_speed) {
+        warnings::emit(&[w]);
+    }
+    Some(judged)
+}
+
+/// An averaged theory's relative errors against the exact law at
+/// [`against_exact::CHECK_TOL`] (`None` where the exact value has not converged).
+#[derive(Debug, Clone)]
+pub struct Judged {
+    /// Each statistic's.
+    pub statistics: Statistics<Option<f64>>,
+    /// Each rate above a speed of the ladder's.
+    pub rates: Vec<Option<f64>>,
 }
 
 impl Stats {
@@ -94,6 +133,9 @@ impl Stats {
                         value[statistic.key()] = json!(v);
                     }
                 }
+                if let Some(judged) = &self.judged {
+                    value["error_against_exact"] = judged.json();
+                }
                 Ok(value)
             }
             Law::Exact(exact) => self.exact_json(exact, impacts),
@@ -112,15 +154,35 @@ impl Stats {
             "f_eff": p.f_eff(),
             "solver": solver_json(exact, self.exact_tol),
         });
-        let mut errors = json!({});
+        let (mut errors, mut bounds) = (json!({}), json!({}));
         for statistic in Statistic::ALL {
             let key = statistic.key();
-            value[key] = json!(exact.converged((m[statistic], estimate[statistic])));
+            let converged = exact.converged((m[statistic], estimate[statistic]));
+            value[key] = json!(converged);
             errors[key] = json!(estimate[statistic]);
+            bounds[key] = json!(converged.map(|_| exact.tol()));
         }
         value["error_estimate"] = errors;
+        // What a converged value promises: the tolerance its estimate met (an estimate
+        // below it can understate the error: docs/theory.md, "Error estimate").
+        value["error_bound"] = bounds;
         value["impacts"] = impacts;
         Ok(value)
+    }
+}
+
+impl Judged {
+    /// The `error_against_exact` object: each statistic's relative error (`null` where
+    /// the judge has not converged), the rates above each speed, and the judge.
+    fn json(&self) -> Value {
+        let mut value = json!({
+            "judge": format!("the exact law at tol {:e}", against_exact::CHECK_TOL),
+            "rate_above": self.rates,
+        });
+        for (statistic, e) in self.statistics.iter() {
+            value[statistic.key()] = json!(e);
+        }
+        value
     }
 }
 

@@ -1,6 +1,7 @@
 //! Warnings on stderr where a printed number is known to be less accurate than it looks:
-//! a step whose bias exceeds the printed standard error, an averaged theory far from the
-//! corrected one, a model outside the range where the corrected theory was measured, the
+//! a step whose bias exceeds the printed standard error, a model outside the range where
+//! the corrected theory was measured (an averaged theory's error against the exact law of
+//! the model itself is [`crate::against_exact`]'s), the
 //! averaged impact rate below `r = 0.99` (where its bias becomes visible), and the Monte
 //! Carlo's total impact count below `r = 0.7` (slow impacts). Never silent, never fatal.
 
@@ -8,7 +9,7 @@ use crate::engine::impact_speeds;
 use crate::engine::{self, Ensemble, SchemeKind};
 use crate::law::Law;
 use std::cell::RefCell;
-use vibro_core::{Averaged, LossModel, Params};
+use vibro_core::Params;
 
 /// The splitting scheme's relative bias of `E[H]` is about `-STEP_BIAS (omega h)^2`
 /// (second order; `omega` from [`engine::typical_frequency`]): the coefficient fitted
@@ -20,9 +21,6 @@ const STEP_BIAS: f64 = 0.2;
 const MEASURED_R: f64 = 0.3;
 const MEASURED_DAMPING: f64 = 0.3;
 const MEASURED_CUBIC: f64 = 0.09;
-
-/// An averaged theory this far (relative, in `E[H]`) from the corrected one is flagged.
-const FAR: f64 = 0.01;
 
 /// The expected relative step bias of the run's `E[H]`, for the splitting schemes.
 pub fn mean_energy_step_bias(run: &Ensemble) -> Option<f64> {
@@ -77,17 +75,6 @@ pub fn law_warnings(law: &Law, impacts: bool) -> Vec<String> {
         return out;
     };
     let p = theory.params();
-    if theory.loss_model() != LossModel::CORRECTED {
-        if let Some(gap) = gap_to_corrected(theory) {
-            if gap.abs() > FAR {
-                out.push(format!(
-                    "theory '{}' differs from 'corrected' by {:+.1} % in E[H] here; 'corrected' is within 0.06 % of the exact mean energy on the validity map",
-                    theory.loss_model().name(),
-                    100.0 * gap
-                ));
-            }
-        }
-    }
     if let Some(why) = outside_measured_range(p) {
         out.push(format!(
             "{why}: outside the range where the corrected theory was measured against the exact law (r >= {MEASURED_R}, b_e/sqrt(a) <= {MEASURED_DAMPING}, c_e f_e^2/a^2.5 <= {MEASURED_CUBIC}); check with `theory` exact"
@@ -95,16 +82,11 @@ pub fn law_warnings(law: &Law, impacts: bool) -> Vec<String> {
     }
     if impacts && p.r() < 0.99 {
         out.push(format!(
-            "the averaged impact rate misses the slow impacts of small r (on the validity map: 0.7 % low at r = 0.9, 6 % at 0.7, 20 % at 0.5, 51 % at 0.3); `theory` exact gives the total (r = {})",
+            "the averaged impact rate misses the slow impacts of small r, more the smaller r (docs/fidelity.md); `theory` exact gives the total (r = {})",
             p.r()
         ));
     }
     out
-}
-
-fn gap_to_corrected(theory: &Averaged) -> Option<f64> {
-    let corrected = Averaged::new(*theory.params(), LossModel::CORRECTED).ok()?;
-    Some(theory.mean_energy().ok()? / corrected.mean_energy().ok()? - 1.0)
 }
 
 fn outside_measured_range(p: &Params) -> Option<String> {

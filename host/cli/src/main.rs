@@ -54,7 +54,16 @@ fn main() -> ExitCode {
         std::process::exit(INTERRUPTED);
     });
     match vibro_cli::run(&cli) {
-        Ok(text) => deliver(&cli, &text),
+        Ok(output) => {
+            let delivered = deliver(&cli, &output.text);
+            match output.missed {
+                Some(why) if delivered == ExitCode::SUCCESS => {
+                    eprintln!("error: {}", vibro_cli::error::with_flags(&why));
+                    ExitCode::from(vibro_cli::MISSED_TOLERANCE)
+                }
+                _ => delivered,
+            }
+        }
         Err(err) => {
             eprintln!("error: {err}");
             ExitCode::from(err.status as u8)

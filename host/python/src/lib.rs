@@ -193,7 +193,7 @@ fn stats(
 ) -> PyResult<(String, Vec<String>)> {
     let request = StatsRequest {
         params: model(params)?,
-        theory: value_of::<Theory>("theory", theory)?,
+        theory: Some(value_of::<Theory>("theory", theory)?),
         exact_tol: tol,
         impact_speeds,
     };

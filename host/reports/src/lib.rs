@@ -12,7 +12,7 @@ mod drawing;
 pub mod figure;
 mod folder;
 pub mod plot;
-mod provenance;
+pub mod provenance;
 pub mod validity;
 
 /// How much Monte Carlo a figure or a map spends: the full budget, a tenth of it

@@ -36,12 +36,29 @@ const ORDERS: (f64, f64) = (1.0, 3.0);
 /// The plan with what the run achieved, for the run's JSON (`accuracy`).
 pub fn outcome(plan: &Plan, mean_energy: WithError) -> serde_json::Value {
     let achieved = mean_energy.stderr.map(|se| se / mean_energy.value.abs());
-    let bound = achieved.map(|se| plan.bias_estimate + 2.0 * se);
+    let reached = plan.reached(mean_energy);
     let mut value = serde_json::to_value(plan).unwrap_or_default();
     value["achieved_stderr"] = achieved.into();
-    value["total_error_bound"] = bound.into();
-    value["met"] = bound.map(|b| b <= plan.tol).into();
+    value["total_error_bound"] = reached.map(|r| r.0).into();
+    value["met"] = reached.map(|r| r.1).into();
     value
+}
+
+impl Plan {
+    /// The projected relative bias of `E[H]` with its sign: that of the pilot's finer
+    /// difference `E_h - E_h/2` (the bias of a step has the sign of its difference from a
+    /// finer one where the series is monotone).
+    pub fn signed_bias(&self) -> f64 {
+        self.bias_estimate.copysign(self.pilot_differences[1][0])
+    }
+
+    /// The run's bound on the relative total error of `E[H]`, `|bias| + 2 se`, and
+    /// whether it meets the tolerance (`None` without a standard error: one path).
+    pub fn reached(&self, mean_energy: WithError) -> Option<(f64, bool)> {
+        let se = mean_energy.stderr? / mean_energy.value.abs();
+        let bound = self.bias_estimate + 2.0 * se;
+        Some((bound, bound <= self.tol))
+    }
 }
 
 /// What `--tol` chose and why, as the run's JSON records it.

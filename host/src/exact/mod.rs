@@ -19,6 +19,7 @@ mod density;
 mod grid;
 mod impacts;
 mod moments;
+mod pointwise;
 mod refine;
 mod scaling;
 mod solve;
@@ -28,6 +29,7 @@ pub use impacts::slow_impact_exponent;
 pub use moments::Moments;
 pub use refine::{Level, Target};
 
+use crate::law::PdfKind;
 use refine::Refined;
 use scaling::Scaling;
 use vibro_core::{Param, Params, Statistic, Statistics};
@@ -37,8 +39,14 @@ use vibro_core::{Param, Params, Statistic, Statistics};
 /// comes to rest at the stop, where the density problem no longer holds.
 pub const MIN_RESTITUTION: f64 = 0.2;
 
-/// The default tolerance: the relative error of the required outputs.
-pub const DEFAULT_TOL: f64 = 1e-4;
+/// The default tolerance of `vibro stats` and `vibro pdf`: the relative error of the
+/// required outputs. At it every model of the 20-model grid of docs/bench/exact.md
+/// takes at most a few seconds and half a gigabyte.
+pub const DEFAULT_TOL: f64 = 1e-3;
+
+/// The default tolerance of the exact law as the judge of a Monte Carlo run (`vibro
+/// compare`): well below the standard errors of a run.
+pub const JUDGE_TOL: f64 = 1e-4;
 
 /// The smallest tolerance accepted: a little above the domain's truncation (6.4e-9).
 pub const MIN_TOL: f64 = 1e-8;
@@ -325,15 +333,28 @@ impl Exact {
 
     /// The joint density `pbar(x1, x2)` at `x1 >= 0`.
     pub fn pdf_joint(&self, x1: f64, x2: f64) -> f64 {
-        let s = &self.scaling;
-        let speed = s.rate * s.length;
-        (self.refined.finest().joint(s, x1 / s.length, x2 / speed) / (s.length * speed)).max(0.0)
+        self.density(self.refined.finest(), PdfKind::Joint, &[x1, x2])
     }
 
     /// The displacement marginal `p_X1(x1)` at `x1 >= 0`.
     pub fn pdf_displacement(&self, x1: f64) -> f64 {
+        self.density(self.refined.finest(), PdfKind::Displacement, &[x1])
+    }
+
+    /// The density `kind` of one level's solution at `point` (`[x1, x2]` for the joint
+    /// density, one number otherwise), in the model's units.
+    fn density(&self, solution: &solve::Solution, kind: PdfKind, point: &[f64]) -> f64 {
         let s = &self.scaling;
-        (self.refined.finest().displacement(s, x1 / s.length) / s.length).max(0.0)
+        let speed = s.rate * s.length;
+        let value = match kind {
+            PdfKind::Joint => {
+                solution.joint(s, point[0] / s.length, point[1] / speed) / (s.length * speed)
+            }
+            PdfKind::Displacement => solution.displacement(s, point[0] / s.length) / s.length,
+            PdfKind::Velocity => solution.velocity(point[0] / speed) / speed,
+            PdfKind::Energy => solution.energy(s, point[0] / s.energy) / s.energy,
+        };
+        value.max(0.0)
     }
 
     /// The probability of `lo <= x1 <= hi` under the displacement marginal (a
@@ -349,13 +370,11 @@ impl Exact {
 
     /// The velocity marginal `p_X2(x2)` (not symmetric for `r < 1`).
     pub fn pdf_velocity(&self, x2: f64) -> f64 {
-        let speed = self.scaling.rate * self.scaling.length;
-        (self.refined.finest().velocity(x2 / speed) / speed).max(0.0)
+        self.density(self.refined.finest(), PdfKind::Velocity, &[x2])
     }
 
     /// The energy density `p(H)` at `h >= 0`.
     pub fn pdf_energy(&self, h: f64) -> f64 {
-        let s = &self.scaling;
-        (self.refined.finest().energy(s, h / s.energy) / s.energy).max(0.0)
+        self.density(self.refined.finest(), PdfKind::Energy, &[h])
     }
 }

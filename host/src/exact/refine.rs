@@ -7,11 +7,12 @@
 //! The output is extrapolated along that geometric
 //! series, `Q_k + d_k rho / (1 - rho)`, and its error estimate is the change of the
 //! extrapolation from the previous level (the whole correction while there is no
-//! previous one), never below the domain's truncation. An output whose differences do
-//! not shrink steadily (`rho` outside `(0, 0.95)`: they change sign near the truncation,
-//! or the slow impacts of small `r` creep in) is not extrapolated: its estimate is the
-//! larger of its last two differences, and it meets a tolerance only when that is within
-//! a tenth of it.
+//! previous one), never below a tenth of the larger of the last two differences nor below the
+//! domain's truncation. An output whose differences do not shrink steadily (`rho` outside
+//! `(0, 0.95)`: they change sign near the truncation, or the slow impacts of small `r`
+//! creep in) is not extrapolated: its estimate is the larger of its last two differences,
+//! and it meets a tolerance only when that is within 0.3 of it. Nothing meets a tolerance
+//! before four levels.
 
 use super::grid::{Axis, Grid};
 use super::impacts;
@@ -35,6 +36,17 @@ const GRADING_V: f64 = 2.0;
 const TRUNCATION: f64 = (1.0 + ENERGY_SPAN) * 2.789_468_092_868_925e-10;
 /// The slowest convergence per level that still yields an estimate.
 const SLOWEST_RATIO: f64 = 0.95;
+/// Levels before any output counts as converged: three levels agree by accident too
+/// often (the bulk moments of r = 0.3 and 0.7 moved by 4e-4 and 2e-5 after three levels
+/// whose estimate said 5e-6 on the 20-model grid of docs/bench/exact.md).
+const MIN_LEVELS: usize = 4;
+/// The least share of the larger of the last two differences an extrapolated estimate
+/// is given.
+const DIFFERENCE_FLOOR: f64 = 0.1;
+/// An output that cannot be extrapolated meets a tolerance when the larger of its last
+/// two differences is within this share of it, the margin for having no rate of
+/// convergence.
+const UNEXTRAPOLATED_MARGIN: f64 = 0.3;
 
 /// What the refinement aims for.
 #[derive(Debug, Clone, PartialEq)]
@@ -135,10 +147,14 @@ pub(crate) fn extrapolate_values(values: &[f64]) -> Option<(f64, f64)> {
     let extrapolated = c + tail;
     // The change from the previous level's extrapolation, where there is one; else
     // the whole correction (the series has not yet shown that it is geometric).
-    let error = match extrapolate_values(&values[..values.len() - 1]) {
+    let change = match extrapolate_values(&values[..values.len() - 1]) {
         Some((previous, _)) => (extrapolated - previous).abs(),
         None => tail.abs(),
     };
+    // Never below a tenth of the larger of the last two differences: grids that happen
+    // to agree (levels that land their faces alike, a slow-impact corner not yet
+    // resolved) make the change of the extrapolation small by accident.
+    let error = change.max(DIFFERENCE_FLOOR * d_old.abs().max(d_new.abs()));
     Some((extrapolated, (error / extrapolated.abs()).max(TRUNCATION)))
 }
 
@@ -245,14 +261,17 @@ fn refined(levels: Vec<Level>, solutions: Vec<Solution>, seconds: f64) -> Refine
     }
 }
 
-/// Whether a sequence over the levels meets `tol`: extrapolated, its estimate within
-/// it; else (differences that change sign or stop shrinking, as near the domain's
-/// truncation or where slow impacts creep in) the larger of its last two differences
-/// within a tenth of it, the margin for having no rate of convergence.
+/// Whether a sequence over the levels meets `tol`: at least [`MIN_LEVELS`] levels, and
+/// extrapolated, its estimate within it; else (differences that change sign or stop
+/// shrinking, as near the domain's truncation or where slow impacts creep in) the larger
+/// of its last two differences within [`UNEXTRAPOLATED_MARGIN`] of it.
 fn meets(values: &[f64], tol: f64) -> bool {
+    if values.len() < MIN_LEVELS {
+        return false;
+    }
     match extrapolate_values(values) {
         Some((_, e)) => e <= tol,
-        None => values.len() >= 3 && unextrapolated_values(values).1 <= 0.1 * tol,
+        None => unextrapolated_values(values).1 <= UNEXTRAPOLATED_MARGIN * tol,
     }
 }
 

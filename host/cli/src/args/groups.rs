@@ -44,22 +44,30 @@ impl ModelArgs {
 /// The theory flag of the commands that evaluate one (`pdf`, `stats`, `compare`).
 #[derive(Debug, Clone, Args)]
 pub struct LawArgs {
-    /// Which theory. Default `corrected`: the averaged theory closest to the exact law's
-    /// mean energy on the validity map (its other statistics and its densities are not
-    /// as close; docs/fidelity.md). `paper` reproduces the paper (eq. 20 loss factor
-    /// 1 - r); `exact` solves the impacting system's Fokker-Planck equation. `--loss` is
-    /// an alias.
-    #[arg(long, alias = "loss", value_parser = choice::<Theory>(), default_value = "corrected")]
-    pub theory: Theory,
+    /// Which theory. Default (pdf, stats): `exact`, the impacting system's Fokker-Planck
+    /// equation solved to --tol, where it converges within the default cell budget, else
+    /// `corrected` with a warning; (compare, plot): `corrected`, the averaged theory
+    /// closest to the exact law's mean energy on the validity map (its other statistics
+    /// and its densities are not as close; docs/fidelity.md). `paper` reproduces the
+    /// paper (eq. 20 loss factor 1 - r). `--loss` is an alias.
+    #[arg(long, alias = "loss", value_parser = choice::<Theory>())]
+    pub theory: Option<Theory>,
+}
+
+impl LawArgs {
+    /// The theory named, or `corrected` (the default of `compare` and `plot`).
+    pub fn averaged_by_default(&self) -> Theory {
+        self.theory.unwrap_or(Theory::Corrected)
+    }
 }
 
 /// The exact solver's tolerance, for `pdf` and `stats` (where no Monte Carlo runs,
 /// `--tol` is an alias; `compare` takes `--exact-tol` alone).
 #[derive(Debug, Clone, Args)]
 pub struct ExactArgs {
-    /// Target relative error of the exact solver's outputs (--theory exact only;
-    /// default 1e-4). It refines its grids until its estimate meets this, or exits with
-    /// status 2 naming the output that could not. `--tol` is an alias.
+    /// Target relative error of the exact solver's outputs (the exact law only; default
+    /// 1e-3). It refines its grids until its estimate meets this, or (with --theory
+    /// exact) exits with status 2 naming the output that could not. `--tol` is an alias.
     #[arg(long = "exact-tol", alias = "tol", value_name = "TOL")]
     pub exact_tol: Option<f64>,
 }

@@ -5,11 +5,12 @@ use crate::args::values::Points;
 use crate::args::{PdfArgs, StatsArgs, StatsFormat, TableFormat};
 use crate::error::CliError;
 use serde_json::{json, Value};
+use vibro::against_exact;
 use vibro::exact::Exact;
 use vibro::io::format_number;
-use vibro::law::{evaluate, Law, Needs, PdfKind, RateAbove};
+use vibro::law::{evaluate_with_errors, Law, Needs, PdfKind, PointDensity, RateAbove, Theory};
 use vibro::named::Named;
-use vibro::stats::{exact_outputs, StatsRequest};
+use vibro::stats::{exact_outputs, Stats, StatsRequest};
 use vibro::{warnings, Params};
 use vibro_core::Statistic;
 
@@ -95,62 +96,134 @@ fn default_max(kind: PdfKind, model: &Law) -> Result<f64, CliError> {
 
 /// Runs `vibro pdf` and returns what goes to stdout.
 pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
-    let model = Law::new(
-        &args.model.params()?,
-        args.law.theory,
-        args.exact.exact_tol,
-        Needs::Bulk,
-    )?;
-    warnings::emit(&warnings::law_warnings(&model, false));
-    let kind_name = format!("{:?}", args.kind).to_lowercase();
-    match points(args, &model)? {
+    let params = args.model.params()?;
+    let (law, theory) = Law::chosen(&params, args.law.theory, args.exact.exact_tol, Needs::Bulk)?;
+    warnings::emit(&warnings::law_warnings(&law, false));
+    let points = points(args, &law)?;
+    let flat: Vec<f64> = match &points {
+        Points::Line(xs) => xs.clone(),
+        Points::Plane(pairs) => pairs.iter().flat_map(|&(x1, x2)| [x1, x2]).collect(),
+    };
+    let mut densities = evaluate_with_errors(&law, args.kind, &flat)?;
+    warn_singular(&densities);
+    judge_density(&law, theory, args.kind, &flat, &mut densities);
+    let mut record = json!({
+        "params": law.params_json(theory),
+        "kind": args.kind.name(),
+        "law": law.describe(theory),
+        "pdf": densities.iter().map(|d| d.value).collect::<Vec<_>>(),
+    });
+    let errors: Vec<Option<f64>> = densities.iter().map(|d| d.error).collect();
+    if let Law::Exact(exact) = &law {
+        record["tol"] = json!(exact.tol());
+        record["error_estimate"] = json!(errors);
+        record["singular"] = json!(densities.iter().map(|d| d.singular).collect::<Vec<_>>());
+    } else if errors.iter().any(Option::is_some) {
+        record["error_against_exact"] = json!(errors);
+    }
+    let columns = match &points {
         Points::Line(xs) => {
-            let pdf = evaluate(&model, args.kind, &xs)?;
-            Ok(match args.format {
-                TableFormat::Csv => {
-                    let mut out = String::from("x,pdf\n");
-                    for (x, p) in xs.iter().zip(&pdf) {
-                        out.push_str(&format!("{},{}\n", format_number(*x), format_number(*p)));
-                    }
-                    out
-                }
-                TableFormat::Json => json_line(json!({
-                    "params": model.params_json(args.law.theory),
-                    "kind": kind_name,
-                    "x": xs,
-                    "pdf": pdf,
-                })),
-            })
+            record["x"] = json!(xs);
+            vec![xs.clone()]
         }
         Points::Plane(pairs) => {
-            let flat: Vec<f64> = pairs.iter().flat_map(|&(x1, x2)| [x1, x2]).collect();
-            let pdf = evaluate(&model, args.kind, &flat)?;
-            Ok(match args.format {
-                TableFormat::Csv => {
-                    let mut out = String::from("x1,x2,pdf\n");
-                    for ((x1, x2), p) in pairs.iter().zip(&pdf) {
-                        out.push_str(&format!(
-                            "{},{},{}\n",
-                            format_number(*x1),
-                            format_number(*x2),
-                            format_number(*p)
-                        ));
-                    }
-                    out
-                }
-                TableFormat::Json => {
-                    let (x1, x2): (Vec<f64>, Vec<f64>) = pairs.into_iter().unzip();
-                    json_line(json!({
-                        "params": model.params_json(args.law.theory),
-                        "kind": kind_name,
-                        "x1": x1,
-                        "x2": x2,
-                        "pdf": pdf,
-                    }))
-                }
-            })
+            let (x1, x2): (Vec<f64>, Vec<f64>) = pairs.iter().copied().unzip();
+            record["x1"] = json!(x1);
+            record["x2"] = json!(x2);
+            vec![x1, x2]
         }
+    };
+    Ok(match args.format {
+        TableFormat::Json => json_line(record),
+        TableFormat::Csv => pdf_csv(&record, &columns, &densities, matches!(law, Law::Exact(_))),
+    })
+}
+
+/// For an averaged theory: each point's absolute difference from the exact law of the
+/// model (its error against it), and a warning where the largest exceeds
+/// [`against_exact::FAR`] of the density's peak.
+fn judge_density(
+    law: &Law,
+    theory: Theory,
+    kind: PdfKind,
+    points: &[f64],
+    densities: &mut [PointDensity],
+) {
+    let Law::Averaged(model) = law else {
+        return;
+    };
+    let Some(exact) = against_exact::judge(model.params()) else {
+        warnings::emit(&[format!(
+            "no exact law judges the averaged theory '{}' here: the error of its density is unknown",
+            theory.name()
+        )]);
+        return;
+    };
+    let values: Vec<f64> = densities.iter().map(|d| d.value).collect();
+    let errors = against_exact::density_errors(&exact, kind, points, &values);
+    for (d, e) in densities.iter_mut().zip(&errors) {
+        d.error = *e;
     }
+    let peak = values.iter().copied().fold(0.0, f64::max);
+    let worst = errors.iter().flatten().copied().fold(0.0, f64::max);
+    if worst > against_exact::FAR * peak {
+        warnings::emit(&[format!(
+            "the averaged theory '{}' density is off the exact law of this model by up to {:.1} % of its peak at these points (the exact law at tol {:e} as the judge; column error_against_exact; without `theory` vibro gives the exact law)",
+            theory.name(),
+            100.0 * worst / peak,
+            against_exact::CHECK_TOL
+        )]);
+    }
+}
+
+/// Warns where densities are printed at points where they are singular.
+fn warn_singular(densities: &[PointDensity]) {
+    let singular = densities.iter().filter(|d| d.singular).count();
+    if singular > 0 {
+        warnings::emit(&[format!(
+            "{singular} point(s) lie in the corner cell at the stop, where below r = 1 the density is singular: their values are the grid's and grow as it is refined (marked singular)"
+        )]);
+    }
+}
+
+/// `vibro pdf --format csv`: a `#` header naming the model, the law and its tolerance,
+/// then the points, the density and (exact law) its estimated absolute error and
+/// singular mark.
+fn pdf_csv(
+    record: &Value,
+    columns: &[Vec<f64>],
+    densities: &[PointDensity],
+    exact: bool,
+) -> String {
+    let names = if columns.len() == 2 { "x1,x2" } else { "x" };
+    let mut out = format!(
+        "# vibro pdf {}: {}\n# params: {}\n",
+        record["kind"].as_str().unwrap_or_default(),
+        record["law"].as_str().unwrap_or_default(),
+        record["params"]
+    );
+    let judged = densities.iter().any(|d| d.error.is_some());
+    out.push_str(&match (exact, judged) {
+        (true, _) => format!("{names},pdf,error_estimate,singular\n"),
+        (false, true) => format!("{names},pdf,error_against_exact\n"),
+        (false, false) => format!("{names},pdf\n"),
+    });
+    for (k, d) in densities.iter().enumerate() {
+        for column in columns {
+            out.push_str(&format_number(column[k]));
+            out.push(',');
+        }
+        out.push_str(&format_number(d.value));
+        if judged || exact {
+            out.push(',');
+            out.push_str(&d.error.map(format_number).unwrap_or_default());
+        }
+        if exact {
+            out.push_str(&format!(",{}", d.singular));
+        }
+        out.push('\n');
+    }
+    out
 }
 
 /// Runs `vibro stats` and returns what goes to stdout.
@@ -167,22 +240,33 @@ pub fn stats(args: &StatsArgs) -> Result<String, CliError> {
     Ok(match args.format {
         StatsFormat::Json => json_line(value),
         StatsFormat::Text => match &stats.law {
-            Law::Averaged(model) => averaged_text(args, model, &stats.rates)?,
+            Law::Averaged(model) => averaged_text(&stats, model)?,
             Law::Exact(exact) => exact_text(exact, &stats.rates),
         },
     })
 }
 
 /// `vibro stats` of an averaged theory as text: the model, the loss factor, the
-/// moments and the rates above each speed.
-fn averaged_text(
-    args: &StatsArgs,
-    model: &vibro_core::Averaged,
-    rates: &[RateAbove],
-) -> Result<String, CliError> {
+/// moments and the rates above each speed, each beside its error against the exact law
+/// of the model where one judges it.
+fn averaged_text(stats: &Stats, model: &vibro_core::Averaged) -> Result<String, CliError> {
     let m = model.moments()?;
     let p = model.params();
-    let mut rows = vec![
+    let judged = stats.judged.as_ref();
+    let mut out = format!(
+        "averaged theory '{}', loss model '{}'{}\n",
+        stats.theory.name(),
+        model.loss_model().name(),
+        if judged.is_some() {
+            format!(
+                "; error against the exact law at tol {:e}",
+                against_exact::CHECK_TOL
+            )
+        } else {
+            String::new()
+        }
+    );
+    let model_rows = [
         ("a", p.a()),
         ("b_eff = eps*b", p.b_eff()),
         ("c_eff = eps*c", p.c_eff()),
@@ -190,34 +274,44 @@ fn averaged_text(
         ("r", p.r()),
         ("loss factor", model.loss_factor()),
     ];
-    rows.extend(m.iter().filter_map(|(s, v)| Some((s.label(), (*v)?))));
-    let mut out = format!(
-        "averaged theory '{}', loss model '{}'\n",
-        args.law.theory.name(),
-        model.loss_model().name()
-    );
-    for (name, value) in rows {
+    for (name, value) in model_rows {
         out.push_str(&format!("{name:<27} {}\n", format_number(value)));
     }
-    out.push_str(&impacts_text(rates));
+    for (statistic, value) in m.iter() {
+        if let Some(value) = value {
+            let error = judged.map(|j| j.statistics[statistic]);
+            out.push_str(&averaged_row(statistic.label(), *value, error));
+        }
+    }
+    for (k, rate) in stats.rates.iter().enumerate() {
+        let name = format!("rate above {}", format_number(rate.speed));
+        let error = judged.map(|j| j.rates[k]);
+        out.push_str(&averaged_row(&name, rate.value, error));
+    }
     out.push_str(
         "(impact rates: the averaged orbit's crossing rate, without the slow impacts of small r)\n",
     );
     Ok(out)
 }
 
-/// The rates above each speed as text rows.
-fn impacts_text(rates: &[RateAbove]) -> String {
+/// One row of an averaged theory's text: the value and its error against the exact law
+/// (`Some(None)`: the judge has not converged for it; `None`: no judge).
+fn averaged_row(name: &str, value: f64, error: Option<Option<f64>>) -> String {
+    let judged = match error {
+        Some(Some(e)) => format!("  ({:+.2} % against the exact law)", 100.0 * e),
+        Some(None) => "  (error unknown: the exact law has not converged for it)".into(),
+        None => String::new(),
+    };
+    format!("{name:<27} {}{judged}\n", format_number(value))
+}
+
+/// The exact law's rates above each speed as text rows.
+fn impacts_text(rates: &[RateAbove], exact: &Exact) -> String {
     let mut out = String::new();
     for r in rates {
         let name = format!("rate above {}", format_number(r.speed));
-        let value = r
-            .converged
-            .map_or("not converged".to_string(), format_number);
-        let estimate = r
-            .estimate
-            .map_or(String::new(), |e| format!("  (est. rel. error {e:.1e})"));
-        out.push_str(&format!("{name:<27} {value}{estimate}\n"));
+        let row = exact_value_text(exact, r.value, r.estimate);
+        out.push_str(&format!("{name:<27} {row}\n"));
     }
     out
 }
@@ -233,16 +327,30 @@ fn exact_text(exact: &Exact, rates: &[RateAbove]) -> String {
         exact.seconds()
     );
     for statistic in Statistic::ALL {
-        let value = (exact.converged((m[statistic], estimate[statistic])))
-            .map_or("not converged".to_string(), format_number);
+        let row = exact_value_text(exact, m[statistic], Some(estimate[statistic]));
+        out.push_str(&format!("{:<27} {row}\n", statistic.label()));
+    }
+    out.push_str(&impacts_text(rates, exact));
+    let missed = estimate.iter().any(|(_, e)| *e > exact.tol())
+        || rates.iter().any(|r| r.converged.is_none());
+    if missed {
         out.push_str(&format!(
-            "{:<27} {value}  (est. rel. error {:.1e})\n",
-            statistic.label(),
-            estimate[statistic]
+            "(not converged: the grids that meet --tol {:.0e} for the bulk moments do not resolve these; a looser --tol prints them to it, --impact-speeds LIST refines for the rates named, at the cost it takes)\n",
+            exact.tol()
         ));
     }
-    out.push_str(&impacts_text(rates));
     out
+}
+
+/// A value of the exact law as text: converged, with the tolerance it met as its bound;
+/// else "not converged" with the estimate that missed it.
+fn exact_value_text(exact: &Exact, value: f64, estimate: Option<f64>) -> String {
+    let tol = exact.tol();
+    match estimate {
+        Some(e) if e <= tol => format!("{}  (rel. error <= {tol:.0e})", format_number(value)),
+        Some(e) => format!("not converged  (est. rel. error {e:.1e} > tol {tol:.0e})"),
+        None => format_number(value),
+    }
 }
 
 fn json_line(value: Value) -> String {

@@ -2,8 +2,9 @@
 //! or a text table.
 
 use crate::args::{CompareArgs, SimFormat};
-use crate::commands::simulate::{describe_run, request};
+use crate::commands::simulate::{describe_run, request, tolerance_text};
 use crate::error::CliError;
+use crate::Finished;
 use vibro::compare::{in_errors, CompareRequest, Compared, Comparison, Noise, SIGNS};
 use vibro::engine::impact_speeds;
 use vibro::engine::outputs::{Output, Outputs};
@@ -11,14 +12,14 @@ use vibro::engine::{Ensemble, EnsembleSpec, WithError};
 use vibro::io::format_number;
 
 /// Runs `vibro compare`.
-pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
+pub fn compare(args: &CompareArgs) -> Result<Finished, CliError> {
     let compared = vibro::compare::compare(&CompareRequest {
         simulation: request(&args.sim, true)?,
-        theory: args.law.theory,
+        theory: args.law.averaged_by_default(),
         exact_tol: args.exact_tol,
     })?;
     let run = compared.simulation.run();
-    Ok(match args.format {
+    let text = match args.format {
         SimFormat::Json => format!("{}\n", compared.json()),
         SimFormat::Csv => compare_csv(
             &compared.comparison,
@@ -26,7 +27,14 @@ pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
             &compared.noise,
             compared.simulation.outputs,
         ),
-        SimFormat::Text => text(&compared),
+        SimFormat::Text => {
+            let plan = compared.simulation.plan.as_ref();
+            text(&compared) + &tolerance_text(plan, run)
+        }
+    };
+    Ok(Finished {
+        text,
+        missed: compared.simulation.missed_tolerance(),
     })
 }
 

@@ -4,6 +4,8 @@
 use crate::args::values::SampleEvery;
 use crate::args::{MergeArgs, SimArgs, SimFormat, SimulateArgs};
 use crate::error::CliError;
+use crate::Finished;
+use vibro::engine::accuracy::Plan;
 use vibro::engine::grouped::{Grouped, Pick};
 use vibro::engine::impact_speeds;
 use vibro::engine::outputs::{Output, Outputs};
@@ -64,16 +66,40 @@ pub fn request(args: &SimArgs, in_slices: bool) -> Result<SimulateRequest, CliEr
 }
 
 /// Runs `vibro simulate`.
-pub fn simulate(args: &SimulateArgs) -> Result<String, CliError> {
+pub fn simulate(args: &SimulateArgs) -> Result<Finished, CliError> {
     // CSV runs in slices merged exactly into the whole run, for its per-bin errors.
     let in_slices = args.format == SimFormat::Csv;
     let simulation = vibro::simulation::simulate(&request(&args.sim, in_slices)?)?;
     let value = simulation.json()?;
-    Ok(match args.format {
+    let text = match args.format {
         SimFormat::Json => format!("{value}\n"),
         SimFormat::Csv => to_csv(&simulation.grouped, simulation.outputs),
-        SimFormat::Text => to_text(simulation.run(), simulation.outputs),
+        SimFormat::Text => {
+            let mut text = to_text(simulation.run(), simulation.outputs);
+            text.push_str(&tolerance_text(simulation.plan.as_ref(), simulation.run()));
+            text
+        }
+    };
+    Ok(Finished {
+        text,
+        missed: simulation.missed_tolerance(),
     })
+}
+
+/// The text line of a run to a tolerance: the bound it reached and whether it met it.
+pub fn tolerance_text(plan: Option<&Plan>, run: &Ensemble) -> String {
+    let Some(plan) = plan else {
+        return String::new();
+    };
+    match plan.reached(run.mean_energy()) {
+        Some((bound, met)) => format!(
+            "--tol {}: relative error bound of E[H] |bias| + 2 se = {bound:.2e} ({}; bias {:+.2e})\n",
+            plan.tol,
+            if met { "met" } else { "MISSED" },
+            plan.signed_bias()
+        ),
+        None => format!("--tol {}: not shown met (one path, no standard error)\n", plan.tol),
+    }
 }
 
 /// The run in one sentence, for text outputs.

@@ -135,3 +135,18 @@ fn figure_runs_each_setting_to_the_tolerance() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A run that cannot show it met its `--tol` (one path has no standard error) writes its
+/// output, says so on stderr and exits with status 3; its text prints the outcome.
+#[test]
+fn a_missed_tol_exits_3_with_the_output_written() {
+    let (status, stdout, err) = common::vibro(&[
+        "simulate", "--tol", "0.1", "--paths", "1", "--format", "text",
+    ]);
+    assert_eq!(status, Some(3), "{err}");
+    assert!(stdout.contains("--tol 0.1: not shown met"), "{stdout}");
+    assert!(
+        err.contains("error: the run cannot show that it met --tol 0.1"),
+        "{err}"
+    );
+}

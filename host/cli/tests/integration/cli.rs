@@ -141,7 +141,20 @@ fn simulate_text_is_a_table_of_the_scalars() {
 
 #[test]
 fn stats_json_has_the_contract_keys_and_exact_gibbs_values() {
-    let v = json(&["stats", "--r", "1", "--format", "json"]);
+    // Without --theory: the exact law, within the Gibbs claim (docs/claims.md) of it.
+    let exact = json(&["stats", "--r", "1", "--format", "json"]);
+    assert_eq!(exact["params"]["theory"], "exact");
+    let var = exact["velocity_variance"].as_f64().unwrap();
+    assert!((var / 0.5 - 1.0).abs() < 3e-9, "{var}");
+    let v = json(&[
+        "stats",
+        "--r",
+        "1",
+        "--theory",
+        "corrected",
+        "--format",
+        "json",
+    ]);
     for key in [
         "mean_energy",
         "mean_displacement",
@@ -200,8 +213,8 @@ fn negative_values_and_equals_syntax_are_accepted() {
         String::from_utf8_lossy(&out.stderr)
     );
     let text = String::from_utf8(out.stdout).unwrap();
-    let lines: Vec<&str> = text.lines().collect();
-    assert_eq!(lines[0], "x,pdf");
+    let lines: Vec<&str> = text.lines().filter(|l| !l.starts_with('#')).collect();
+    assert_eq!(lines[0], "x,pdf,error_estimate,singular");
     assert_eq!(lines.len(), 4);
     assert!(lines[1].starts_with("-1.5,"));
     // Symmetry of p_X2, to the last digit.
@@ -375,11 +388,13 @@ fn out_writes_the_result_atomically_and_a_failure_keeps_the_earlier_file() {
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("stats.json");
     let path = file.to_str().unwrap();
-    let out = vibro(&["stats", "--format", "json", "--out", path]);
+    // An averaged theory: its record has no timings, so two runs print the same.
+    let averaged = ["stats", "--theory", "corrected", "--format", "json"];
+    let out = vibro(&[&averaged[..], &["--out", path]].concat());
     assert!(out.status.success() && out.stdout.is_empty());
     let written: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
-    assert_eq!(written, json(&["stats", "--format", "json"]));
+    assert_eq!(written, json(&averaged));
     // Bad input: exit 2, the earlier result untouched, no temporary file left.
     let out = vibro(&["stats", "--r", "2", "--format", "json", "--out", path]);
     assert_eq!(out.status.code(), Some(2));
@@ -427,8 +442,15 @@ fn an_interrupted_run_says_so_and_writes_nothing() {
     let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(130), "{err}");
+    // 1e6 paths x 1e4 time units at dt 0.01 on one thread: the cost is announced first.
+    let lines: Vec<&str> = err.trim_end().lines().collect();
+    assert_eq!(lines.len(), 2, "{err}");
+    assert!(
+        lines[0].starts_with("warning: this run takes 1.0e12 path-steps: about 2.9 hours"),
+        "{err}"
+    );
     assert_eq!(
-        err.trim_end(),
+        lines[1],
         format!(
             "vibro: interrupted; nothing was written; an earlier {} is unchanged",
             file.display()
@@ -499,21 +521,26 @@ fn guards_warn_on_stderr_where_a_number_is_less_accurate_than_it_looks() {
             && err.contains("f_e sqrt(dt) = 4.38e-1"),
         "{err}"
     );
+    // An averaged theory by name: its errors against the exact law of this model.
     let err = run(with(&["stats"], &["--theory", "paper"]));
     assert!(
-        err.contains("warning: theory 'paper' differs from 'corrected' by +6.5 % in E[H] here"),
+        err.contains("warning: the averaged theory 'paper' is off the exact law of this model by more than 1 % in: mean energy E[H] +6.6 %"),
         "{err}"
     );
     assert!(err.contains("warning: the averaged impact rate misses the slow impacts"));
-    assert!(stderr_of(&["pdf", "energy", "--r", "0.2", "--at", "0.1"])
-        .contains("warning: r = 0.2: outside the range where the corrected theory was measured"));
-    // The defaults: only the averaged impact rate (0.7 % low at r = 0.9, many standard
-    // errors of a default run).
-    let err = stderr_of(&["stats"]);
-    assert!(
-        err.starts_with("warning: the averaged impact rate misses") && err.lines().count() == 1,
-        "{err}"
-    );
+    assert!(stderr_of(&[
+        "pdf",
+        "energy",
+        "--r",
+        "0.2",
+        "--at",
+        "0.1",
+        "--theory",
+        "corrected"
+    ])
+    .contains("warning: r = 0.2: outside the range where the corrected theory was measured"));
+    // The defaults: the exact law, within its printed tolerance, quiet.
+    assert_eq!(stderr_of(&["stats"]), "");
     assert_eq!(stderr_of(&["pdf", "energy", "--at", "0.1"]), "");
     assert_eq!(
         stderr_of(&["simulate", "--paths", "8", "--time", "100"]),

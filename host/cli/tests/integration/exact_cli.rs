@@ -91,9 +91,11 @@ fn stats_json_carries_estimates_and_the_solver() {
         let value = v[key].as_f64().unwrap();
         let estimate = v["error_estimate"][key].as_f64().unwrap();
         assert!(
-            value > 0.0 && estimate > 0.0 && estimate <= 1e-4,
+            value > 0.0 && estimate > 0.0 && estimate <= 1e-3,
             "{key}: {value} +- {estimate}"
         );
+        // A converged value promises the default tolerance it met.
+        assert_eq!(v["error_bound"][key].as_f64(), Some(1e-3), "{key}");
     }
     let levels = v["solver"]["levels"].as_array().unwrap();
     assert!(levels.len() >= 3);

@@ -106,7 +106,7 @@ class Model:
     ``theory`` is one of ``paper``, ``corrected`` (the default, as on the command
     line: the averaged theory closest to the exact law), ``linear-exact``,
     ``calibrated`` or ``exact`` (the impacting system's Fokker-Planck equation, solved
-    to the relative tolerance ``tol``, default 1e-4, on first use and kept).
+    to the relative tolerance ``tol``, default 1e-3, on first use and kept).
 
     Example::
 
@@ -233,7 +233,7 @@ def stats(
 
         >>> import vibro
         >>> s = vibro.stats(r=0.9, theory="exact")
-        >>> s["mean_energy"] > 0 and s["error_estimate"]["mean_energy"] < 1e-4
+        >>> s["mean_energy"] > 0 and s["error_bound"]["mean_energy"] == 1e-3
         True
     """
     speeds = None if impact_speeds is None else [float(u) for u in impact_speeds]

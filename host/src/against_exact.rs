@@ -1,0 +1,88 @@
+//! An averaged theory judged against the exact law of the same model: the exact solver
+//! at a loose tolerance (a few tenths of a second) gives each statistic and density of
+//! the averaged theory its error for this model, instead of a figure from another one.
+//! The averaged law is a function of the energy alone and the true one is not, so its
+//! mean displacement, impact rates and densities can be far off where its mean energy
+//! is close (docs/fidelity.md).
+
+use crate::exact::{Exact, Target};
+use crate::law::{PdfKind, RateAbove};
+use crate::stats::exact_outputs;
+use vibro_core::{Averaged, Params, Statistics};
+
+/// The tolerance of the judging solve: a hundredth, well below the errors worth a
+/// warning.
+pub const CHECK_TOL: f64 = 1e-2;
+
+/// An error against the exact law worth a warning (relative).
+pub const FAR: f64 = 0.01;
+
+/// The exact law of `params` at [`CHECK_TOL`] for the bulk moments, or `None` where the
+/// solver refuses the model or does not converge (nothing then judges the theory).
+pub fn judge(params: &Params) -> Option<Exact> {
+    let target = Target {
+        tol: CHECK_TOL,
+        required: Target::BULK.to_vec(),
+        ..Target::default()
+    };
+    Exact::solve(params, &target).ok()
+}
+
+/// The relative error of each statistic of `theory` against `exact`: `None` where the
+/// theory has no value or the exact one has not converged to [`CHECK_TOL`].
+pub fn statistic_errors(theory: &Averaged, exact: &Exact) -> Statistics<Option<f64>> {
+    let (values, estimates) = exact_outputs(exact);
+    Statistics::from_fn(|q| {
+        let averaged = theory.statistic(q).ok().flatten()?;
+        (estimates[q] <= CHECK_TOL).then(|| averaged / values[q] - 1.0)
+    })
+}
+
+/// The relative error of each rate above a speed against `exact`, as for
+/// [`statistic_errors`].
+pub fn rate_errors(rates: &[RateAbove], exact: &Exact) -> Vec<Option<f64>> {
+    let speeds: Vec<f64> = rates.iter().map(|r| r.speed).collect();
+    (rates.iter().zip(exact.rates_above(&speeds)))
+        .map(|(r, (value, e))| (e <= CHECK_TOL).then(|| r.value / value - 1.0))
+        .collect()
+}
+
+/// The warning for the statistics and rates whose error exceeds [`FAR`], naming each
+/// with its error (none where all are within it).
+pub fn far_warning(
+    theory: &str,
+    statistics: &Statistics<Option<f64>>,
+    rates: &[(f64, Option<f64>)],
+) -> Option<String> {
+    let named = statistics.iter().map(|(q, e)| (q.label().to_string(), *e));
+    let above = rates.iter().map(|(u, e)| (format!("rate above {u}"), *e));
+    let far: Vec<String> = (named.chain(above))
+        .filter_map(|(name, e)| e.filter(|e| e.abs() > FAR).map(|e| (name, e)))
+        .map(|(name, e)| format!("{} {:+.1} %", name.trim(), 100.0 * e))
+        .collect();
+    (!far.is_empty()).then(|| {
+        format!(
+            "the averaged theory '{theory}' is off the exact law of this model by more than {:.0} % in: {} (the exact law at tol {CHECK_TOL:e} as the judge; without `theory` vibro gives the exact law)",
+            100.0 * FAR,
+            far.join(", ")
+        )
+    })
+}
+
+/// The absolute difference of an averaged density from the judge at each point
+/// (`[x1, x2]` pairs for the joint density); `None` where the exact density is singular
+/// (its value there is the grid's).
+pub fn density_errors(
+    exact: &Exact,
+    kind: PdfKind,
+    points: &[f64],
+    values: &[f64],
+) -> Vec<Option<f64>> {
+    let width = if kind == PdfKind::Joint { 2 } else { 1 };
+    (points.chunks_exact(width).zip(values))
+        .map(|(point, &value)| {
+            let judged = (value - exact.pdf_with_error(kind, point).0).abs();
+            (!exact.is_singular(kind, point)).then_some(judged)
+        })
+        .collect()
+}

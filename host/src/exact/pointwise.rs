@@ -1,0 +1,53 @@
+//! The densities at a point with their estimated errors, and the points where a density
+//! is singular (docs/theory.md, "The exact stationary law": below `r = 1` the density
+//! grows without bound toward the stop's slow-impact corner `x = 0, v = 0`, so its value
+//! there is the grid's, not the law's).
+
+use super::Exact;
+use crate::law::PdfKind;
+
+/// A density's pointwise change per level continued to its limit: the scheme's density
+/// is constant in each cell (times the Gibbs factor), so at a point it converges like the
+/// cell width, by `1/sqrt(2)` per level, and the error of the finest level is its last
+/// change times `1 / (sqrt(2) - 1)`.
+const POINTWISE_TAIL: f64 = 1.0 / (core::f64::consts::SQRT_2 - 1.0);
+
+impl Exact {
+    /// The density `kind` at `point` (`[x1, x2]` for the joint density, one number
+    /// otherwise) with its estimated absolute error, from the finest level and the one
+    /// before it (infinite with a single level).
+    pub fn pdf_with_error(&self, kind: PdfKind, point: &[f64]) -> (f64, f64) {
+        let solutions = &self.refined.solutions;
+        let finest = self.density(self.refined.finest(), kind, point);
+        let error = match solutions.len() {
+            0 | 1 => f64::INFINITY,
+            n => POINTWISE_TAIL * (finest - self.density(&solutions[n - 2], kind, point)).abs(),
+        };
+        (finest, error)
+    }
+
+    /// Whether the density `kind` is singular at `point`: below `r = 1`, inside the
+    /// finest grid's corner cell at the stop (the displacement within its first cell,
+    /// the energy below the corner cell's, the joint point in the cell itself), where
+    /// each refinement raises the value.
+    pub fn is_singular(&self, kind: PdfKind, point: &[f64]) -> bool {
+        if self.params.r() >= 1.0 {
+            return false;
+        }
+        let s = &self.scaling;
+        let grid = &self.refined.finest().mesh.grid;
+        let x_edge = grid.x.faces[1] * s.length;
+        let half = grid.v.len() / 2;
+        let v_edge = grid.v.faces[half + 1] * s.rate * s.length;
+        match kind {
+            PdfKind::Displacement => point[0] < x_edge,
+            PdfKind::Energy => {
+                point[0]
+                    < (s.potential(grid.x.faces[1]) + 0.5 * grid.v.faces[half + 1].powi(2))
+                        * s.energy
+            }
+            PdfKind::Joint => point[0] < x_edge && point[1].abs() < v_edge,
+            PdfKind::Velocity => false,
+        }
+    }
+}
