@@ -5,9 +5,11 @@
 //! mean displacement, impact rates and densities can be far off where its mean energy
 //! is close (docs/fidelity.md).
 
-use crate::exact::{Exact, Target};
-use crate::law::{PdfKind, RateAbove};
+use crate::exact::Exact;
+use crate::law::{Law, PdfKind, PointDensity, RateAbove, Theory};
+use crate::named::Named;
 use crate::stats::exact_outputs;
+use crate::warnings;
 use vibro_core::{Averaged, Params, Statistics};
 
 /// The tolerance of the judging solve: a hundredth, well below the errors worth a
@@ -20,12 +22,7 @@ pub const FAR: f64 = 0.01;
 /// The exact law of `params` at [`CHECK_TOL`] for the bulk moments, or `None` where the
 /// solver refuses the model or does not converge (nothing then judges the theory).
 pub fn judge(params: &Params) -> Option<Exact> {
-    let target = Target {
-        tol: CHECK_TOL,
-        required: Target::BULK.to_vec(),
-        ..Target::default()
-    };
-    Exact::solve(params, &target).ok()
+    Exact::solve_bulk(params, CHECK_TOL).ok()
 }
 
 /// The relative error of each statistic of `theory` against `exact`: `None` where the
@@ -85,4 +82,62 @@ pub fn density_errors(
             (!exact.is_singular(kind, point)).then_some(judged)
         })
         .collect()
+}
+
+/// For an averaged theory: sets each point's error to its absolute difference from the
+/// exact law of the model (`None` at singular points), and warns where the largest
+/// exceeds [`FAR`] of the density's peak, or where no exact law judges it.
+pub fn judge_density(
+    law: &Law,
+    theory: Theory,
+    kind: PdfKind,
+    points: &[f64],
+    densities: &mut [PointDensity],
+) {
+    if let Law::Averaged(model) = law {
+        let exact = judge(model.params());
+        judge_density_by(exact.as_ref(), theory, kind, points, densities);
+    }
+}
+
+/// [`judge_density`] with the judge given (solved once for many calls), `None` where
+/// there is none.
+pub fn judge_density_by(
+    exact: Option<&Exact>,
+    theory: Theory,
+    kind: PdfKind,
+    points: &[f64],
+    densities: &mut [PointDensity],
+) {
+    let Some(exact) = exact else {
+        warnings::emit(&[format!(
+            "no exact law judges the averaged theory '{}' here: the error of its density is unknown",
+            theory.name()
+        )]);
+        return;
+    };
+    let values: Vec<f64> = densities.iter().map(|d| d.value).collect();
+    let errors = density_errors(exact, kind, points, &values);
+    for (d, e) in densities.iter_mut().zip(&errors) {
+        d.error = *e;
+    }
+    let peak = values.iter().copied().fold(0.0, f64::max);
+    let worst = errors.iter().flatten().copied().fold(0.0, f64::max);
+    if worst > FAR * peak {
+        warnings::emit(&[format!(
+            "the averaged theory '{}' density is off the exact law of this model by up to {:.1} % of its peak at these points (the exact law at tol {CHECK_TOL:e} as the judge; without `theory` vibro gives the exact law)",
+            theory.name(),
+            100.0 * worst / peak,
+        )]);
+    }
+}
+
+/// Warns where densities of the exact law are given at points where they are singular.
+pub fn warn_singular(densities: &[PointDensity]) {
+    let singular = densities.iter().filter(|d| d.singular).count();
+    if singular > 0 {
+        warnings::emit(&[format!(
+            "{singular} point(s) lie in the corner cell at the stop, where below r = 1 the density is singular: their values are the grid's and grow as it is refined (marked singular)"
+        )]);
+    }
 }

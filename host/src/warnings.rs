@@ -6,15 +6,12 @@
 //! Carlo's total impact count below `r = 0.7` (slow impacts). Never silent, never fatal.
 
 use crate::engine::impact_speeds;
-use crate::engine::{self, Ensemble, SchemeKind};
+use crate::engine::step_bias::{self, StepBias};
+use crate::engine::{self, Ensemble};
 use crate::law::Law;
+use crate::named::Named;
 use std::cell::RefCell;
 use vibro_core::Params;
-
-/// The splitting scheme's relative bias of `E[H]` is about `-STEP_BIAS (omega h)^2`
-/// (second order; `omega` from [`engine::typical_frequency`]): the coefficient fitted
-/// to the measured bias against the exact law (docs/theory.md, section 5).
-const STEP_BIAS: f64 = 0.2;
 
 /// The corrected theory was measured against the exact law over the validity map:
 /// `r >= 0.3`, `b_e / sqrt(a) <= 0.3`, `c_e f_e^2 / a^(5/2) <= 0.09` (docs/fidelity.md).
@@ -22,15 +19,10 @@ const MEASURED_R: f64 = 0.3;
 const MEASURED_DAMPING: f64 = 0.3;
 const MEASURED_CUBIC: f64 = 0.09;
 
-/// The expected relative step bias of the run's `E[H]`, for the splitting schemes.
-pub fn mean_energy_step_bias(run: &Ensemble) -> Option<f64> {
+/// The expected relative step bias of the run's `E[H]` ([`step_bias`]).
+pub fn mean_energy_step_bias(run: &Ensemble) -> StepBias {
     let s = &run.spec;
-    let splitting = matches!(
-        s.scheme,
-        SchemeKind::Splitting | SchemeKind::SplittingThreePoint
-    );
-    let omega_h = engine::typical_frequency(&s.params) * s.dt;
-    splitting.then(|| -STEP_BIAS * omega_h * omega_h)
+    step_bias::mean_energy_step_bias(&s.params, s.scheme, s.dt)
 }
 
 /// Warnings for a Monte Carlo run; `impacts`: the command prints impact rates.
@@ -39,16 +31,27 @@ pub fn run_warnings(run: &Ensemble, impacts: bool) -> Vec<String> {
     let energy = run.mean_energy();
     // Without a standard error (one path) there is nothing to compare the bias with.
     let se = energy.stderr.map(|s| s / energy.value.abs());
-    if let (Some(bias), Some(se)) = (mean_energy_step_bias(run), se) {
-        if bias.abs() > se {
-            out.push(format!(
-                "at `dt` {} the splitting scheme's step bias of E[H] is expected near {:+.2} % (-{STEP_BIAS} (omega dt)^2, omega dt = {:.3}), above its standard error {:.2} %; a smaller `dt` removes it",
-                run.spec.dt,
-                100.0 * bias,
-                (bias.abs() / STEP_BIAS).sqrt(),
-                100.0 * se
-            ));
-        }
+    match (mean_energy_step_bias(run), se) {
+        (StepBias::Estimated(bias), Some(se)) if bias.abs() > se => out.push(format!(
+            "at `dt` {} the {} scheme's step bias of E[H] is expected near {:+.2} % ({}, omega dt = {:.3}), above its standard error {:.2} %; a smaller `dt` removes it",
+            run.spec.dt,
+            run.spec.scheme.name(),
+            100.0 * bias,
+            step_bias::rule(run.spec.scheme),
+            engine::typical_frequency(&run.spec.params) * run.spec.dt,
+            100.0 * se
+        )),
+        (StepBias::Unbounded { growth }, _) => out.push(format!(
+            "at `dt` {} the euler scheme's energy grows by omega^2 dt tau = {growth:.2} of itself per relaxation time: its E[H] is +100 % or more off, or unbounded; a `dt` {:.0}x smaller brings the bias near {:+.0} %",
+            run.spec.dt,
+            growth / 0.05,
+            100.0 * 0.05 / 0.95
+        )),
+        (StepBias::Unknown { damping_ratio }, _) => out.push(format!(
+            "the step bias of E[H] is not estimated here: at damping b_e/omega = {damping_ratio:.3} (above {}) no rule of thumb holds; compare with a run at half the `dt`, or run to `tol`, whose pilot measures it",
+            step_bias::TRUSTED_DAMPING
+        )),
+        _ => {}
     }
     if impacts && run.spec.params.r() < 0.7 {
         out.push(impact_count_note(&run.spec.params, run.spec.dt));

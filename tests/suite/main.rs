@@ -5,6 +5,7 @@
 
 mod averaged;
 mod coupled;
+mod default_answers;
 mod elliptic;
 mod exact;
 mod fidelity;

@@ -304,6 +304,9 @@ struct Law {
     law: HostLaw,
     theory: Theory,
     warnings: Vec<String>,
+    /// An averaged theory's judge, the exact law at a loose tolerance, solved on the
+    /// first density (`None` inside: there is none).
+    judge: std::sync::OnceLock<Option<vibro::exact::Exact>>,
 }
 
 #[pymethods]
@@ -321,6 +324,7 @@ impl Law {
                 .collect(),
             law,
             theory,
+            judge: std::sync::OnceLock::new(),
         })
     }
 
@@ -330,27 +334,47 @@ impl Law {
         self.warnings.clone()
     }
 
-    /// The density `kind` at `points` (`joint`: shape `(n, 2)`).
+    /// The density `kind` at `points` (`joint`: shape `(n, 2)`), and the warnings of
+    /// `vibro pdf` at those points (an averaged theory's error against the exact law,
+    /// singular points of the exact one).
     fn pdf<'py>(
         &self,
         py: Python<'py>,
         kind: &str,
         points: PyReadonlyArrayDyn<'py, f64>,
-    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    ) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Vec<String>)> {
         let kind = value_of::<PdfKind>("kind", kind)?;
         let view = points.as_array();
         let shape = view.shape().to_vec();
         let values: Vec<f64> = view.iter().copied().collect();
-        let density = py
-            .detach(|| vibro::law::evaluate(&self.law, kind, &values))
-            .map_err(to_py)?;
+        let (densities, warnings) = py.detach(|| {
+            vibro::capturing_warnings(|| -> Result<Vec<f64>, vibro::Error> {
+                let mut densities = vibro::law::evaluate_with_errors(&self.law, kind, &values)?;
+                vibro::against_exact::warn_singular(&densities);
+                if let HostLaw::Averaged(model) = &self.law {
+                    let judge = self
+                        .judge
+                        .get_or_init(|| vibro::against_exact::judge(model.params()));
+                    vibro::against_exact::judge_density_by(
+                        judge.as_ref(),
+                        self.theory,
+                        kind,
+                        &values,
+                        &mut densities,
+                    );
+                }
+                Ok(densities.iter().map(|d| d.value).collect())
+            })
+        });
+        let density = densities.map_err(to_py)?;
+        let warnings = warnings.iter().map(|w| with_keywords(w)).collect();
         let out_shape = match kind {
             PdfKind::Joint => vec![shape.first().copied().unwrap_or(0)],
             _ => shape,
         };
         let array = numpy::ndarray::ArrayD::from_shape_vec(out_shape, density)
             .map_err(|e| VibroError::new_err(format!("density of the wrong shape: {e}")))?;
-        Ok(array.into_pyarray(py))
+        Ok((array.into_pyarray(py), warnings))
     }
 
     /// The `params` object of the records, as text.

@@ -85,7 +85,7 @@ def test_warnings_are_python_warnings(cli):
     # The density's warnings are those of vibro pdf.
     done = cli.run("pdf", "energy", "--at", "0.1", "--theory", "paper", "--r", "0.5")
     expected = [keywords(l.removeprefix("warning: ")) for l in done.stderr.splitlines()]
-    assert expected and all("differs from 'corrected'" in e for e in expected)
+    assert expected and all("is off the exact law of this model" in e for e in expected)
     with pytest.warns(vibro.VibroWarning) as seen:
         vibro.pdf("energy", [0.1], theory="paper", r=0.5)
     assert [str(w.message) for w in seen] == expected

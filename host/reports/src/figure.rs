@@ -72,6 +72,18 @@ pub(crate) struct Setting {
     plan: Option<accuracy::Plan>,
 }
 
+impl Setting {
+    /// The setting's label (`r = 0.5`).
+    pub(crate) fn label(&self) -> &str {
+        &self.label
+    }
+
+    /// The exact law of the setting, or why there is none.
+    pub(crate) fn exact(&self) -> Result<&Exact, &str> {
+        self.exact.as_ref().map_err(String::as_str)
+    }
+}
+
 fn params_for(fig4: bool, r: f64, f: f64) -> Result<Params, Error> {
     Ok(if fig4 {
         Params::new(1.0, 1.0, 1.0, 0.5 / 0.1f64.sqrt(), r, 0.1)?
@@ -350,9 +362,21 @@ fn draw_lines(
         .fold(0.0, f64::max)
         * 1.08;
     let (xl, yl) = q.axis();
+    let (mut corner, covered) = emptiest_corner(curves, (x_min, x_max), y_max, log_y);
+    // Where every corner has data, headroom above the data frees the upper band.
+    let y_max = if covered > 0 {
+        let raised = headroom(y_max, log_y);
+        corner = emptiest_corner(curves, (x_min, x_max), raised, log_y).0;
+        raised
+    } else {
+        y_max
+    };
+    let loss = curves.first().map_or("theory", |c| c.loss);
+    let caption =
+        format!("{title} - {loss}: lines, exact law: dashes, Monte Carlo: markers (2 se bars)");
     let mut builder = ChartBuilder::on(&root);
     builder
-        .caption(title, ("sans-serif", 20))
+        .caption(&caption, ("sans-serif", 15))
         .margin(14)
         .x_label_area_size(48)
         .y_label_area_size(70);
@@ -363,18 +387,18 @@ fn draw_lines(
             .map_err(plot_error)?;
         mesh(&mut chart, xl, yl)?;
         for (k, c) in curves.iter().enumerate() {
-            series(&mut chart, k, c, y_min)?;
+            series(&mut chart, k, c, (y_min, y_max))?;
         }
-        legend(&mut chart)?;
+        legend(&mut chart, corner)?;
     } else {
         let mut chart = builder
             .build_cartesian_2d(x_min..x_max, 0.0..y_max)
             .map_err(plot_error)?;
         mesh(&mut chart, xl, yl)?;
         for (k, c) in curves.iter().enumerate() {
-            series(&mut chart, k, c, 0.0)?;
+            series(&mut chart, k, c, (0.0, y_max))?;
         }
-        legend(&mut chart)?;
+        legend(&mut chart, corner)?;
     }
     root.present().map_err(plot_error)
 }
@@ -397,7 +421,93 @@ where
         .map_err(plot_error)
 }
 
-fn series<Y>(chart: &mut Chart<'_, Y>, k: usize, c: &Curve, floor: f64) -> Result<(), Error>
+/// The share of the plot's width and height a legend takes, for choosing its corner.
+const LEGEND_SHARE: (f64, f64) = (0.3, 0.3);
+
+/// The top of a frame whose upper [`LEGEND_SHARE`] band holds no data below `y_max`.
+fn headroom(y_max: f64, log_y: bool) -> f64 {
+    let h = LEGEND_SHARE.1 * 1.1;
+    if log_y {
+        // The frame spans four decades below its top: the data keep the lower 1 - h.
+        y_max * 1e4f64.powf(h)
+    } else {
+        y_max / (1.0 - h)
+    }
+}
+
+/// The corner of the frame where the fewest points of the curves (lines, dashes and
+/// markers, in the frame's own coordinates) fall under a legend's box, and how many do.
+fn emptiest_corner(
+    curves: &[Curve],
+    (x_min, x_max): (f64, f64),
+    y_max: f64,
+    log_y: bool,
+) -> (SeriesLabelPosition, usize) {
+    let y_min = if log_y {
+        (y_max * 1e-4).max(1e-300)
+    } else {
+        0.0
+    };
+    let unit_y = |y: f64| {
+        if log_y {
+            (y.max(y_min) / y_min).ln() / (y_max / y_min).ln()
+        } else {
+            y / y_max
+        }
+    };
+    let points: Vec<(f64, f64)> = (curves.iter())
+        .flat_map(|c| {
+            let lines = c.theory_x.iter().zip(&c.theory_y);
+            let dashes = (c.exact.as_ref().ok())
+                .into_iter()
+                .flat_map(|e| c.theory_x.iter().zip(&e.y));
+            lines.chain(dashes).chain(c.centers.iter().zip(&c.density))
+        })
+        .map(|(&x, &y)| ((x - x_min) / (x_max - x_min), unit_y(y)))
+        .collect();
+    let (w, h) = LEGEND_SHARE;
+    let covered = |left: bool, upper: bool| {
+        (points.iter())
+            .filter(|&&(x, y)| {
+                let in_x = if left { x <= w } else { x >= 1.0 - w };
+                let in_y = if upper { y >= 1.0 - h } else { y <= h };
+                in_x && in_y
+            })
+            .count()
+    };
+    let corners = [
+        (SeriesLabelPosition::UpperRight, covered(false, true)),
+        (SeriesLabelPosition::UpperLeft, covered(true, true)),
+        (SeriesLabelPosition::LowerRight, covered(false, false)),
+        (SeriesLabelPosition::LowerLeft, covered(true, false)),
+    ];
+    let best = corners.iter().min_by_key(|c| c.1).map_or(0, |c| c.1);
+    (corners.into_iter())
+        .find(|c| c.1 == best)
+        .unwrap_or((SeriesLabelPosition::UpperRight, 0))
+}
+
+/// A curve's points with those above the frame held at its top, and where they leave it
+/// (a density singular at the stop runs to infinity: it is clipped, with a mark).
+fn clipped(xs: &[f64], ys: &[f64], (floor, top): (f64, f64)) -> (Vec<(f64, f64)>, Vec<f64>) {
+    let points = (xs.iter().zip(ys))
+        .filter(|(_, &y)| y > floor)
+        .map(|(&x, &y)| (x, y.min(top)))
+        .collect();
+    let exits = (xs.iter().zip(ys))
+        .filter(|(_, &y)| y > top)
+        .map(|(&x, _)| x)
+        .take(1)
+        .collect();
+    (points, exits)
+}
+
+fn series<Y>(
+    chart: &mut Chart<'_, Y>,
+    k: usize,
+    c: &Curve,
+    (floor, top): (f64, f64),
+) -> Result<(), Error>
 where
     Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
@@ -418,18 +528,27 @@ where
         ))
         .map_err(plot_error)?
         .label(format!(
-            "{} ({}: line, exact: dashes, MC: markers)",
-            c.label, c.loss
+            "{}{}",
+            c.label,
+            if c.exact.is_err() {
+                " (no exact law)"
+            } else {
+                ""
+            }
         ))
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(2)));
     if let Ok(exact) = &c.exact {
+        // In the curve's own colour, dashed; clipped at the frame's top with a mark.
+        let (points, exits) = clipped(&c.theory_x, &exact.y, (floor, top));
         chart
-            .draw_series(DashedLineSeries::new(
-                above_floor(&exact.y),
-                6,
-                4,
-                BLACK.mix(0.75).stroke_width(1),
-            ))
+            .draw_series(DashedLineSeries::new(points, 6, 4, color.stroke_width(2)))
+            .map_err(plot_error)?;
+        chart
+            .draw_series(
+                exits
+                    .iter()
+                    .map(|&x| TriangleMarker::new((x, top), 6, color.filled())),
+            )
             .map_err(plot_error)?;
     }
     let keep = |&(_, &y): &(&f64, &f64)| y > floor;
@@ -464,13 +583,13 @@ where
     Ok(())
 }
 
-fn legend<Y>(chart: &mut Chart<'_, Y>) -> Result<(), Error>
+fn legend<Y>(chart: &mut Chart<'_, Y>, corner: SeriesLabelPosition) -> Result<(), Error>
 where
     Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
+        .position(corner)
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK.mix(0.4))
         .label_font(("sans-serif", 13))
@@ -489,18 +608,20 @@ fn draw_joint(path: &Path, s: &Setting) -> Result<Value, Error> {
         .chain(&mc)
         .flatten()
         .fold(0.0f64, |m, &d| m.max(d));
-    let root = SVGBackend::new(path, (1100, 520)).into_drawing_area();
+    let root = SVGBackend::new(path, (1190, 520)).into_drawing_area();
     root.fill(&WHITE).map_err(plot_error)?;
     let title = format!(
-        "Fig. 4(b): joint density pbar(x1, x2), {} (eps = 0.1); viridis colour scale from 0 to {peak:.3}",
+        "Fig. 4(b): joint density pbar(x1, x2), {} (eps = 0.1)",
         s.label
     );
     let root = root
         .titled(&title, ("sans-serif", 20))
         .map_err(plot_error)?;
-    let (left, right) = root.split_horizontally(520);
+    let (panels, bar) = root.split_horizontally(1060);
+    let (left, right) = panels.split_horizontally(520);
     draw_joint_panel(&left, "averaged theory", j, &theory, peak)?;
     draw_joint_panel(&right, "Monte Carlo (splitting)", j, &mc, peak)?;
+    draw_colour_bar(&bar, peak)?;
     root.present().map_err(plot_error)?;
     let (x_hi, v_lo, v_hi) = joint_extent(j);
     let l1: f64 = theory
@@ -579,6 +700,37 @@ fn draw_joint_panel<DB: DrawingBackend>(
             let (x1, v1) = j.edges(i + 1, k + 1);
             let color = ViridisRGB::get_color_normalized(grid[i][k], 0.0, peak);
             Rectangle::new([(x0, v0), (x1, v1)], color.filled())
+        }))
+        .map_err(plot_error)?;
+    Ok(())
+}
+
+/// The colour bar of the heat maps: viridis from 0 to `peak`, labelled in density units.
+fn draw_colour_bar<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    peak: f64,
+) -> Result<(), Error> {
+    const STEPS: usize = 64;
+    let mut chart = ChartBuilder::on(area)
+        .caption("density", ("sans-serif", 14))
+        .margin_top(12)
+        .margin_bottom(56)
+        .margin_right(8)
+        .y_label_area_size(62)
+        .build_cartesian_2d(0.0..1.0, 0.0..peak)
+        .map_err(plot_error)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .label_style(("sans-serif", 12))
+        .draw()
+        .map_err(plot_error)?;
+    chart
+        .draw_series((0..STEPS).map(|k| {
+            let (lo, hi) = (k as f64 / STEPS as f64, (k + 1) as f64 / STEPS as f64);
+            let color = ViridisRGB::get_color_normalized(0.5 * (lo + hi), 0.0, 1.0);
+            Rectangle::new([(0.0, lo * peak), (1.0, hi * peak)], color.filled())
         }))
         .map_err(plot_error)?;
     Ok(())
@@ -902,13 +1054,18 @@ pub(crate) fn summary_md(rows: &[SummaryRow], generated: &str) -> String {
         "{generated}, seed {SEED}, scheme splitting. L1 and Hellinger distances between the Monte Carlo histogram and the theory's bin probabilities (0 = identical; L1 at most 2, Hellinger at most 1). `diff/se`: Monte Carlo mean energy minus theory, in standard errors of the Monte Carlo.\n",
     );
     s.push_str("The exact columns: the exact stationary law (docs/theory.md, section 6) against the same Monte Carlo; its L1 distance is the Monte Carlo's own noise floor plus the exact solver's error.\n\n");
-    s.push_str("| panel | curve | L1 | Hellinger | E[H] theory | E[H] Monte Carlo | diff/se | theory error | L1 exact | E[H] exact | exact diff/se |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("`theory - MC`: the theory's mean energy against the Monte Carlo's (relative, within its noise); `theory - exact`: against the exact law's (its error proper).\n\n");
+    s.push_str("| panel | curve | L1 | Hellinger | E[H] theory | E[H] Monte Carlo | diff/se | theory - MC | theory - exact | L1 exact | E[H] exact | exact diff/se |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for row in rows {
         let (th, mc, se) = (row.theory, row.monte_carlo, row.stderr);
         let exact = row
             .exact
-            .map_or("| n/a | n/a | n/a".to_string(), |(l1, e)| {
-                format!("| {l1:.4} | {e:.5} | {:+.1}", (mc - e) / se)
+            .map_or("| n/a | n/a | n/a | n/a".to_string(), |(l1, e)| {
+                format!(
+                    "| {:+.3} % | {l1:.4} | {e:.5} | {:+.1}",
+                    100.0 * (th - e) / e,
+                    (mc - e) / se
+                )
             });
         let _ = writeln!(
             s,

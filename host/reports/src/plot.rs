@@ -11,7 +11,6 @@ use crate::Budget;
 use vibro::engine::threads_default;
 use vibro::io::write_atomic;
 use vibro::law::Theory;
-use vibro::named::Named;
 use vibro::Error;
 use vibro::{Param, Params};
 
@@ -64,6 +63,14 @@ pub fn plot(request: &PlotRequest) -> Result<String, Error> {
         .map(|&(v, p)| run_setting(p, format!("{name} = {v}"), loss, budget, false, threads))
         .collect::<Result<Vec<Setting>, _>>()?;
     let points = if budget == Budget::Quick { 80 } else { 200 };
+    for s in settings.iter() {
+        if let Err(why) = s.exact() {
+            vibro::warnings::emit(&[format!(
+                "{}: no exact law to draw ({why}); its curves have no dashes",
+                s.label()
+            )]);
+        }
+    }
     let (mut rows, mut report) = (Vec::new(), String::new());
     for (file, quantity, log_y, what) in [
         ("energy", Quantity::Energy, true, "energy PDF p(H)"),
@@ -81,10 +88,8 @@ pub fn plot(request: &PlotRequest) -> Result<String, Error> {
             .collect::<Result<Vec<_>, _>>()?;
         let panel = Panel {
             name: file.to_string(),
-            title: format!(
-                "{what}, several {name} (theory '{}')",
-                request.theory.name()
-            ),
+            // The loss model's name, as the legend has it.
+            title: format!("{what}, several {name} (theory '{}')", loss.name()),
             quantity,
             log_y,
         };

@@ -9,7 +9,7 @@
 //! finer pair, its standard error added. The cost of a run, `(1/h) (2 s / (T - C h^p))^2`
 //! path-steps for a spread `s` per unit path-time, is least where the bias takes
 //! `T / (1 + 2p)` of the budget; the path time then makes `2 se` the rest, with a
-//! margin for the pilot's own uncertainty about `s`.
+//! margin for the uncertainty of `s` measured over seeds (`SPREAD_MARGIN`).
 
 use crate::engine::coupled::{self, CoupledSpec};
 use crate::engine::EngineError;
@@ -31,6 +31,13 @@ const RESOLVED: f64 = 3.0;
 /// The order assumed where the pilot does not resolve it, and the range a measured one
 /// is held to.
 const DEFAULT_ORDER: f64 = 2.0;
+/// The pilot's spread per unit time is less certain than its 256 paths suggest (their
+/// means over 100 relaxation times are heavy-tailed, and the run's own standard error
+/// is an estimate too): over 40 seeds of three models at `--tol 1e-2` the run's standard
+/// error came out 0.82-1.25 times the projected one, and a margin of 1.088 (two
+/// standard errors of a Gaussian spread) met the tolerance on 89 % of them. The run is
+/// aimed at the budget over this (docs/bench/tol_seeds.md has the measurement).
+const SPREAD_MARGIN: f64 = 1.25;
 const ORDERS: (f64, f64) = (1.0, 3.0);
 
 /// The plan with what the run achieved, for the run's JSON (`accuracy`).
@@ -136,11 +143,9 @@ pub fn plan(
     let bias = c * dt.powf(order);
     let unit_stderr = fine.stderr.unwrap_or(f64::INFINITY) / scale
         * (pilot[1].pairs.len() as f64 * pilot[1].spec.time).sqrt();
-    // Aimed at the spread's two-standard-error upper bound (the pilot's estimate of a
-    // standard deviation from n paths is uncertain by about 1 / sqrt(2 n)), so that the
-    // run's own standard error meets the budget, not just on average.
-    let margin = 1.0 + 2.0 / (2.0 * PILOT_PATHS as f64).sqrt();
-    let target_se = 0.5 * (tol - bias) / margin;
+    // Aimed below the budget by SPREAD_MARGIN, so that the run's own standard error
+    // meets it on nearly every seed, not just on average.
+    let target_se = 0.5 * (tol - bias) / SPREAD_MARGIN;
     let total = (unit_stderr / target_se).powi(2);
     let time = (total / spec.paths as f64).max(dt * spec.sample_every as f64);
     let mut chosen = spec.clone();

@@ -25,6 +25,7 @@ mod progress;
 pub(crate) mod simd;
 mod sources;
 mod spec;
+pub mod step_bias;
 
 pub use dispatch::{best_simd_level, simd_level, SimdLevel};
 pub use ensemble::{run, run_observing, threads_default, Ensemble};

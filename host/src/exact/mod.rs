@@ -178,6 +178,20 @@ impl Exact {
         })
     }
 
+    /// [`Exact::solve`] with the bulk moments (`E[H]`, `E[x]`, `E[v^2]`) required to
+    /// `tol`, the rest of the default target as it is.
+    ///
+    /// # Errors
+    /// As [`Exact::solve`].
+    pub fn solve_bulk(params: &Params, tol: f64) -> Result<Self, ExactError> {
+        let target = Target {
+            tol,
+            required: Target::BULK.to_vec(),
+            ..Target::default()
+        };
+        Self::solve(params, &target)
+    }
+
     /// The law of `params` from a refinement of its reduced model.
     fn refined_by(
         params: &Params,

@@ -14,16 +14,21 @@ const POINTWISE_TAIL: f64 = 1.0 / (core::f64::consts::SQRT_2 - 1.0);
 
 impl Exact {
     /// The density `kind` at `point` (`[x1, x2]` for the joint density, one number
-    /// otherwise) with its estimated absolute error, from the finest level and the one
-    /// before it (infinite with a single level).
+    /// otherwise) with its estimated absolute error: the larger of its last two changes
+    /// between levels, continued to the limit (a point falls at another place in each
+    /// level's cells, so one change alone can be small by accident; infinite with fewer
+    /// than three levels).
     pub fn pdf_with_error(&self, kind: PdfKind, point: &[f64]) -> (f64, f64) {
         let solutions = &self.refined.solutions;
+        let at = |k: usize| self.density(&solutions[k], kind, point);
+        let n = solutions.len();
         let finest = self.density(self.refined.finest(), kind, point);
-        let error = match solutions.len() {
-            0 | 1 => f64::INFINITY,
-            n => POINTWISE_TAIL * (finest - self.density(&solutions[n - 2], kind, point)).abs(),
-        };
-        (finest, error)
+        if n < 3 {
+            return (finest, f64::INFINITY);
+        }
+        let (previous, before) = (at(n - 2), at(n - 3));
+        let change = (finest - previous).abs().max((previous - before).abs());
+        (finest, POINTWISE_TAIL * change)
     }
 
     /// Whether the density `kind` is singular at `point`: below `r = 1`, inside the

@@ -246,7 +246,8 @@ impl RunRecord {
     /// The record of `run`, which ran on `threads` threads.
     pub fn of(run: &Ensemble, threads: usize) -> Self {
         let s = &run.spec;
-        let energy_bias = warnings::mean_energy_step_bias(run).map(|b| b * run.mean_energy().value);
+        let energy_bias =
+            (warnings::mean_energy_step_bias(run).value()).map(|b| b * run.mean_energy().value);
         let statistics = sampled()
             .map(|stat| {
                 let bias = (stat == Statistic::MeanEnergy)

@@ -16,7 +16,7 @@ use clap::{Parser, Subcommand};
     name = "vibro",
     version,
     arg_required_else_help = true,
-    about = "Stationary response of the noisy vibro-impact Duffing oscillator: averaged theory (PDFs, moments) and Monte Carlo",
+    about = "Stationary response of the noisy vibro-impact Duffing oscillator: the exact stationary law, averaged theories and Monte Carlo",
     after_help = "Examples:\n  vibro stats\n  vibro stats --r 0.7 --f 2 --format json\n  vibro stats --r 0.7 --theory corrected\n  vibro simulate --r 0.7 --paths 400\n  vibro compare --r 0.9\n  vibro validity --quick --out-dir /tmp/map\n  vibro pdf energy --grid 200 --max 2\n  vibro pdf displacement --at 0,0.5,1.5 --format json\n  vibro pdf velocity --at -1.5,0,1.5\n  vibro pdf joint --at 0.5:-0.2,1:0.3\n\nThe model is x'' + a x + eps b x' + eps c x^3 = sqrt(eps) f xi(t) for x > 0,\nwith x' -> -r x' at the stop x = 0 (the seed paper's eqs. 1-4 and Section 4 scaling)."
 )]
 pub struct Cli {
@@ -28,12 +28,12 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Stationary densities of a theory (averaged, or --theory exact) at points or on a grid.
+    /// Stationary densities at points or on a grid: the exact law with its pointwise errors, or an averaged theory by name.
     #[command(
         after_help = "Examples:\n  vibro pdf energy --grid 200 --max 2\n  vibro pdf displacement --at 0,0.5,1.5 --format json\n  vibro pdf velocity --at -1.5,0,1.5 --r 0.7\n  vibro pdf joint --grid 50 --max 2 --format csv\n  vibro pdf joint --at 0.5:-0.2,1:0.3"
     )]
     Pdf(PdfArgs),
-    /// Moments of a theory: mean energy, mean displacement, velocity variance, impact rate.
+    /// Moments and impact rates: the exact law with its error bounds, or an averaged theory by name with its error against it.
     #[command(
         after_help = "Examples:\n  vibro stats\n  vibro stats --r 0.5 --theory corrected --format json\n  vibro pdf energy --theory ivanov --grid 50"
     )]

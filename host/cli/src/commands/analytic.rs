@@ -8,7 +8,7 @@ use serde_json::{json, Value};
 use vibro::against_exact;
 use vibro::exact::Exact;
 use vibro::io::format_number;
-use vibro::law::{evaluate_with_errors, Law, Needs, PdfKind, PointDensity, RateAbove, Theory};
+use vibro::law::{evaluate_with_errors, Law, Needs, PdfKind, PointDensity, RateAbove};
 use vibro::named::Named;
 use vibro::stats::{exact_outputs, Stats, StatsRequest};
 use vibro::{warnings, Params};
@@ -105,8 +105,8 @@ pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
         Points::Plane(pairs) => pairs.iter().flat_map(|&(x1, x2)| [x1, x2]).collect(),
     };
     let mut densities = evaluate_with_errors(&law, args.kind, &flat)?;
-    warn_singular(&densities);
-    judge_density(&law, theory, args.kind, &flat, &mut densities);
+    against_exact::warn_singular(&densities);
+    against_exact::judge_density(&law, theory, args.kind, &flat, &mut densities);
     let mut record = json!({
         "params": law.params_json(theory),
         "kind": args.kind.name(),
@@ -137,53 +137,6 @@ pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
         TableFormat::Json => json_line(record),
         TableFormat::Csv => pdf_csv(&record, &columns, &densities, matches!(law, Law::Exact(_))),
     })
-}
-
-/// For an averaged theory: each point's absolute difference from the exact law of the
-/// model (its error against it), and a warning where the largest exceeds
-/// [`against_exact::FAR`] of the density's peak.
-fn judge_density(
-    law: &Law,
-    theory: Theory,
-    kind: PdfKind,
-    points: &[f64],
-    densities: &mut [PointDensity],
-) {
-    let Law::Averaged(model) = law else {
-        return;
-    };
-    let Some(exact) = against_exact::judge(model.params()) else {
-        warnings::emit(&[format!(
-            "no exact law judges the averaged theory '{}' here: the error of its density is unknown",
-            theory.name()
-        )]);
-        return;
-    };
-    let values: Vec<f64> = densities.iter().map(|d| d.value).collect();
-    let errors = against_exact::density_errors(&exact, kind, points, &values);
-    for (d, e) in densities.iter_mut().zip(&errors) {
-        d.error = *e;
-    }
-    let peak = values.iter().copied().fold(0.0, f64::max);
-    let worst = errors.iter().flatten().copied().fold(0.0, f64::max);
-    if worst > against_exact::FAR * peak {
-        warnings::emit(&[format!(
-            "the averaged theory '{}' density is off the exact law of this model by up to {:.1} % of its peak at these points (the exact law at tol {:e} as the judge; column error_against_exact; without `theory` vibro gives the exact law)",
-            theory.name(),
-            100.0 * worst / peak,
-            against_exact::CHECK_TOL
-        )]);
-    }
-}
-
-/// Warns where densities are printed at points where they are singular.
-fn warn_singular(densities: &[PointDensity]) {
-    let singular = densities.iter().filter(|d| d.singular).count();
-    if singular > 0 {
-        warnings::emit(&[format!(
-            "{singular} point(s) lie in the corner cell at the stop, where below r = 1 the density is singular: their values are the grid's and grow as it is refined (marked singular)"
-        )]);
-    }
 }
 
 /// `vibro pdf --format csv`: a `#` header naming the model, the law and its tolerance,

@@ -164,7 +164,9 @@ class Model:
                 raise ValueError(
                     f"x: the joint density takes points of shape (n, 2), not {points.shape}"
                 )
-        return self._law.pdf(kind, points)
+        values, warnings = self._law.pdf(kind, points)
+        _warn(warnings)
+        return values
 
     def stats(self, *, impact_speeds: Optional[Sequence[float]] = None) -> Dict[str, Any]:
         """As :func:`stats`, for this model and theory."""
