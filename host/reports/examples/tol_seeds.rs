@@ -79,7 +79,7 @@ fn main() {
         );
     }
     let total = SEEDS as usize * MODELS.len();
-    md.push_str("\nThe bound holds the error with about 98 % probability per run (two standard errors), so an actual error beyond the tolerance on about one run in forty is expected.\n");
+    md.push_str("\nThe bound is the bias estimate plus two standard errors: it covers the actual error on 95-98 % of runs, so an error beyond the tolerance on one or two runs in forty is chance, not a miss of the planner.\n");
     let _ = writeln!(
         md,
         "\nMet on {met_total} of {total} runs ({:.1} %; the target is 95 %).",
