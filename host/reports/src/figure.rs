@@ -339,38 +339,72 @@ const PALETTE: [RGBColor; 6] = [
 ];
 
 /// Draws a one-dimensional panel: theory lines, Monte Carlo markers with 2-sigma bars.
+/// Where a line panel's frame ends and where its legend sits.
+#[derive(Debug, Clone)]
+pub(crate) struct Layout {
+    x: (f64, f64),
+    y_max: f64,
+    corner: SeriesLabelPosition,
+    /// Points of the curves under the legend's box (0 unless no corner is free).
+    under_legend: usize,
+}
+
+impl Layout {
+    /// The frame of `curves` (theory lines and Monte Carlo markers, 8 % above the
+    /// highest) and the emptiest corner for the legend, with headroom above the data
+    /// where every corner has some.
+    fn of(curves: &[Curve], log_y: bool) -> Self {
+        let xs = || curves.iter().flat_map(|c| c.theory_x.iter().copied());
+        let x = (xs().fold(f64::MAX, f64::min), xs().fold(f64::MIN, f64::max));
+        let y_top = (curves.iter())
+            .flat_map(|c| c.theory_y.iter().chain(&c.density).copied())
+            .fold(0.0, f64::max)
+            * 1.08;
+        let points = curve_points(curves);
+        let (corner, under_legend) = emptiest_corner(&points, x, y_top, log_y);
+        if under_legend == 0 {
+            return Layout {
+                x,
+                y_max: y_top,
+                corner,
+                under_legend,
+            };
+        }
+        let y_max = headroom(y_top, log_y);
+        let (corner, under_legend) = emptiest_corner(&points, x, y_max, log_y);
+        Layout {
+            x,
+            y_max,
+            corner,
+            under_legend,
+        }
+    }
+
+    /// The record of the panel's JSON.
+    fn json(&self) -> Value {
+        let corner = match self.corner {
+            SeriesLabelPosition::UpperLeft => "upper left",
+            SeriesLabelPosition::LowerRight => "lower right",
+            SeriesLabelPosition::LowerLeft => "lower left",
+            _ => "upper right",
+        };
+        json!({ "corner": corner, "points_under": self.under_legend })
+    }
+}
+
 fn draw_lines(
     path: &Path,
     title: &str,
     q: Quantity,
     curves: &[Curve],
     log_y: bool,
+    layout: &Layout,
 ) -> Result<(), Error> {
     let root = SVGBackend::new(path, (760, 540)).into_drawing_area();
     root.fill(&WHITE).map_err(plot_error)?;
-    let x_max = curves
-        .iter()
-        .flat_map(|c| c.theory_x.iter().copied())
-        .fold(f64::MIN, f64::max);
-    let x_min = curves
-        .iter()
-        .flat_map(|c| c.theory_x.iter().copied())
-        .fold(f64::MAX, f64::min);
-    let y_max = curves
-        .iter()
-        .flat_map(|c| c.theory_y.iter().chain(&c.density).copied())
-        .fold(0.0, f64::max)
-        * 1.08;
+    let (x_min, x_max) = layout.x;
+    let (y_max, corner) = (layout.y_max, &layout.corner);
     let (xl, yl) = q.axis();
-    let (mut corner, covered) = emptiest_corner(curves, (x_min, x_max), y_max, log_y);
-    // Where every corner has data, headroom above the data frees the upper band.
-    let y_max = if covered > 0 {
-        let raised = headroom(y_max, log_y);
-        corner = emptiest_corner(curves, (x_min, x_max), raised, log_y).0;
-        raised
-    } else {
-        y_max
-    };
     let loss = curves.first().map_or("theory", |c| c.loss);
     let caption =
         format!("{title} - {loss}: lines, exact law: dashes, Monte Carlo: markers (2 se bars)");
@@ -389,7 +423,7 @@ fn draw_lines(
         for (k, c) in curves.iter().enumerate() {
             series(&mut chart, k, c, (y_min, y_max))?;
         }
-        legend(&mut chart, corner)?;
+        legend(&mut chart, corner.clone())?;
     } else {
         let mut chart = builder
             .build_cartesian_2d(x_min..x_max, 0.0..y_max)
@@ -398,7 +432,7 @@ fn draw_lines(
         for (k, c) in curves.iter().enumerate() {
             series(&mut chart, k, c, (0.0, y_max))?;
         }
-        legend(&mut chart, corner)?;
+        legend(&mut chart, corner.clone())?;
     }
     root.present().map_err(plot_error)
 }
@@ -435,10 +469,24 @@ fn headroom(y_max: f64, log_y: bool) -> f64 {
     }
 }
 
-/// The corner of the frame where the fewest points of the curves (lines, dashes and
-/// markers, in the frame's own coordinates) fall under a legend's box, and how many do.
+/// Every point the curves draw: theory lines, exact dashes, Monte Carlo markers.
+fn curve_points(curves: &[Curve]) -> Vec<(f64, f64)> {
+    (curves.iter())
+        .flat_map(|c| {
+            let lines = c.theory_x.iter().zip(&c.theory_y);
+            let dashes = (c.exact.as_ref().ok())
+                .into_iter()
+                .flat_map(|e| c.theory_x.iter().zip(&e.y));
+            lines.chain(dashes).chain(c.centers.iter().zip(&c.density))
+        })
+        .map(|(&x, &y)| (x, y))
+        .collect()
+}
+
+/// The corner of the frame where the fewest of `points` (in the frame's own
+/// coordinates; those above it count at its top) fall under a legend's box, and how many.
 fn emptiest_corner(
-    curves: &[Curve],
+    points: &[(f64, f64)],
     (x_min, x_max): (f64, f64),
     y_max: f64,
     log_y: bool,
@@ -449,21 +497,15 @@ fn emptiest_corner(
         0.0
     };
     let unit_y = |y: f64| {
-        if log_y {
+        let u = if log_y {
             (y.max(y_min) / y_min).ln() / (y_max / y_min).ln()
         } else {
             y / y_max
-        }
+        };
+        u.min(1.0)
     };
-    let points: Vec<(f64, f64)> = (curves.iter())
-        .flat_map(|c| {
-            let lines = c.theory_x.iter().zip(&c.theory_y);
-            let dashes = (c.exact.as_ref().ok())
-                .into_iter()
-                .flat_map(|e| c.theory_x.iter().zip(&e.y));
-            lines.chain(dashes).chain(c.centers.iter().zip(&c.density))
-        })
-        .map(|(&x, &y)| ((x - x_min) / (x_max - x_min), unit_y(y)))
+    let points: Vec<(f64, f64)> = (points.iter())
+        .map(|&(x, y)| ((x - x_min) / (x_max - x_min), unit_y(y)))
         .collect();
     let (w, h) = LEGEND_SHARE;
     let covered = |left: bool, upper: bool| {
@@ -1005,12 +1047,21 @@ pub(crate) fn write_panel(
     report: &mut String,
 ) -> Result<(), Error> {
     let svg = out.join(format!("{}.svg", panel.name));
+    let layout = Layout::of(curves, panel.log_y);
     draw_tmp(&svg, |tmp| {
-        draw_lines(tmp, &panel.title, panel.quantity, curves, panel.log_y)
+        draw_lines(
+            tmp,
+            &panel.title,
+            panel.quantity,
+            curves,
+            panel.log_y,
+            &layout,
+        )
     })?;
     let data = json!({
         "panel": panel.name,
         "title": panel.title,
+        "legend": layout.json(),
         "version": env!("CARGO_PKG_VERSION"),
         "curves": curves.iter().map(curve_json).collect::<Vec<_>>(),
     });
@@ -1079,4 +1130,34 @@ pub(crate) fn summary_md(rows: &[SummaryRow], generated: &str) -> String {
         );
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{emptiest_corner, headroom, SeriesLabelPosition};
+
+    /// A density falling from the stop leaves the upper right free; a wide peak above a
+    /// flat curve leaves no corner free until headroom is added, and then the upper band
+    /// is free.
+    #[test]
+    fn the_legend_goes_where_no_data_lie() {
+        let falling: Vec<(f64, f64)> = (0..100)
+            .map(|k| (k as f64 / 99.0, (-6.0 * k as f64 / 99.0).exp()))
+            .collect();
+        let (corner, under) = emptiest_corner(&falling, (0.0, 1.0), 1.08, false);
+        assert_eq!((corner, under), (SeriesLabelPosition::UpperRight, 0));
+        // A wide peak above a curve that stays near zero across the frame.
+        let wide = |x: f64| 0.25 + (-4.0 * (x - 0.5) * (x - 0.5)).exp();
+        let peak: Vec<(f64, f64)> = (0..201)
+            .map(|k| k as f64 / 200.0)
+            .flat_map(|x| [(x, wide(x)), (x, 0.05)])
+            .collect();
+        let (_, under) = emptiest_corner(&peak, (0.0, 1.0), 1.35, false);
+        assert!(under > 0);
+        let (_, under) = emptiest_corner(&peak, (0.0, 1.0), headroom(1.35, false), false);
+        assert_eq!(under, 0);
+        // On a log axis the same: four decades below the top, headroom above it.
+        let (_, under) = emptiest_corner(&peak, (0.0, 1.0), headroom(1.35, true), true);
+        assert_eq!(under, 0);
+    }
 }

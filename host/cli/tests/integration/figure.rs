@@ -13,6 +13,10 @@ fn quick_panel(dir: &Path) -> String {
         serde_json::from_str(&std::fs::read_to_string(dir.join("fig3b.json")).unwrap()).unwrap();
     let curves = data["curves"].as_array().unwrap();
     assert_eq!(curves.len(), 3, "one curve per f");
+    assert_eq!(
+        data["legend"]["points_under"], 0,
+        "no data under the legend"
+    );
     for c in curves {
         assert_eq!(c["monte_carlo"]["seed"].as_u64(), Some(2024));
         assert!(
@@ -47,5 +51,30 @@ fn a_quick_panel_draws_every_curve_in_its_colour() {
     }
     assert!(svg.matches("<polyline").count() > 100);
     assert!(svg.matches("<text").count() >= 10, "labels and ticks");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Every line panel of the paper's figures keeps its legend off the data (the panel's
+/// JSON records the points under it), and Fig. 4(b) draws its colour bar.
+#[test]
+#[ignore = "slow tier: cargo test --workspace --profile opt-test -- --ignored"]
+fn no_figure_puts_its_legend_over_data() {
+    let dir = common::run_into_temp_dir("figure-all", &["figure", "all", "--quick"]);
+    for panel in ["fig1", "fig2a", "fig2b", "fig3a", "fig3b", "fig4a"] {
+        let data: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.join(format!("{panel}.json"))).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(
+            data["legend"]["points_under"], 0,
+            "{panel}: {}",
+            data["legend"]
+        );
+    }
+    let joint = std::fs::read_to_string(dir.join("fig4b.svg")).unwrap();
+    assert!(
+        joint.contains("\ndensity\n</text>"),
+        "the colour bar's caption"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -33,11 +33,21 @@ fn plot_draws_any_model_with_theory_exact_law_and_monte_carlo() {
     );
     for panel in ["energy", "displacement", "velocity"] {
         let svg = std::fs::read_to_string(dir.join(format!("{panel}.svg"))).unwrap();
-        assert!(svg.contains("r = 0.6 (calibrated: line, exact: dashes, MC: markers)"));
+        assert!(svg.contains("calibrated: lines, exact law: dashes, Monte Carlo: markers"));
+        assert!(
+            svg.contains("\nr = 0.6\n</text>"),
+            "{panel}: the legend names each curve"
+        );
         let data: Value = serde_json::from_str(
             &std::fs::read_to_string(dir.join(format!("{panel}.json"))).unwrap(),
         )
         .unwrap();
+        // No point of any curve under the legend.
+        assert_eq!(
+            data["legend"]["points_under"], 0,
+            "{panel}: {}",
+            data["legend"]
+        );
         let curves = data["curves"].as_array().unwrap();
         assert_eq!(curves.len(), 3, "{panel}");
         for c in curves {
