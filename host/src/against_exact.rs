@@ -6,6 +6,7 @@
 //! is close (docs/fidelity.md).
 
 use crate::exact::Exact;
+use crate::io::format_number;
 use crate::law::{Law, PdfKind, PointDensity, RateAbove, Theory};
 use crate::named::Named;
 use crate::stats::exact_outputs;
@@ -31,7 +32,7 @@ pub fn statistic_errors(theory: &Averaged, exact: &Exact) -> Statistics<Option<f
     let (values, estimates) = exact_outputs(exact);
     Statistics::from_fn(|q| {
         let averaged = theory.statistic(q).ok().flatten()?;
-        (estimates[q] <= CHECK_TOL).then(|| averaged / values[q] - 1.0)
+        (estimates[q] <= CHECK_TOL).then(|| relative_error(averaged, values[q]))?
     })
 }
 
@@ -40,8 +41,14 @@ pub fn statistic_errors(theory: &Averaged, exact: &Exact) -> Statistics<Option<f
 pub fn rate_errors(rates: &[RateAbove], exact: &Exact) -> Vec<Option<f64>> {
     let speeds: Vec<f64> = rates.iter().map(|r| r.speed).collect();
     (rates.iter().zip(exact.rates_above(&speeds)))
-        .map(|(r, (value, e))| (e <= CHECK_TOL).then(|| r.value / value - 1.0))
+        .map(|(r, (value, e))| (e <= CHECK_TOL).then(|| relative_error(r.value, value))?)
         .collect()
+}
+
+/// `value / exact - 1`, or `None` where the exact value is not a positive finite number
+/// (a rate above a speed beyond the grid is zero on every level: no relative error).
+fn relative_error(value: f64, exact: f64) -> Option<f64> {
+    (exact > 0.0 && exact.is_finite()).then(|| value / exact - 1.0)
 }
 
 /// The warning for the statistics and rates whose error exceeds [`FAR`], naming each
@@ -52,7 +59,7 @@ pub fn far_warning(
     rates: &[(f64, Option<f64>)],
 ) -> Option<String> {
     let named = statistics.iter().map(|(q, e)| (q.label().to_string(), *e));
-    let above = rates.iter().map(|(u, e)| (format!("rate above {u}"), *e));
+    let above = (rates.iter()).map(|(u, e)| (format!("rate above {}", format_number(*u)), *e));
     let far: Vec<String> = (named.chain(above))
         .filter_map(|(name, e)| e.filter(|e| e.abs() > FAR).map(|e| (name, e)))
         .map(|(name, e)| format!("{} {:+.1} %", name.trim(), 100.0 * e))
@@ -86,7 +93,7 @@ pub fn density_errors(
 
 /// For an averaged theory: sets each point's error to its absolute difference from the
 /// exact law of the model (`None` at singular points), and warns where the largest
-/// exceeds [`FAR`] of the density's peak, or where no exact law judges it.
+/// exceeds [`FAR`] of the largest density at the points, or where no exact law judges it.
 pub fn judge_density(
     law: &Law,
     theory: Theory,
@@ -121,13 +128,13 @@ pub fn judge_density_by(
     for (d, e) in densities.iter_mut().zip(&errors) {
         d.error = *e;
     }
-    let peak = values.iter().copied().fold(0.0, f64::max);
+    let largest = values.iter().copied().fold(0.0, f64::max);
     let worst = errors.iter().flatten().copied().fold(0.0, f64::max);
-    if worst > FAR * peak {
+    if worst > FAR * largest && largest > 0.0 {
         warnings::emit(&[format!(
-            "the averaged theory '{}' density is off the exact law of this model by up to {:.1} % of its peak at these points (the exact law at tol {CHECK_TOL:e} as the judge; without `theory` vibro gives the exact law)",
+            "the averaged theory '{}' density is off the exact law of this model by up to {:.1} % of its largest value at these points (the exact law at tol {CHECK_TOL:e} as the judge; without `theory` vibro gives the exact law)",
             theory.name(),
-            100.0 * worst / peak,
+            100.0 * worst / largest,
         )]);
     }
 }

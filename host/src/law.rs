@@ -228,12 +228,12 @@ impl Law {
 
     /// The law `theory` names, or without a name the default: the exact law at
     /// [`DEFAULT_TOL`] (or `exact_tol`) wherever it converges within the default cell
-    /// budget, else the averaged theory `corrected` with a warning saying why. Returns
-    /// the law and the theory it is.
+    /// budget, else (no `exact_tol` named) the averaged theory `corrected` with a
+    /// warning saying why. Returns the law and the theory it is.
     ///
     /// # Errors
-    /// As [`Law::new`]; without a name, only where the averaged theory refuses the model
-    /// too, or the solve was interrupted.
+    /// As [`Law::new`]; without a name, the exact solver's refusal where `exact_tol` was
+    /// named or the averaged theory refuses the model too, and an interrupted solve.
     pub fn chosen(
         params: &Params,
         theory: Option<Theory>,
@@ -243,20 +243,21 @@ impl Law {
         if let Some(theory) = theory {
             return Ok((Self::new(params, theory, exact_tol, needs)?, theory));
         }
-        match Self::exact(params, exact_tol.unwrap_or(DEFAULT_TOL), needs) {
+        let exact = Self::exact(params, exact_tol.unwrap_or(DEFAULT_TOL), needs);
+        match exact {
             Ok(law) => Ok((law, Theory::Exact)),
-            Err(Error::Exact(why)) if !matches!(why, ExactError::Interrupted) => {
-                if let ExactError::Unsupported {
-                    param: Param::ExactTol,
-                    ..
-                } = why
-                {
+            // A tolerance the user named is the exact law's to meet, or to refuse.
+            Err(Error::Exact(why))
+                if exact_tol.is_none() && !matches!(why, ExactError::Interrupted) =>
+            {
+                // The averaged theory first: where it refuses the model too, the exact
+                // solver's reason is the one to give.
+                let Ok(law) = Self::new(params, Theory::Corrected, None, needs) else {
                     return Err(Error::Exact(why));
-                }
+                };
                 crate::warnings::emit(&[format!(
-                    "the exact law is not available here ({why}); these are the averaged theory 'corrected''s, whose error against the exact law is not known for this model"
+                    "the exact law is not available here ({why}); these are the averaged theory 'corrected''s"
                 )]);
-                let law = Self::new(params, Theory::Corrected, None, needs)?;
                 Ok((law, Theory::Corrected))
             }
             Err(other) => Err(other),
@@ -375,7 +376,7 @@ impl Law {
                 m.loss_model().name()
             ),
             Law::Exact(e) => format!(
-                "exact stationary law (Fokker-Planck, {} cells, bulk moments to rel. error {:.0e})",
+                "exact stationary law (Fokker-Planck, {} cells, bulk moments to rel. error {:e})",
                 e.levels().last().map_or(0, |l| l.cells),
                 e.tol()
             ),
@@ -444,7 +445,7 @@ pub struct PointDensity {
 /// [`evaluate`] with each value's estimated error and singular mark.
 ///
 /// # Errors
-/// As [`evaluate`], and a non-finite error estimate (fewer than two levels).
+/// As [`evaluate`], and a non-finite error estimate (fewer than three levels).
 pub fn evaluate_with_errors(
     law: &Law,
     kind: PdfKind,

@@ -138,6 +138,7 @@ pub fn simulate(request: &SimulateRequest) -> Result<Simulation, Error> {
     warnings::emit(&warnings::run_warnings(
         &grouped.run,
         request.outputs.has(Output::ImpactRate),
+        plan.is_some(),
     ));
     Ok(Simulation {
         grouped,

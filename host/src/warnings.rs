@@ -25,13 +25,20 @@ pub fn mean_energy_step_bias(run: &Ensemble) -> StepBias {
     step_bias::mean_energy_step_bias(&s.params, s.scheme, s.dt)
 }
 
-/// Warnings for a Monte Carlo run; `impacts`: the command prints impact rates.
-pub fn run_warnings(run: &Ensemble, impacts: bool) -> Vec<String> {
+/// Warnings for a Monte Carlo run; `impacts`: the command prints impact rates;
+/// `planned`: the run was planned to a tolerance (its bias is the pilot's, in its bound).
+pub fn run_warnings(run: &Ensemble, impacts: bool, planned: bool) -> Vec<String> {
     let mut out = Vec::new();
     let energy = run.mean_energy();
     // Without a standard error (one path) there is nothing to compare the bias with.
     let se = energy.stderr.map(|s| s / energy.value.abs());
-    match (mean_energy_step_bias(run), se) {
+    // A run planned to a tolerance has its pilot's bias in its bound: no rule of thumb.
+    let bias = if planned {
+        StepBias::Estimated(0.0)
+    } else {
+        mean_energy_step_bias(run)
+    };
+    match (bias, se) {
         (StepBias::Estimated(bias), Some(se)) if bias.abs() > se => out.push(format!(
             "at `dt` {} the {} scheme's step bias of E[H] is expected near {:+.2} % ({}, omega dt = {:.3}), above its standard error {:.2} %; a smaller `dt` removes it",
             run.spec.dt,
@@ -80,7 +87,12 @@ pub fn law_warnings(law: &Law, impacts: bool) -> Vec<String> {
     let p = theory.params();
     if let Some(why) = outside_measured_range(p) {
         out.push(format!(
-            "{why}: outside the range where the corrected theory was measured against the exact law (r >= {MEASURED_R}, b_e/sqrt(a) <= {MEASURED_DAMPING}, c_e f_e^2/a^2.5 <= {MEASURED_CUBIC}); check with `theory` exact"
+            "{why}: outside the range where the corrected theory was measured against the exact law (r >= {MEASURED_R}, b_e/sqrt(a) <= {MEASURED_DAMPING}, c_e f_e^2/a^2.5 <= {MEASURED_CUBIC}){}",
+            if p.r() >= crate::exact::MIN_RESTITUTION {
+                "; check with `theory` exact"
+            } else {
+                ""
+            }
         ));
     }
     if impacts && p.r() < 0.99 {

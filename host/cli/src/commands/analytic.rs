@@ -284,11 +284,13 @@ fn exact_text(exact: &Exact, rates: &[RateAbove]) -> String {
         out.push_str(&format!("{:<27} {row}\n", statistic.label()));
     }
     out.push_str(&impacts_text(rates, exact));
-    let missed = estimate.iter().any(|(_, e)| *e > exact.tol())
+    let missed = estimate
+        .iter()
+        .any(|(_, e)| exact.converged((1.0, *e)).is_none())
         || rates.iter().any(|r| r.converged.is_none());
     if missed {
         out.push_str(&format!(
-            "(not converged: the grids that meet --tol {:.0e} for the bulk moments do not resolve these; a looser --tol prints them to it, --impact-speeds LIST refines for the rates named, at the cost it takes)\n",
+            "(not converged: the grids that meet --tol {:e} for the bulk moments do not resolve these; a looser --tol prints them to it, --impact-speeds LIST refines for the rates named, at the cost it takes)\n",
             exact.tol()
         ));
     }
@@ -300,8 +302,8 @@ fn exact_text(exact: &Exact, rates: &[RateAbove]) -> String {
 fn exact_value_text(exact: &Exact, value: f64, estimate: Option<f64>) -> String {
     let tol = exact.tol();
     match estimate {
-        Some(e) if e <= tol => format!("{}  (rel. error <= {tol:.0e})", format_number(value)),
-        Some(e) => format!("not converged  (est. rel. error {e:.1e} > tol {tol:.0e})"),
+        Some(e) if e <= tol => format!("{}  (rel. error <= {tol:e})", format_number(value)),
+        Some(e) => format!("not converged  (est. rel. error {e:.1e} > tol {tol:e})"),
         None => format_number(value),
     }
 }

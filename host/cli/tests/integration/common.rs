@@ -38,3 +38,17 @@ pub fn vibro(args: &[&str]) -> (Option<i32>, String, String) {
         String::from_utf8(out.stderr).unwrap(),
     )
 }
+
+/// The JSON of panel `name` in `dir`, after checking that no point of its curves lies
+/// under its legend.
+pub fn panel_json(dir: &std::path::Path, name: &str) -> serde_json::Value {
+    let data: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join(format!("{name}.json"))).unwrap())
+            .unwrap();
+    assert_eq!(
+        data["legend"]["points_under"], 0,
+        "{name}: {}",
+        data["legend"]
+    );
+    data
+}

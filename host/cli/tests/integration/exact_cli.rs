@@ -183,3 +183,27 @@ fn compare_with_the_exact_law_beats_the_averaged_densities() {
 fn compare_with_a_loose_exact_law_beats_the_averaged_densities() {
     check_compare_beats_averaged("100", Some("1e-3"), 0.03);
 }
+
+/// Without --theory: below the exact solver's range the averaged theory answers, with a
+/// warning; a --tol named is the exact law's to meet, so there the refusal stands; where
+/// the averaged theory refuses the model too, the exact solver's reason is given.
+#[test]
+fn the_default_falls_back_only_where_it_may() {
+    let (status, stdout, err) = vibro(&["stats", "--r", "0.1", "--format", "json"]);
+    assert_eq!(status, Some(0), "{err}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["params"]["theory"], "corrected");
+    assert!(
+        err.contains("warning: the exact law is not available here (r 0.1 is below 0.2"),
+        "{err}"
+    );
+    let (status, stdout, err) = vibro(&["stats", "--r", "0.1", "--tol", "1e-3"]);
+    assert_eq!(status, Some(2), "{err}");
+    assert!(
+        stdout.is_empty() && err.contains("r 0.1 is below 0.2"),
+        "{err}"
+    );
+    let (status, _, err) = vibro(&["stats", "--b", "0", "--r", "1"]);
+    assert_eq!(status, Some(2), "{err}");
+    assert!(!err.contains("corrected"), "no fallback announced: {err}");
+}

@@ -9,14 +9,9 @@ use std::path::Path;
 /// within an L1 of 0.05 of the Monte Carlo, the exact law beside it).
 fn quick_panel(dir: &Path) -> String {
     let svg = std::fs::read_to_string(dir.join("fig3b.svg")).unwrap();
-    let data: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("fig3b.json")).unwrap()).unwrap();
+    let data = common::panel_json(dir, "fig3b");
     let curves = data["curves"].as_array().unwrap();
     assert_eq!(curves.len(), 3, "one curve per f");
-    assert_eq!(
-        data["legend"]["points_under"], 0,
-        "no data under the legend"
-    );
     for c in curves {
         assert_eq!(c["monte_carlo"]["seed"].as_u64(), Some(2024));
         assert!(
@@ -61,15 +56,7 @@ fn a_quick_panel_draws_every_curve_in_its_colour() {
 fn no_figure_puts_its_legend_over_data() {
     let dir = common::run_into_temp_dir("figure-all", &["figure", "all", "--quick"]);
     for panel in ["fig1", "fig2a", "fig2b", "fig3a", "fig3b", "fig4a"] {
-        let data: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(dir.join(format!("{panel}.json"))).unwrap(),
-        )
-        .unwrap();
-        assert_eq!(
-            data["legend"]["points_under"], 0,
-            "{panel}: {}",
-            data["legend"]
-        );
+        common::panel_json(&dir, panel);
     }
     let joint = std::fs::read_to_string(dir.join("fig4b.svg")).unwrap();
     assert!(

@@ -38,16 +38,8 @@ fn plot_draws_any_model_with_theory_exact_law_and_monte_carlo() {
             svg.contains("\nr = 0.6\n</text>"),
             "{panel}: the legend names each curve"
         );
-        let data: Value = serde_json::from_str(
-            &std::fs::read_to_string(dir.join(format!("{panel}.json"))).unwrap(),
-        )
-        .unwrap();
         // No point of any curve under the legend.
-        assert_eq!(
-            data["legend"]["points_under"], 0,
-            "{panel}: {}",
-            data["legend"]
-        );
+        let data: Value = common::panel_json(&dir, panel);
         let curves = data["curves"].as_array().unwrap();
         assert_eq!(curves.len(), 3, "{panel}");
         for c in curves {
