@@ -5,11 +5,12 @@
 //! mean displacement, impact rates and densities can be far off where its mean energy
 //! is close (docs/fidelity.md).
 
+use crate::error::Error;
 use crate::exact::Exact;
 use crate::io::format_number;
-use crate::law::{Law, PdfKind, PointDensity, RateAbove, Theory};
+use crate::law::{evaluate_with_errors, Law, PdfKind, PointDensity, RateAbove, Theory};
 use crate::named::Named;
-use crate::stats::exact_outputs;
+use crate::stats::{exact_outputs, Judged};
 use crate::warnings;
 use vibro_core::{Averaged, Params, Statistics};
 
@@ -76,53 +77,74 @@ pub fn far_warning(
 /// The absolute difference of an averaged density from the judge at each point
 /// (`[x1, x2]` pairs for the joint density); `None` where the exact density is singular
 /// (its value there is the grid's).
-pub fn density_errors(
+fn density_errors(
     exact: &Exact,
     kind: PdfKind,
     points: &[f64],
     values: &[f64],
 ) -> Vec<Option<f64>> {
-    let width = if kind == PdfKind::Joint { 2 } else { 1 };
-    (points.chunks_exact(width).zip(values))
+    (points.chunks_exact(kind.point_width()).zip(values))
         .map(|(point, &value)| {
-            let judged = (value - exact.pdf_with_error(kind, point).0).abs();
+            let judged = (value - exact.pdf_at(kind, point)).abs();
             (!exact.is_singular(kind, point)).then_some(judged)
         })
         .collect()
 }
 
-/// For an averaged theory: sets each point's error to its absolute difference from the
-/// exact law of the model (`None` at singular points), and warns where the largest
-/// exceeds [`FAR`] of the largest density at the points, or where no exact law judges it.
-pub fn judge_density(
+/// The judge of `law` where it is an averaged theory: [`judge`] of its model (`None` for
+/// the exact law, and where no exact law can judge).
+pub fn judge_of(law: &Law) -> Option<Exact> {
+    match law {
+        Law::Averaged(model) => judge(model.params()),
+        Law::Exact(_) => None,
+    }
+}
+
+/// The warning where no exact law judges the averaged theory `theory`: the error of
+/// `what` is unknown.
+fn unjudged(theory: Theory, what: &str) {
+    warnings::emit(&[format!(
+        "no exact law judges the averaged theory '{}' here (the exact solver refuses the model or does not converge): the error of its {what} is unknown",
+        theory.name()
+    )]);
+}
+
+/// The densities `vibro pdf` prints (and the Python package returns) at `points`, with
+/// their warnings: each point's error estimate and singular mark for the exact law; for
+/// an averaged theory each point's absolute difference from `judge` (its
+/// [`judge_of`], which a caller may keep for many calls; `None` at singular points), and
+/// a warning where the largest exceeds [`FAR`] of the largest density at the points, or
+/// where there is no judge.
+///
+/// # Errors
+/// As [`evaluate_with_errors`].
+pub fn densities(
     law: &Law,
     theory: Theory,
     kind: PdfKind,
     points: &[f64],
-    densities: &mut [PointDensity],
-) {
-    if let Law::Averaged(model) = law {
-        let exact = judge(model.params());
-        judge_density_by(exact.as_ref(), theory, kind, points, densities);
+    judge: Option<&Exact>,
+) -> Result<Vec<PointDensity>, Error> {
+    let mut densities = evaluate_with_errors(law, kind, points)?;
+    warn_singular(&densities);
+    if let Law::Averaged(_) = law {
+        match judge {
+            Some(exact) => judge_density(exact, theory, kind, points, &mut densities),
+            None => unjudged(theory, "density"),
+        }
     }
+    Ok(densities)
 }
 
-/// [`judge_density`] with the judge given (solved once for many calls), `None` where
-/// there is none.
-pub fn judge_density_by(
-    exact: Option<&Exact>,
+/// Sets each point's error to its difference from `exact`, and warns where the largest
+/// exceeds [`FAR`] of the largest density at the points.
+fn judge_density(
+    exact: &Exact,
     theory: Theory,
     kind: PdfKind,
     points: &[f64],
     densities: &mut [PointDensity],
 ) {
-    let Some(exact) = exact else {
-        warnings::emit(&[format!(
-            "no exact law judges the averaged theory '{}' here: the error of its density is unknown",
-            theory.name()
-        )]);
-        return;
-    };
     let values: Vec<f64> = densities.iter().map(|d| d.value).collect();
     let errors = density_errors(exact, kind, points, &values);
     for (d, e) in densities.iter_mut().zip(&errors) {
@@ -139,8 +161,31 @@ pub fn judge_density_by(
     }
 }
 
+/// An averaged theory's statistics and rates judged by the exact law of its model, with
+/// the warning where any is beyond [`FAR`] (or none judges it); `None` for the exact law.
+pub fn judged_stats(law: &Law, rates: &[RateAbove], theory: Theory) -> Option<Judged> {
+    let Law::Averaged(model) = law else {
+        return None;
+    };
+    let Some(exact) = judge(model.params()) else {
+        unjudged(theory, "statistics");
+        return None;
+    };
+    let judged = Judged {
+        statistics: statistic_errors(model, &exact),
+        rates: rate_errors(rates, &exact),
+    };
+    let by_speed: Vec<(f64, Option<f64>)> = (rates.iter().map(|r| r.speed))
+        .zip(judged.rates.iter().copied())
+        .collect();
+    if let Some(w) = far_warning(theory.name(), &judged.statistics, &by_speed) {
+        warnings::emit(&[w]);
+    }
+    Some(judged)
+}
+
 /// Warns where densities of the exact law are given at points where they are singular.
-pub fn warn_singular(densities: &[PointDensity]) {
+fn warn_singular(densities: &[PointDensity]) {
     let singular = densities.iter().filter(|d| d.singular).count();
     if singular > 0 {
         warnings::emit(&[format!(

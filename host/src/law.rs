@@ -119,6 +119,17 @@ pub enum PdfKind {
     Joint,
 }
 
+impl PdfKind {
+    /// The numbers of one point: two for the joint density's `(x1, x2)`, else one.
+    pub fn point_width(self) -> usize {
+        if self == PdfKind::Joint {
+            2
+        } else {
+            1
+        }
+    }
+}
+
 impl Named for PdfKind {
     const ALL: &'static [Self] = &[
         PdfKind::Energy,
@@ -463,8 +474,7 @@ pub fn evaluate_with_errors(
             .collect());
     };
     check_points(kind, points)?;
-    let width = if kind == PdfKind::Joint { 2 } else { 1 };
-    let densities: Vec<PointDensity> = (points.chunks_exact(width))
+    let densities: Vec<PointDensity> = (points.chunks_exact(kind.point_width()))
         .map(|point| {
             let (value, error) = exact.pdf_with_error(kind, point);
             PointDensity {

@@ -9,7 +9,6 @@ use crate::error::Error;
 use crate::exact::{Exact, Moments};
 use crate::io::{check_finite, params_json};
 use crate::law::{exact_params_json, Law, Needs, RateAbove, Theory};
-use crate::named::Named;
 use crate::warnings;
 use serde_json::{json, Value};
 use vibro_core::{Params, Statistic, Statistics};
@@ -60,7 +59,7 @@ pub fn stats(request: &StatsRequest) -> Result<Stats, Error> {
     let (law, theory) = Law::chosen(&request.params, request.theory, request.exact_tol, needs)?;
     warnings::emit(&warnings::law_warnings(&law, true));
     let rates = law.rates_above(&speeds)?;
-    let judged = judged(&law, &rates, theory);
+    let judged = against_exact::judged_stats(&law, &rates, theory);
     Ok(Stats {
         law,
         theory,
@@ -68,32 +67,6 @@ pub fn stats(request: &StatsRequest) -> Result<Stats, Error> {
         exact_tol: request.exact_tol,
         judged,
     })
-}
-
-/// An averaged theory's errors against the exact law of its model, warned where beyond
-/// [`against_exact::FAR`]; `None` for the exact law, or where no exact law judges it.
-fn judged(law: &Law, rates: &[RateAbove], theory: Theory) -> Option<Judged> {
-    let Law::Averaged(model) = law else {
-        return None;
-    };
-    let Some(exact) = against_exact::judge(model.params()) else {
-        warnings::emit(&[format!(
-            "no exact law judges the averaged theory '{}' here (the exact solver does not converge or refuses the model): its error is unknown",
-            theory.name()
-        )]);
-        return None;
-    };
-    let judged = Judged {
-        statistics: against_exact::statistic_errors(model, &exact),
-        rates: against_exact::rate_errors(rates, &exact),
-    };
-    let by_speed: Vec<(f64, Option<f64>)> = (rates.iter().map(|r| r.speed))
-        .zip(judged.rates.iter().copied())
-        .collect();
-    if let Some(w) = against_exact::far_warning(theory.name(), &judged.statistics, &by_speed) {
-        warnings::emit(&[w]);
-    }
-    Some(judged)
 }
 
 /// An averaged theory's relative errors against the exact law at

@@ -305,7 +305,7 @@ struct Law {
     theory: Theory,
     warnings: Vec<String>,
     /// An averaged theory's judge, the exact law at a loose tolerance, solved on the
-    /// first density (`None` inside: there is none).
+    /// first density (`None` inside: there is none, or the law is the exact one).
     judge: std::sync::OnceLock<Option<vibro::exact::Exact>>,
 }
 
@@ -349,20 +349,14 @@ impl Law {
         let values: Vec<f64> = view.iter().copied().collect();
         let (densities, warnings) = py.detach(|| {
             vibro::capturing_warnings(|| -> Result<Vec<f64>, vibro::Error> {
-                let mut densities = vibro::law::evaluate_with_errors(&self.law, kind, &values)?;
-                vibro::against_exact::warn_singular(&densities);
-                if let HostLaw::Averaged(model) = &self.law {
-                    let judge = self
-                        .judge
-                        .get_or_init(|| vibro::against_exact::judge(model.params()));
-                    vibro::against_exact::judge_density_by(
-                        judge.as_ref(),
-                        self.theory,
-                        kind,
-                        &values,
-                        &mut densities,
-                    );
-                }
+                let judge = (self.judge).get_or_init(|| vibro::against_exact::judge_of(&self.law));
+                let densities = vibro::against_exact::densities(
+                    &self.law,
+                    self.theory,
+                    kind,
+                    &values,
+                    judge.as_ref(),
+                )?;
                 Ok(densities.iter().map(|d| d.value).collect())
             })
         });

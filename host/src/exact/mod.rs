@@ -347,12 +347,18 @@ impl Exact {
 
     /// The joint density `pbar(x1, x2)` at `x1 >= 0`.
     pub fn pdf_joint(&self, x1: f64, x2: f64) -> f64 {
-        self.density(self.refined.finest(), PdfKind::Joint, &[x1, x2])
+        self.pdf_at(PdfKind::Joint, &[x1, x2])
     }
 
     /// The displacement marginal `p_X1(x1)` at `x1 >= 0`.
     pub fn pdf_displacement(&self, x1: f64) -> f64 {
-        self.density(self.refined.finest(), PdfKind::Displacement, &[x1])
+        self.pdf_at(PdfKind::Displacement, &[x1])
+    }
+
+    /// The density `kind` at `point` (`[x1, x2]` for the joint density, one number
+    /// otherwise) on the finest grid.
+    pub fn pdf_at(&self, kind: PdfKind, point: &[f64]) -> f64 {
+        self.density(self.refined.finest(), kind, point)
     }
 
     /// The density `kind` of one level's solution at `point` (`[x1, x2]` for the joint
@@ -384,11 +390,11 @@ impl Exact {
 
     /// The velocity marginal `p_X2(x2)` (not symmetric for `r < 1`).
     pub fn pdf_velocity(&self, x2: f64) -> f64 {
-        self.density(self.refined.finest(), PdfKind::Velocity, &[x2])
+        self.pdf_at(PdfKind::Velocity, &[x2])
     }
 
     /// The energy density `p(H)` at `h >= 0`.
     pub fn pdf_energy(&self, h: f64) -> f64 {
-        self.density(self.refined.finest(), PdfKind::Energy, &[h])
+        self.pdf_at(PdfKind::Energy, &[h])
     }
 }

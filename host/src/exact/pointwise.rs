@@ -22,7 +22,7 @@ impl Exact {
         let solutions = &self.refined.solutions;
         let at = |k: usize| self.density(&solutions[k], kind, point);
         let n = solutions.len();
-        let finest = self.density(self.refined.finest(), kind, point);
+        let finest = self.pdf_at(kind, point);
         if n < 3 {
             return (finest, f64::INFINITY);
         }

@@ -8,7 +8,7 @@ use serde_json::{json, Value};
 use vibro::against_exact;
 use vibro::exact::Exact;
 use vibro::io::format_number;
-use vibro::law::{evaluate_with_errors, Law, Needs, PdfKind, PointDensity, RateAbove};
+use vibro::law::{Law, Needs, PdfKind, PointDensity, RateAbove};
 use vibro::named::Named;
 use vibro::stats::{exact_outputs, Stats, StatsRequest};
 use vibro::{warnings, Params};
@@ -104,9 +104,8 @@ pub fn pdf(args: &PdfArgs) -> Result<String, CliError> {
         Points::Line(xs) => xs.clone(),
         Points::Plane(pairs) => pairs.iter().flat_map(|&(x1, x2)| [x1, x2]).collect(),
     };
-    let mut densities = evaluate_with_errors(&law, args.kind, &flat)?;
-    against_exact::warn_singular(&densities);
-    against_exact::judge_density(&law, theory, args.kind, &flat, &mut densities);
+    let judge = against_exact::judge_of(&law);
+    let densities = against_exact::densities(&law, theory, args.kind, &flat, judge.as_ref())?;
     let mut record = json!({
         "params": law.params_json(theory),
         "kind": args.kind.name(),
