@@ -95,7 +95,7 @@ const ANNOUNCED_SECONDS: f64 = 60.0;
 /// writing nothing).
 fn announce_cost(spec: &EnsembleSpec, threads: usize) {
     let (first, end) = spec.path_range();
-    let path_steps = (end - first) as f64 * (spec.burn() + spec.time()) / spec.dt();
+    let path_steps = spec.path_steps();
     let parallel = threads.min((end - first) as usize).max(1) as f64;
     let seconds = path_steps / (STEPS_PER_CORE_SECOND * parallel);
     if seconds > ANNOUNCED_SECONDS {
@@ -153,7 +153,21 @@ impl Simulation {
     /// met it or had none).
     pub fn missed_tolerance(&self) -> Option<String> {
         let plan = self.plan.as_ref()?;
-        missed_tolerance(plan, self.run())
+        let text = match plan.reached(self.run().mean_energy()) {
+            Some((_, true)) => return None,
+            Some((bound, false)) => format!(
+                "the run missed `tol` {}: its bound on the relative error of E[H], |bias| + 2 se, is {bound:.2e} ({:.1}x the tolerance; bias {:.1e}, se {:.1e}); more `paths` or a tighter `tol` plans a longer run",
+                plan.tol,
+                bound / plan.tol,
+                plan.bias_estimate,
+                0.5 * (bound - plan.bias_estimate)
+            ),
+            None => format!(
+                "the run cannot show that it met `tol` {}: one path has no standard error",
+                plan.tol
+            ),
+        };
+        Some(text)
     }
 
     /// The whole run.
@@ -172,25 +186,6 @@ impl Simulation {
         check_finite(json_numbers(&value))?;
         Ok(value)
     }
-}
-
-/// Where `run` missed the tolerance of `plan`: a sentence with the bound it reached.
-pub fn missed_tolerance(plan: &Plan, run: &Ensemble) -> Option<String> {
-    let text = match plan.reached(run.mean_energy()) {
-        Some((_, true)) => return None,
-        Some((bound, false)) => format!(
-            "the run missed `tol` {}: its bound on the relative error of E[H], |bias| + 2 se, is {bound:.2e} ({:.1}x the tolerance; bias {:.1e}, se {:.1e}); more `paths` or a tighter `tol` plans a longer run",
-            plan.tol,
-            bound / plan.tol,
-            plan.bias_estimate,
-            0.5 * (bound - plan.bias_estimate)
-        ),
-        None => format!(
-            "the run cannot show that it met `tol` {}: one path has no standard error",
-            plan.tol
-        ),
-    };
-    Some(text)
 }
 
 /// Records a tolerance's plan and what the run reached in the run's JSON.

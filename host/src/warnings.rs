@@ -33,13 +33,9 @@ pub fn run_warnings(run: &Ensemble, impacts: bool, planned: bool) -> Vec<String>
     // Without a standard error (one path) there is nothing to compare the bias with.
     let se = energy.stderr.map(|s| s / energy.value.abs());
     // A run planned to a tolerance has its pilot's bias in its bound: no rule of thumb.
-    let bias = if planned {
-        StepBias::Estimated(0.0)
-    } else {
-        mean_energy_step_bias(run)
-    };
+    let bias = (!planned).then(|| mean_energy_step_bias(run));
     match (bias, se) {
-        (StepBias::Estimated(bias), Some(se)) if bias.abs() > se => out.push(format!(
+        (Some(StepBias::Estimated(bias)), Some(se)) if bias.abs() > se => out.push(format!(
             "at `dt` {} the {} scheme's step bias of E[H] is expected near {:+.2} % ({}, omega dt = {:.3}), above its standard error {:.2} %; a smaller `dt` removes it",
             run.spec.dt,
             run.spec.scheme.name(),
@@ -48,13 +44,13 @@ pub fn run_warnings(run: &Ensemble, impacts: bool, planned: bool) -> Vec<String>
             engine::typical_frequency(&run.spec.params) * run.spec.dt,
             100.0 * se
         )),
-        (StepBias::Unbounded { growth }, _) => out.push(format!(
+        (Some(StepBias::Unbounded { growth }), _) => out.push(format!(
             "at `dt` {} the euler scheme's energy grows by omega^2 dt tau = {growth:.2} of itself per relaxation time: its E[H] is +100 % or more off, or unbounded; a `dt` {:.0}x smaller brings the bias near {:+.0} %",
             run.spec.dt,
             growth / 0.05,
             100.0 * 0.05 / 0.95
         )),
-        (StepBias::Unknown { damping_ratio }, _) => out.push(format!(
+        (Some(StepBias::Unknown { damping_ratio }), _) => out.push(format!(
             "the step bias of E[H] is not estimated here: at damping b_e/omega = {damping_ratio:.3} (above {}) no rule of thumb holds; compare with a run at half the `dt`, or run to `tol`, whose pilot measures it",
             step_bias::TRUSTED_DAMPING
         )),

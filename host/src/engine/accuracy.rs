@@ -163,7 +163,7 @@ pub fn plan(
         unit_stderr,
         time,
         projected_stderr: unit_stderr / (spec.paths as f64 * time).sqrt(),
-        path_steps: (spec.path_range.1 - spec.path_range.0) as f64 * (spec.burn + time) / dt,
+        path_steps: chosen.path_steps(),
         pilot_seconds: began.elapsed().as_secs_f64(),
     };
     Ok((chosen, plan))

@@ -207,6 +207,11 @@ impl EnsembleSpec {
         }
     }
 
+    /// The path-steps the run takes, burn-in included: its cost before it starts.
+    pub fn path_steps(&self) -> f64 {
+        (self.path_range.1 - self.path_range.0) as f64 * (self.burn + self.time) / self.dt
+    }
+
     /// Model parameters.
     pub fn params(&self) -> &Params {
         &self.params
