@@ -338,12 +338,12 @@ const PALETTE: [RGBColor; 6] = [
     RGBColor(230, 159, 0),
 ];
 
-/// Draws a one-dimensional panel: theory lines, Monte Carlo markers with 2-sigma bars.
 /// Where a line panel's frame ends and where its legend sits.
 #[derive(Debug, Clone)]
 pub(crate) struct Layout {
     x: (f64, f64),
     y_max: f64,
+    log_y: bool,
     corner: SeriesLabelPosition,
     /// Points of the curves under the legend's box (0 unless no corner is free).
     under_legend: usize,
@@ -361,20 +361,17 @@ impl Layout {
             .fold(0.0, f64::max)
             * 1.08;
         let points = curve_points(curves);
-        let (corner, under_legend) = emptiest_corner(&points, x, y_top, log_y);
-        if under_legend == 0 {
-            return Layout {
-                x,
-                y_max: y_top,
-                corner,
-                under_legend,
-            };
-        }
-        let y_max = headroom(y_top, log_y);
-        let (corner, under_legend) = emptiest_corner(&points, x, y_max, log_y);
+        let first = emptiest_corner(&points, x, y_top, log_y);
+        let (y_max, (corner, under_legend)) = if first.1 == 0 {
+            (y_top, first)
+        } else {
+            let raised = headroom(y_top, log_y);
+            (raised, emptiest_corner(&points, x, raised, log_y))
+        };
         Layout {
             x,
             y_max,
+            log_y,
             corner,
             under_legend,
         }
@@ -392,12 +389,13 @@ impl Layout {
     }
 }
 
+/// Draws a one-dimensional panel in `layout`: theory lines, exact dashes, Monte Carlo
+/// markers with 2-sigma bars.
 fn draw_lines(
     path: &Path,
     title: &str,
     q: Quantity,
     curves: &[Curve],
-    log_y: bool,
     layout: &Layout,
 ) -> Result<(), Error> {
     let root = SVGBackend::new(path, (760, 540)).into_drawing_area();
@@ -414,7 +412,7 @@ fn draw_lines(
         .margin(14)
         .x_label_area_size(48)
         .y_label_area_size(70);
-    if log_y {
+    if layout.log_y {
         let y_min = (y_max * 1e-4).max(1e-300);
         let mut chart = builder
             .build_cartesian_2d(x_min..x_max, (y_min..y_max).log_scale())
@@ -529,8 +527,9 @@ fn emptiest_corner(
         .unwrap_or((SeriesLabelPosition::UpperRight, 0))
 }
 
-/// A curve's points with those above the frame held at its top, and where they leave it
-/// (a density singular at the stop runs to infinity: it is clipped, with a mark).
+/// A curve's points above `floor` (a log axis ends there), those above the frame held at
+/// its top, and where they leave it (a density singular at the stop runs to infinity:
+/// it is clipped, with a mark).
 fn clipped(xs: &[f64], ys: &[f64], (floor, top): (f64, f64)) -> (Vec<(f64, f64)>, Vec<f64>) {
     let points = (xs.iter().zip(ys))
         .filter(|(_, &y)| y > floor)
@@ -554,20 +553,11 @@ where
     Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
     let color = PALETTE[k % PALETTE.len()];
-    // On a log axis a line stops where it falls below the axis.
-    let above_floor = |ys: &'_ [f64]| {
-        c.theory_x
-            .iter()
-            .zip(ys)
-            .filter(|(_, &y)| y > floor)
-            .map(|(&x, &y)| (x, y))
-            .collect::<Vec<_>>()
-    };
+    // On a log axis a line stops where it falls below the axis (the frame's top is
+    // above every theory point: nothing of the line is clipped there).
+    let (line, _) = clipped(&c.theory_x, &c.theory_y, (floor, top));
     chart
-        .draw_series(LineSeries::new(
-            above_floor(&c.theory_y),
-            color.stroke_width(2),
-        ))
+        .draw_series(LineSeries::new(line, color.stroke_width(2)))
         .map_err(plot_error)?
         .label(format!(
             "{}{}",
@@ -1049,14 +1039,7 @@ pub(crate) fn write_panel(
     let svg = out.join(format!("{}.svg", panel.name));
     let layout = Layout::of(curves, panel.log_y);
     draw_tmp(&svg, |tmp| {
-        draw_lines(
-            tmp,
-            &panel.title,
-            panel.quantity,
-            curves,
-            panel.log_y,
-            &layout,
-        )
+        draw_lines(tmp, &panel.title, panel.quantity, curves, &layout)
     })?;
     let data = json!({
         "panel": panel.name,
