@@ -94,11 +94,9 @@ fn main() {
         return child(&args[1], v[0], v[1], v[2]);
     }
     let out_dir = std::path::PathBuf::from(args.first().map_or("docs/bench", String::as_str));
-    let mut md = format!(
-        "# vibro bench: what the default answers cost\n\n{}\n\n",
-        vibro_reports::provenance::provenance_of(
-            "cargo run --release -p vibro-reports --example exact_defaults -- docs/bench"
-        )
+    let mut md = vibro_reports::provenance::report_header(
+        "vibro bench: what the default answers cost",
+        "cargo run --release -p vibro-reports --example exact_defaults -- docs/bench",
     );
     md.push_str("`vibro stats` and `vibro pdf energy` (101 points) without `--theory`: the exact law at its default tolerance 1e-3, on 20 models (a = b = f = 1, c = c_e / eps), each run in a process of its own; wall seconds and peak resident memory of the solve and the outputs (process start-up excluded).\n\n");
     md.push_str("| r | eps | c_e | stats s | stats MB | pdf s | pdf MB | finest cells |\n|---|---|---|---|---|---|---|---|\n");

@@ -48,11 +48,9 @@ fn step(p: &Params, scheme: SchemeKind) -> f64 {
 
 fn main() {
     let out_dir = std::path::PathBuf::from(std::env::args().nth(1).unwrap_or("docs/bench".into()));
-    let mut md = format!(
-        "# vibro bench: the step bias, predicted and measured\n\n{}\n\n",
-        vibro_reports::provenance::provenance_of(
-            "cargo run --release -p vibro-reports --example step_bias -- docs/bench"
-        )
+    let mut md = vibro_reports::provenance::report_header(
+        "vibro bench: the step bias, predicted and measured",
+        "cargo run --release -p vibro-reports --example step_bias -- docs/bench",
     );
     md.push_str("Relative bias of `E[H]` of each scheme at the step where its rule of thumb predicts 5 % (splitting `-0.2 (omega dt)^2`, Euler `g / (1 - g)`, `g = omega^2 dt tau`; `dt = 0.001` where no rule holds, damping `b_e/omega > 0.5`), measured as the Monte Carlo's `E[H]` (400 paths of 400 relaxation times or 1e9 path-steps, whichever is less, seed 1) over the exact law's (`1e-4`) minus one, with its standard error. Agreement: the prediction within a factor 2 of the measurement, or within a factor 2 of its 2-se interval where that is unresolved; `unknown` where the run says it cannot tell.\n\n");
     md.push_str(

@@ -24,11 +24,9 @@ const MODELS: [[f64; 6]; 3] = [
 
 fn main() {
     let out_dir = std::path::PathBuf::from(std::env::args().nth(1).unwrap_or("docs/bench".into()));
-    let mut md = format!(
-        "# vibro bench: `--tol` over seeds\n\n{}\n\n",
-        vibro_reports::provenance::provenance_of(
-            "cargo run --release -p vibro-reports --example tol_seeds -- docs/bench"
-        )
+    let mut md = vibro_reports::provenance::report_header(
+        "vibro bench: `--tol` over seeds",
+        "cargo run --release -p vibro-reports --example tol_seeds -- docs/bench",
     );
     let _ = writeln!(md, "`vibro simulate --tol {TOL}` (200 paths, the planner's step and time) on {SEEDS} seeds of each model; the exact law to 1e-4 as the judge of the mean energy.\n");
     md.push_str("| model (a, b, c, f, r, eps) | met | worst bound / tol | achieved / projected se (min, median, max) | worst error / tol | error > tol |\n|---|---|---|---|---|---|\n");

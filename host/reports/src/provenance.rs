@@ -8,6 +8,11 @@ pub fn provenance() -> String {
     provenance_of(&format!("vibro {}", command.join(" ")))
 }
 
+/// The opening of a report written by `command`: its `# title` and its provenance.
+pub fn report_header(title: &str, command: &str) -> String {
+    format!("# {title}\n\n{}\n\n", provenance_of(command))
+}
+
 /// [`provenance`] of a report that `command` writes.
 pub fn provenance_of(command: &str) -> String {
     let run = |program: &str, args: &[&str]| {
