@@ -16,8 +16,14 @@ pub enum Param {
     C,
     /// Noise intensity `f`.
     F,
-    /// Restitution `r`.
+    /// Restitution `r` (of the lower stop, and of the upper unless it has its own).
     R,
+    /// The lower stop's position.
+    Stop,
+    /// The upper stop's position.
+    UpperStop,
+    /// The upper stop's restitution.
+    UpperR,
     /// The paper's small-parameter scale `eps`.
     Eps,
     /// An energy `H` at which a density is evaluated.
@@ -98,6 +104,9 @@ impl Param {
             Param::C => "c",
             Param::F => "f",
             Param::R => "r",
+            Param::Stop => "stop",
+            Param::UpperStop => "upper-stop",
+            Param::UpperR => "upper-r",
             Param::Eps => "eps",
             Param::Energy => "H",
             Param::Displacement => "x1",

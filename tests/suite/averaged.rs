@@ -614,10 +614,31 @@ fn parameters_are_validated_once_with_their_names() {
     assert_eq!(name(Params::new(1.0, -1.0, 1.0, 1.0, 0.9, 0.01)), "b");
     assert_eq!(name(Params::new(1.0, 1.0, 1.0, 0.0, 0.9, 0.01)), "f");
     assert_eq!(name(Params::new(1.0, 1.0, 1.0, 1.0, 0.9, 0.0)), "eps");
+    // a <= 0 is a double well with c > 0, unconfined without it; the averaged
+    // theories refuse both (a single well only).
     assert!(matches!(
-        Params::new(0.0, 1.0, 1.0, 1.0, 0.9, 0.01),
+        Params::new(0.0, 1.0, 0.0, 1.0, 0.9, 0.01),
         Err(Error::Unsupported {
             param: Param::A,
+            ..
+        })
+    ));
+    let double_well = Params::new(-1.0, 1.0, 1.0, 1.0, 0.9, 0.01).unwrap();
+    assert!(matches!(
+        Averaged::new(double_well, LossModel::Paper),
+        Err(Error::Unsupported {
+            param: Param::A,
+            ..
+        })
+    ));
+    let offset = Params::new(1.0, 1.0, 1.0, 1.0, 0.9, 0.01)
+        .unwrap()
+        .with_stops(Some(0.5), None, None)
+        .unwrap();
+    assert!(matches!(
+        Averaged::new(offset, LossModel::Paper),
+        Err(Error::Unsupported {
+            param: Param::Stop,
             ..
         })
     ));

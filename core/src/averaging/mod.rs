@@ -188,6 +188,7 @@ impl Averaged {
     /// zero loss factor, e.g. `r = 1`); [`Error::QuadratureNotConverged`] should a
     /// quadrature fail (not seen on any valid input; the hard-case tests probe it).
     pub fn new(params: Params, loss: LossModel) -> Result<Self, Error> {
+        Self::supports(&params)?;
         let f = params.f_eff();
         let kappa = loss.factor(&params);
         let two_over_f2 = 2.0 / (f * f);
@@ -221,6 +222,29 @@ impl Averaged {
         )?;
         model.ln_norm = libm::log(z.value);
         Ok(model)
+    }
+
+    /// Whether the averaged theory treats the scene of `params`: the paper's, one stop
+    /// at the minimum `x = 0` of a single well (`a > 0`), where the Zhuravlev
+    /// transformation `x = |y|` (eq. 5) turns the impacts into a smooth oscillator.
+    ///
+    /// # Errors
+    /// [`Error::Unsupported`] naming the stop (or `a`) for any other scene, whose
+    /// answer is the exact law.
+    pub fn supports(params: &Params) -> Result<(), Error> {
+        if params.a() <= 0.0 {
+            return Err(Error::Unsupported {
+                param: Param::A,
+                reason: "the averaged theories need a single well (a > 0); the exact law (theory exact) treats this scene",
+            });
+        }
+        if !params.is_paper_scene() {
+            return Err(Error::Unsupported {
+                param: Param::Stop,
+                reason: "the averaged theories need one stop at the spring's equilibrium (x = 0); the exact law (theory exact) treats this scene",
+            });
+        }
+        Ok(())
     }
 
     /// The parameters.

@@ -7,6 +7,7 @@
 
 use super::compensated::CompensatedSum;
 use super::driver::{check_lanes, energy_scale, CHECK_EVERY, RUNAWAY};
+use super::impact::Walls;
 use super::observer::PathSummary;
 use super::schedule::Schedule;
 use super::scheme::{Scheme, Splitting, State, Step};
@@ -38,14 +39,14 @@ pub trait Coupling: Scheme {
     fn step_unfolded(&self, state: &mut State, xi: f64, sign: &mut f64) -> Step;
 }
 
-impl Coupling for Splitting {
+impl<W: Walls> Coupling for Splitting<W> {
     /// The O sub-step's noise over two fine steps, `s (d xi_1 + xi_2)` with the fine
     /// damping `d = e^{-bh}` and amplitude `s^2 = f^2 (1 - d^2) / (2b)`, has variance
     /// `f^2 (1 - d^4) / (2b)`: exactly the coarse O step's, so the coarse increment is
     /// this sum normalised.
     #[inline]
     fn join(&self, first: f64, second: f64) -> f64 {
-        let d = self.constants().damping;
+        let d = self.damping();
         (d * first + second) / libm::sqrt(1.0 + d * d)
     }
 
@@ -76,9 +77,9 @@ struct Unfolded {
 }
 
 impl Unfolded {
-    fn new(v: f64) -> Self {
+    fn new(x: f64, v: f64) -> Self {
         Unfolded {
-            state: State { x: 0.0, v },
+            state: State { x, v },
             sign: 1.0,
             ..Unfolded::default()
         }
@@ -163,7 +164,8 @@ pub fn run_coupled<S: Coupling, G: Rng>(
     let scale = energy_scale(params)?;
     let limit = RUNAWAY * scale;
     let v0 = libm::sqrt(2.0 * scale) * gauss.sample(rng);
-    let (mut f, mut c) = (Unfolded::new(v0), Unfolded::new(v0));
+    let x0 = params.rest_point();
+    let (mut f, mut c) = (Unfolded::new(x0, v0), Unfolded::new(x0, v0));
     let total = schedule.burn_steps + schedule.sample_steps;
     let mut done = 0;
     while done < total {

@@ -14,17 +14,25 @@ use core::f64::consts::PI;
 use rand_core::Rng;
 
 /// The energy scale of the run: the exact mean energy of the linear oscillator with
-/// the same `a, b, f, r` (docs/theory.md, section 3.2), `f^2 / (2b + 4 sqrt(a)(1-r)/pi)`. Used for
-/// the initial state and the runaway limit, never as a result.
+/// the same `a, b, f, r` (docs/theory.md, section 3.2), `f^2 / (2b + 4 sqrt(a)(1-r)/pi)`,
+/// with one such impact term per stop (`sqrt(a)` read as the scene's frequency scale,
+/// [`Params::frequency_scale`]). Used for the initial state and the runaway limit,
+/// never as a result.
 ///
 /// # Errors
-/// [`Error::NotNormalisable`] without any dissipation (`b_e = 0` and `r = 1`).
+/// [`Error::NotNormalisable`] without any dissipation (`b_e = 0` and every stop elastic,
+/// or none).
 pub fn energy_scale(params: &Params) -> Result<f64, Error> {
     let f2 = params.f_eff() * params.f_eff();
-    let loss = 2.0 * params.b_eff() + 4.0 * libm::sqrt(params.a()) * (1.0 - params.r()) / PI;
+    let omega = params.frequency_scale();
+    let impacts = params
+        .stops()
+        .iter()
+        .fold(0.0, |sum, stop| sum + 4.0 * omega * (1.0 - stop.r()) / PI);
+    let loss = 2.0 * params.b_eff() + impacts;
     if loss <= 0.0 {
         return Err(Error::NotNormalisable {
-            reason: "with b*eps = 0 and elastic impacts (r = 1) the energy grows without bound",
+            reason: "with b*eps = 0 and elastic impacts (r = 1) the energy grows without bound (so it does with b*eps = 0 and no stop)",
         });
     }
     Ok(f2 / loss)
@@ -113,7 +121,7 @@ where
     let limit = RUNAWAY * scale;
     let dt = scheme.dt();
     let mut xi = [0.0; L];
-    let mut x = [0.0; L];
+    let mut x = [params.rest_point(); L];
     rngs.fill(gauss, &mut xi);
     let mut v = xi.map(|z| libm::sqrt(2.0 * scale) * z);
     let check =

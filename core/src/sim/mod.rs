@@ -10,12 +10,14 @@
 //! - [`scheme`](Scheme): the splitting and Euler steps, each with its per-lane state;
 //! - [`tally`](LaneTally), [`histogram`](Histogram), [`compensated`](CompensatedSum):
 //!   what a run accumulates;
+//! - [`impact`]: the one impact rule, and the shapes of walls a loop is compiled for;
 //! - [`coupled`](run_coupled): a scheme at steps `h` and `2h` on one noise.
 
 mod compensated;
 mod coupled;
 mod driver;
 mod histogram;
+pub mod impact;
 mod increments;
 mod observer;
 mod rng;

@@ -1,9 +1,11 @@
 //! The impacts of a lockstep step, kept without branches on the lanes hit.
 
-/// Room for the incoming speeds of a [`LaneTally`]: enough for the `2 L <= 128` impacts
-/// one step of 64 lanes can add above the drain threshold, and for an explicit-SIMD
-/// step's full-register stores past the last speed.
-pub const TALLY_SPEEDS: usize = 256;
+use super::impact::MAX_STEP_IMPACTS;
+
+/// Room for the incoming speeds of a [`LaneTally`]: enough for the
+/// `MAX_STEP_IMPACTS L <= 256` impacts one step of 64 lanes can add above the drain
+/// threshold, and for an explicit-SIMD step's full-register stores past the last speed.
+pub const TALLY_SPEEDS: usize = 512;
 /// The slack past the buffered speeds that an explicit-SIMD step may write into
 /// (one register of eight).
 #[doc(hidden)]
@@ -114,7 +116,7 @@ impl<const L: usize> ImpactTally<L> for LaneTally<L> {
 
     #[inline(always)]
     fn needs_drain(&self) -> bool {
-        self.len + 2 * L + TALLY_SLACK > TALLY_SPEEDS
+        self.len + MAX_STEP_IMPACTS * L + TALLY_SLACK > TALLY_SPEEDS
     }
 
     fn drain(&mut self, mut f: impl FnMut(usize, f64)) {
@@ -169,7 +171,7 @@ pub struct KernelTally<'a, const L: usize> {
 
 #[cfg(test)]
 mod tests {
-    use super::{ImpactTally, LaneTally, NoTally, TALLY_SLACK, TALLY_SPEEDS};
+    use super::{ImpactTally, LaneTally, NoTally, MAX_STEP_IMPACTS, TALLY_SLACK, TALLY_SPEEDS};
 
     #[test]
     fn tally_counts_drains_and_never_overflows() {
@@ -194,7 +196,7 @@ mod tests {
         tally.drain(|_, _| panic!("drained twice"));
         // The drain threshold leaves room for a whole step of 32 lanes and the slack:
         // a step may start with up to `room` speeds buffered.
-        let room = TALLY_SPEEDS - 2 * 32 - TALLY_SLACK + 1;
+        let room = TALLY_SPEEDS - MAX_STEP_IMPACTS * 32 - TALLY_SLACK + 1;
         for k in 0..room {
             assert!(!tally.needs_drain(), "at {k}");
             tally.record(k, 1.0, false);

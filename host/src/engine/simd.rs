@@ -89,9 +89,15 @@ pub fn run_splitting_from<R: IncrementLanes<L>, O: Observer, const L: usize>(
     schedule: &Schedule,
     observer: &mut O,
 ) -> Result<[PathSummary; L], Error> {
+    // The kernel knows the paper's stop at x = 0 alone; a stop elsewhere takes the
+    // core's step (compiled for AVX-512 all the same).
+    let Some(constants) = scheme.constants() else {
+        // SAFETY: the token proves that the processor has AVX-512 F and DQ.
+        return unsafe { run_lanes_avx512(cpu, scheme, params, gauss, source, schedule, observer) };
+    };
     let fast = FastSplitting {
         scheme,
-        constants: scheme.constants(),
+        constants,
         cpu,
     };
     // SAFETY: the token proves that the processor has AVX-512 F and DQ.
@@ -159,7 +165,7 @@ struct FastSplitting<'a> {
 }
 
 impl Scheme for FastSplitting<'_> {
-    const NAME: &'static str = Splitting::NAME;
+    const NAME: &'static str = <Splitting>::NAME;
     type LaneState<const L: usize> = KickCache<L>;
 
     fn step(&self, state: &mut State, xi: f64) -> Step {
@@ -582,7 +588,7 @@ mod tests {
         let scheme = Splitting::new(&params, 0.05, Chatter { factor: 0.5 }).unwrap();
         let fast = FastSplitting {
             scheme: &scheme,
-            constants: scheme.constants(),
+            constants: scheme.constants().expect("the stop is at x = 0"),
             cpu,
         };
         let mut x: [f64; L] = std::array::from_fn(|k| match k % 4 {

@@ -219,9 +219,32 @@ impl Exact {
         (estimate <= self.tol).then_some(value)
     }
 
-    /// What the solver refuses: `r` below [`MIN_RESTITUTION`], no energy loss at all,
-    /// a tolerance outside `[MIN_TOL, 1)`.
+    /// Whether the solver treats the scene of `params`: this build solves the paper's
+    /// (one stop at the minimum `x = 0` of a single well).
+    ///
+    /// # Errors
+    /// [`ExactError::Unsupported`] naming the stop or `a` for any other scene.
+    pub fn supports(params: &Params) -> Result<(), ExactError> {
+        let (param, what) = if params.a() <= 0.0 {
+            (Param::A, "a double well (a <= 0)")
+        } else if !params.is_paper_scene() {
+            (Param::Stop, "a stop other than the paper's one at x = 0")
+        } else {
+            return Ok(());
+        };
+        Err(ExactError::Unsupported {
+            param,
+            reason: format!(
+                "the exact solver does not treat {what} yet; the Monte Carlo (vibro simulate) does"
+            ),
+        })
+    }
+
+    /// What the solver refuses: a scene it does not treat ([`Exact::supports`]), `r`
+    /// below [`MIN_RESTITUTION`], no energy loss at all, a tolerance outside
+    /// `[MIN_TOL, 1)`.
     fn check(params: &Params, target: &Target) -> Result<(), ExactError> {
+        Self::supports(params)?;
         if params.r() < MIN_RESTITUTION {
             return Err(ExactError::Unsupported {
                 param: Param::R,

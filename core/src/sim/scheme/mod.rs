@@ -11,26 +11,29 @@ mod splitting;
 pub use euler::Euler;
 pub use splitting::{KickCache, Splitting, SplittingConstants};
 
+use super::impact::{Walls, MAX_STEP_IMPACTS};
 use super::tally::ImpactTally;
 use crate::error::Error;
+use crate::model::Params;
 use crate::param::Param;
 
-/// Position and velocity of one path; `x >= 0` after every step.
+/// Position and velocity of one path; between the stops after every step.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct State {
-    /// Displacement from the stop.
+    /// Displacement from the spring's equilibrium.
     pub x: f64,
     /// Velocity.
     pub v: f64,
 }
 
-/// What one step did: up to two impacts (one per free-flight sub-step).
+/// What one step did: up to [`MAX_STEP_IMPACTS`] impacts (one per free-flight
+/// sub-step with one stop, up to two between two stops).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Step {
     /// Impacts resolved in this step.
     pub impacts: u8,
-    /// Their incoming speeds `|x'(t*-)|`.
-    pub speeds: [f64; 2],
+    /// Their incoming speeds `|x'(t*-)|`, in order.
+    pub speeds: [f64; MAX_STEP_IMPACTS],
     /// Impacts slower than the sticking threshold, after which the mass rests at the
     /// stop (the chatter rule of [`Chatter`]); these are counted in `impacts` too.
     pub sticks: u8,
@@ -39,7 +42,7 @@ pub struct Step {
 impl Step {
     #[inline]
     pub(super) fn record(&mut self, speed: f64, stuck: bool) {
-        let slot = usize::from(self.impacts.min(1));
+        let slot = usize::from(self.impacts).min(MAX_STEP_IMPACTS - 1);
         self.speeds[slot] = speed;
         self.impacts += 1;
         self.sticks += u8::from(stuck);
@@ -106,7 +109,7 @@ pub trait Scheme {
             let mut s = State { x: x[k], v: v[k] };
             let step = self.step(&mut s, xi[k]);
             (x[k], v[k]) = (s.x, s.v);
-            for j in 0..usize::from(step.impacts.min(2)) {
+            for j in 0..usize::from(step.impacts).min(MAX_STEP_IMPACTS) {
                 tally.record(k, step.speeds[j], j < usize::from(step.sticks));
             }
         }
@@ -138,19 +141,11 @@ pub(super) fn check_chatter(chatter: Chatter) -> Result<Chatter, Error> {
     Ok(chatter)
 }
 
-/// The exact free flight through the stop: `x -> -r x`, `v -> -r v`, or rest at the
-/// stop when the outgoing speed is below `stick_speed` (the [`Chatter`] rule).
-#[inline]
-pub(super) fn impact(s: &mut State, x_crossed: f64, r: f64, stick_speed: f64, step: &mut Step) {
-    let speed = libm::fabs(s.v);
-    let out = r * speed;
-    if out < stick_speed {
-        s.x = 0.0;
-        s.v = 0.0;
-        step.record(speed, true);
-    } else {
-        s.x = -r * x_crossed;
-        s.v = out;
-        step.record(speed, false);
-    }
+/// The walls of `params`' stops as the shape `W` a scheme is compiled for.
+pub(super) fn walls_of<W: Walls>(params: &Params) -> Result<W, Error> {
+    W::of(params.stops()).ok_or(Error::Unsupported {
+        param: Param::Stop,
+        reason:
+            "the scheme was built for another shape of stops (one below, one above, two or none)",
+    })
 }

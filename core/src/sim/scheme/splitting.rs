@@ -1,40 +1,56 @@
 //! The BAOAB splitting scheme: exact Ornstein-Uhlenbeck and free-flight sub-steps.
 
-use super::{check_chatter, check_dt, impact, Chatter, Scheme, State, Step};
+use super::{check_chatter, check_dt, walls_of, Chatter, Scheme, State, Step};
 use crate::error::Error;
 use crate::model::Params;
+use crate::sim::impact::{Below, Walls};
 use crate::sim::tally::ImpactTally;
 
 /// BAOAB splitting with exact impacts in the free-flight sub-steps.
 ///
 /// * B: kick `v -= (h/2)(a x + c x^3)`;
-/// * A: free flight `x += v h/2`, and if that crosses the stop, the exact free flight
-///   with restitution: the mass reaches `x = 0` inside the sub-step and leaves with
-///   `-r v`, so `x -> -r x`, `v -> -r v`;
+/// * A: free flight `x += v h/2`, and if that crosses a stop, the exact free flight
+///   with restitution ([`impact`](crate::sim::impact)): the mass reaches the wall inside
+///   the sub-step and leaves with `-r v`;
 /// * O: the exact Ornstein-Uhlenbeck step `v -> e^{-bh} v + f sqrt((1 - e^{-2bh})/(2b)) xi`
 ///   (`f sqrt(h) xi` in the limit `b -> 0`).
 ///
 /// Second order in `h` for the stationary law of smooth Langevin dynamics and with
 /// elastic reflection (Leimkuhler, Sharma and Tretyakov 2024); measured for `r < 1`.
+///
+/// `W` is the shape of the scene's stops ([`Walls`]): the paper's one stop below the
+/// mass by default.
 #[derive(Debug, Clone, Copy)]
-pub struct Splitting {
+pub struct Splitting<W: Walls = Below> {
     dt: f64,
     half_dt: f64,
     a: f64,
     c: f64,
-    r: f64,
+    walls: W,
     damping: f64,
     noise: f64,
     stick_speed: f64,
 }
 
 impl Splitting {
-    /// The scheme for `params` with step `dt`.
+    /// The scheme for `params` (a scene with one stop below the mass) with step `dt`.
+    ///
+    /// # Errors
+    /// As [`Splitting::with_walls`].
+    pub fn new(params: &Params, dt: f64, chatter: Chatter) -> Result<Self, Error> {
+        Self::with_walls(params, dt, chatter)
+    }
+}
+
+impl<W: Walls> Splitting<W> {
+    /// The scheme for `params`, whose stops have the shape `W`, with step `dt`.
     ///
     /// # Errors
     /// [`Error::NonFinite`] / [`Error::OutOfRange`] naming `dt` (allowed `(0, 10]`) or
-    /// `stick`.
-    pub fn new(params: &Params, dt: f64, chatter: Chatter) -> Result<Self, Error> {
+    /// `stick`; [`Error::Unsupported`] naming the stops when they do not have the
+    /// shape `W`.
+    pub fn with_walls(params: &Params, dt: f64, chatter: Chatter) -> Result<Self, Error> {
+        let walls = walls_of::<W>(params)?;
         let dt = check_dt(dt)?;
         let chatter = check_chatter(chatter)?;
         let bh = params.b_eff() * dt;
@@ -50,7 +66,7 @@ impl Splitting {
             half_dt: 0.5 * dt,
             a: params.a(),
             c: params.c_eff(),
-            r: params.r(),
+            walls,
             damping: libm::exp(-bh),
             noise: f * libm::sqrt(variance),
             stick_speed: chatter.factor * f * libm::sqrt(dt),
@@ -64,12 +80,8 @@ impl Splitting {
 
     #[inline]
     fn drift(&self, s: &mut State, step: &mut Step) {
-        let x = s.x + self.half_dt * s.v;
-        if x >= 0.0 {
-            s.x = x;
-        } else {
-            impact(s, x, self.r, self.stick_speed, step);
-        }
+        let flown = s.x + self.half_dt * s.v;
+        self.walls.fly(s, flown, self.stick_speed, step);
     }
 }
 
@@ -96,18 +108,19 @@ pub struct SplittingConstants {
 }
 
 impl Splitting {
-    /// The constants of the step (for explicit-SIMD builds only).
+    /// The constants of the step (for explicit-SIMD builds only, which know the
+    /// paper's stop at `x = 0` alone: `None` for a stop elsewhere).
     #[doc(hidden)]
-    pub fn constants(&self) -> SplittingConstants {
-        SplittingConstants {
+    pub fn constants(&self) -> Option<SplittingConstants> {
+        (self.walls.0.at() == 0.0).then_some(SplittingConstants {
             half_dt: self.half_dt,
             a: self.a,
             c: self.c,
-            r: self.r,
+            r: self.walls.0.r(),
             damping: self.damping,
             noise: self.noise,
             stick_speed: self.stick_speed,
-        }
+        })
     }
 }
 
@@ -144,19 +157,7 @@ impl<const L: usize> KickCache<L> {
 /// The widest group whose free flights branch on whether any lane crossed.
 const FEW_LANES: usize = 8;
 
-/// All ones where `flag`, else zero.
-#[inline(always)]
-fn mask(flag: bool) -> u64 {
-    u64::from(flag).wrapping_neg()
-}
-
-/// `a` where `m` is all ones, `b` where it is zero.
-#[inline(always)]
-fn select(m: u64, a: f64, b: f64) -> f64 {
-    f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m))
-}
-
-impl Scheme for Splitting {
+impl<W: Walls> Scheme for Splitting<W> {
     const NAME: &'static str = "splitting";
     type LaneState<const L: usize> = KickCache<L>;
 
@@ -199,11 +200,14 @@ impl Scheme for Splitting {
         let mut hit = [[0u64; L]; 2];
         let mut stuck = [[0u64; L]; 2];
         let mut speeds = [[0.0; L]; 2];
-        self.drift_lanes(x, v, &mut hit[0], &mut stuck[0], &mut speeds[0]);
+        let [hit0, hit1] = &mut hit;
+        let [stuck0, stuck1] = &mut stuck;
+        let [speeds0, speeds1] = &mut speeds;
+        self.drift_lanes(x, v, (hit0, stuck0, speeds0), tally);
         for k in 0..L {
             v[k] = self.damping * v[k] + self.noise * xi[k];
         }
-        self.drift_lanes(x, v, &mut hit[1], &mut stuck[1], &mut speeds[1]);
+        self.drift_lanes(x, v, (hit1, stuck1, speeds1), tally);
         for k in 0..L {
             cache.kick[k] = self.kick_of(x[k]);
             cache.kick_at[k] = x[k].to_bits();
@@ -224,7 +228,7 @@ impl Scheme for Splitting {
     }
 }
 
-impl Splitting {
+impl<W: Walls> Splitting<W> {
     /// [`Scheme::step`] with the increment `sign * xi`, where `sign` (`+1` or `-1`)
     /// flips at every impact, before the O sub-step for an impact in the first free
     /// flight: the step of the unfolded path (docs/theory.md, section 8). Each step's
@@ -248,48 +252,68 @@ impl Splitting {
     }
 }
 
-impl Splitting {
+impl<W: Walls> Splitting<W> {
+    /// The O sub-step's damping `e^{-b h}`.
+    #[inline(always)]
+    pub(crate) fn damping(&self) -> f64 {
+        self.damping
+    }
+
     /// B's velocity decrement `(h/2) x (a + c x^2)`.
     #[inline(always)]
     fn kick_of(&self, x: f64) -> f64 {
         self.half_dt * x * (self.a + self.c * x * x)
     }
 
-    /// The A sub-step on every lane, recording which lanes crossed the stop (`hit`,
+    /// The A sub-step on every lane, recording which lanes crossed a stop (`hit`,
     /// `stuck` and `speeds` are left as they are, zero, on a flight without one):
-    /// both outcomes computed and selected by masks (as [`impact`] does with
-    /// branches, bit for bit).
+    /// both outcomes computed and selected by masks ([`Walls::fly_lane`], bit for bit
+    /// [`Walls::fly`]). Between two stops, a lane whose rebound carries it past the
+    /// other wall (rare) takes the scalar flight, its second impact recorded at once.
     #[inline(always)]
-    fn drift_lanes<const L: usize>(
+    fn drift_lanes<T: ImpactTally<L>, const L: usize>(
         &self,
         x: &mut [f64; L],
         v: &mut [f64; L],
-        hit: &mut [u64; L],
-        stuck: &mut [u64; L],
-        speeds: &mut [f64; L],
+        slot: (&mut [u64; L], &mut [u64; L], &mut [f64; L]),
+        tally: &mut T,
     ) {
+        let (hit, stuck, speeds) = slot;
         let flown: [f64; L] = core::array::from_fn(|k| x[k] + self.half_dt * v[k]);
         // A few lanes are one chain of dependent operations per step, with no other
         // to overlap with: where none crosses (one branch, predicted), nothing is
         // selected, and the selection's latency leaves the chain. Wider groups keep
         // the branch-free form (their chains overlap; impacts are common among many).
-        if L <= FEW_LANES && flown.iter().all(|&f| f >= 0.0) {
+        if L <= FEW_LANES && flown.iter().all(|&f| self.walls.inside(f)) {
             *x = flown;
             return;
         }
+        let v_in = *v;
+        let mut outside = 0u64;
         for k in 0..L {
-            let flown = flown[k];
-            // The complement of the scalar `x >= 0.0` test, so NaN counts as crossed there too.
-            #[allow(clippy::neg_cmp_op_on_partial_ord)]
-            let crossed = mask(!(flown >= 0.0));
-            let speed = f64::from_bits(v[k].to_bits() & !(1 << 63));
-            let outgoing = self.r * speed;
-            let rests = mask(outgoing < self.stick_speed);
-            x[k] = select(crossed, select(rests, 0.0, -self.r * flown), flown);
-            v[k] = select(crossed, select(rests, 0.0, outgoing), v[k]);
-            hit[k] = crossed;
-            stuck[k] = crossed & rests;
-            speeds[k] = speed;
+            let flight = self.walls.fly_lane(v[k], flown[k], self.stick_speed);
+            if W::REBOUNDS {
+                outside |= u64::from(!self.walls.inside(flight.x)) << k;
+            }
+            (x[k], v[k]) = (flight.x, flight.v);
+            hit[k] = flight.crossed;
+            stuck[k] = flight.stuck;
+            speeds[k] = flight.speed;
+        }
+        while outside != 0 {
+            let k = outside.trailing_zeros() as usize;
+            outside &= outside - 1;
+            let mut s = State {
+                x: flown[k],
+                v: v_in[k],
+            };
+            let mut step = Step::default();
+            self.walls
+                .fly(&mut s, flown[k], self.stick_speed, &mut step);
+            (x[k], v[k]) = (s.x, s.v);
+            for j in 1..usize::from(step.impacts) {
+                tally.record(k, step.speeds[j], false);
+            }
         }
     }
 }

@@ -242,7 +242,11 @@ fn bad_input_exits_2_with_one_line_naming_the_flag() {
     rejects(&["stats", "--f", "0"], "--f");
     rejects(&["stats", "--b", "-1"], "--b");
     rejects(&["stats", "--eps", "0"], "--eps");
-    rejects(&["stats", "--a", "-1"], "not supported yet");
+    rejects(&["stats", "--a", "-1", "--c", "0"], "a <= 0 needs c > 0");
+    rejects(
+        &["stats", "--a", "-1", "--theory", "paper"],
+        "need a single well",
+    );
     rejects(&["stats", "--c", "-1"], "not supported yet");
     rejects(&["stats", "--b", "0", "--r", "1"], "no stationary density");
     rejects(&["stats", "--loss", "magic"], "--theory");

@@ -1,13 +1,23 @@
-//! The model of the seed paper, eqs. 1-4:
+//! The scene: the model of the seed paper, eqs. 1-4, with its stops anywhere:
 //!
 //! ```text
-//! x'' + a x + b x' + c x^3 = f xi(t),   x > 0      (free flight)
-//! x'(t*+) = -r x'(t*-)                  at x = 0   (impact, 0 < r <= 1)
+//! x'' + a x + b x' + c x^3 = f xi(t),   x_lo < x < x_hi   (free flight)
+//! x'(t*+) = -r x'(t*-)                  at x = x_lo       (impact, 0 < r <= 1)
+//! x'(t*+) = -r_hi x'(t*-)               at x = x_hi
 //! ```
+//!
+//! The paper's scene is `x_lo = 0`, no upper stop, `a > 0`: what [`Params::new`]
+//! builds. [`Params::with_stops`] places the stops elsewhere, or removes them; `a <= 0`
+//! (with `c > 0`) is the double well `U = a x^2/2 + c x^4/4`, minima at
+//! `+-sqrt(-a/c)`. The energy is `H = v^2/2 + U(x)` for every `a`.
 //!
 //! Section 4 of the paper replaces `b, c, f` by `eps b, eps c, sqrt(eps) f`. [`Params`]
 //! keeps what the user gave and the effective coefficients
 //! `b_e = eps b`, `c_e = eps c`, `f_e = sqrt(eps) f` that every formula uses.
+
+mod stops;
+
+pub use stops::{Shape, Stop, Stops};
 
 use crate::error::{finite, Error};
 use crate::param::Param;
@@ -25,6 +35,7 @@ pub struct Params {
     b_eff: f64,
     c_eff: f64,
     f_eff: f64,
+    stops: Stops,
 }
 
 impl Params {
@@ -39,8 +50,8 @@ impl Params {
     /// [`Error::NonFinite`] naming the first non-finite parameter;
     /// [`Error::OutOfRange`] for `r` outside `(0, 1]`, `b < 0`, `f <= 0`, `eps <= 0`, or
     /// effective coefficients that overflow or underflow;
-    /// [`Error::Unsupported`] for `a <= 0` or `c < 0` (softening and double-well
-    /// potentials are not modelled yet).
+    /// [`Error::Unsupported`] for `c < 0` (softening), or `a <= 0` without `c > 0` (no
+    /// well to confine the mass).
     pub fn new(a: f64, b: f64, c: f64, f: f64, r: f64, eps: f64) -> Result<Self, Error> {
         for (name, value) in [
             (Param::A, a),
@@ -52,17 +63,16 @@ impl Params {
         ] {
             finite(name, value)?;
         }
-        if a <= 0.0 {
-            return Err(Error::Unsupported {
-                param: Param::A,
-                reason:
-                    "a <= 0 (softening or double-well potential) is not supported yet; use a > 0",
-            });
-        }
         if c < 0.0 {
             return Err(Error::Unsupported {
                 param: Param::C,
                 reason: "c < 0 (softening cubic stiffness) is not supported yet; use c >= 0",
+            });
+        }
+        if a <= 0.0 && c == 0.0 {
+            return Err(Error::Unsupported {
+                param: Param::A,
+                reason: "a <= 0 needs c > 0 (a double well); with c = 0 nothing confines the mass",
             });
         }
         if b < 0.0 {
@@ -109,6 +119,36 @@ impl Params {
             b_eff,
             c_eff,
             f_eff,
+            stops: Stops::paper(r),
+        })
+    }
+
+    /// The same model with its stops moved: `lower` and `upper` positions (`None`: no
+    /// such stop), the lower one with restitution [`Params::r`], the upper one with
+    /// `upper_r` (`None`: the same `r`).
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] / [`Error::OutOfRange`] naming the stop or its restitution
+    /// (`(0, 1]`), or the upper stop when it does not lie above the lower one.
+    pub fn with_stops(
+        self,
+        lower: Option<f64>,
+        upper: Option<f64>,
+        upper_r: Option<f64>,
+    ) -> Result<Self, Error> {
+        let lower = lower
+            .map(|x| Stop::new(x, self.r, (Param::Stop, Param::R)))
+            .transpose()?;
+        let upper_r = upper_r.unwrap_or(self.r);
+        let upper = upper
+            .map(|x| Stop::new(x, upper_r, (Param::UpperStop, Param::UpperR)))
+            .transpose()?;
+        if upper.is_none() {
+            Stop::new(0.0, upper_r, (Param::UpperStop, Param::UpperR))?;
+        }
+        Ok(Params {
+            stops: Stops::new(lower, upper)?,
+            ..self
         })
     }
 
@@ -126,6 +166,7 @@ impl Params {
             b_eff: eps * b,
             c_eff: eps * c,
             f_eff: libm::sqrt(eps) * f,
+            stops: Stops::paper(r),
         })
     }
 
@@ -145,9 +186,46 @@ impl Params {
     pub fn f(&self) -> f64 {
         self.f
     }
-    /// Restitution coefficient `r` in `(0, 1]`.
+    /// Restitution coefficient `r` in `(0, 1]`: the lower stop's (and the upper one's
+    /// unless it has its own).
     pub fn r(&self) -> f64 {
         self.r
+    }
+    /// The stops of the scene.
+    pub fn stops(&self) -> &Stops {
+        &self.stops
+    }
+    /// Whether this is the paper's scene: one stop, at the spring's equilibrium `x = 0`
+    /// of a single well (`a > 0`), the mass above it.
+    pub fn is_paper_scene(&self) -> bool {
+        self.a > 0.0 && self.stops == Stops::paper(self.r)
+    }
+    /// A frequency scale of the potential: `sqrt(a)` for a single well, the wells'
+    /// `sqrt(-2a)` for a double well, and `c_e^(1/4)` (the quartic oscillator's at unit
+    /// amplitude) for `a = 0`. Sizes runs and domains, never a result.
+    pub fn frequency_scale(&self) -> f64 {
+        if self.a > 0.0 {
+            libm::sqrt(self.a)
+        } else if self.a < 0.0 {
+            libm::sqrt(-2.0 * self.a)
+        } else {
+            libm::sqrt(libm::sqrt(self.c_eff))
+        }
+    }
+    /// Whether the potential is a double well (`a < 0`, `c > 0`).
+    pub fn is_double_well(&self) -> bool {
+        self.a < 0.0
+    }
+    /// The bottom of the potential inside the domain: the right well's minimum
+    /// `sqrt(-a/c)` of a double well, else `x = 0`, moved onto the nearest stop where
+    /// it lies beyond one. Where a path starts.
+    pub fn rest_point(&self) -> f64 {
+        let bottom = if self.a < 0.0 {
+            libm::sqrt(-self.a / self.c_eff)
+        } else {
+            0.0
+        };
+        self.stops.clamp(bottom)
     }
     /// The paper's scale `eps`.
     pub fn eps(&self) -> f64 {
@@ -179,15 +257,20 @@ impl Params {
         0.5 * v * v + self.potential(x)
     }
 
-    /// Squared amplitude `A^2` with `U(A) = H` (eq. 23), in the form
-    /// `4H / (a + sqrt(a^2 + 4 c_e H))` that does not cancel for small `c_e H`, with
+    /// Squared amplitude `A^2` with `U(A) = H` (eq. 23; the outer turning point of a
+    /// double well), in the form `4H / (a + sqrt(a^2 + 4 c_e H))` that does not cancel
+    /// for small `c_e H` (for `a < 0`, `(sqrt(a^2 + 4 c_e H) - a) / c_e`), with
     /// the factor `4 / (...)` formed first (and `hypot` for the root at huge `c_e H`) so
     /// that no intermediate overflows for any finite `H` (the result is `inf` only
     /// where `A^2` itself is).
-    /// Requires `H >= 0`.
+    /// Requires `H >= 0` (`H >= -a^2 / (4 c_e)` for a double well).
     #[inline]
     pub fn amplitude_sq(&self, h: f64) -> f64 {
         let a = self.a;
+        if a < 0.0 {
+            let root = libm::sqrt((a * a + 4.0 * self.c_eff * h).max(0.0));
+            return (root - a) / self.c_eff;
+        }
         let four_ch = 4.0 * self.c_eff * h;
         // hypot only where a^2 + 4 c H would overflow: it costs several times sqrt.
         let root = if four_ch < 1e300 {
