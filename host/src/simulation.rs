@@ -222,6 +222,8 @@ fn differing(a: &EnsembleSpec, b: &EnsembleSpec) -> Vec<Param> {
         (Param::F, pa.f() != pb.f()),
         (Param::R, pa.r() != pb.r()),
         (Param::Eps, pa.eps() != pb.eps()),
+        (Param::Stop, pa.stops().lower() != pb.stops().lower()),
+        (Param::UpperStop, pa.stops().upper() != pb.stops().upper()),
         (Param::Scheme, a.scheme != b.scheme),
         (Param::Dt, a.dt != b.dt),
         (Param::Stick, a.chatter != b.chatter),

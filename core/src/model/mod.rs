@@ -212,6 +212,30 @@ impl Params {
             libm::sqrt(libm::sqrt(self.c_eff))
         }
     }
+    /// The lowest energy the mass can have: the least `U` over the domain between the
+    /// stops (0 in the paper's scene; `-a^2 / (4 c_e)` in a double well whose minimum
+    /// lies inside; `U` at a stop that keeps the mass from the bottom).
+    pub fn energy_floor(&self) -> f64 {
+        let lowest = self.stops.clamp(0.0);
+        let well = if self.a < 0.0 {
+            let bottom = libm::sqrt(-self.a / self.c_eff);
+            // The double well's two minima, each moved into the domain.
+            let u = |x: f64| self.potential(self.stops.clamp(x));
+            u(bottom).min(u(-bottom))
+        } else {
+            f64::INFINITY
+        };
+        self.potential(lowest).min(well)
+    }
+
+    /// The displacements of the domain where `U(x) <= h` (the outer turning points at
+    /// `h`, clipped by the stops); `h` at least [`Params::energy_floor`].
+    pub fn displacement_range(&self, h: f64) -> (f64, f64) {
+        let amplitude = libm::sqrt(self.amplitude_sq(h));
+        let (lo, hi) = self.stops.domain();
+        ((-amplitude).max(lo), amplitude.min(hi))
+    }
+
     /// Whether the potential is a double well (`a < 0`, `c > 0`).
     pub fn is_double_well(&self) -> bool {
         self.a < 0.0

@@ -77,7 +77,7 @@ impl Stops {
             if hi.position <= lo.position {
                 return Err(Error::OutOfRange {
                     param: Param::UpperStop,
-                    allowed: "positions above the lower stop",
+                    allowed: "(stop, inf), above the lower stop",
                 });
             }
         }

@@ -338,6 +338,25 @@ impl Walls for Unbounded {
     }
 }
 
+/// A computation written once for any shape of walls ([`for_walls`] runs it for a
+/// scene's): the way a caller gets one monomorphised loop per shape.
+pub trait ForWalls {
+    /// What it returns.
+    type Output;
+    /// The computation for the walls of shape `W`.
+    fn run<W: Walls + 'static>(self) -> Self::Output;
+}
+
+/// `job` run for the walls of `stops`' shape.
+pub fn for_walls<F: ForWalls>(stops: &Stops, job: F) -> F::Output {
+    match stops.shape() {
+        Shape::Lower => job.run::<Below>(),
+        Shape::Upper => job.run::<Above>(),
+        Shape::Both => job.run::<Between>(),
+        Shape::Free => job.run::<Unbounded>(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -9,6 +9,7 @@ use crate::engine::{PathTable, SchemeKind, WithError};
 use crate::named::Named;
 use rayon::prelude::*;
 use std::time::Instant;
+use vibro_core::sim::impact::{for_walls, ForWalls, Walls};
 use vibro_core::sim::{
     path_rng, run_coupled, Chatter, CoupledSummary, Coupling, Schedule, Splitting, Ziggurat,
 };
@@ -109,14 +110,8 @@ impl CoupledRun {
 /// A scheme without a coupling (all but `splitting`), bad parameters, or an unstable
 /// path at either step.
 pub fn run(spec: &CoupledSpec, threads: usize) -> Result<CoupledRun, EngineError> {
-    let (p, h, chatter) = (&spec.params, spec.fine_dt, Chatter::default());
     match spec.scheme {
-        SchemeKind::Splitting => run_with(
-            spec,
-            &Splitting::new(p, h, chatter)?,
-            &Splitting::new(p, 2.0 * h, chatter)?,
-            threads,
-        ),
+        SchemeKind::Splitting => for_walls(spec.params.stops(), Pairs { spec, threads }),
         // Euler's impact, located inside the step with the step's whole noise on both
         // sides of it, has no unfolded form; two three-point increments do not sum to
         // one. Their biases are large enough for independent runs to resolve.
@@ -127,6 +122,22 @@ pub fn run(spec: &CoupledSpec, threads: usize) -> Result<CoupledRun, EngineError
                 spec.scheme.name()
             ),
         )),
+    }
+}
+
+/// The coupled run, for the shape of its scene's stops.
+struct Pairs<'a> {
+    spec: &'a CoupledSpec,
+    threads: usize,
+}
+
+impl ForWalls for Pairs<'_> {
+    type Output = Result<CoupledRun, EngineError>;
+    fn run<W: Walls + 'static>(self) -> Self::Output {
+        let (p, h, chatter) = (&self.spec.params, self.spec.fine_dt, Chatter::default());
+        let fine = Splitting::<W>::with_walls(p, h, chatter)?;
+        let coarse = Splitting::<W>::with_walls(p, 2.0 * h, chatter)?;
+        run_with(self.spec, &fine, &coarse, self.threads)
     }
 }
 

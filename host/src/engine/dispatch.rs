@@ -9,6 +9,7 @@ use super::sources::{Normal, Replayed, ReplayedLanes, SourceKind, ThreePoint};
 #[cfg(feature = "probes")]
 use super::spec::LANES;
 use super::spec::{HALF_LANES, SHORT_LANES};
+use vibro_core::sim::impact::Walls;
 use vibro_core::sim::{
     run_lanes, Euler, IncrementLanes, Observer, PathSummary, Schedule, Scheme, Splitting,
     XoshiroLanes, Ziggurat,
@@ -100,9 +101,9 @@ pub(super) trait EngineScheme: Scheme + Sync + Sized {
     }
 }
 
-impl EngineScheme for Euler {}
+impl<W: Walls> EngineScheme for Euler<W> {}
 
-impl EngineScheme for Splitting {
+impl<W: Walls + 'static> EngineScheme for Splitting<W> {
     fn run_block<K: Blocks, O: Observer, const L: usize>(
         &self,
         params: &Params,
@@ -132,8 +133,8 @@ pub(super) trait Blocks: SourceKind {
     }
 
     /// A group of the splitting scheme.
-    fn splitting<O: Observer, const L: usize>(
-        scheme: &Splitting,
+    fn splitting<W: Walls + 'static, O: Observer, const L: usize>(
+        scheme: &Splitting<W>,
         params: &Params,
         gauss: &Ziggurat,
         rngs: &mut Self::Lanes<L>,
@@ -162,8 +163,8 @@ impl Blocks for Normal {
         portable(scheme, params, gauss, rngs, schedule, observer)
     }
 
-    fn splitting<O: Observer, const L: usize>(
-        scheme: &Splitting,
+    fn splitting<W: Walls + 'static, O: Observer, const L: usize>(
+        scheme: &Splitting<W>,
         params: &Params,
         gauss: &Ziggurat,
         rngs: &mut XoshiroLanes<L>,
@@ -172,15 +173,20 @@ impl Blocks for Normal {
     ) -> Summaries<L> {
         #[cfg(target_arch = "x86_64")]
         if let Some(cpu) = avx512_for::<L>() {
-            return simd::run_splitting(cpu, scheme, params, gauss, rngs, schedule, observer);
+            let Some(paper) = one_stop_below(scheme) else {
+                return simd::run_with_normals(
+                    cpu, scheme, params, gauss, rngs, schedule, observer,
+                );
+            };
+            return simd::run_splitting(cpu, paper, params, gauss, rngs, schedule, observer);
         }
         portable(scheme, params, gauss, rngs, schedule, observer)
     }
 }
 
 impl Blocks for Replayed {
-    fn splitting<O: Observer, const L: usize>(
-        scheme: &Splitting,
+    fn splitting<W: Walls + 'static, O: Observer, const L: usize>(
+        scheme: &Splitting<W>,
         params: &Params,
         gauss: &Ziggurat,
         rngs: &mut ReplayedLanes<L>,
@@ -188,11 +194,17 @@ impl Blocks for Replayed {
         observer: &mut O,
     ) -> Summaries<L> {
         #[cfg(target_arch = "x86_64")]
-        if let Some(cpu) = avx512_for::<L>() {
-            return simd::run_splitting_from(cpu, scheme, params, gauss, rngs, schedule, observer);
+        if let (Some(cpu), Some(paper)) = (avx512_for::<L>(), one_stop_below(scheme)) {
+            return simd::run_splitting_from(cpu, paper, params, gauss, rngs, schedule, observer);
         }
         portable(scheme, params, gauss, rngs, schedule, observer)
     }
+}
+
+/// The scheme as the one-stop-below splitting the AVX-512 step is written for, if it
+/// is that (the kernel then checks that the stop is at `x = 0`).
+fn one_stop_below<W: Walls + 'static>(scheme: &Splitting<W>) -> Option<&Splitting> {
+    (scheme as &dyn std::any::Any).downcast_ref::<Splitting>()
 }
 
 /// The AVX-512 token for a group of `L` paths: when that level is in use and the

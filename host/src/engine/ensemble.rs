@@ -16,6 +16,7 @@ use crate::engine::outputs::Observing;
 use crate::engine::EngineError;
 use rayon::prelude::*;
 use std::time::Instant;
+use vibro_core::sim::impact::{for_walls, ForWalls, Walls};
 use vibro_core::sim::{Euler, MeansOnly, PathSummary, Schedule, Splitting, Ziggurat};
 use vibro_core::{Statistic, Statistics};
 
@@ -147,18 +148,44 @@ pub fn run_observing(
     threads: usize,
     observing: Observing,
 ) -> Result<Ensemble, EngineError> {
-    match spec.scheme {
-        SchemeKind::Splitting => {
-            let scheme = Splitting::new(&spec.params, spec.dt, spec.chatter)?;
-            run_with::<_, Normal>(spec, &scheme, threads, observing)
-        }
-        SchemeKind::Euler => {
-            let scheme = Euler::new(&spec.params, spec.dt, spec.chatter)?;
-            run_with::<_, Normal>(spec, &scheme, threads, observing)
-        }
-        SchemeKind::SplittingThreePoint => {
-            let scheme = Splitting::new(&spec.params, spec.dt, spec.chatter)?;
-            run_with::<_, ThreePoint>(spec, &scheme, threads, observing)
+    let job = RunShaped {
+        spec,
+        threads,
+        observing,
+    };
+    for_walls(spec.params.stops(), job)
+}
+
+/// A run, for the shape of its scene's stops: one loop compiled per shape.
+struct RunShaped<'a> {
+    spec: &'a EnsembleSpec,
+    threads: usize,
+    observing: Observing,
+}
+
+impl ForWalls for RunShaped<'_> {
+    type Output = Result<Ensemble, EngineError>;
+
+    fn run<W: Walls + 'static>(self) -> Self::Output {
+        let RunShaped {
+            spec,
+            threads,
+            observing,
+        } = self;
+        let (p, dt, chatter) = (&spec.params, spec.dt, spec.chatter);
+        match spec.scheme {
+            SchemeKind::Splitting => {
+                let scheme = Splitting::<W>::with_walls(p, dt, chatter)?;
+                run_with::<_, Normal>(spec, &scheme, threads, observing)
+            }
+            SchemeKind::Euler => {
+                let scheme = Euler::<W>::with_walls(p, dt, chatter)?;
+                run_with::<_, Normal>(spec, &scheme, threads, observing)
+            }
+            SchemeKind::SplittingThreePoint => {
+                let scheme = Splitting::<W>::with_walls(p, dt, chatter)?;
+                run_with::<_, ThreePoint>(spec, &scheme, threads, observing)
+            }
         }
     }
 }

@@ -34,12 +34,12 @@ impl Histograms {
         let joint = match spec.joint_bins {
             0 => None,
             j => Some(Box::new(Histogram2::new(
-                0.0, r.x_max, j, -r.v_max, r.v_max, j,
+                r.x_min, r.x_max, j, -r.v_max, r.v_max, j,
             )?)),
         };
         Ok(Box::new(Histograms {
-            energy: Histogram::new(0.0, r.energy_max, k)?,
-            displacement: Histogram::new(0.0, r.x_max, k)?,
+            energy: Histogram::new(r.energy_min, r.energy_max, k)?,
+            displacement: Histogram::new(r.x_min, r.x_max, k)?,
             velocity: Histogram::new(-r.v_max, r.v_max, k)?,
             impact_speed: Histogram::new(0.0, r.v_max, k)?,
             joint,

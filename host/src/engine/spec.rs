@@ -3,6 +3,7 @@
 
 use crate::engine::{impact_speeds, EngineError};
 use crate::named::Named;
+use vibro_core::sim::impact::{for_walls, ForWalls, Walls};
 use vibro_core::sim::{energy_scale, Chatter, Schedule, Splitting};
 use vibro_core::{Param, Params};
 
@@ -64,15 +65,30 @@ impl Named for SchemeKind {
 
 /// The relaxation time of the energy, `1 / (b_e + 2 (1-r) sqrt(a) / pi)` (the linear
 /// oscillator's with the same `a, b, f, r`): what sets burn-in and sampling budgets.
+/// With several stops, one impact term per stop; `sqrt(a)` is the scene's frequency
+/// scale ([`Params::frequency_scale`]).
 pub fn relaxation_time(p: &Params) -> f64 {
-    1.0 / (p.b_eff() + 2.0 * (1.0 - p.r()) * p.a().sqrt() / std::f64::consts::PI)
+    let omega = p.frequency_scale();
+    let impacts = p.stops().iter().fold(0.0, |sum, stop| {
+        sum + 2.0 * (1.0 - stop.r()) * omega / std::f64::consts::PI
+    });
+    1.0 / (p.b_eff() + impacts)
 }
 
 /// `omega = sqrt(a + (3/4) c_e A^2)`, the Duffing frequency at the amplitude `A` of the
 /// energy scale: the rate a step must resolve.
+/// (At least the scene's frequency scale, which it is for a single well: a double
+/// well's `a + (3/4) c_e A^2` may be small or negative near the barrier.)
 pub fn typical_frequency(params: &Params) -> f64 {
-    let amp_sq = energy_scale(params).map_or(0.0, |h| params.amplitude_sq(h));
-    (params.a() + 0.75 * params.c_eff() * amp_sq).sqrt()
+    let h = energy_scale(params).map_or(0.0, |h| params.energy_floor().max(0.0) + h);
+    let amp_sq = params.amplitude_sq(h);
+    let floor = match params.a() {
+        a if a > 0.0 => a,
+        _ => params.frequency_scale() * params.frequency_scale(),
+    };
+    (params.a() + 0.75 * params.c_eff() * amp_sq)
+        .max(floor)
+        .sqrt()
 }
 
 /// The default sampling interval in steps: an eighth of the time between impacts,
@@ -94,28 +110,48 @@ pub fn auto_sample_every(params: &Params, dt: f64, time: f64) -> u64 {
 /// Histogram ranges, fixed before the run so that every path and slice shares bins.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Ranges {
-    /// Energy range `[0, energy_max)`.
+    /// Energy range `[energy_min, energy_max)`.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub energy_min: f64,
+    /// See `energy_min`.
     pub energy_max: f64,
-    /// Displacement range `[0, x_max)`.
+    /// Displacement range `[x_min, x_max)`.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub x_min: f64,
+    /// See `x_min`.
     pub x_max: f64,
     /// Velocity range `[-v_max, v_max)`; impact speeds on `[0, v_max)`.
     pub v_max: f64,
 }
 
+/// A range's end at 0, which the paper's records leave out.
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
+
 impl Ranges {
     /// Ranges holding all but a negligible part of the mass: up to `factor` energy
-    /// scales of the linear oscillator with the same `a, b, f, r`.
+    /// scales of the linear oscillator with the same `a, b, f, r` above the lowest
+    /// energy of the scene.
     pub fn automatic(params: &Params, factor: f64) -> Result<Self, EngineError> {
-        Ok(Self::up_to_energy(params, factor * energy_scale(params)?))
+        let floor = params.energy_floor();
+        Ok(Self::up_to_energy(
+            params,
+            floor + factor * energy_scale(params)?,
+        ))
     }
 
-    /// The ranges of every state of energy below `h`: `x` up to the amplitude at `h`,
-    /// `v` up to `sqrt(2 h)`.
+    /// The ranges of every state of energy below `h`: `x` between the turning points
+    /// at `h` (within the stops), `v` up to `sqrt(2 (h - floor))`.
     pub fn up_to_energy(params: &Params, h: f64) -> Self {
+        let floor = params.energy_floor();
+        let (x_min, x_max) = params.displacement_range(h);
         Ranges {
+            energy_min: floor,
             energy_max: h,
-            x_max: params.amplitude_sq(h).sqrt(),
-            v_max: (2.0 * h).sqrt(),
+            x_min,
+            x_max,
+            v_max: (2.0 * (h - floor)).sqrt(),
         }
     }
 }
@@ -429,7 +465,7 @@ impl EnsembleBuilder {
         };
         // The schedule and the step as the schemes check them, before any thread starts.
         Schedule::new(self.dt, self.burn, self.time, sample_every)?;
-        Splitting::new(&self.params, self.dt, self.chatter)?;
+        check_scheme(&self.params, self.dt, self.chatter)?;
         Ok(EnsembleSpec {
             params: self.params,
             scheme: self.scheme,
@@ -462,4 +498,16 @@ pub fn checked_threads(threads: Option<usize>) -> Result<usize, EngineError> {
             "must lie in [1, 1024]",
         )),
     }
+}
+
+/// The step and chatter rule as the schemes check them, for the scene's shape.
+fn check_scheme(params: &Params, dt: f64, chatter: Chatter) -> Result<(), vibro_core::Error> {
+    struct Check<'a>(&'a Params, f64, Chatter);
+    impl ForWalls for Check<'_> {
+        type Output = Result<(), vibro_core::Error>;
+        fn run<W: Walls + 'static>(self) -> Self::Output {
+            Splitting::<W>::with_walls(self.0, self.1, self.2).map(|_| ())
+        }
+    }
+    for_walls(params.stops(), Check(params, dt, chatter))
 }

@@ -43,17 +43,7 @@ pub fn peak_memory_bytes() -> Option<u64> {
 
 /// The model parameters without a loss model (the Monte Carlo has none).
 pub fn params_json_of(p: &vibro_core::Params) -> Value {
-    json!({
-        "a": p.a(),
-        "b": p.b(),
-        "c": p.c(),
-        "f": p.f(),
-        "r": p.r(),
-        "eps": p.eps(),
-        "b_eff": p.b_eff(),
-        "c_eff": p.c_eff(),
-        "f_eff": p.f_eff(),
-    })
+    serde_json::to_value(run_record::ModelRecord::of(p)).unwrap_or(Value::Null)
 }
 
 /// Draws into a temporary file and renames it into place, so no half-written file is left.

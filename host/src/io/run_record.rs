@@ -41,7 +41,8 @@ pub struct RunRecord {
     _accuracy: Option<serde_json::Value>,
 }
 
-/// The model as given and effective.
+/// The model as given and effective, with its stops (`null`: no stop there; a record
+/// without them is the paper's scene, one stop at 0).
 #[derive(Debug, Serialize, Deserialize)]
 pub struct ModelRecord {
     a: f64,
@@ -53,11 +54,23 @@ pub struct ModelRecord {
     b_eff: f64,
     c_eff: f64,
     f_eff: f64,
+    #[serde(default = "paper_stop")]
+    stop: Option<f64>,
+    #[serde(default)]
+    upper_stop: Option<f64>,
+    #[serde(default)]
+    upper_r: Option<f64>,
+}
+
+/// The paper's lower stop, for records written before stops could move.
+fn paper_stop() -> Option<f64> {
+    Some(0.0)
 }
 
 impl ModelRecord {
     /// The record of `p`.
     pub fn of(p: &Params) -> Self {
+        let stops = p.stops();
         ModelRecord {
             a: p.a(),
             b: p.b(),
@@ -68,7 +81,16 @@ impl ModelRecord {
             b_eff: p.b_eff(),
             c_eff: p.c_eff(),
             f_eff: p.f_eff(),
+            stop: stops.lower().map(|s| s.position()),
+            upper_stop: stops.upper().map(|s| s.position()),
+            upper_r: stops.upper().map(|s| s.r()),
         }
+    }
+
+    /// The model it records.
+    pub fn params(&self) -> Result<Params, vibro_core::Error> {
+        let p = Params::new(self.a, self.b, self.c, self.f, self.r, self.eps)?;
+        p.with_stops(self.stop, self.upper_stop, self.upper_r)
     }
 }
 
@@ -322,7 +344,7 @@ impl RunRecord {
         let (p, s) = (&self.params, &self.sim);
         let scheme = SchemeKind::from_name(&s.scheme)
             .ok_or_else(|| Error::file(name, format!("unknown sim.scheme {:?}", s.scheme)))?;
-        EnsembleSpec::builder(Params::new(p.a, p.b, p.c, p.f, p.r, p.eps)?)
+        EnsembleSpec::builder(p.params()?)
             .scheme(scheme)
             .dt(s.dt)
             .stick(s.stick)
@@ -413,14 +435,15 @@ impl HistogramsRecord {
             Some(j) => {
                 let by = j.counts.first().map_or(0, Vec::len);
                 let rows = j.counts.iter().map(Vec::as_slice);
-                let h =
-                    Histogram2::from_counts(0.0, r.x_max, -r.v_max, r.v_max, rows, by, j.outside)?;
+                let h = Histogram2::from_counts(
+                    r.x_min, r.x_max, -r.v_max, r.v_max, rows, by, j.outside,
+                )?;
                 Some(Box::new(h))
             }
         };
         Ok(Histograms {
-            energy: self.energy.into_histogram(0.0, r.energy_max)?,
-            displacement: self.displacement.into_histogram(0.0, r.x_max)?,
+            energy: self.energy.into_histogram(r.energy_min, r.energy_max)?,
+            displacement: self.displacement.into_histogram(r.x_min, r.x_max)?,
             velocity: self.velocity.into_histogram(-r.v_max, r.v_max)?,
             impact_speed: self.impact_speed.into_histogram(0.0, r.v_max)?,
             joint,

@@ -1,7 +1,7 @@
 //! The flags of each command.
 
 use super::groups::{ExactArgs, LawArgs, ModelArgs, OutArgs, SimArgs};
-use super::values::{choice, count, numbers, points, Numbers, Points};
+use super::values::{choice, count, numbers, points, Numbers, Points, StopAt};
 use clap::{Args, ValueEnum};
 use vibro::law::PdfKind;
 use vibro_reports::figure::FigureName;
@@ -184,6 +184,10 @@ pub enum VaryParam {
     R,
     /// Small-parameter scale eps.
     Eps,
+    /// The lower stop's position.
+    Stop,
+    /// The upper stop's position.
+    UpperStop,
 }
 
 impl VaryParam {
@@ -197,19 +201,14 @@ impl VaryParam {
             VaryParam::F => Param::F,
             VaryParam::R => Param::R,
             VaryParam::Eps => Param::Eps,
+            VaryParam::Stop => Param::Stop,
+            VaryParam::UpperStop => Param::UpperStop,
         }
     }
 
     /// The flag's name without dashes.
     pub fn name(self) -> &'static str {
-        match self {
-            VaryParam::A => "a",
-            VaryParam::B => "b",
-            VaryParam::C => "c",
-            VaryParam::F => "f",
-            VaryParam::R => "r",
-            VaryParam::Eps => "eps",
-        }
+        self.param().name()
     }
 
     /// `model` with this parameter set to `value`.
@@ -222,6 +221,8 @@ impl VaryParam {
             VaryParam::F => m.f = value,
             VaryParam::R => m.r = value,
             VaryParam::Eps => m.eps = value,
+            VaryParam::Stop => m.stop = StopAt(Some(value)),
+            VaryParam::UpperStop => m.upper_stop = StopAt(Some(value)),
         }
         m
     }

@@ -1,18 +1,20 @@
 //! The flag groups several commands share: the model, the law, the exact solver's
 //! tolerance, the output file, the Monte Carlo.
 
-use super::values::{choice, count, numbers, output_names, path_range, sample_every};
-use super::values::{Numbers, OutputNames, SampleEvery};
+use super::values::{choice, count, numbers, output_names, path_range, sample_every, stop_at};
+use super::values::{Numbers, OutputNames, SampleEvery, StopAt};
 use crate::error::CliError;
 use clap::Args;
 use vibro::engine::{EnsembleSpec, ProgressMode, SchemeKind};
 use vibro::law::Theory;
 use vibro::Params;
 
-/// The model flags shared by every command. Defaults: the paper's Figs 2(a)/3(a).
+/// The model flags shared by every command. Defaults: the paper's Figs 2(a)/3(a), one
+/// stop at x = 0.
 #[derive(Debug, Clone, Args)]
 pub struct ModelArgs {
-    /// Linear stiffness a (> 0; not scaled by eps).
+    /// Linear stiffness a (not scaled by eps): > 0 a single well, <= 0 (with c > 0) the
+    /// double well a x^2/2 + c x^4/4 with minima at +-sqrt(-a/c).
     #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub a: f64,
     /// Viscous damping b (>= 0); the effective value is eps*b.
@@ -24,9 +26,19 @@ pub struct ModelArgs {
     /// Noise intensity f (> 0); the effective value is sqrt(eps)*f.
     #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub f: f64,
-    /// Restitution coefficient r in (0, 1].
+    /// Restitution coefficient r in (0, 1] (of the lower stop, and of the upper unless
+    /// --upper-r is given).
     #[arg(long, default_value_t = 0.9, allow_hyphen_values = true)]
     pub r: f64,
+    /// The lower stop's position (the mass lives above it), or `none` for no lower stop.
+    #[arg(long, value_name = "X|none", default_value = "0", value_parser = stop_at, allow_hyphen_values = true)]
+    pub stop: StopAt,
+    /// The upper stop's position (above the lower one), or `none` (the default).
+    #[arg(long, value_name = "X|none", default_value = "none", value_parser = stop_at, allow_hyphen_values = true)]
+    pub upper_stop: StopAt,
+    /// The upper stop's restitution in (0, 1] (default: --r).
+    #[arg(long, value_name = "R", allow_hyphen_values = true)]
+    pub upper_r: Option<f64>,
     /// The paper's small-parameter scale eps (> 0).
     #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
     pub eps: f64,
@@ -35,9 +47,8 @@ pub struct ModelArgs {
 impl ModelArgs {
     /// Validates the flags into core parameters.
     pub fn params(&self) -> Result<Params, CliError> {
-        Ok(Params::new(
-            self.a, self.b, self.c, self.f, self.r, self.eps,
-        )?)
+        let params = Params::new(self.a, self.b, self.c, self.f, self.r, self.eps)?;
+        Ok(params.with_stops(self.stop.0, self.upper_stop.0, self.upper_r)?)
     }
 }
 

@@ -55,6 +55,23 @@ pub fn sample_every(text: &str) -> Result<SampleEvery, String> {
     }
 }
 
+/// A stop's position (`--stop`, `--upper-stop`): a number, or `none` for no stop there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StopAt(pub Option<f64>);
+
+/// A finite number or `none`.
+pub fn stop_at(text: &str) -> Result<StopAt, String> {
+    if text == "none" {
+        return Ok(StopAt(None));
+    }
+    match text.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() => Ok(StopAt(Some(x))),
+        _ => Err(format!(
+            "expected a position (a finite number) or `none`, got `{text}`"
+        )),
+    }
+}
+
 /// A comma-separated list of finite numbers (`--impact-speeds`, `--values`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Numbers(pub Vec<f64>);
