@@ -4,7 +4,7 @@
 //! the Monte Carlo from [`Statistic::observable`], the exact solver and the averaged
 //! theories by their own rule for it.
 
-use crate::model::Params;
+use crate::model::{Params, Shape};
 use core::ops::{Index, IndexMut};
 
 /// A stationary statistic.
@@ -74,6 +74,19 @@ impl Statistic {
             Statistic::VelocityVariance => Some(v * v),
             Statistic::ImpactRate | Statistic::MeanImpactSpeed => None,
         }
+    }
+
+    /// Whether the scene of `params` has it: the impact statistics need a stop.
+    pub fn is_defined_for(self, params: &Params) -> bool {
+        self.is_sampled() || params.stops().shape() != Shape::Free
+    }
+
+    /// The value the scene's symmetry fixes, if any: `E[x] = 0` where the scene is
+    /// its own mirror image under `x -> -x` (no stop, or two stops symmetric about
+    /// `x = 0` with equal restitutions; the potential is even).
+    pub fn by_symmetry(self, params: &Params) -> Option<f64> {
+        let mirror = *params.stops() == params.stops().mirrored();
+        (self == Statistic::MeanDisplacement && mirror).then_some(0.0)
     }
 
     /// Whether it is the mean of a function of the state ([`Statistic::observable`]).

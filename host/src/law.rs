@@ -426,7 +426,7 @@ pub fn exact_params_json(exact: &Exact, theory: Theory) -> Value {
 /// [`Error::Invalid`] for a non-finite point, a negative energy or displacement, or
 /// an odd count of joint values; the law's own errors; a non-finite density.
 pub fn evaluate(law: &Law, kind: PdfKind, points: &[f64]) -> Result<Vec<f64>, Error> {
-    check_points(kind, points)?;
+    check_points(law.params(), kind, points)?;
     let density: Result<Vec<f64>, Error> = match kind {
         PdfKind::Energy => points.iter().map(|&h| law.pdf_energy(h)).collect(),
         PdfKind::Displacement => points.iter().map(|&x| law.pdf_displacement(x)).collect(),
@@ -473,7 +473,7 @@ pub fn evaluate_with_errors(
             })
             .collect());
     };
-    check_points(kind, points)?;
+    check_points(law.params(), kind, points)?;
     let densities: Vec<PointDensity> = (points.chunks_exact(kind.point_width()))
         .map(|point| {
             let (value, error) = exact.pdf_with_error(kind, point);
@@ -493,17 +493,24 @@ pub fn evaluate_with_errors(
 }
 
 /// The points a density of `kind` is defined at (see [`evaluate`]).
-fn check_points(kind: PdfKind, points: &[f64]) -> Result<(), Error> {
+fn check_points(params: &Params, kind: PdfKind, points: &[f64]) -> Result<(), Error> {
     let refuse = |reason: &str| Err(Error::invalid(Param::Points, reason));
     if points.iter().any(|x| !x.is_finite()) {
         return refuse("must each be a finite number");
     }
-    let negative = points.iter().any(|&x| x < 0.0);
+    let floor = params.energy_floor();
+    let (lo, hi) = params.stops().domain();
+    let outside = points.iter().any(|&x| x < lo || x > hi);
     match kind {
-        PdfKind::Energy if negative => refuse("must be energies >= 0"),
-        PdfKind::Displacement if negative => {
+        PdfKind::Energy if points.iter().any(|&h| h < floor) => refuse(&format!(
+            "must be energies >= {floor} (the least energy of the scene)"
+        )),
+        PdfKind::Displacement if outside && params.is_paper_scene() => {
             refuse("must be displacements >= 0 (the stop is at x = 0)")
         }
+        PdfKind::Displacement if outside => refuse(&format!(
+            "must be displacements in [{lo}, {hi}] (between the stops)"
+        )),
         PdfKind::Joint if !points.len().is_multiple_of(2) => {
             refuse("must be (x1, x2) pairs for the joint density")
         }

@@ -128,7 +128,7 @@ impl Stats {
             "solver": solver_json(exact, self.exact_tol),
         });
         let (mut errors, mut bounds) = (json!({}), json!({}));
-        for statistic in Statistic::ALL {
+        for statistic in Statistic::ALL.into_iter().filter(|s| s.is_defined_for(p)) {
             let key = statistic.key();
             let converged = exact.converged((m[statistic], estimate[statistic]));
             value[key] = json!(converged);

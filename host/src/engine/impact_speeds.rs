@@ -28,9 +28,13 @@ pub fn velocity_scale(params: &Params) -> Result<f64, EngineError> {
 }
 
 /// The default ladder of `params`, [`DEFAULT_FRACTIONS`] of its velocity scale
-/// rounded to three significant digits (so that the JSON reads as typed).
+/// rounded to three significant digits (so that the JSON reads as typed); none for a
+/// scene without a stop.
 pub fn default_speeds(params: &Params) -> Result<Vec<f64>, EngineError> {
     let scale = velocity_scale(params)?;
+    if params.stops().shape() == vibro_core::model::Shape::Free {
+        return Ok(Vec::new());
+    }
     Ok(DEFAULT_FRACTIONS
         .iter()
         .map(|&f| round3(f * scale))

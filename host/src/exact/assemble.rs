@@ -5,8 +5,9 @@
 //! 0 = -V dp/dX + d/dV[ (X + gamma X^3 + beta V) p ] + D d2p/dV2,   X > 0,  D = sigma^2 / 2,
 //! ```
 //!
-//! with the rebound as a flux condition at `X = 0`: what leaves through `(0, V < 0)`
-//! re-enters at `(0, -r V)`. The unknown is `q = p / exp(-H)` (see `weights`); written
+//! with the rebound as a flux condition at each stop: what leaves through the lower
+//! stop at `V < 0` re-enters there at `-r V` (and through the upper one at `V > 0`, with
+//! its own `r`). The unknown is `q = p / exp(-H)` (see `weights`); written
 //! for `q`, the equation is
 //!
 //! ```text
@@ -37,6 +38,8 @@ pub(crate) struct Mesh {
     pub gx: AxisWeights,
     /// Weights of the velocity axis.
     pub gv: AxisWeights,
+    /// The ends that are stops, each with its restitution.
+    pub walls: Vec<(Side, f64)>,
 }
 
 impl Mesh {
@@ -44,7 +47,16 @@ impl Mesh {
     pub fn new(grid: Grid, scaling: &Scaling) -> Self {
         let gx = AxisWeights::displacement(&grid.x, scaling);
         let gv = AxisWeights::velocity(&grid.v);
-        Mesh { grid, gx, gv }
+        let ends = [(Side::Lower, scaling.lower), (Side::Upper, scaling.upper)];
+        let walls = (ends.iter())
+            .filter_map(|(side, edge)| Some((*side, edge.wall?)))
+            .collect();
+        Mesh {
+            grid,
+            gx,
+            gv,
+            walls,
+        }
     }
 }
 
@@ -68,9 +80,47 @@ fn upwind_x(axis: &Axis, i: usize, positive: bool) -> [(usize, f64); 2] {
     }
 }
 
-/// `q` at the wall `X = 0`, extrapolated from the first two cells.
-pub(crate) fn at_wall(axis: &Axis) -> [(usize, f64); 2] {
-    linear(axis, 0.0, 0, 1)
+/// One end of the displacement axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Side {
+    /// The lower end (`X = faces[0]`): the mass leaves it at `V < 0`.
+    Lower,
+    /// The upper end: the mass leaves it at `V > 0`.
+    Upper,
+}
+
+impl Side {
+    /// The index of the face at this end.
+    pub fn face(self, axis: &Axis) -> usize {
+        match self {
+            Side::Lower => 0,
+            Side::Upper => axis.len(),
+        }
+    }
+
+    /// The cell at this end and its neighbour.
+    fn cells(self, axis: &Axis) -> (usize, usize) {
+        match self {
+            Side::Lower => (0, 1),
+            Side::Upper => (axis.len() - 1, axis.len() - 2),
+        }
+    }
+
+    /// The velocity cell that plays the part of `j` (a cell of `V < 0`, leaving the
+    /// lower end) at this end: `j` itself, or its mirror `V -> -V` (the velocity axis
+    /// is symmetric).
+    pub fn mirrored(self, v: &Axis, j: usize) -> usize {
+        match self {
+            Side::Lower => j,
+            Side::Upper => v.len() - 1 - j,
+        }
+    }
+}
+
+/// `q` at the end `side` of the axis, extrapolated from the two cells next to it.
+pub(crate) fn at_wall(axis: &Axis, side: Side) -> [(usize, f64); 2] {
+    let (near, far) = side.cells(axis);
+    linear(axis, axis.faces[side.face(axis)], near, far)
 }
 
 /// Adds `flux * q[source]` leaving cell `from` and entering cell `to`.
@@ -93,36 +143,50 @@ fn transport(mesh: &Mesh, entries: &mut Entries) {
     }
 }
 
-/// The far edges of the domain (reduced energy 22): what leaves through `X = x_max`
-/// at `V` re-enters there at `-V`, and what the force carries out through
-/// `V = -v_max` re-enters at `V = v_max` in the same column. Both maps conserve
-/// probability and leave the Gibbs law `q = const` exact (a zero-flux edge would not:
-/// it bends `q` by O(1) in the edge cells, and numerical diffusion carries that into
-/// the bulk). The error they make is that of the domain: `exp(-22)`.
-fn far_edges(mesh: &Mesh, entries: &mut Entries) {
+/// The far edges of the domain (reduced energy 22 above the floor): what leaves through
+/// a far end of `X` at `V` re-enters there at `-V`, and what the force carries out
+/// through `V = -v_max` (or `V = v_max`, where it pushes upward) re-enters at the other
+/// end of the same column. Both maps conserve probability and leave the Gibbs law
+/// `q = const` exact (a zero-flux edge would not: it bends `q` by O(1) in the edge
+/// cells, and numerical diffusion carries that into the bulk). The error they make is
+/// that of the domain: `exp(-22)`.
+fn far_edges(mesh: &Mesh, scaling: &Scaling, entries: &mut Entries) {
     let grid = &mesh.grid;
-    let (nx, nv) = (grid.x.len(), grid.v.len());
-    let edge_x = linear(&grid.x, grid.x.faces[nx], nx - 1, nx - 2);
-    for j in (0..nv).filter(|&j| grid.v.centres[j] > 0.0) {
-        let outflow = mesh.gv.flux[j] * mesh.gx.at_face[nx];
-        for (i, w) in edge_x {
-            transfer(
-                entries,
-                grid.cell(nx - 1, j),
-                grid.cell(nx - 1, nv - 1 - j),
-                grid.cell(i, j),
-                outflow * w,
-            );
+    let nv = grid.v.len();
+    let ends = [(Side::Lower, scaling.lower), (Side::Upper, scaling.upper)];
+    for (side, _) in ends.into_iter().filter(|(_, edge)| edge.wall.is_none()) {
+        let face = side.face(&grid.x);
+        let (edge_cell, _) = side.cells(&grid.x);
+        for j in (0..nv).filter(|&j| grid.v.centres[j] < 0.0) {
+            let out = side.mirrored(&grid.v, j);
+            let outflow = mesh.gv.flux[out].abs() * mesh.gx.at_face[face];
+            for (i, w) in at_wall(&grid.x, side) {
+                transfer(
+                    entries,
+                    grid.cell(edge_cell, out),
+                    grid.cell(edge_cell, nv - 1 - out),
+                    grid.cell(i, out),
+                    outflow * w,
+                );
+            }
         }
     }
-    let edge_v = linear(&grid.v, grid.v.faces[0], 0, 1);
-    for i in 0..nx {
-        let outflow = mesh.gx.flux[i] * mesh.gv.at_face[0];
-        for (j, w) in edge_v {
+    let bottom = linear(&grid.v, grid.v.faces[0], 0, 1);
+    let top = linear(&grid.v, grid.v.faces[nv], nv - 1, nv - 2);
+    for i in 0..grid.x.len() {
+        let force = mesh.gx.flux[i];
+        // Out through the bottom where the force pushes down (U' > 0), else the top.
+        let (edge, from, to, face) = if force >= 0.0 {
+            (bottom, 0, nv - 1, 0)
+        } else {
+            (top, nv - 1, 0, nv)
+        };
+        let outflow = force.abs() * mesh.gv.at_face[face];
+        for (j, w) in edge {
             transfer(
                 entries,
-                grid.cell(i, 0),
-                grid.cell(i, nv - 1),
+                grid.cell(i, from),
+                grid.cell(i, to),
                 grid.cell(i, j),
                 outflow * w,
             );
@@ -162,14 +226,22 @@ fn overlaps(axis: &Axis, lo: f64, hi: f64) -> impl Iterator<Item = (usize, f64, 
         .filter(|&(_, o_lo, o_hi)| o_hi > o_lo)
 }
 
-/// The stop: the outflow of each cell with `V < 0` through `X = 0` re-enters the cells
-/// of `X = 0` that its rebound interval `[r |V_hi|, r |V_lo|]` covers, each receiving
-/// the flux of the incoming speeds that map into it (`q` constant over the source cell,
-/// so the flux density is `|W| exp(-W^2 / 2)`).
-fn rebound(mesh: &Mesh, scaling: &Scaling, entries: &mut Entries) {
+/// The stops: at the lower one, the outflow of each cell with `V < 0` through it
+/// re-enters the cells at the stop that its rebound interval `[r |V_hi|, r |V_lo|]`
+/// covers, each receiving the flux of the incoming speeds that map into it (`q`
+/// constant over the source cell, so the flux density is `|W| exp(-W^2 / 2)`); at the
+/// upper one the same, mirrored in `V`, with its own `r`.
+fn rebound(mesh: &Mesh, entries: &mut Entries) {
+    for &(side, r) in &mesh.walls {
+        rebound_at(mesh, side, r, entries);
+    }
+}
+
+fn rebound_at(mesh: &Mesh, side: Side, r: f64, entries: &mut Entries) {
     let grid = &mesh.grid;
-    let r = scaling.r;
     let g = |w: f64| (-0.5 * w * w).exp();
+    let face = side.face(&grid.x);
+    let (wall_cell, _) = side.cells(&grid.x);
     for (j, &weight) in mesh
         .gv
         .flux
@@ -177,16 +249,17 @@ fn rebound(mesh: &Mesh, scaling: &Scaling, entries: &mut Entries) {
         .enumerate()
         .filter(|&(j, _)| grid.v.centres[j] < 0.0)
     {
-        let outflow = -weight * mesh.gx.at_face[0];
+        let outflow = -weight * mesh.gx.at_face[face];
         let (lo, hi) = (-r * grid.v.faces[j + 1], -r * grid.v.faces[j]);
+        let from = side.mirrored(&grid.v, j);
         for (k, o_lo, o_hi) in overlaps(&grid.v, lo, hi) {
             let share = (g(o_lo / r) - g(o_hi / r)) / -weight;
-            for (i, w) in at_wall(&grid.x) {
+            for (i, w) in at_wall(&grid.x, side) {
                 transfer(
                     entries,
-                    grid.cell(0, j),
-                    grid.cell(0, k),
-                    grid.cell(i, j),
+                    grid.cell(wall_cell, from),
+                    grid.cell(wall_cell, side.mirrored(&grid.v, k)),
+                    grid.cell(i, from),
                     outflow * share * w,
                 );
             }
@@ -198,8 +271,8 @@ fn rebound(mesh: &Mesh, scaling: &Scaling, entries: &mut Entries) {
 pub(crate) fn operator(mesh: &Mesh, scaling: &Scaling) -> Entries {
     let mut entries = Entries::with_capacity(mesh.grid.cells() * 14);
     transport(mesh, &mut entries);
-    far_edges(mesh, &mut entries);
+    far_edges(mesh, scaling, &mut entries);
     drift_diffusion(mesh, scaling, &mut entries);
-    rebound(mesh, scaling, &mut entries);
+    rebound(mesh, &mut entries);
     entries
 }

@@ -8,6 +8,7 @@ use super::assemble::Mesh;
 use super::grid::Axis;
 use super::scaling::Scaling;
 use super::solve::Solution;
+use core::f64::consts::FRAC_PI_2;
 use vibro_core::special::GK15;
 
 /// The cell of `axis` holding `t`, or `None` outside the axis.
@@ -25,7 +26,9 @@ impl Solution {
     pub fn joint(&self, scaling: &Scaling, x: f64, v: f64) -> f64 {
         let grid = &self.mesh.grid;
         match (cell_of(&grid.x, x), cell_of(&grid.v, v)) {
-            (Some(i), Some(j)) => self.q(i, j) * (-(scaling.potential(x) + 0.5 * v * v)).exp(),
+            (Some(i), Some(j)) => {
+                self.q(i, j) * (-(scaling.potential(x) - scaling.floor + 0.5 * v * v)).exp()
+            }
             _ => 0.0,
         }
     }
@@ -35,7 +38,7 @@ impl Solution {
         let Mesh { grid, gv, .. } = &self.mesh;
         cell_of(&grid.x, x).map_or(0.0, |i| {
             let sum: f64 = (0..grid.v.len()).map(|j| self.q(i, j) * gv.mass[j]).sum();
-            sum * (-scaling.potential(x)).exp()
+            sum * scaling.gibbs(x)
         })
     }
 
@@ -68,27 +71,88 @@ impl Solution {
         })
     }
 
-    /// The energy density at `h >= 0`: the joint density integrated over the level set
-    /// `H = h`, `int dx (p(x, v) + p(x, -v)) / v`, in the angle `x = A sin(theta)` that
-    /// removes the turning point's square root.
+    /// The energy density at `h` (at least the domain's floor): the joint density
+    /// integrated over the level set `H = h`, `int dx (p(x, v) + p(x, -v)) / v`, in a
+    /// variable that removes the turning points' square roots: the angle
+    /// `x = A sin(theta)` where the orbit is one interval (a single well, or a double
+    /// well above its barrier), `x^2 = m + d sin(phi)` in each well below the barrier.
     pub fn energy(&self, scaling: &Scaling, h: f64) -> f64 {
+        // As many panels as cells cross the orbit: q jumps at each face, which one
+        // panel per cell integrates to the scheme's own order.
+        let panels = 2 * self.mesh.grid.x.len();
+        if scaling.alpha < 0.0 && h < 0.0 {
+            return self.energy_in_wells(scaling, h, panels);
+        }
         let amplitude = scaling.amplitude(h);
-        let stretch =
-            |s2: f64| (1.0 + 0.5 * scaling.gamma * amplitude * amplitude * (1.0 + s2)).sqrt();
+        let (lo, hi) = (
+            self.mesh.grid.x.faces[0],
+            self.mesh.grid.x.faces[self.mesh.grid.x.len()],
+        );
+        // At a zero amplitude, the limit of the angle of a point as the orbit shrinks.
+        let angle = |x: f64| match amplitude {
+            0.0 => FRAC_PI_2 * x.signum() * f64::from(u8::from(x != 0.0)),
+            _ => (x / amplitude).clamp(-1.0, 1.0).asin(),
+        };
+        let stretch = |s2: f64| {
+            (scaling.alpha + 0.5 * scaling.gamma * amplitude * amplitude * (1.0 + s2)).sqrt()
+        };
         let integrand = |theta: f64| {
             let (s, c) = theta.sin_cos();
             let root = stretch(s * s);
             let (x, v) = (amplitude * s, amplitude * c * root);
             Ok((self.joint(scaling, x, v) + self.joint(scaling, x, -v)) / root)
         };
-        // As many panels as cells cross the orbit: q jumps at each face, which one
-        // panel per cell integrates to the scheme's own order.
-        let panels = 2 * self.mesh.grid.x.len();
-        let width = core::f64::consts::FRAC_PI_2 / panels as f64;
+        self.panels(integrand, (angle(lo), angle(hi)), panels)
+    }
+
+    /// [`Solution::energy`] below a double well's barrier: in each well
+    /// `x^2 = m + d sin(phi)`, with `m = -alpha / gamma` and `d` the half-width in `x^2`,
+    /// where `v = sqrt(gamma / 2) d cos(phi)` and `dx / v = dphi / (2 x sqrt(gamma / 2))`.
+    fn energy_in_wells(&self, scaling: &Scaling, h: f64, panels: usize) -> f64 {
+        let (alpha, gamma) = (scaling.alpha, scaling.gamma);
+        let (m, d) = (
+            -alpha / gamma,
+            (alpha * alpha + 4.0 * gamma * h).max(0.0).sqrt() / gamma,
+        );
+        let (lo, hi) = (
+            self.mesh.grid.x.faces[0],
+            self.mesh.grid.x.faces[self.mesh.grid.x.len()],
+        );
+        let scale = (0.5 * gamma).sqrt();
+        let phi = |x: f64| ((x * x - m) / d).clamp(-1.0, 1.0).asin();
+        let (inner, outer) = ((m - d).max(0.0).sqrt(), (m + d).sqrt());
+        let mut total = 0.0;
+        for sign in [1.0, -1.0] {
+            // The well's part of the domain, as |x| from the inner to the outer turning point.
+            let (a, b) = if sign > 0.0 { (lo, hi) } else { (-hi, -lo) };
+            let (from, to) = (inner.max(a), outer.min(b));
+            if from >= to {
+                continue;
+            }
+            let integrand = |p: f64| {
+                let (s, c) = p.sin_cos();
+                let x = (m + d * s).max(0.0).sqrt();
+                let v = scale * d * c;
+                let joint = self.joint(scaling, sign * x, v) + self.joint(scaling, sign * x, -v);
+                Ok(joint / (2.0 * x * scale))
+            };
+            total += self.panels(integrand, (phi(from), phi(to)), panels / 2);
+        }
+        total
+    }
+
+    /// The integral of `f` over `[lo, hi]` in `panels` equal G7K15 panels.
+    fn panels(
+        &self,
+        mut f: impl FnMut(f64) -> Result<f64, vibro_core::Error>,
+        (lo, hi): (f64, f64),
+        panels: usize,
+    ) -> f64 {
+        let width = (hi - lo) / panels as f64;
         (0..panels)
             .map(|k| {
-                let lo = k as f64 * width;
-                GK15.panel(&mut |t| integrand(t), lo, lo + width)
+                let start = lo + k as f64 * width;
+                GK15.panel(&mut f, start, start + width)
                     .map_or(0.0, |e| e.value)
             })
             .sum()
@@ -97,7 +161,6 @@ impl Solution {
 
 #[cfg(test)]
 mod tests {
-    use super::super::grid::Grid;
     use super::super::solve::solve;
     use super::*;
 
@@ -109,11 +172,8 @@ mod tests {
     fn displacement_bins_tile_the_cells_masses() {
         let params = vibro_core::Params::new(1.0, 0.3, 1.0, 0.6, 0.7, 1.0).unwrap();
         let scaling = Scaling::new(&params);
-        let (x_max, v_max) = scaling.domain();
-        let grid = Grid {
-            x: Axis::graded(40, x_max, 3.0),
-            v: Axis::graded_symmetric(40, v_max, 2.0),
-        };
+        let grid = super::super::refine::grid(40, &scaling);
+        let x_max = scaling.upper.at;
         let solution = solve(grid, &scaling).unwrap();
         let edges: Vec<f64> = (0..=37).map(|k| x_max * k as f64 / 37.0).collect();
         let total: f64 = (edges.windows(2))
@@ -138,11 +198,7 @@ mod tests {
         for (r, b) in [(0.9, 0.01), (0.5, 0.3), (0.2, 0.3)] {
             let params = vibro_core::Params::new(1.0, b, 1.0, 0.3, r, 1.0).unwrap();
             let scaling = Scaling::new(&params);
-            let (x_max, v_max) = scaling.domain();
-            let grid = Grid {
-                x: Axis::graded(80, x_max, 3.0),
-                v: Axis::graded_symmetric(80, v_max, 2.0),
-            };
+            let grid = super::super::refine::grid(80, &scaling);
             let solution = solve(grid, &scaling).unwrap();
             let grid = &solution.mesh.grid;
             let density = |i: usize, j: usize| {

@@ -1,6 +1,6 @@
-//! The tensor grid of the finite volumes: graded toward the stop `X = 0` and toward
-//! `V = 0`, where the rebound map concentrates the density and, for `r < 1`, the
-//! density is singular at the corner (docs/theory.md, "Slow impacts").
+//! The tensor grid of the finite volumes: graded toward each stop and toward `V = 0`,
+//! where the rebound map concentrates the density and, for `r < 1`, the density is
+//! singular at the stop's corner (docs/theory.md, "Slow impacts").
 
 /// One axis: faces, centres and widths of its cells.
 #[derive(Debug, Clone, PartialEq)]
@@ -24,9 +24,34 @@ impl Axis {
         }
     }
 
-    /// `cells` cells on `[0, length]`, faces at `length (i / cells)^grading`.
-    pub fn graded(cells: usize, length: f64, grading: f64) -> Self {
-        Self::from_faces(graded_faces(cells, length, grading))
+    /// `cells` cells on `[lo, hi]`, graded toward each end that is a wall (`toward`:
+    /// lower, upper): faces at `lo + (hi - lo) (i / cells)^grading` toward the lower
+    /// one alone, mirrored toward the upper one, half the cells toward each for two,
+    /// evenly spaced for none.
+    pub fn between(cells: usize, (lo, hi): (f64, f64), grading: f64, toward: (bool, bool)) -> Self {
+        let span = hi - lo;
+        let faces = match toward {
+            (true, false) => graded_faces(cells, span, grading)
+                .iter()
+                .map(|&t| lo + t)
+                .collect(),
+            (false, true) => graded_faces(cells, span, grading)
+                .iter()
+                .rev()
+                .map(|&t| hi - t)
+                .collect(),
+            (true, true) => {
+                let half = graded_faces(cells.div_ceil(2), 0.5 * span, grading);
+                let mut faces: Vec<f64> = half.iter().map(|&t| lo + t).collect();
+                faces.extend(half.iter().rev().skip(1).map(|&t| hi - t));
+                faces
+            }
+            (false, false) => graded_faces(cells, span, 1.0)
+                .iter()
+                .map(|&t| lo + t)
+                .collect(),
+        };
+        Self::from_faces(faces)
     }
 
     /// `2 half` cells on `[-length, length]`, graded toward 0 on both sides alike.
@@ -49,7 +74,7 @@ fn graded_faces(cells: usize, length: f64, grading: f64) -> Vec<f64> {
         .collect()
 }
 
-/// The grid: displacement cells `i` on `[0, x_max]`, velocity cells `j` on
+/// The grid: displacement cells `i` between the domain's ends, velocity cells `j` on
 /// `[-v_max, v_max]`; the unknown of cell `(i, j)` is at `i * nv + j`.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Grid {

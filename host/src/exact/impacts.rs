@@ -3,7 +3,8 @@
 //! like the moments, and the totals over all impacts, slow ones included, as limits in
 //! the depth of velocity resolved (docs/theory.md, section 7).
 
-use super::moments::{rate_above, CutCell};
+use super::assemble::Side;
+use super::moments::{rate_above, rate_above_at, CutCell};
 use super::refine::estimate_values;
 use super::solve::Solution;
 
@@ -42,6 +43,42 @@ fn rate_levels(solutions: &[Solution], u: f64, cut: CutCell) -> Vec<f64> {
     solutions.iter().map(|s| rate_above(s, u, cut)).collect()
 }
 
+/// [`rate_levels`] at the stop `side` alone.
+fn rate_levels_at(solutions: &[Solution], side: Side, u: f64, cut: CutCell) -> Vec<f64> {
+    solutions
+        .iter()
+        .map(|s| rate_above_at(s, side, u, cut))
+        .collect()
+}
+
+/// The stops of the solutions' scene, each with its restitution.
+fn walls(solutions: &[Solution]) -> &[(Side, f64)] {
+    solutions.first().map_or(&[], |s| &s.mesh.walls)
+}
+
+/// The sum over the stops of `each`'s value and relative error (`None` where one has
+/// none); one stop's own, unchanged.
+fn over_walls(
+    walls: &[(Side, f64)],
+    mut each: impl FnMut(Side, f64) -> Option<(f64, f64)>,
+) -> Option<(f64, f64)> {
+    if let [(side, r)] = walls {
+        return each(*side, *r);
+    }
+    let parts: Option<Vec<(f64, f64)>> = walls.iter().map(|&(side, r)| each(side, r)).collect();
+    let parts = parts?;
+    let total: f64 = parts.iter().map(|p| p.0).sum();
+    let error: f64 = parts.iter().map(|p| p.1 * p.0.abs()).sum();
+    Some((
+        total,
+        if total == 0.0 {
+            0.0
+        } else {
+            error / total.abs()
+        },
+    ))
+}
+
 /// The rate above the reduced speed `u` extrapolated over the levels, with its
 /// estimated relative error: `q` linear across the cell the threshold cuts, so that
 /// the rate converges steadily from grid to grid (docs/theory.md, section 6).
@@ -56,13 +93,24 @@ pub(crate) fn rate_above_levels(solutions: &[Solution], u: f64) -> (f64, f64) {
 /// as `u -> 0`, where the grid resolves the rates least well, so these extrapolations
 /// drift: each one's error is taken as its changes from both neighbours plus its
 /// rates' own errors, and the one where that is least is returned with it as its
-/// estimated relative error. `None` at or below `r_c` (no exponent).
-pub(crate) fn total_rate(solutions: &[Solution], r: f64) -> Option<(f64, f64)> {
+/// estimated relative error. `None` at or below `r_c` (no exponent). Summed over the
+/// stops, each with its own exponent.
+pub(crate) fn total_rate(solutions: &[Solution]) -> Option<(f64, f64)> {
+    over_walls(walls(solutions), |side, r| {
+        total_rate_at(solutions, side, r)
+    })
+}
+
+/// [`total_rate`] into the stop `side`, of restitution `r`.
+fn total_rate_at(solutions: &[Solution], side: Side, r: f64) -> Option<(f64, f64)> {
     let theta = slow_impact_exponent(r)?;
     let rates: Vec<(f64, f64)> = (0..DEPTH_RUNGS)
         // The cut cells keep `q` constant here: down at the corner's boundary layer a
         // slope from the neighbours overshoots (the limit's estimate at r = 0.3 doubled).
-        .map(|k| estimate_values(&rate_levels(solutions, 0.5f64.powi(k), CutCell::Constant)))
+        .map(|k| {
+            let u = 0.5f64.powi(k);
+            estimate_values(&rate_levels_at(solutions, side, u, CutCell::Constant))
+        })
         .collect();
     let gain = 1.0 / (2f64.powf(theta) - 1.0);
     let limits: Vec<(f64, f64)> = rates
@@ -94,8 +142,11 @@ pub(crate) fn speed_flux(solutions: &[Solution]) -> (f64, f64) {
 
 /// The mean incoming speed of all impacts: [`speed_flux`] over [`total_rate`], with the
 /// sum of their estimated relative errors.
-pub(crate) fn total_mean_speed(solutions: &[Solution], r: f64) -> Option<(f64, f64)> {
-    let (rate, rate_error) = total_rate(solutions, r)?;
+pub(crate) fn total_mean_speed(solutions: &[Solution]) -> Option<(f64, f64)> {
+    let (rate, rate_error) = total_rate(solutions)?;
+    if rate == 0.0 {
+        return Some((0.0, 0.0));
+    }
     let (flux, flux_error) = speed_flux(solutions);
     Some((flux / rate, flux_error + rate_error))
 }

@@ -173,9 +173,20 @@ impl Exact {
     /// when [`crate::engine::interrupt`] is called (checked between grids).
     pub fn solve(params: &Params, target: &Target) -> Result<Self, ExactError> {
         Self::check(params, target)?;
+        let target = Self::for_scene(params, target);
         Self::refined_by(params, target.tol, |scaling| {
-            refine::refine(scaling, target)
+            refine::refine(scaling, &target)
         })
+    }
+
+    /// `target` without what the scene leaves undefined (impact statistics with no
+    /// stop) or fixes by symmetry ([`Statistic::by_symmetry`]).
+    fn for_scene(params: &Params, target: &Target) -> Target {
+        let needed = |q: &Statistic| q.is_defined_for(params) && q.by_symmetry(params).is_none();
+        Target {
+            required: target.required.iter().copied().filter(needed).collect(),
+            ..target.clone()
+        }
     }
 
     /// [`Exact::solve`] with the bulk moments (`E[H]`, `E[x]`, `E[v^2]`) required to
@@ -199,7 +210,17 @@ impl Exact {
         refine: impl FnOnce(&Scaling) -> Result<Refined, ExactError>,
     ) -> Result<Self, ExactError> {
         let scaling = Scaling::new(params);
-        let refined = refine(&scaling)?;
+        let mut refined = refine(&scaling)?;
+        for q in Statistic::ALL {
+            // Exact values: 0 by symmetry, and no impact without a stop.
+            let fixed = q
+                .by_symmetry(params)
+                .or((!q.is_defined_for(params)).then_some(0.0));
+            if let Some(value) = fixed {
+                refined.moments[q] = value;
+                refined.estimate[q] = 0.0;
+            }
+        }
         Ok(Exact {
             params: *params,
             scaling,
@@ -219,42 +240,38 @@ impl Exact {
         (estimate <= self.tol).then_some(value)
     }
 
-    /// Whether the solver treats the scene of `params`: this build solves the paper's
-    /// (one stop at the minimum `x = 0` of a single well).
+    /// Whether the solver treats the scene of `params`: every scene whose stops all
+    /// have `r` of at least [`MIN_RESTITUTION`] (one stop anywhere, two, or none; a
+    /// single or a double well).
     ///
     /// # Errors
-    /// [`ExactError::Unsupported`] naming the stop or `a` for any other scene.
+    /// [`ExactError::Unsupported`] naming the restitution below it.
     pub fn supports(params: &Params) -> Result<(), ExactError> {
-        let (param, what) = if params.a() <= 0.0 {
-            (Param::A, "a double well (a <= 0)")
-        } else if !params.is_paper_scene() {
-            (Param::Stop, "a stop other than the paper's one at x = 0")
-        } else {
-            return Ok(());
-        };
-        Err(ExactError::Unsupported {
-            param,
-            reason: format!(
-                "the exact solver does not treat {what} yet; the Monte Carlo (vibro simulate) does"
-            ),
-        })
+        let stops = params.stops();
+        let lowest = [
+            (Param::R, stops.lower().map(|s| s.r())),
+            (Param::UpperR, stops.upper().map(|s| s.r())),
+        ];
+        for (param, r) in lowest {
+            if let Some(r) = r.filter(|&r| r < MIN_RESTITUTION) {
+                return Err(ExactError::Unsupported {
+                    param,
+                    reason: format!(
+                        "{r} is below {MIN_RESTITUTION}, where the exact solver stops: slow impacts dominate and below r_c = 0.163 the mass rests at the stop"
+                    ),
+                });
+            }
+        }
+        Ok(())
     }
 
-    /// What the solver refuses: a scene it does not treat ([`Exact::supports`]), `r`
-    /// below [`MIN_RESTITUTION`], no energy loss at all, a tolerance outside
+    /// What the solver refuses: a scene it does not treat ([`Exact::supports`]: a stop's
+    /// `r` below [`MIN_RESTITUTION`]), no energy loss at all, a tolerance outside
     /// `[MIN_TOL, 1)`.
     fn check(params: &Params, target: &Target) -> Result<(), ExactError> {
         Self::supports(params)?;
-        if params.r() < MIN_RESTITUTION {
-            return Err(ExactError::Unsupported {
-                param: Param::R,
-                reason: format!(
-                    "{} is below {MIN_RESTITUTION}, where the exact solver stops: slow impacts dominate and below r_c = 0.163 the mass rests at the stop",
-                    params.r()
-                ),
-            });
-        }
-        if params.b_eff() == 0.0 && params.r() == 1.0 {
+        let elastic = params.stops().iter().all(|s| s.r() == 1.0);
+        if params.b_eff() == 0.0 && elastic {
             return Err(ExactError::Unsupported {
                 param: Param::B,
                 reason: "0 with `r` 1 leaves no stationary law: nothing removes energy".into(),
@@ -305,15 +322,21 @@ impl Exact {
     }
 
     /// Where the solution lives, in the model's units: `(x_max, v_max, h_max)`, the
-    /// states of energy up to `h_max` (the density is zero beyond them).
+    /// states of energy up to `h_max` (the density is zero beyond them), `x_max` the
+    /// domain's upper end (see [`Exact::displacement_domain`] for both).
     pub fn domain(&self) -> (f64, f64, f64) {
         let s = &self.scaling;
-        let (x_max, v_max) = s.domain();
         (
-            x_max * s.length,
-            v_max * s.rate * s.length,
-            scaling::ENERGY_SPAN * s.energy,
+            s.upper.at * s.length,
+            s.v_max() * s.rate * s.length,
+            s.top() * s.energy,
         )
+    }
+
+    /// The displacements the solution covers, `(x_lo, x_hi)` in the model's units.
+    pub fn displacement_domain(&self) -> (f64, f64) {
+        let s = &self.scaling;
+        (s.lower.at * s.length, s.upper.at * s.length)
     }
 
     /// Impacts per unit time faster than each of `speeds` (model units), each
@@ -338,7 +361,7 @@ impl Exact {
             self.refined.moments[Statistic::ImpactRate],
             self.refined.estimate[Statistic::ImpactRate],
         );
-        impacts::total_rate(&self.refined.solutions, self.params.r())
+        impacts::total_rate(&self.refined.solutions)
             .map_or(grid, |(rate, e)| (rate * self.scaling.rate, e))
     }
 
@@ -350,8 +373,7 @@ impl Exact {
             self.refined.estimate[Statistic::MeanImpactSpeed],
         );
         let speed = self.scaling.rate * self.scaling.length;
-        impacts::total_mean_speed(&self.refined.solutions, self.params.r())
-            .map_or(grid, |(v, e)| (v * speed, e))
+        impacts::total_mean_speed(&self.refined.solutions).map_or(grid, |(v, e)| (v * speed, e))
     }
 
     /// Every grid solved, coarsest first.

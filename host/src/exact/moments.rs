@@ -3,7 +3,7 @@
 //! its observable, so the only error is the density's; the impact statistics from the
 //! flux into the stop. This file is where the exact solver computes each statistic.
 
-use super::assemble::{at_wall, Mesh};
+use super::assemble::{at_wall, Mesh, Side};
 use super::scaling::Scaling;
 use super::solve::Solution;
 use super::weights::cell_integral;
@@ -16,6 +16,7 @@ pub type Moments = Statistics<f64>;
 pub(crate) fn reduced(solution: &Solution) -> Moments {
     let Mesh { gx, gv, .. } = &solution.mesh;
     let rate = rate_above(solution, 0.0, CutCell::Constant);
+    let speed_flux = speed_flux(solution);
     Statistics::from_fn(|statistic| match statistic {
         Statistic::MeanEnergy => cell_sum(solution, |q, i, j| {
             q * (gx.potential[i] * gv.mass[j] + 0.5 * gx.mass[i] * gv.first[j])
@@ -26,7 +27,9 @@ pub(crate) fn reduced(solution: &Solution) -> Moments {
         }
         Statistic::VelocityVariance => cell_sum(solution, |q, i, j| q * gx.mass[i] * gv.first[j]),
         Statistic::ImpactRate => rate,
-        Statistic::MeanImpactSpeed => speed_flux(solution) / rate,
+        // No stop, no impact: 0 rather than 0 / 0 (the commands print neither).
+        Statistic::MeanImpactSpeed if rate == 0.0 => 0.0,
+        Statistic::MeanImpactSpeed => speed_flux / rate,
     })
 }
 
@@ -43,22 +46,38 @@ fn cell_sum(solution: &Solution, term: impl Fn(f64, usize, usize) -> f64) -> f64
     sum
 }
 
-/// `q` at the stop `X = 0` in velocity cell `j`, extrapolated from the first two cells.
-fn wall_q(solution: &Solution, j: usize) -> f64 {
+/// `q` at the stop `side` in the velocity cell that mirrors `j` there (`j` itself at
+/// the lower stop, where `V < 0` arrives), extrapolated from the two cells next to it.
+fn wall_q(solution: &Solution, side: Side, j: usize) -> f64 {
     let grid = &solution.mesh.grid;
-    at_wall(&grid.x)
+    let j = side.mirrored(&grid.v, j);
+    at_wall(&grid.x, side)
         .iter()
         .map(|&(i, w)| w * solution.q[grid.cell(i, j)])
         .sum()
 }
 
-/// The speed flux into the stop, `int V^2 g_x(0) q(0, V) exp(-V^2 / 2) dV` over
-/// incoming velocities: the impact rate times the mean incoming speed.
+/// The Gibbs factor `g_x` at the stop `side`.
+fn wall_weight(solution: &Solution, side: Side) -> f64 {
+    let Mesh { grid, gx, .. } = &solution.mesh;
+    gx.at_face[side.face(&grid.x)]
+}
+
+/// The speed flux into the stops, `int V^2 g_x(x_s) q(x_s, V) exp(-V^2 / 2) dV` over
+/// incoming velocities, summed over the stops: the impact rate times the mean
+/// incoming speed.
 pub(crate) fn speed_flux(solution: &Solution) -> f64 {
-    let Mesh { grid, gx, gv } = &solution.mesh;
+    let walls = solution.mesh.walls.iter();
+    walls.map(|&(side, _)| speed_flux_at(solution, side)).sum()
+}
+
+/// [`speed_flux`] into the stop `side`.
+pub(crate) fn speed_flux_at(solution: &Solution, side: Side) -> f64 {
+    let Mesh { grid, gv, .. } = &solution.mesh;
+    let weight = wall_weight(solution, side);
     (0..grid.v.len())
         .filter(|&j| grid.v.centres[j] < 0.0)
-        .map(|j| gv.first[j] * gx.at_face[0] * wall_q(solution, j))
+        .map(|j| gv.first[j] * weight * wall_q(solution, side, j))
         .sum()
 }
 
@@ -76,20 +95,29 @@ pub(crate) enum CutCell {
 /// constant in each whole cell (the scheme's own model) and the cell cut by `-u`
 /// counted as `cut` says.
 pub(crate) fn rate_above(solution: &Solution, u: f64, cut: CutCell) -> f64 {
-    let Mesh { grid, gx, gv } = &solution.mesh;
+    let walls = solution.mesh.walls.iter();
+    walls
+        .map(|&(side, _)| rate_above_at(solution, side, u, cut))
+        .sum()
+}
+
+/// [`rate_above`] at the stop `side` alone (in the velocities mirrored to `V < 0`).
+pub(crate) fn rate_above_at(solution: &Solution, side: Side, u: f64, cut: CutCell) -> f64 {
+    let Mesh { grid, gv, .. } = &solution.mesh;
     let faces = &grid.v.faces;
+    let weight = wall_weight(solution, side);
     (0..grid.v.len())
         .filter(|&j| faces[j] < -u)
         .map(|j| {
             if cut == CutCell::Linear && faces[j + 1] > -u {
-                return cut_cell_flux(solution, j, -u) * gx.at_face[0];
+                return cut_cell_flux(solution, side, j, -u) * weight;
             }
             let flux = if faces[j + 1] <= -u {
                 gv.flux[j]
             } else {
                 (-0.5 * faces[j] * faces[j]).exp() - (-0.5 * u * u).exp()
             };
-            -flux * gx.at_face[0] * wall_q(solution, j)
+            -flux * weight * wall_q(solution, side, j)
         })
         .sum()
 }
@@ -100,12 +128,12 @@ pub(crate) fn rate_above(solution: &Solution, u: f64, cut: CutCell) -> f64 {
 /// by O(h^2) from grid to grid with where the speed fell in each grid's cells, which
 /// the extrapolation over the levels could not follow, and a stiff spring's rate above
 /// its largest default speed ran the refinement to the cell budget.
-fn cut_cell_flux(solution: &Solution, j: usize, top: f64) -> f64 {
+fn cut_cell_flux(solution: &Solution, side: Side, j: usize, top: f64) -> f64 {
     let axis = &solution.mesh.grid.v;
     let (below, above) = (j.saturating_sub(1), (j + 1).min(axis.len() - 1));
-    let slope = (wall_q(solution, above) - wall_q(solution, below))
+    let slope = (wall_q(solution, side, above) - wall_q(solution, side, below))
         / (axis.centres[above] - axis.centres[below]);
-    let (q, centre) = (wall_q(solution, j), axis.centres[j]);
+    let (q, centre) = (wall_q(solution, side, j), axis.centres[j]);
     cell_integral(
         |v| -v * (-0.5 * v * v).exp() * (q + slope * (v - centre)),
         axis.faces[j],

@@ -3,6 +3,7 @@
 //! grows without bound toward the stop's slow-impact corner `x = 0, v = 0`, so its value
 //! there is the grid's, not the law's).
 
+use super::assemble::Side;
 use super::Exact;
 use crate::law::PdfKind;
 
@@ -31,28 +32,34 @@ impl Exact {
         (finest, POINTWISE_TAIL * change)
     }
 
-    /// Whether the density `kind` is singular at `point`: below `r = 1`, inside the
-    /// finest grid's corner cell at the stop (the displacement within its first cell,
-    /// the energy below the corner cell's, the joint point in the cell itself), where
-    /// each refinement raises the value.
+    /// Whether the density `kind` is singular at `point`: at a stop with `r < 1`,
+    /// inside the finest grid's corner cell there (the displacement within the stop's
+    /// cell, the energy within the corner cell's of the stop's potential, the joint
+    /// point in the cell itself), where each refinement raises the value.
     pub fn is_singular(&self, kind: PdfKind, point: &[f64]) -> bool {
-        if self.params.r() >= 1.0 {
-            return false;
-        }
         let s = &self.scaling;
-        let grid = &self.refined.finest().mesh.grid;
-        let x_edge = grid.x.faces[1] * s.length;
-        let half = grid.v.len() / 2;
-        let v_edge = grid.v.faces[half + 1] * s.rate * s.length;
-        match kind {
-            PdfKind::Displacement => point[0] < x_edge,
-            PdfKind::Energy => {
-                point[0]
-                    < (s.potential(grid.x.faces[1]) + 0.5 * grid.v.faces[half + 1].powi(2))
-                        * s.energy
+        let mesh = &self.refined.finest().mesh;
+        let (faces, n) = (&mesh.grid.x.faces, mesh.grid.x.len());
+        let half = mesh.grid.v.len() / 2;
+        let v_face = mesh.grid.v.faces[half + 1];
+        let v_edge = v_face * s.rate * s.length;
+        let corners = mesh.walls.iter().filter(|&&(_, r)| r < 1.0);
+        corners.into_iter().any(|&(side, _)| {
+            let (wall, inner) = match side {
+                Side::Lower => (faces[0], faces[1]),
+                Side::Upper => (faces[n], faces[n - 1]),
+            };
+            let near = |x: f64| (x - wall * s.length).abs() < ((inner - wall) * s.length).abs();
+            let u_wall = s.potential(wall);
+            match kind {
+                PdfKind::Displacement => near(point[0]),
+                PdfKind::Energy => {
+                    (point[0] - u_wall * s.energy).abs()
+                        < ((s.potential(inner) - u_wall).abs() + 0.5 * v_face.powi(2)) * s.energy
+                }
+                PdfKind::Joint => near(point[0]) && point[1].abs() < v_edge,
+                PdfKind::Velocity => false,
             }
-            PdfKind::Joint => point[0] < x_edge && point[1].abs() < v_edge,
-            PdfKind::Velocity => false,
-        }
+        })
     }
 }

@@ -103,11 +103,12 @@ impl Refined {
     }
 }
 
-fn grid(n: usize, scaling: &Scaling) -> Grid {
-    let (x_max, v_max) = scaling.domain();
+pub(crate) fn grid(n: usize, scaling: &Scaling) -> Grid {
+    let (lower, upper) = (scaling.lower, scaling.upper);
+    let walls = (lower.wall.is_some(), upper.wall.is_some());
     Grid {
-        x: Axis::graded(n, x_max, GRADING_X),
-        v: Axis::graded_symmetric(n, v_max, GRADING_V),
+        x: Axis::between(n, (lower.at, upper.at), GRADING_X, walls),
+        v: Axis::graded_symmetric(n, scaling.v_max(), GRADING_V),
     }
 }
 
@@ -179,8 +180,7 @@ pub(crate) fn refine(scaling: &Scaling, target: &Target) -> Result<Refined, Exac
     };
     let totals_met = |solutions: &[Solution]| {
         !target.impact_totals
-            || (impacts::total_mean_speed(solutions, scaling.r))
-                .is_some_and(|(_, e)| e <= target.tol)
+            || (impacts::total_mean_speed(solutions)).is_some_and(|(_, e)| e <= target.tol)
     };
     let done = |levels: &[Level], solutions: &[Solution]| {
         met(levels) && rates_met(solutions) && totals_met(solutions)

@@ -36,7 +36,7 @@ impl Solution {
 /// whose domain ends before `X = 0.5`, nearest `0.3 x_max` instead (pinned at the far
 /// edge, where the Gibbs weight is `exp(-22)`, the LU gave no finite density at
 /// `r < 1` for `c_e >= 1e4`).
-fn pin(grid: &Grid) -> usize {
+fn pin(grid: &Grid, scaling: &Scaling) -> usize {
     let nearest = |centres: &[f64], at: f64| {
         centres
             .iter()
@@ -44,11 +44,17 @@ fn pin(grid: &Grid) -> usize {
             .min_by(|a, b| (a.1 - at).abs().total_cmp(&(b.1 - at).abs()))
             .map_or(0, |(k, _)| k)
     };
-    let x_max = grid.x.faces[grid.x.len()];
-    grid.cell(
-        nearest(&grid.x.centres, 0.5f64.min(0.3 * x_max)),
-        nearest(&grid.v.centres, 0.0),
-    )
+    let (lo, hi) = (grid.x.faces[0], grid.x.faces[grid.x.len()]);
+    // The bottom of the well; where that is a stop, a little into the domain from it.
+    let bottom = scaling.rest_point();
+    let at = if bottom == lo {
+        lo + 0.5f64.min(0.3 * (hi - lo))
+    } else if bottom == hi {
+        hi - 0.5f64.min(0.3 * (hi - lo))
+    } else {
+        bottom
+    };
+    grid.cell(nearest(&grid.x.centres, at), nearest(&grid.v.centres, 0.0))
 }
 
 /// Solves the stationary problem on `grid`.
@@ -58,7 +64,7 @@ fn pin(grid: &Grid) -> usize {
 /// pivot), or when the solution is not finite.
 pub(crate) fn solve(grid: Grid, scaling: &Scaling) -> Result<Solution, ExactError> {
     let n = grid.cells();
-    let pinned = pin(&grid);
+    let pinned = pin(&grid, scaling);
     let mesh = Mesh::new(grid, scaling);
     let mut entries: Entries = operator(&mesh, scaling);
     entries.retain(|t| t.row != pinned);

@@ -38,9 +38,9 @@ pub(crate) fn cell_integral(f: impl Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
 }
 
 impl AxisWeights {
-    /// The displacement axis: `g_x = exp(-U(X))`.
+    /// The displacement axis: `g_x = exp(-(U(X) - floor))`.
     pub fn displacement(axis: &Axis, scaling: &Scaling) -> Self {
-        let g = |x: f64| (-scaling.potential(x)).exp();
+        let g = |x: f64| scaling.gibbs(x);
         Self::build(axis, g, |x| x, |x| scaling.potential(x), |x| x * x)
     }
 

@@ -63,17 +63,23 @@ fn points(args: &PdfArgs, model: &Law) -> Result<Points, CliError> {
             .to_lowercase(),
         ));
     }
+    let (start, default_end) = default_span(args.kind, model)?;
     let max = match args.max {
-        Some(x) if x.is_finite() && x > 0.0 => x,
-        Some(_) => return Err(CliError::usage("--max must be a finite number > 0")),
-        None => default_max(args.kind, model)?,
+        Some(x) if x.is_finite() && x > start => x,
+        Some(_) => {
+            return Err(CliError::usage(format!(
+                "--max must be a finite number > {start} (where the grid starts)"
+            )))
+        }
+        None => default_end,
     };
     Ok(match args.kind {
-        PdfKind::Energy | PdfKind::Displacement => Points::Line(linspace(0.0, max, n)),
+        PdfKind::Energy | PdfKind::Displacement => Points::Line(linspace(start, max, n)),
         PdfKind::Velocity => Points::Line(linspace(-max, max, n)),
         PdfKind::Joint => {
-            let x1 = linspace(0.0, max, n);
-            let x2 = linspace(-max, max, n);
+            let x1 = linspace(start, max, n);
+            let v_max = (max - start).max(default_span(PdfKind::Velocity, model)?.1);
+            let x2 = linspace(-v_max, v_max, n);
             Points::Plane(
                 x1.iter()
                     .flat_map(|&p| x2.iter().map(move |&q| (p, q)))
@@ -83,14 +89,21 @@ fn points(args: &PdfArgs, model: &Law) -> Result<Points, CliError> {
     })
 }
 
-fn default_max(kind: PdfKind, model: &Law) -> Result<f64, CliError> {
-    let h_max = TAIL_FACTOR * model.mean_energy()?;
+/// The default grid of `kind`, `(start, end)`: up to `TAIL_FACTOR` times the mean energy
+/// above the scene's floor, the energies from the floor, the displacements of the
+/// states below that energy (between the stops), the velocities from 0 (their grid is
+/// symmetric); the joint grid's `x1` as far as its velocities reach, within the stops.
+fn default_span(kind: PdfKind, model: &Law) -> Result<(f64, f64), CliError> {
     let params: &Params = model.params();
+    let floor = params.energy_floor();
+    let h_max = floor + TAIL_FACTOR * (model.mean_energy()? - floor);
+    let v_max = (2.0 * (h_max - floor)).sqrt();
+    let (x_lo, x_hi) = params.displacement_range(h_max);
     Ok(match kind {
-        PdfKind::Energy => h_max,
-        PdfKind::Displacement => params.amplitude_sq(h_max).sqrt(),
-        PdfKind::Velocity => (2.0 * h_max).sqrt(),
-        PdfKind::Joint => params.amplitude_sq(h_max).sqrt().max((2.0 * h_max).sqrt()),
+        PdfKind::Energy => (floor, h_max),
+        PdfKind::Displacement => (x_lo, x_hi),
+        PdfKind::Velocity => (0.0, v_max),
+        PdfKind::Joint => (x_lo, x_hi.max(x_lo + v_max).min(params.stops().domain().1)),
     })
 }
 
@@ -278,7 +291,8 @@ fn exact_text(exact: &Exact, rates: &[RateAbove]) -> String {
         exact.levels().last().map_or(0, |l| l.cells),
         exact.seconds()
     );
-    for statistic in Statistic::ALL {
+    let defined = |s: &Statistic| s.is_defined_for(exact.params());
+    for statistic in Statistic::ALL.into_iter().filter(defined) {
         let row = exact_value_text(exact, m[statistic], Some(estimate[statistic]));
         out.push_str(&format!("{:<27} {row}\n", statistic.label()));
     }
