@@ -12,5 +12,6 @@ mod fidelity;
 mod hard_cases;
 mod impacts;
 mod properties;
+mod scenes;
 mod simulation;
 mod ziggurat_tables;

@@ -17,6 +17,7 @@
 //! over-estimate of the exact one for `r < 1`, so a domain sized on it is safe.
 //! Energies scale by `s^2 w^2`, times by `1 / w`, velocities by `w s`.
 
+use vibro_core::model::Stop;
 use vibro_core::Params;
 
 /// Energies beyond which the solver's domain ends, in units of the energy scale: the
@@ -60,8 +61,32 @@ pub(crate) struct Scaling {
 }
 
 impl Scaling {
-    /// The reduction of `params`.
+    /// The reduction of `params`. A stop beyond the reach of the domain is no wall and
+    /// takes no part in the energy scale either: its loss term would shrink the scale,
+    /// and with it the domain, below the law's extent.
     pub fn new(params: &Params) -> Self {
+        let scaling = Self::with_losses(params, |_| true);
+        let walls = [scaling.lower.wall.is_some(), scaling.upper.wall.is_some()];
+        let stops = [
+            params.stops().lower().is_some(),
+            params.stops().upper().is_some(),
+        ];
+        if walls == stops {
+            return scaling;
+        }
+        let [lower_wall, upper_wall] = walls;
+        let upper = params.stops().upper();
+        Self::with_losses(params, |stop| {
+            if Some(stop) == upper {
+                upper_wall
+            } else {
+                lower_wall
+            }
+        })
+    }
+
+    /// The reduction with the loss terms of the stops `counted` selects.
+    fn with_losses(params: &Params, counted: impl Fn(Stop) -> bool) -> Self {
         let a = params.a();
         let (w2, alpha, sigma_unscaled) = if a > 0.0 {
             (a, 1.0, params.f_eff() * a.powf(-0.75))
@@ -71,7 +96,7 @@ impl Scaling {
         };
         let rate = w2.sqrt();
         let beta = params.b_eff() / rate;
-        let impacts = (params.stops().iter()).fold(0.0, |sum, stop| {
+        let impacts = (params.stops().iter().filter(|&s| counted(s))).fold(0.0, |sum, stop| {
             sum + 4.0 * (1.0 - stop.r()) / core::f64::consts::PI
         });
         let loss = 2.0 * beta + impacts;
