@@ -109,6 +109,15 @@ impl Stats {
                 if let Some(judged) = &self.judged {
                     value["error_against_exact"] = judged.json();
                 }
+                // The averaged theories treat the paper's scene alone: its one stop.
+                let rate = |s| m[s].map_or(Value::Null, |v| json!(v));
+                value["stops"] = json!([{
+                    "position": 0.0,
+                    "r": p.r(),
+                    "impact_rate": rate(Statistic::ImpactRate),
+                    "mean_impact_speed": rate(Statistic::MeanImpactSpeed),
+                    "rate_above": value["impacts"]["rate_above"].clone(),
+                }]);
                 Ok(value)
             }
             Law::Exact(exact) => self.exact_json(exact, impacts),
@@ -140,7 +149,33 @@ impl Stats {
         // below it can understate the error: docs/theory.md, "Error estimate").
         value["error_bound"] = bounds;
         value["impacts"] = impacts;
+        value["stops"] = self.exact_stops_json(exact);
         Ok(value)
+    }
+
+    /// The `stops` list of the exact law: for each stop its position and restitution,
+    /// its impact rate and mean incoming speed (converged or `null`, with their
+    /// estimates), and its rates above the ladder's speeds.
+    fn exact_stops_json(&self, exact: &Exact) -> Value {
+        let speeds: Vec<f64> = self.rates.iter().map(|r| r.speed).collect();
+        let with_error = |(value, e): (f64, f64)| json!({ "value": exact.converged((value, e)), "error_estimate": e });
+        let stops: Vec<Value> = (exact.stops(&speeds).into_iter())
+            .map(|stop| {
+                let above: Vec<Value> = (speeds.iter().zip(&stop.rates_above))
+                    .map(|(&speed, &(value, e))| {
+                        json!({ "speed": speed, "value": exact.converged((value, e)), "error_estimate": e })
+                    })
+                    .collect();
+                json!({
+                    "position": stop.position,
+                    "r": stop.r,
+                    "impact_rate": with_error(stop.impact_rate),
+                    "mean_impact_speed": with_error(stop.mean_impact_speed),
+                    "rate_above": above,
+                })
+            })
+            .collect();
+        json!(stops)
     }
 }
 

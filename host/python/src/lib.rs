@@ -168,10 +168,15 @@ fn value_of<E: Named>(what: &str, name: &str) -> PyResult<E> {
     })
 }
 
-/// The model `(a, b, c, f, r, eps)`, validated (a `ValueError` naming the first one
-/// refused).
-fn model([a, b, c, f, r, eps]: [f64; 6]) -> PyResult<Params> {
-    Params::new(a, b, c, f, r, eps).map_err(|e| to_py(e.into()))
+/// The model as Python hands it over: `(a, b, c, f, r, eps)` and the scene's stops,
+/// `(stop, upper_stop, upper_r)` (`None`: no such stop; the upper stop's `r` that of
+/// the lower).
+type Scene = ([f64; 6], Option<f64>, Option<f64>, Option<f64>);
+
+/// The model of `scene`, validated (a `ValueError` naming the first parameter refused).
+fn model(([a, b, c, f, r, eps], stop, upper_stop, upper_r): Scene) -> PyResult<Params> {
+    let params = Params::new(a, b, c, f, r, eps).map_err(|e| to_py(e.into()))?;
+    (params.with_stops(stop, upper_stop, upper_r)).map_err(|e| to_py(e.into()))
 }
 
 /// A count given as a Python int: whole and not negative.
@@ -186,7 +191,7 @@ fn count(what: &str, value: i64) -> PyResult<u64> {
 #[pyo3(signature = (params, theory, tol=None, impact_speeds=None))]
 fn stats(
     py: Python<'_>,
-    params: [f64; 6],
+    params: Scene,
     theory: &str,
     tol: Option<f64>,
     impact_speeds: Option<Vec<f64>>,
@@ -274,7 +279,7 @@ impl Run {
 
 /// A Monte Carlo run: the record of `vibro simulate`.
 #[pyfunction]
-fn simulate(py: Python<'_>, params: [f64; 6], run: Run) -> PyResult<(String, Vec<String>)> {
+fn simulate(py: Python<'_>, params: Scene, run: Run) -> PyResult<(String, Vec<String>)> {
     let request = run.request(model(params)?, false)?;
     record(py, || vibro::simulation::simulate(&request)?.json())
 }
@@ -284,7 +289,7 @@ fn simulate(py: Python<'_>, params: [f64; 6], run: Run) -> PyResult<(String, Vec
 #[pyo3(signature = (params, theory, run, exact_tol=None))]
 fn compare(
     py: Python<'_>,
-    params: [f64; 6],
+    params: Scene,
     theory: &str,
     run: Run,
     exact_tol: Option<f64>,
@@ -313,7 +318,7 @@ struct Law {
 impl Law {
     #[new]
     #[pyo3(signature = (params, theory, tol=None))]
-    fn new(py: Python<'_>, params: [f64; 6], theory: &str, tol: Option<f64>) -> PyResult<Self> {
+    fn new(py: Python<'_>, params: Scene, theory: &str, tol: Option<f64>) -> PyResult<Self> {
         let theory = value_of::<Theory>("theory", theory)?;
         let params = model(params)?;
         let law = detached(py, || HostLaw::new(&params, theory, tol, Needs::Bulk))?;

@@ -128,3 +128,22 @@ def test_a_path_range_is_the_cli_slice(cli):
                    "--path-range", "8..24", "--format", "json")
     assert_same(py, ref)
     assert py["paths"]["mean_energy"].shape == (16,) and py["paths"]["first"] == 8
+
+
+@pytest.mark.parametrize(
+    "scene, flags",
+    [
+        (dict(stop=-0.4, upper_stop=0.3, upper_r=0.6), ["--stop", "-0.4", "--upper-stop", "0.3", "--upper-r", "0.6"]),
+        (dict(a=-1.0, stop=None), ["--a", "-1", "--stop", "none"]),
+    ],
+)
+def test_the_scene_keywords_are_the_cli_flags(cli, scene, flags):
+    model = dict(eps=1.0, b=0.3, r=0.8)
+    model_flags = ["--eps", "1", "--b", "0.3", "--r", "0.8"]
+    py = vibro.stats(theory="exact", **model, **scene)
+    assert_same(py, cli.json("stats", "--theory", "exact", *model_flags, *flags, "--format", "json"))
+    run = vibro.simulate(paths=8, time=50.0, burn=10.0, seed=3, **model, **scene)
+    ref = cli.json("simulate", "--paths", "8", "--time", "50", "--burn", "10", "--seed", "3",
+                   *model_flags, *flags, "--format", "json")
+    assert_same(run, ref)
+    assert run["params"]["stop"] == scene["stop"]

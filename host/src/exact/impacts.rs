@@ -142,6 +142,24 @@ pub(crate) fn speed_flux(solutions: &[Solution]) -> (f64, f64) {
 
 /// The mean incoming speed of all impacts: [`speed_flux`] over [`total_rate`], with the
 /// sum of their estimated relative errors.
+/// The rate above the reduced speed `u` into the stop `side` alone, over the levels
+/// (as [`rate_above_levels`]).
+pub(crate) fn rate_above_levels_at(solutions: &[Solution], side: Side, u: f64) -> (f64, f64) {
+    estimate_values(&rate_levels_at(solutions, side, u, CutCell::Linear))
+}
+
+/// The total rate into the stop `side` (restitution `r`) and its mean incoming speed,
+/// each with its estimated relative error, as [`total_rate`] and [`total_mean_speed`]
+/// for all stops.
+pub(crate) fn totals_at(solutions: &[Solution], side: Side, r: f64) -> Option<[(f64, f64); 2]> {
+    let (rate, rate_error) = total_rate_at(solutions, side, r)?;
+    let fluxes: Vec<f64> = (solutions.iter())
+        .map(|s| super::moments::speed_flux_at(s, side))
+        .collect();
+    let (flux, flux_error) = estimate_values(&fluxes);
+    Some([(rate, rate_error), (flux / rate, flux_error + rate_error)])
+}
+
 pub(crate) fn total_mean_speed(solutions: &[Solution]) -> Option<(f64, f64)> {
     let (rate, rate_error) = total_rate(solutions)?;
     if rate == 0.0 {

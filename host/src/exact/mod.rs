@@ -30,6 +30,7 @@ pub use moments::Moments;
 pub use refine::{Level, Target};
 
 use crate::law::PdfKind;
+use assemble::Side;
 use refine::Refined;
 use scaling::Scaling;
 use vibro_core::{Param, Params, Statistic, Statistics};
@@ -85,6 +86,22 @@ impl Default for Target {
             impact_totals: false,
         }
     }
+}
+
+/// The impacts at one stop ([`Exact::stops`]): each value with its estimated relative
+/// error, in model units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StopImpacts {
+    /// Where the stop is.
+    pub position: f64,
+    /// Its restitution.
+    pub r: f64,
+    /// Impacts per unit time, slow ones included.
+    pub impact_rate: (f64, f64),
+    /// Their mean incoming speed.
+    pub mean_impact_speed: (f64, f64),
+    /// Impacts per unit time faster than each speed asked for.
+    pub rates_above: Vec<(f64, f64)>,
 }
 
 /// Why the exact solver gave no number.
@@ -374,6 +391,41 @@ impl Exact {
         );
         let speed = self.scaling.rate * self.scaling.length;
         impacts::total_mean_speed(&self.refined.solutions).map_or(grid, |(v, e)| (v * speed, e))
+    }
+
+    /// The impacts at each stop of the scene, lower first: its total rate and mean
+    /// incoming speed (limits in depth, as [`Exact::total_impact_rate`]) and its rate
+    /// above each of `speeds`, each with its estimated relative error, in model units.
+    /// A stop beyond the domain's reach (its Gibbs weight below `exp(-22)`) has none.
+    pub fn stops(&self, speeds: &[f64]) -> Vec<StopImpacts> {
+        let s = &self.scaling;
+        let speed = s.rate * s.length;
+        let solutions = &self.refined.solutions;
+        let stops = self.params.stops();
+        let sides = [(stops.lower(), Side::Lower), (stops.upper(), Side::Upper)];
+        (sides.into_iter())
+            .filter_map(|(stop, side)| Some((stop?, side)))
+            .map(|(stop, side)| {
+                let wall = self.refined.finest().mesh.walls.iter().any(|w| w.0 == side);
+                let totals = wall.then(|| impacts::totals_at(solutions, side, stop.r()));
+                let [(rate, e_rate), (mean, e_mean)] =
+                    totals.flatten().unwrap_or([(0.0, 0.0), (0.0, 0.0)]);
+                let above = (speeds.iter())
+                    .map(|&u| match wall {
+                        true => impacts::rate_above_levels_at(solutions, side, u / speed),
+                        false => (0.0, 0.0),
+                    })
+                    .map(|(rate, e)| (rate * s.rate, e))
+                    .collect();
+                StopImpacts {
+                    position: stop.position(),
+                    r: stop.r(),
+                    impact_rate: (rate * s.rate, e_rate),
+                    mean_impact_speed: (mean * speed, e_mean),
+                    rates_above: above,
+                }
+            })
+            .collect()
     }
 
     /// Every grid solved, coarsest first.

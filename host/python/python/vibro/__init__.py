@@ -91,17 +91,29 @@ def _arrays(value: Any) -> Any:
     return value
 
 
-def _model(a, b, c, f, r, eps) -> List[float]:
-    """The model as the native layer takes it."""
-    return [float(v) for v in (a, b, c, f, r, eps)]
+def _position(x: Optional[float]) -> Optional[float]:
+    return None if x is None else float(x)
 
 
-def _model_settings(a, b, c, f, r, eps) -> Dict[str, Any]:
-    return {"a": a, "b": b, "c": c, "f": f, "r": r, "eps": eps}
+def _model(a, b, c, f, r, eps, stop=0.0, upper_stop=None, upper_r=None) -> tuple:
+    """The model as the native layer takes it: the six numbers and the stops."""
+    numbers = [float(v) for v in (a, b, c, f, r, eps)]
+    return (numbers, _position(stop), _position(upper_stop), _position(upper_r))
+
+
+def _model_settings(a, b, c, f, r, eps, stop=0.0, upper_stop=None, upper_r=None) -> Dict[str, Any]:
+    return {
+        "a": a, "b": b, "c": c, "f": f, "r": r, "eps": eps,
+        "stop": stop, "upper_stop": upper_stop, "upper_r": upper_r,
+    }
 
 
 class Model:
-    """The model ``(a, b, c, f, r, eps)`` and a theory, validated once.
+    """The model ``(a, b, c, f, r, eps)``, its scene and a theory, validated once.
+
+    The scene: ``stop``, the lower stop's position (default 0, the paper's; ``None``
+    for no lower stop), ``upper_stop`` (default ``None``) and ``upper_r``, the upper
+    stop's restitution (default ``r``); ``a <= 0`` with ``c > 0`` is the double well.
 
     ``theory`` is one of ``paper``, ``corrected`` (the default, as on the command
     line: the averaged theory closest to the exact law), ``linear-exact``,
@@ -128,13 +140,16 @@ class Model:
         f: float = 1.0,
         r: float = 0.9,
         eps: float = 0.01,
+    stop: Optional[float] = 0.0,
+    upper_stop: Optional[float] = None,
+    upper_r: Optional[float] = None,
         theory: str = "corrected",
         tol: Optional[float] = None,
     ) -> None:
-        self._settings = _model_settings(a, b, c, f, r, eps)
+        self._settings = _model_settings(a, b, c, f, r, eps, stop, upper_stop, upper_r)
         self.theory = theory
         self.tol = tol
-        self._law = _native.Law(_model(a, b, c, f, r, eps), theory, tol)
+        self._law = _native.Law(_model(a, b, c, f, r, eps, stop, upper_stop, upper_r), theory, tol)
         # The warnings of vibro pdf for this model and theory, once.
         _warn(self._law.warnings)
 
@@ -192,6 +207,9 @@ def pdf(
     f: float = 1.0,
     r: float = 0.9,
     eps: float = 0.01,
+    stop: Optional[float] = 0.0,
+    upper_stop: Optional[float] = None,
+    upper_r: Optional[float] = None,
     theory: str = "corrected",
     tol: Optional[float] = None,
 ) -> np.ndarray:
@@ -210,7 +228,10 @@ def pdf(
         >>> bool(np.all(p >= 0))
         True
     """
-    model = Model(a=a, b=b, c=c, f=f, r=r, eps=eps, theory=theory, tol=tol)
+    model = Model(
+        a=a, b=b, c=c, f=f, r=r, eps=eps,
+        stop=stop, upper_stop=upper_stop, upper_r=upper_r, theory=theory, tol=tol,
+    )
     return model.pdf(kind, x)
 
 
@@ -222,6 +243,9 @@ def stats(
     f: float = 1.0,
     r: float = 0.9,
     eps: float = 0.01,
+    stop: Optional[float] = 0.0,
+    upper_stop: Optional[float] = None,
+    upper_r: Optional[float] = None,
     theory: str = "corrected",
     tol: Optional[float] = None,
     impact_speeds: Optional[Sequence[float]] = None,
@@ -239,7 +263,7 @@ def stats(
         True
     """
     speeds = None if impact_speeds is None else [float(u) for u in impact_speeds]
-    return _record(_native.stats(_model(a, b, c, f, r, eps), theory, tol, speeds))
+    return _record(_native.stats(_model(a, b, c, f, r, eps, stop, upper_stop, upper_r), theory, tol, speeds))
 
 
 def _run_settings(**run: Any) -> Dict[str, Any]:
@@ -271,6 +295,9 @@ def simulate(
     f: float = 1.0,
     r: float = 0.9,
     eps: float = 0.01,
+    stop: Optional[float] = 0.0,
+    upper_stop: Optional[float] = None,
+    upper_r: Optional[float] = None,
     scheme: str = "splitting",
     dt: float = 0.01,
     paths: int = 200,
@@ -316,7 +343,7 @@ def simulate(
         outputs=outputs, progress=progress, range=range,
         impact_speeds=impact_speeds,
     )
-    return _record(_native.simulate(_model(a, b, c, f, r, eps), run))
+    return _record(_native.simulate(_model(a, b, c, f, r, eps, stop, upper_stop, upper_r), run))
 
 
 def compare(
@@ -327,6 +354,9 @@ def compare(
     f: float = 1.0,
     r: float = 0.9,
     eps: float = 0.01,
+    stop: Optional[float] = 0.0,
+    upper_stop: Optional[float] = None,
+    upper_r: Optional[float] = None,
     theory: str = "corrected",
     exact_tol: Optional[float] = None,
     scheme: str = "splitting",
@@ -364,4 +394,4 @@ def compare(
         sample_every=sample_every, stick=stick, outputs=outputs, progress=progress,
         range=range, impact_speeds=impact_speeds,
     )
-    return _record(_native.compare(_model(a, b, c, f, r, eps), theory, run, exact_tol))
+    return _record(_native.compare(_model(a, b, c, f, r, eps, stop, upper_stop, upper_r), theory, run, exact_tol))

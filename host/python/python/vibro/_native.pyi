@@ -12,24 +12,28 @@ class VibroError(RuntimeError): ...
 class UnstableError(VibroError): ...
 class NotConvergedError(VibroError): ...
 
+# The six numbers (a, b, c, f, r, eps) and the stops: (stop, upper_stop, upper_r).
+Scene = Tuple[Sequence[float], Optional[float], Optional[float], Optional[float]]
+
+
 def stats(
-    params: Sequence[float], theory: str,
+    params: Scene, theory: str,
     tol: Optional[float] = None, impact_speeds: Optional[Sequence[float]] = None,
 ) -> Tuple[str, List[str]]:
     """The record of `vibro stats` as JSON text, and its warnings (GIL released)."""
 
-def simulate(params: Sequence[float], run: Dict[str, Any]) -> Tuple[str, List[str]]:
+def simulate(params: Scene, run: Dict[str, Any]) -> Tuple[str, List[str]]:
     """The record of `vibro simulate` for the model `(a, b, c, f, r, eps)` and the
     settings `run`, and its warnings."""
 
 def compare(
-    params: Sequence[float], theory: str, run: Dict[str, Any],
+    params: Scene, theory: str, run: Dict[str, Any],
 ) -> Tuple[str, List[str]]:
     """The record of `vibro compare` for the settings `run`, and its warnings."""
 
 class Law:
     def __init__(
-        self, params: Sequence[float], theory: str, tol: Optional[float] = None,
+        self, params: Scene, theory: str, tol: Optional[float] = None,
     ) -> None: ...
     @property
     def warnings(self) -> List[str]: ...
