@@ -39,6 +39,18 @@ pub struct PlotRequest {
 /// The exact law as the lines' theory (it is drawn as dashes anyway), more than six
 /// curves, an unwritable folder, a setting the engine refuses.
 pub fn plot(request: &PlotRequest) -> Result<String, Error> {
+    // The figures' lines are an averaged theory's, defined for the paper's scene alone.
+    if let Some((_, p)) = (request.settings.iter()).find(|(_, p)| !p.is_paper_scene()) {
+        let param = if p.a() <= 0.0 {
+            vibro_core::Param::A
+        } else {
+            vibro_core::Param::Stop
+        };
+        return Err(Error::invalid(
+            param,
+            "vibro plot draws the paper's scene only (one stop at x = 0 of a single well: its lines are an averaged theory's); for this scene vibro compare --theory exact puts the exact law beside the Monte Carlo, and vibro pdf gives the exact densities",
+        ));
+    }
     let Some(loss) = request.theory.loss_model() else {
         return Err(Error::invalid(
             vibro_core::Param::Theory,

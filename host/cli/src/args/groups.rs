@@ -57,7 +57,8 @@ impl ModelArgs {
 pub struct LawArgs {
     /// Which theory. Default (pdf, stats): `exact`, the impacting system's Fokker-Planck
     /// equation solved to --tol, where it converges within the default cell budget, else
-    /// `corrected` with a warning; (compare, plot): `corrected`, the averaged theory
+    /// `corrected` with a warning; (compare, plot): `corrected` (for a scene other than the
+    /// paper's, compare: `exact`), the averaged theory
     /// closest to the exact law's mean energy on the validity map (its other statistics
     /// and its densities are not as close; docs/fidelity.md). `paper` reproduces the
     /// paper (eq. 20 loss factor 1 - r). `--loss` is an alias.
@@ -66,9 +67,15 @@ pub struct LawArgs {
 }
 
 impl LawArgs {
-    /// The theory named, or `corrected` (the default of `compare` and `plot`).
-    pub fn averaged_by_default(&self) -> Theory {
-        self.theory.unwrap_or(Theory::Corrected)
+    /// The theory named, or the default of `compare` and `plot`: `corrected` where the
+    /// averaged theories treat the scene of `params`, else the exact law.
+    pub fn averaged_by_default(&self, params: &Params) -> Theory {
+        let averaged = vibro_core::Averaged::supports(params).is_ok();
+        (self.theory).unwrap_or(if averaged {
+            Theory::Corrected
+        } else {
+            Theory::Exact
+        })
     }
 }
 

@@ -13,9 +13,11 @@ use vibro::io::format_number;
 
 /// Runs `vibro compare`.
 pub fn compare(args: &CompareArgs) -> Result<Finished, CliError> {
+    let simulation = request(&args.sim, true)?;
+    let theory = args.law.averaged_by_default(simulation.spec.params());
     let compared = vibro::compare::compare(&CompareRequest {
-        simulation: request(&args.sim, true)?,
-        theory: args.law.averaged_by_default(),
+        simulation,
+        theory,
         exact_tol: args.exact_tol,
     })?;
     let run = compared.simulation.run();

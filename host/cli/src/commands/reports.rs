@@ -36,7 +36,7 @@ pub fn plot(args: &PlotArgs) -> Result<String, CliError> {
     Ok(vibro_reports::plot::plot(&PlotRequest {
         vary: args.vary.param(),
         settings,
-        theory: args.law.averaged_by_default(),
+        theory: args.law.averaged_by_default(&args.model.params()?),
         out_dir: args.out_dir.clone(),
         budget: budget(args.quick, args.tol),
     })?)

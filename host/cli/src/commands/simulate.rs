@@ -137,11 +137,15 @@ fn to_text(run: &Ensemble, outputs: Outputs) -> String {
         ),
         ("stick rate", "stick_rate", run.stick_rate()),
     ];
-    for (name, _, w) in rows.into_iter().filter(|row| outputs.wants(row.1)) {
+    // A scene without a stop has no impact: its rows say nothing.
+    let stops = run.spec.params().stops().shape() != vibro_core::model::Shape::Free;
+    let impact_row = |key: &str| key == "impact_rate" || key == "stick_rate";
+    let shown = |row: &(&str, &str, _)| outputs.wants(row.1) && (stops || !impact_row(row.1));
+    for (name, _, w) in rows.into_iter().filter(shown) {
         let se = w.stderr.map_or("n/a".to_string(), |s| format!("{s:.2e}"));
         out.push_str(&format!("{name:<20} {:>14.6e} {se:>10}\n", w.value));
     }
-    if outputs.has(Output::ImpactRate) {
+    if outputs.has(Output::ImpactRate) && stops {
         out.push_str(&impact_text(run));
     }
     out.push_str(&format!(

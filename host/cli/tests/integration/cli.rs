@@ -674,3 +674,77 @@ fn list_values_are_refused_at_parse_time() {
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn the_scene_flags_reach_every_output() {
+    let scene = [
+        "--eps",
+        "1",
+        "--stop",
+        "-0.3",
+        "--upper-stop",
+        "0.2",
+        "--upper-r",
+        "0.6",
+    ];
+    let stats = json(&[&["stats", "--format", "json"][..], &scene].concat());
+    assert_eq!(stats["params"]["stop"], -0.3);
+    assert_eq!(stats["params"]["upper_stop"], 0.2);
+    assert_eq!(stats["params"]["upper_r"], 0.6);
+    let stops = stats["stops"].as_array().expect("a list of stops");
+    assert_eq!(stops.len(), 2);
+    assert_eq!(
+        (stops[0]["position"].clone(), stops[1]["r"].clone()),
+        (serde_json::json!(-0.3), serde_json::json!(0.6))
+    );
+    // The total is the stops' sum.
+    let per_stop: f64 = stops
+        .iter()
+        .map(|s| s["impact_rate"]["value"].as_f64().unwrap())
+        .sum();
+    let total = stats["impact_rate"].as_f64().unwrap();
+    assert!(
+        (per_stop - total).abs() < 1e-12 * total,
+        "{per_stop} vs {total}"
+    );
+    let run = json(
+        &[
+            &[
+                "simulate", "--paths", "8", "--time", "50", "--format", "json",
+            ][..],
+            &scene,
+        ]
+        .concat(),
+    );
+    assert_eq!(run["params"]["upper_stop"], 0.2);
+    assert_eq!(run["sim"]["ranges"]["x_min"], -0.3);
+    assert_eq!(run["sim"]["ranges"]["x_max"], 0.2);
+    // A free double well: E[x] = 0 by symmetry, and no impact statistic at all.
+    let free = json(&[
+        "stats", "--eps", "1", "--a", "-1", "--stop", "none", "--format", "json",
+    ]);
+    assert_eq!(free["mean_displacement"], 0.0);
+    assert!(free.get("impact_rate").is_none() && free["stops"].as_array().unwrap().is_empty());
+}
+
+#[test]
+fn a_scene_an_engine_cannot_treat_is_refused_by_name() {
+    rejects(
+        &["stats", "--stop", "0.5", "--upper-stop", "0.2"],
+        "--upper-stop",
+    );
+    rejects(&["stats", "--upper-r", "1.5"], "--upper-r");
+    rejects(&["stats", "--stop", "abc"], "--stop");
+    rejects(
+        &["stats", "--stop", "0.2", "--theory", "paper"],
+        "the exact law",
+    );
+    rejects(
+        &["stats", "--upper-stop", "1", "--upper-r", "0.1"],
+        "--upper-r",
+    );
+    rejects(
+        &["plot", "--stop", "0.2", "--vary", "r", "--values", "0.5"],
+        "compare --theory exact",
+    );
+}
