@@ -24,6 +24,13 @@ line("mc_mean_energy", v.vibro_simulate(0.01, 10, 100, 7, 0));
 line("mc_velocity_variance", v.vibro_simulate(0.01, 10, 100, 7, 1));
 console.log(`mc_impacts ${v.vibro_simulate(0.01, 10, 100, 7, 2)}`);
 console.log(`mc_steps ${v.vibro_simulate(0.01, 10, 100, 7, 3)}`);
+// The same path between two stops (vibro_reference::scene_monte_carlo).
+if (v.vibro_set_stops(-0.3, 0.4, 0.6) !== -3) throw new Error("two stops: the averaged theory must step aside");
+if (v.vibro_pdf_energy(0.05) !== -1) throw new Error("no averaged density for two stops");
+line("scene_mc_mean_energy", v.vibro_simulate(0.01, 10, 100, 7, 0));
+line("scene_mc_mean_displacement", v.vibro_simulate(0.01, 10, 100, 7, 4));
+console.log(`scene_mc_impacts ${v.vibro_simulate(0.01, 10, 100, 7, 2)}`);
+if (v.vibro_set_stops(0.5, 0.2, NaN) !== -1) throw new Error("an upper stop below the lower must be refused");
 // Bad input answers -1 or a negative code, never NaN.
 if (v.vibro_set_theory(5) !== 0 || v.vibro_set_model(1, 1, 1, 1, 0.9, 0.01) !== 0) throw new Error("corrected theory failed");
 line("corrected_mean_energy", v.vibro_moment(0));

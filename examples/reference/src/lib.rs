@@ -7,6 +7,7 @@
 #![forbid(unsafe_code)]
 
 use core::fmt::Write;
+use vibro_core::sim::impact::Between;
 use vibro_core::sim::{path_rng, run_path, Chatter, Schedule, Splitting, Ziggurat};
 use vibro_core::{Averaged, LossModel, Params, Statistic};
 
@@ -89,5 +90,27 @@ pub fn monte_carlo(out: &mut impl Write) -> Result<(), ReportError> {
     line(out, "mc_velocity_variance", s.velocity_variance())?;
     writeln!(out, "mc_impacts {}", s.impacts)?;
     writeln!(out, "mc_steps {}", s.steps)?;
+    scene_monte_carlo(out)
+}
+
+/// The same path between two stops, at `x = -0.3` (restitution 0.9) and `x = 0.4`
+/// (restitution 0.6): the scene's shape of walls on every target.
+fn scene_monte_carlo(out: &mut impl Write) -> Result<(), ReportError> {
+    let params = params()?.with_stops(Some(-0.3), Some(0.4), Some(0.6))?;
+    let scheme = Splitting::<Between>::with_walls(&params, 0.01, Chatter::default())?;
+    let schedule = Schedule::new(0.01, 10.0, 100.0, 4)?;
+    let mut rng = path_rng(7, 0);
+    let s = run_path(
+        &scheme,
+        &params,
+        &Ziggurat::new(),
+        &mut rng,
+        &schedule,
+        &mut (),
+    )?;
+    line(out, "scene_mc_mean_energy", s.mean_energy())?;
+    let x = s.mean(Statistic::MeanDisplacement).unwrap_or(f64::NAN);
+    line(out, "scene_mc_mean_displacement", x)?;
+    writeln!(out, "scene_mc_impacts {}", s.impacts)?;
     Ok(())
 }
