@@ -108,6 +108,17 @@ fn gibbs(p: &Params) -> [f64; 5] {
     ]
 }
 
+/// A seeded splitting run of `p`: `(dt, paths, time)`, a tenth of the time as burn-in.
+fn monte_carlo(p: Params, (dt, paths, time): (f64, u64, f64), seed: u64) -> engine::Ensemble {
+    let spec = EnsembleSpec::builder(p)
+        .dt(dt)
+        .paths(paths)
+        .time(time)
+        .burn(0.1 * time)
+        .seed(seed);
+    engine::run(&spec.build().unwrap(), 2).unwrap()
+}
+
 const GIBBS_STATISTICS: [Statistic; 5] = [
     Statistic::MeanEnergy,
     Statistic::MeanDisplacement,
@@ -145,13 +156,7 @@ fn the_monte_carlo_is_the_gibbs_law_at_r_1_within_3_se() {
     for (k, (name, a, lower, upper)) in geometries().into_iter().enumerate() {
         let p = scene(a, 1.0, lower, upper, None);
         let reference = gibbs(&p);
-        let spec = EnsembleSpec::builder(p)
-            .dt(0.005)
-            .paths(200)
-            .time(400.0)
-            .burn(40.0)
-            .seed(20 + k as u64);
-        let run = engine::run(&spec.build().unwrap(), 2).unwrap();
+        let run = monte_carlo(p, (0.005, 200, 400.0), 20 + k as u64);
         for (statistic, want) in GIBBS_STATISTICS.into_iter().zip(reference) {
             let mc = run.estimate(statistic).unwrap();
             let se = mc.stderr.unwrap();
@@ -273,13 +278,7 @@ fn hard_scenes_agree_exact_and_monte_carlo() {
             ..Target::default()
         };
         let exact = Exact::solve(&p, &target).unwrap();
-        let spec = EnsembleSpec::builder(p)
-            .dt(0.002)
-            .paths(100)
-            .time(300.0)
-            .burn(30.0)
-            .seed(40 + k as u64);
-        let run = engine::run(&spec.build().unwrap(), 2).unwrap();
+        let run = monte_carlo(p, (0.002, 100, 300.0), 40 + k as u64);
         for statistic in [
             Statistic::MeanEnergy,
             Statistic::MeanDisplacement,
