@@ -287,6 +287,17 @@ impl Exact {
     /// `[MIN_TOL, 1)`.
     fn check(params: &Params, target: &Target) -> Result<(), ExactError> {
         Self::supports(params)?;
+        let scaling = Scaling::new(params);
+        let barrier = scaling.barrier();
+        if barrier > scaling::ENERGY_SPAN {
+            return Err(ExactError::Unsupported {
+                param: Param::A,
+                reason: format!(
+                    "and `c` make a double well whose barrier is {barrier:.0} energy scales high, above the solver's domain of {}: its wells exchange no probability on its grids; the Monte Carlo (vibro simulate) treats it",
+                    scaling::ENERGY_SPAN
+                ),
+            });
+        }
         let elastic = params.stops().iter().all(|s| s.r() == 1.0);
         if params.b_eff() == 0.0 && elastic {
             return Err(ExactError::Unsupported {

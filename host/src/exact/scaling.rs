@@ -58,6 +58,9 @@ pub(crate) struct Scaling {
     pub lower: Edge,
     /// The upper end.
     pub upper: Edge,
+    /// Whether the domain's energies hold both wells of a double well apart: its
+    /// barrier above the span ([`Scaling::barrier`]).
+    pub separated: bool,
 }
 
 impl Scaling {
@@ -118,6 +121,7 @@ impl Scaling {
                 at: f64::INFINITY,
                 wall: None,
             },
+            separated: false,
         };
         scaling.place_edges(params);
         scaling
@@ -138,21 +142,53 @@ impl Scaling {
             .map(|x| self.potential(x))
             .into_iter()
             .fold(f64::INFINITY, f64::min);
-        let reach = self.amplitude(self.floor + ENERGY_SPAN);
+        let (span_lo, span_hi) = self.span(clamp);
         self.lower = match lower {
-            Some((at, r)) if at > -reach => Edge { at, wall: Some(r) },
+            Some((at, r)) if at > span_lo => Edge { at, wall: Some(r) },
             _ => Edge {
-                at: -reach,
+                at: span_lo,
                 wall: None,
             },
         };
         self.upper = match upper {
-            Some((at, r)) if at < reach => Edge { at, wall: Some(r) },
+            Some((at, r)) if at < span_hi => Edge { at, wall: Some(r) },
             _ => Edge {
-                at: reach,
+                at: span_hi,
                 wall: None,
             },
         };
+    }
+
+    /// The displacements of energy up to [`ENERGY_SPAN`] above the floor: between the
+    /// outer turning points, or, where that level lies below a double well's barrier,
+    /// between the turning points of the well holding the floor (the other well, its
+    /// bottom as `clamp` leaves it above the level, holds no mass the domain keeps;
+    /// where it does, both wells count and [`Scaling::barrier`] says so).
+    fn span(&mut self, clamp: impl Fn(f64) -> f64) -> (f64, f64) {
+        let top = self.top();
+        let reach = self.amplitude(top);
+        if !(self.alpha < 0.0 && top < 0.0) {
+            return (-reach, reach);
+        }
+        let (m, d) = (
+            -self.alpha / self.gamma,
+            (self.alpha * self.alpha + 4.0 * self.gamma * top)
+                .max(0.0)
+                .sqrt()
+                / self.gamma,
+        );
+        let inner = (m - d).max(0.0).sqrt();
+        let bottom = self.bottom();
+        let (right, left) = (
+            self.potential(clamp(bottom)),
+            self.potential(clamp(-bottom)),
+        );
+        self.separated = right <= top && left <= top;
+        if right <= left {
+            (inner, reach)
+        } else {
+            (-reach, -inner)
+        }
     }
 
     /// The right well's minimum: `sqrt(-alpha / gamma)` in a double well, else 0.
@@ -168,6 +204,17 @@ impl Scaling {
     /// moved onto the nearest end where it lies beyond one.
     pub fn rest_point(&self) -> f64 {
         self.bottom().max(self.lower.at).min(self.upper.at)
+    }
+
+    /// The height of a double well's barrier `U(0)` above the floor where both wells
+    /// hold mass and the barrier rises above the domain's span (0 elsewhere: a single
+    /// well, a barrier within the span, or one well cut off by a stop or the energy).
+    pub fn barrier(&self) -> f64 {
+        if self.separated {
+            self.potential(0.0) - self.floor
+        } else {
+            0.0
+        }
     }
 
     /// The reduced potential `alpha X^2 / 2 + gamma X^4 / 4`.
