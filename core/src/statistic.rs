@@ -81,14 +81,6 @@ impl Statistic {
         self.is_sampled() || params.stops().shape() != Shape::Free
     }
 
-    /// The value the scene's symmetry fixes, if any: `E[x] = 0` where the scene is
-    /// its own mirror image under `x -> -x` (no stop, or two stops symmetric about
-    /// `x = 0` with equal restitutions; the potential is even).
-    pub fn by_symmetry(self, params: &Params) -> Option<f64> {
-        let mirror = *params.stops() == params.stops().mirrored();
-        (self == Statistic::MeanDisplacement && mirror).then_some(0.0)
-    }
-
     /// Whether it is the mean of a function of the state ([`Statistic::observable`]).
     pub const fn is_sampled(self) -> bool {
         !matches!(self, Statistic::ImpactRate | Statistic::MeanImpactSpeed)

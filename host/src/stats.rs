@@ -225,7 +225,7 @@ fn impacts_json(law: &Law, rates: &[RateAbove]) -> Value {
             "edges": speeds,
             "density": density,
         },
-        "slow_impact_exponent": crate::exact::slow_impact_exponent(law.params().r()),
+        "slow_impact_exponent": crate::exact::slow_impact_exponent(law.params().stops().least_r()),
     })
 }
 

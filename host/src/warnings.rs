@@ -56,18 +56,34 @@ pub fn run_warnings(run: &Ensemble, impacts: bool, planned: bool) -> Vec<String>
         )),
         _ => {}
     }
-    if impacts && run.spec.params.r() < 0.7 {
+    out.extend(preloaded_note(&run.spec.params));
+    if impacts && run.spec.params.stops().least_r() < 0.7 {
         out.push(impact_count_note(&run.spec.params, run.spec.dt));
     }
     out
 }
 
+/// A stop the spring presses the mass on (its force points into the wall): there the
+/// impacts are frequent and slow, and a fixed step's statistics depend on it far more
+/// than the harmonic rule of the step-bias estimate says (measured on the paper's model
+/// with a stop at x = 2: E[v^2] 2.0e-3 at dt = 0.01, 9.8e-4 at dt = 0.002).
+fn preloaded_note(p: &Params) -> Option<String> {
+    let force = |x: f64| -x * (p.a() + p.c_eff() * x * x);
+    let stops = p.stops();
+    let pressed = (stops.lower().filter(|s| force(s.position()) < 0.0))
+        .or(stops.upper().filter(|s| force(s.position()) > 0.0))?;
+    Some(format!(
+        "the spring presses the mass on the stop at x = {} (a preloaded stop): impacts there are frequent and slow, and the statistics may depend on `dt` far more than the step-bias estimate says; compare with a run at a smaller `dt`, or with vibro stats (the exact law)",
+        pressed.position()
+    ))
+}
+
 /// The total count below `r = 0.7`: what it misses and how slowly it converges.
 fn impact_count_note(p: &Params, dt: f64) -> String {
-    let theta = crate::exact::slow_impact_exponent(p.r()).unwrap_or(0.0);
+    let theta = crate::exact::slow_impact_exponent(p.stops().least_r()).unwrap_or(0.0);
     format!(
         "at r = {} (slow-impact exponent theta = {theta:.2}) many impacts are very slow: the total impact rate misses those slower than about f_e sqrt(dt) = {:.2e}, converges only like dt^{:.2} and depends on `stick`; the rates above a speed converge where it is at least {} f_e sqrt(dt) (resolved: true; docs/theory.md, section 7)",
-        p.r(),
+        p.stops().least_r(),
         impact_speeds::resolved_speed(p, dt),
         0.5 * theta,
         impact_speeds::RESOLVED_MULTIPLE

@@ -139,12 +139,17 @@ impl Params {
         let lower = lower
             .map(|x| Stop::new(x, self.r, (Param::Stop, Param::R)))
             .transpose()?;
+        let r_param = if upper_r.is_some() {
+            Param::UpperR
+        } else {
+            Param::R
+        };
         let upper_r = upper_r.unwrap_or(self.r);
         let upper = upper
-            .map(|x| Stop::new(x, upper_r, (Param::UpperStop, Param::UpperR)))
+            .map(|x| Stop::new(x, upper_r, (Param::UpperStop, r_param)))
             .transpose()?;
         if upper.is_none() {
-            Stop::new(0.0, upper_r, (Param::UpperStop, Param::UpperR))?;
+            Stop::new(0.0, upper_r, (Param::UpperStop, r_param))?;
         }
         Ok(Params {
             stops: Stops::new(lower, upper)?,

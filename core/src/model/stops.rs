@@ -111,6 +111,12 @@ impl Stops {
         self.lower.into_iter().chain(self.upper)
     }
 
+    /// The least restitution of the stops (1 without a stop): the slowest-impact corner,
+    /// which sets what an impact count means.
+    pub fn least_r(&self) -> f64 {
+        self.iter().fold(1.0, |least, s| least.min(s.r()))
+    }
+
     /// The displacements the mass may take: `[lower, upper]`, infinite where there is no
     /// stop.
     pub fn domain(&self) -> (f64, f64) {

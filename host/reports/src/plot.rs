@@ -48,7 +48,7 @@ pub fn plot(request: &PlotRequest) -> Result<String, Error> {
         };
         return Err(Error::invalid(
             param,
-            "vibro plot draws the paper's scene only (one stop at x = 0 of a single well: its lines are an averaged theory's); for this scene vibro compare --theory exact puts the exact law beside the Monte Carlo, and vibro pdf gives the exact densities",
+            "takes the model off the paper's scene (one stop at x = 0 of a single well), the only one vibro plot draws (its lines are an averaged theory's); for this scene vibro compare --theory exact puts the exact law beside the Monte Carlo, and vibro pdf gives the exact densities",
         ));
     }
     let Some(loss) = request.theory.loss_model() else {

@@ -8,7 +8,7 @@ use super::assemble::Mesh;
 use super::grid::Axis;
 use super::scaling::Scaling;
 use super::solve::Solution;
-use core::f64::consts::FRAC_PI_2;
+use core::f64::consts::{FRAC_PI_2, PI};
 use vibro_core::special::GK15;
 
 /// The cell of `axis` holding `t`, or `None` outside the axis.
@@ -126,6 +126,12 @@ impl Solution {
             // The well's part of the domain, as |x| from the inner to the outer turning point.
             let (a, b) = if sign > 0.0 { (lo, hi) } else { (-hi, -lo) };
             let (from, to) = (inner.max(a), outer.min(b));
+            if d == 0.0 && from >= a && from <= b {
+                // At the well's bottom: the integrand's limit, constant in phi.
+                let x = sign * m.sqrt();
+                total += PI * 2.0 * self.joint(scaling, x, 0.0) / (2.0 * m.sqrt() * scale);
+                continue;
+            }
             if from >= to {
                 continue;
             }

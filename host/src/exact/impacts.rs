@@ -67,8 +67,8 @@ fn over_walls(
     }
     let parts: Option<Vec<(f64, f64)>> = walls.iter().map(|&(side, r)| each(side, r)).collect();
     let parts = parts?;
-    let total: f64 = parts.iter().map(|p| p.0).sum();
-    let error: f64 = parts.iter().map(|p| p.1 * p.0.abs()).sum();
+    let total = parts.iter().fold(0.0, |sum, p| sum + p.0);
+    let error = parts.iter().fold(0.0, |sum, p| sum + p.1 * p.0.abs());
     Some((
         total,
         if total == 0.0 {

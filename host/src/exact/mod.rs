@@ -190,20 +190,29 @@ impl Exact {
     /// when [`crate::engine::interrupt`] is called (checked between grids).
     pub fn solve(params: &Params, target: &Target) -> Result<Self, ExactError> {
         Self::check(params, target)?;
-        let target = Self::for_scene(params, target);
         Self::refined_by(params, target.tol, |scaling| {
-            refine::refine(scaling, &target)
+            refine::refine(scaling, &Self::for_scene(params, scaling, target))
         })
     }
 
     /// `target` without what the scene leaves undefined (impact statistics with no
-    /// stop) or fixes by symmetry ([`Statistic::by_symmetry`]).
-    fn for_scene(params: &Params, target: &Target) -> Target {
-        let needed = |q: &Statistic| q.is_defined_for(params) && q.by_symmetry(params).is_none();
+    /// stop) or fixes by symmetry ([`Exact::fixed`]).
+    fn for_scene(params: &Params, scaling: &Scaling, target: &Target) -> Target {
+        let needed = |q: &Statistic| Self::fixed(params, scaling, *q).is_none();
         Target {
             required: target.required.iter().copied().filter(needed).collect(),
             ..target.clone()
         }
+    }
+
+    /// The value of `q` the scene fixes, if any: `E[x] = 0` where the solver's domain is
+    /// its own mirror image under `x -> -x` (no wall, far stops dropped, or two stops at
+    /// `-d` and `d` with one `r`; the potential is even), and no impact without a stop.
+    fn fixed(params: &Params, scaling: &Scaling, q: Statistic) -> Option<f64> {
+        let (lower, upper) = (scaling.lower, scaling.upper);
+        let mirror = lower.at == -upper.at && lower.wall == upper.wall;
+        let symmetric = q == Statistic::MeanDisplacement && mirror;
+        (symmetric || !q.is_defined_for(params)).then_some(0.0)
     }
 
     /// [`Exact::solve`] with the bulk moments (`E[H]`, `E[x]`, `E[v^2]`) required to
@@ -229,11 +238,7 @@ impl Exact {
         let scaling = Scaling::new(params);
         let mut refined = refine(&scaling)?;
         for q in Statistic::ALL {
-            // Exact values: 0 by symmetry, and no impact without a stop.
-            let fixed = q
-                .by_symmetry(params)
-                .or((!q.is_defined_for(params)).then_some(0.0));
-            if let Some(value) = fixed {
+            if let Some(value) = Self::fixed(params, &scaling, q) {
                 refined.moments[q] = value;
                 refined.estimate[q] = 0.0;
             }
@@ -265,9 +270,20 @@ impl Exact {
     /// [`ExactError::Unsupported`] naming the restitution below it.
     pub fn supports(params: &Params) -> Result<(), ExactError> {
         let stops = params.stops();
+        // The upper stop's r is --r's unless it was given its own.
+        let upper_param = |r: f64| {
+            if r == params.r() {
+                Param::R
+            } else {
+                Param::UpperR
+            }
+        };
         let lowest = [
             (Param::R, stops.lower().map(|s| s.r())),
-            (Param::UpperR, stops.upper().map(|s| s.r())),
+            (
+                stops.upper().map_or(Param::UpperR, |s| upper_param(s.r())),
+                stops.upper().map(|s| s.r()),
+            ),
         ];
         for (param, r) in lowest {
             if let Some(r) = r.filter(|&r| r < MIN_RESTITUTION) {

@@ -68,7 +68,7 @@ fn wall_weight(solution: &Solution, side: Side) -> f64 {
 /// incoming speed.
 pub(crate) fn speed_flux(solution: &Solution) -> f64 {
     let walls = solution.mesh.walls.iter();
-    walls.map(|&(side, _)| speed_flux_at(solution, side)).sum()
+    walls.fold(0.0, |sum, &(side, _)| sum + speed_flux_at(solution, side))
 }
 
 /// [`speed_flux`] into the stop `side`.

@@ -401,7 +401,7 @@ fn impacts_record(run: &Ensemble) -> ImpactsRecord {
             density: bins.iter().map(|b| b.density.value).collect(),
             stderr: bins.iter().map(|b| b.density.stderr).collect(),
         },
-        slow_impact_exponent: crate::exact::slow_impact_exponent(s.params.r()),
+        slow_impact_exponent: crate::exact::slow_impact_exponent(s.params.stops().least_r()),
     }
 }
 

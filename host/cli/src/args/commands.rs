@@ -48,7 +48,7 @@ pub struct PdfArgs {
     /// Number of grid points (joint: N by N). Default 101 when --at is not given.
     #[arg(long, value_parser = count::<usize>)]
     pub grid: Option<usize>,
-    /// Grid end: [0, X] for energy and displacement, [-X, X] for velocity, both for joint.
+    /// Grid end: [start, X] for energy and displacement (start: the scene's least energy, its lower stop or turning point; 0 in the paper's scene), [-X, X] for velocity, both for joint.
     /// Default: a range holding all but a negligible part of the mass.
     #[arg(long, allow_hyphen_values = true)]
     pub max: Option<f64>,
