@@ -183,6 +183,21 @@ impl Needs<'_> {
     }
 }
 
+impl RateAbove {
+    /// The rates `rates` (value and estimate) of the exact law `exact` above `speeds`,
+    /// each converged where its estimate meets the law's tolerance.
+    pub fn of_exact(exact: &Exact, speeds: &[f64], rates: &[(f64, f64)]) -> Vec<RateAbove> {
+        (speeds.iter().zip(rates))
+            .map(|(&speed, &(value, estimate))| RateAbove {
+                speed,
+                value,
+                estimate: Some(estimate),
+                converged: exact.converged((value, estimate)),
+            })
+            .collect()
+    }
+}
+
 /// Impacts per unit time faster than one speed, from a law.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RateAbove {
@@ -358,15 +373,7 @@ impl Law {
                     })
                 })
                 .collect(),
-            Law::Exact(e) => Ok((speeds.iter())
-                .zip(e.rates_above(speeds))
-                .map(|(&speed, (value, estimate))| RateAbove {
-                    speed,
-                    value,
-                    estimate: Some(estimate),
-                    converged: e.converged((value, estimate)),
-                })
-                .collect()),
+            Law::Exact(e) => Ok(RateAbove::of_exact(e, speeds, &e.rates_above(speeds))),
         }
     }
 

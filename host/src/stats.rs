@@ -161,17 +161,13 @@ impl Stats {
         let with_error = |(value, e): (f64, f64)| json!({ "value": exact.converged((value, e)), "error_estimate": e });
         let stops: Vec<Value> = (exact.stops(&speeds).into_iter())
             .map(|stop| {
-                let above: Vec<Value> = (speeds.iter().zip(&stop.rates_above))
-                    .map(|(&speed, &(value, e))| {
-                        json!({ "speed": speed, "value": exact.converged((value, e)), "error_estimate": e })
-                    })
-                    .collect();
+                let above = RateAbove::of_exact(exact, &speeds, &stop.rates_above);
                 json!({
                     "position": stop.position,
                     "r": stop.r,
                     "impact_rate": with_error(stop.impact_rate),
                     "mean_impact_speed": with_error(stop.mean_impact_speed),
-                    "rate_above": above,
+                    "rate_above": rate_above_json(&above),
                 })
             })
             .collect();
@@ -211,10 +207,7 @@ pub fn exact_outputs(exact: &Exact) -> (Moments, Statistics<f64>) {
 /// The `impacts` object: what the law counts, the rate above each speed, the density
 /// between successive speeds (impacts per unit time and speed).
 fn impacts_json(law: &Law, rates: &[RateAbove]) -> Value {
-    let above: Vec<Value> = rates
-        .iter()
-        .map(|r| json!({ "speed": r.speed, "value": r.converged, "error_estimate": r.estimate }))
-        .collect();
+    let above = rate_above_json(rates);
     let speeds: Vec<f64> = rates.iter().map(|r| r.speed).collect();
     let converged: Vec<Option<f64>> = rates.iter().map(|r| r.converged).collect();
     let density = impact_speeds::density_between(&speeds, &converged);
@@ -227,6 +220,13 @@ fn impacts_json(law: &Law, rates: &[RateAbove]) -> Value {
         },
         "slow_impact_exponent": crate::exact::slow_impact_exponent(law.params().stops().least_r()),
     })
+}
+
+/// A `rate_above` list: each speed with its rate (converged or `null`) and estimate.
+fn rate_above_json(rates: &[RateAbove]) -> Vec<Value> {
+    (rates.iter())
+        .map(|r| json!({ "speed": r.speed, "value": r.converged, "error_estimate": r.estimate }))
+        .collect()
 }
 
 /// The `solver` object of the exact law: every level's size and cost.

@@ -7,8 +7,8 @@
 #![forbid(unsafe_code)]
 
 use core::fmt::Write;
-use vibro_core::sim::impact::Between;
-use vibro_core::sim::{path_rng, run_path, Chatter, Schedule, Splitting, Ziggurat};
+use vibro_core::sim::impact::{Below, Between, Walls};
+use vibro_core::sim::{path_rng, run_path, Chatter, PathSummary, Schedule, Splitting, Ziggurat};
 use vibro_core::{Averaged, LossModel, Params, Statistic};
 
 /// Why a report stopped.
@@ -74,18 +74,7 @@ pub fn analytic(out: &mut impl Write) -> Result<(), ReportError> {
 /// As [`analytic`].
 #[inline(never)]
 pub fn monte_carlo(out: &mut impl Write) -> Result<(), ReportError> {
-    let params = params()?;
-    let scheme = Splitting::new(&params, 0.01, Chatter::default())?;
-    let schedule = Schedule::new(0.01, 10.0, 100.0, 4)?;
-    let mut rng = path_rng(7, 0);
-    let s = run_path(
-        &scheme,
-        &params,
-        &Ziggurat::new(),
-        &mut rng,
-        &schedule,
-        &mut (),
-    )?;
+    let s = reference_path::<Below>(&params()?)?;
     line(out, "mc_mean_energy", s.mean_energy())?;
     line(out, "mc_velocity_variance", s.velocity_variance())?;
     writeln!(out, "mc_impacts {}", s.impacts)?;
@@ -93,21 +82,28 @@ pub fn monte_carlo(out: &mut impl Write) -> Result<(), ReportError> {
     scene_monte_carlo(out)
 }
 
+/// The reference path of `params`, whose stops have the shape `W`: seed 7, `dt = 0.01`,
+/// burn-in 10, time 100, a sample every 4 steps.
+fn reference_path<W: Walls>(params: &Params) -> Result<PathSummary, ReportError> {
+    let scheme = Splitting::<W>::with_walls(params, 0.01, Chatter::default())?;
+    let schedule = Schedule::new(0.01, 10.0, 100.0, 4)?;
+    let mut rng = path_rng(7, 0);
+    let gauss = Ziggurat::new();
+    Ok(run_path(
+        &scheme,
+        params,
+        &gauss,
+        &mut rng,
+        &schedule,
+        &mut (),
+    )?)
+}
+
 /// The same path between two stops, at `x = -0.3` (restitution 0.9) and `x = 0.4`
 /// (restitution 0.6): the scene's shape of walls on every target.
 fn scene_monte_carlo(out: &mut impl Write) -> Result<(), ReportError> {
     let params = params()?.with_stops(Some(-0.3), Some(0.4), Some(0.6))?;
-    let scheme = Splitting::<Between>::with_walls(&params, 0.01, Chatter::default())?;
-    let schedule = Schedule::new(0.01, 10.0, 100.0, 4)?;
-    let mut rng = path_rng(7, 0);
-    let s = run_path(
-        &scheme,
-        &params,
-        &Ziggurat::new(),
-        &mut rng,
-        &schedule,
-        &mut (),
-    )?;
+    let s = reference_path::<Between>(&params)?;
     line(out, "scene_mc_mean_energy", s.mean_energy())?;
     let x = s.mean(Statistic::MeanDisplacement).unwrap_or(f64::NAN);
     line(out, "scene_mc_mean_displacement", x)?;

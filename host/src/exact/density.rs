@@ -47,7 +47,8 @@ impl Solution {
     /// panel integrates a smooth `exp(-U)` (to the scheme's own model, not its order).
     pub fn displacement_mass(&self, scaling: &Scaling, lo: f64, hi: f64) -> f64 {
         let faces = &self.mesh.grid.x.faces;
-        let (lo, hi) = (lo.max(faces[0]), hi.min(faces[faces.len() - 1]));
+        let (start, end) = self.x_ends();
+        let (lo, hi) = (lo.max(start), hi.min(end));
         if lo >= hi {
             return 0.0;
         }
@@ -84,10 +85,7 @@ impl Solution {
             return self.energy_in_wells(scaling, h, panels);
         }
         let amplitude = scaling.amplitude(h);
-        let (lo, hi) = (
-            self.mesh.grid.x.faces[0],
-            self.mesh.grid.x.faces[self.mesh.grid.x.len()],
-        );
+        let (lo, hi) = self.x_ends();
         // At a zero amplitude, the limit of the angle of a point as the orbit shrinks.
         let angle = |x: f64| match amplitude {
             0.0 => FRAC_PI_2 * x.signum() * f64::from(u8::from(x != 0.0)),
@@ -114,10 +112,7 @@ impl Solution {
             -alpha / gamma,
             (alpha * alpha + 4.0 * gamma * h).max(0.0).sqrt() / gamma,
         );
-        let (lo, hi) = (
-            self.mesh.grid.x.faces[0],
-            self.mesh.grid.x.faces[self.mesh.grid.x.len()],
-        );
+        let (lo, hi) = self.x_ends();
         let scale = (0.5 * gamma).sqrt();
         let phi = |x: f64| ((x * x - m) / d).clamp(-1.0, 1.0).asin();
         let (inner, outer) = ((m - d).max(0.0).sqrt(), (m + d).sqrt());
@@ -145,6 +140,12 @@ impl Solution {
             total += self.panels(integrand, (phi(from), phi(to)), panels / 2);
         }
         total
+    }
+
+    /// The ends of the displacement axis.
+    fn x_ends(&self) -> (f64, f64) {
+        let faces = &self.mesh.grid.x.faces;
+        (faces[0], faces[faces.len() - 1])
     }
 
     /// The integral of `f` over `[lo, hi]` in `panels` equal G7K15 panels.
